@@ -22,7 +22,17 @@ namespace lb = fluids::lb;
 
 FixLbmCoupleLadd::FixLbmCoupleLadd(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
   if (narg < 4) fail("needs the ID of a fix lbm/fluid: fix ID grains lbm/couple/ladd LBFIX");
-  if (narg > 4) fail("unknown keyword '%s'", arg[4]);
+  for (int a = 4; a < narg; a++) {
+    if (!strcmp(arg[a], "implicit")) {
+      if (a + 1 >= narg) fail("keyword implicit needs yes or no");
+      if (!strcmp(arg[a + 1], "yes")) implicit_ = true;
+      else if (!strcmp(arg[a + 1], "no")) implicit_ = false;
+      else fail("keyword implicit: '%s' is not yes or no", arg[a + 1]);
+      a++;
+    } else {
+      fail("unknown keyword '%s'", arg[a]);
+    }
+  }
   fluid_id_ = new char[strlen(arg[3]) + 1];
   strcpy(fluid_id_, arg[3]);
   if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag || !atom->rmass_flag)
@@ -34,7 +44,8 @@ FixLbmCoupleLadd::FixLbmCoupleLadd(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   peratom_flag = 1;
   size_peratom_cols = 6;
   peratom_freq = 1;
-  comm_reverse = 6;
+  comm_reverse = implicit_ ? fluids::lb::kLinkSums : 6;
+  comm_forward = implicit_ ? 6 : 0;
   grow_arrays(atom->nmax);
   atom->add_callback(0);
 }
@@ -43,6 +54,8 @@ FixLbmCoupleLadd::~FixLbmCoupleLadd() {
   atom->delete_callback(id, 0);
   delete[] fluid_id_;
   memory->destroy(hforce_);
+  memory->destroy(link_);
+  memory->destroy(yb_);
   // no call into fluid_: it may be destroyed first (clear deletes fixes in order); the
   // lattice fix forgets its coupling at every init() and this fix re-attaches in its own
 }
@@ -55,12 +68,19 @@ void FixLbmCoupleLadd::init() {
       "the lattice step computes the forces it applies"));
   fluid_->attach_particles(this);
 
+  implicit_bits_ = 0;
+  for (int i = 0; i < modify->nfix; i++)
+    if (!strcmp(modify->fix[i]->style, "nve/sphere")) implicit_bits_ |= modify->fix[i]->groupbit;
+  if (implicit_) check_implicit_order();
+
   // Explicit coupling is unstable for grains much lighter than the fluid they displace:
   // the link force grows with the grain's own velocity faster than its inertia can follow.
-  // Measured here (TRT, R = 3, 4, 6 dx): stable above rho_p/rho_f ~ 2.6 dx/R, unstable
-  // below (docs/validation.md). Lighter grains need an implicit velocity update (Nguyen &
-  // Ladd 2002). Only grains that something integrates can go unstable.
+  // Measured here (TRT, settling at R = 3, 4, 6 dx, docs/validation.md): explicit is stable
+  // above rho_p/rho_f ~ 2.6 dx/R; the implicit update (Nguyen & Ladd 2002) above about
+  // 0.2 dx/R (stable at 0.05 for R = 4 and 0.03 for R = 6, unstable at 0.03 for R = 4).
+  // Only grains that something integrates can go unstable.
   {
+    const double limit = implicit_ ? 0.2 : 2.6;
     int moving_bits = 0;
     for (int i = 0; i < modify->nfix; i++)
       if (modify->fix[i]->time_integrate) moving_bits |= modify->fix[i]->groupbit;
@@ -69,17 +89,21 @@ void FixLbmCoupleLadd::init() {
       if (!(atom->mask[i] & groupbit) || !(atom->mask[i] & moving_bits)) continue;
       const double r = atom->radius[i];
       const double ratio = atom->rmass[i] / ((4.0 / 3.0) * M_PI * r * r * r) / fluid_->rho_ref();
-      const double margin = ratio / (2.6 * fluid_->dx() / r);
+      const double margin = ratio / (limit * fluid_->dx() / r);
       if (margin < worst) { worst = margin; worst_r = r; }
     }
-    double all[2] = {worst, 0.0}, out[2];
-    MPI_Allreduce(all, out, 1, MPI_DOUBLE, MPI_MIN, world);
-    if (out[0] < 1.0) {
-      double rr = worst == out[0] ? worst_r : 0.0, rmax = 0.0;
+    double out = 0.0;
+    MPI_Allreduce(&worst, &out, 1, MPI_DOUBLE, MPI_MIN, world);
+    if (out < 1.0) {
+      double rr = worst == out ? worst_r : 0.0, rmax = 0.0;
       MPI_Allreduce(&rr, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
+      if (implicit_)
+        fail("a moving grain is too light even for the implicit update: rho_p/rho_f is %.3g of the stability "
+             "limit 0.2 dx/R = %.3g (R = %g); use heavier grains or a finer lattice (larger R/dx)",
+             out, 0.2 * fluid_->dx() / rmax, rmax);
       fail("a moving grain is too light for explicit coupling: rho_p/rho_f is %.3g of the stability limit "
-           "2.6 dx/R = %.3g (R = %g); use heavier grains, a finer lattice (larger R/dx), or hold the grain",
-           out[0], 2.6 * fluid_->dx() / rmax, rmax);
+           "2.6 dx/R = %.3g (R = %g); use implicit yes (stable down to 0.2 dx/R), heavier grains or a finer "
+           "lattice (larger R/dx)", out, 2.6 * fluid_->dx() / rmax, rmax);
     }
   }
 
@@ -167,6 +191,7 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
 void FixLbmCoupleLadd::refill_nodes(lb::Lattice &lat) { ladd_.exchange(lat, parts_, ex_); }
 
 void FixLbmCoupleLadd::bounce(lb::Lattice &lat) {
+  if (implicit_) implicit_velocities(lat);
   ladd_.bounce(lat, parts_, ex_);
   // hand this LB step's exchange to the atoms (ghost contributions are summed to the
   // owners after the last substep)
@@ -212,6 +237,72 @@ void FixLbmCoupleLadd::finish_lb_steps(int nsub) {
   have_forces_ = false;
 }
 
+// The implicit update needs every other force on the grains at the LB step (in fix
+// lbm/fluid's post_force): fixes that add forces on them must come before it, and this
+// fix after it (its held force must not be in f yet).
+void FixLbmCoupleLadd::check_implicit_order() {
+  int ifluid = -1, iself = -1;
+  for (int i = 0; i < modify->nfix; i++) {
+    if (modify->fix[i] == fluid_) ifluid = i;
+    if (modify->fix[i] == this) iself = i;
+  }
+  if (iself < ifluid)
+    fail("with implicit yes, define this fix after fix lbm/fluid %s (the lattice step must see all other "
+         "forces and none of this fix's)", fluid_id_);
+  for (int i = ifluid + 1; i < modify->nfix; i++) {
+    Fix *f = modify->fix[i];
+    if (i == iself || !(modify->fmask[i] & POST_FORCE) || !(f->groupbit & groupbit)) continue;
+    if (!strncmp(f->style, "lbm/", 4) || !strncmp(f->style, "sphdem/", 7)) continue;
+    fail("with implicit yes, fix %s (%s) must be defined before fix lbm/fluid %s: the implicit "
+         "velocity update needs every other force on the grains at the lattice step", f->id, f->style, fluid_id_);
+  }
+}
+
+// Velocity (U, Omega) that each grain's links see this LB step, from the implicit
+// midpoint update over the DEM interval until the next LB call (docs/theory.md): the
+// link sums of all copies go to the owner, which solves for it and sends it back.
+void FixLbmCoupleLadd::implicit_velocities(const lb::Lattice &lat) {
+  const int nall = atom->nlocal + atom->nghost;
+  if (nall > nmax_) grow_arrays(atom->nmax);
+  for (int i = 0; i < nall; i++)
+    for (int c = 0; c < lb::kLinkSums; c++) link_[i][c] = 0.0;
+  ladd_.link_sums(lat, parts_, sums_);
+  for (std::size_t k = 0; k < parts_.size(); k++)
+    for (int c = 0; c < lb::kLinkSums; c++) link_[part_atom_[k]][c] += sums_[lb::kLinkSums * k + c];
+  comm_mode_ = CommMode::kLinkSums;
+  comm->reverse_comm_fix(this);
+  comm_mode_ = CommMode::kForce;
+
+  // lattice units: mass rho dx^3, force rho dx^4/dt^2, torque rho dx^5/dt^2
+  const double dx = fluid_->dx(), dt = fluid_->dt_lb(), rho = fluid_->rho_ref();
+  const double mscale = rho * dx * dx * dx, fscale = mscale * dx / (dt * dt), tscale = fscale * dx;
+  // the held force acts over `every` DEM steps from the half-step velocity of
+  // velocity-Verlet: its midpoint is every * dt_dem / 2 ahead
+  const double theta = 0.5 * fluid_->every() * update->dt / dt;
+  double **v = atom->v, **om = atom->omega, **f = atom->f, **t = atom->torque;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    const double now[6] = {v[i][0] * dt / dx, v[i][1] * dt / dx, v[i][2] * dt / dx,
+                           om[i][0] * dt, om[i][1] * dt, om[i][2] * dt};
+    if (!(atom->mask[i] & implicit_bits_)) {  // held or driven: it moves as it is told
+      for (int c = 0; c < 6; c++) yb_[i][c] = now[c];
+      continue;
+    }
+    const double r = atom->radius[i] / dx, m = atom->rmass[i] / mscale;
+    const double other[6] = {f[i][0] / fscale, f[i][1] / fscale, f[i][2] / fscale,
+                             t[i][0] / tscale, t[i][1] / tscale, t[i][2] / tscale};
+    lb::implicit_velocity(link_[i], m, 0.4 * m * r * r, theta, now, other, yb_[i]);
+  }
+  comm->forward_comm_fix(this);
+  for (std::size_t k = 0; k < parts_.size(); k++) {
+    const double *y = yb_[part_atom_[k]];
+    for (int d = 0; d < 3; d++) {
+      parts_[k].v[d] = y[d];
+      parts_[k].omega[d] = y[3 + d];
+    }
+  }
+}
+
 void FixLbmCoupleLadd::add_forces() {
   double **f = atom->f, **t = atom->torque;
   for (int i = 0; i < atom->nlocal; i++) {
@@ -235,20 +326,42 @@ double FixLbmCoupleLadd::compute_vector(int n) {
 }
 
 int FixLbmCoupleLadd::pack_reverse_comm(int n, int first, double *buf) {
+  double **a = comm_mode_ == CommMode::kForce ? hforce_ : link_;
+  const int size = comm_mode_ == CommMode::kForce ? 6 : lb::kLinkSums;
   int m = 0;
   for (int i = first; i < first + n; i++)
-    for (int c = 0; c < 6; c++) buf[m++] = hforce_[i][c];
-  return 6;
+    for (int c = 0; c < size; c++) buf[m++] = a[i][c];
+  return size;
 }
 
 void FixLbmCoupleLadd::unpack_reverse_comm(int n, int *list, double *buf) {
+  double **a = comm_mode_ == CommMode::kForce ? hforce_ : link_;
+  const int size = comm_mode_ == CommMode::kForce ? 6 : lb::kLinkSums;
   int m = 0;
   for (int k = 0; k < n; k++)
-    for (int c = 0; c < 6; c++) hforce_[list[k]][c] += buf[m++];
+    for (int c = 0; c < size; c++) a[list[k]][c] += buf[m++];
+}
+
+// the implicit link velocity, owner to ghosts (a velocity: no periodic shift)
+int FixLbmCoupleLadd::pack_comm(int n, int *list, double *buf, int, int *) {
+  int m = 0;
+  for (int k = 0; k < n; k++)
+    for (int c = 0; c < 6; c++) buf[m++] = yb_[list[k]][c];
+  return 6;
+}
+
+void FixLbmCoupleLadd::unpack_comm(int n, int first, double *buf) {
+  int m = 0;
+  for (int i = first; i < first + n; i++)
+    for (int c = 0; c < 6; c++) yb_[i][c] = buf[m++];
 }
 
 void FixLbmCoupleLadd::grow_arrays(int nmax) {
   memory->grow(hforce_, nmax, 6, "lbm/couple/ladd:hforce");
+  if (implicit_) {
+    memory->grow(link_, nmax, fluids::lb::kLinkSums, "lbm/couple/ladd:link");
+    memory->grow(yb_, nmax, 6, "lbm/couple/ladd:yb");
+  }
   for (int i = nmax_; i < nmax; i++)
     for (int c = 0; c < 6; c++) hforce_[i][c] = 0.0;
   nmax_ = nmax;
@@ -270,4 +383,6 @@ int FixLbmCoupleLadd::unpack_exchange(int nlocal, double *buf) {
   return 6;
 }
 
-double FixLbmCoupleLadd::memory_usage() { return static_cast<double>(nmax_) * 6 * sizeof(double); }
+double FixLbmCoupleLadd::memory_usage() {
+  return static_cast<double>(nmax_) * (6 + (implicit_ ? fluids::lb::kLinkSums + 6 : 0)) * sizeof(double);
+}

@@ -39,6 +39,8 @@ class FixLbmCoupleLadd : public Fix {
   int unpack_exchange(int, double *);
   int pack_reverse_comm(int, int, double *);
   void unpack_reverse_comm(int, int *, double *);
+  int pack_comm(int, int *, double *, int, int *);
+  void unpack_comm(int, int, double *);
   double memory_usage();
 
   // Called by fix lbm/fluid inside each LB step (src/core/lb/ladd.h, steps 1 and 3),
@@ -52,6 +54,8 @@ class FixLbmCoupleLadd : public Fix {
  private:
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
   void add_forces();
+  void implicit_velocities(const fluids::lb::Lattice &lat);
+  void check_implicit_order();
 
   char *fluid_id_ = nullptr;
   FixLbmFluid *fluid_ = nullptr;
@@ -64,6 +68,15 @@ class FixLbmCoupleLadd : public Fix {
   double total_[6] = {0, 0, 0, 0, 0, 0};
   double mass_change_ = 0.0;     // fluid mass created by (un)covering, accumulated (script units)
   bool have_forces_ = false;
+
+  // implicit velocity update (keyword implicit): per atom, the summed link sums G0, Z
+  // (fluids::lb::kLinkSums) and the velocity (U, Omega, lattice units) imposed on its links
+  bool implicit_ = false;
+  int implicit_bits_ = 0;        // groups integrated by fix nve/sphere: the grains it applies to
+  std::vector<double> sums_;
+  double **link_ = nullptr;
+  double **yb_ = nullptr;
+  enum class CommMode { kForce, kLinkSums } comm_mode_ = CommMode::kForce;
 };
 
 }  // namespace LAMMPS_NS

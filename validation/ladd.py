@@ -204,14 +204,15 @@ CASES["ladd-torque"] = torque
 SETTLING_TOLERANCE = 0.03  # issue: terminal velocity within 3% of the box's drag correction
 
 
-def settling(ranks=1, R=5, L=32, F0=0.02, rhop=2.0, tau=1.0):
+def settling(ranks=1, R=5, L=32, F0=0.02, rhop=2.0, tau=1.0, implicit=False):
     """A sphere settling through a periodic box under a constant force, the fluid carrying
     the opposite force (in.settling). In the sphere's frame this is the fixed periodic
     array: F0 = (1 - c) 6 pi mu R_h K(c) U_s with U_s = M_f (u_f - U_p)/L^3, the
     superficial slip. Predicts the slip, hence the terminal velocity, from Sangani &
     Acrivos; the moving grain covers and uncovers nodes all along."""
     _, proc, wall = run_liggghts(SCRIPTS / "lb_ladd/in.settling",
-                                 {"L": L, "R": R, "F0": F0, "rhop": rhop, "tau": tau}, ranks=ranks)
+                                 {"L": L, "R": R, "F0": F0, "rhop": rhop, "tau": tau,
+                                  "implicit": "yes" if implicit else "no"}, ranks=ranks)
     rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s*\d+\s+[-+0-9.eE]+\s+[-+0-9.eE]+\s", l)]
     last = np.array([[float(v) for v in r[1:5]] for r in rows[-4:]])  # vz, fluid pz, F_hz, fluid mass
     up = last[:, 0].mean()
@@ -225,7 +226,8 @@ def settling(ranks=1, R=5, L=32, F0=0.02, rhop=2.0, tau=1.0):
     err = slip / slip_exact - 1
     return {"case": "ladd-settling", "passed": bool(abs(err) <= SETTLING_TOLERANCE), "error": abs(err),
             "tolerance": SETTLING_TOLERANCE, "wall_s": round(wall, 2), "ranks": ranks, "resolution": R,
-            "c": c, "terminal_velocity": up, "slip": slip, "slip_expected": slip_exact, "signed_error": err}
+            "c": c, "terminal_velocity": up, "slip": slip, "slip_expected": slip_exact, "signed_error": err,
+            "rho_ratio": rhop, "implicit": implicit}
 
 
 CASES["ladd-settling"] = settling

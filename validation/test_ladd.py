@@ -32,6 +32,23 @@ def test_settling_sphere_reaches_the_box_terminal_velocity():
     assert res["terminal_velocity"] < 0
 
 
+@pytest.mark.parametrize("rhop", [0.5, 0.1])
+def test_light_grain_settles_with_the_implicit_update(rhop):
+    # Below the explicit limit 2.6 dx/R (0.65 at R = 4) the implicit velocity update keeps
+    # the grain stable; the terminal slip is held to the same 3% (issue) as a heavy grain.
+    # Measured at R = 4, L = 24: +0.2% (0.5), -0.7% (0.1); explicit at 0.5 gives -62%.
+    res = ladd.settling(R=4, L=24, rhop=rhop, implicit=True)
+    assert res["passed"], res
+
+
+def test_implicit_update_does_not_depend_on_ranks():
+    """The link sums of a grain split over two ranks meet at its owner: 2 ranks give the
+    terminal velocity of 1 rank to 1e-10."""
+    a = ladd.settling(R=4, L=24, rhop=0.1, implicit=True)
+    b = ladd.settling(R=4, L=24, rhop=0.1, implicit=True, ranks=2)
+    assert abs(a["terminal_velocity"] - b["terminal_velocity"]) <= 1e-10 * abs(a["terminal_velocity"])
+
+
 def test_hydrodynamic_radius_of_trt_does_not_depend_on_tau():
     """The calibration is a function of tau: for TRT with Lambda = 3/16 a constant. Two
     tau values must give the same R_h to 0.005 lattice spacings (measured spread 0.0002)."""
@@ -94,6 +111,11 @@ LB = "fix lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt"
     ("not a lattice fix", 8.0, LB + "\nfix g all gravity 1 vector 0 0 -1\nfix cpl all lbm/couple/ladd g",
      ["Fix lbm/couple/ladd (id cpl)", "'g'", "not lbm/fluid"]),
     ("unknown keyword", 8.0, LB + "\nfix cpl all lbm/couple/ladd lb sticky", ["Fix lbm/couple/ladd (id cpl)", "'sticky'"]),
+    ("implicit value", 8.0, LB + "\nfix cpl all lbm/couple/ladd lb implicit maybe",
+     ["Fix lbm/couple/ladd (id cpl)", "implicit", "'maybe'"]),
+    ("implicit with a force after the lattice", 8.0,
+     LB + "\nfix g all gravity 1 vector 0 0 -1\nfix cpl all lbm/couple/ladd lb implicit yes",
+     ["Fix lbm/couple/ladd (id cpl)", "fix g (gravity)", "before fix lbm/fluid"]),
 ])
 def test_bad_input(tmp_path, what, d, fixes, words):
     (tmp_path / "in.bad").write_text(BAD.format(d=d, fixes=fixes))
@@ -133,10 +155,10 @@ neighbor 1.0 bin
 neigh_modify delay 0
 {walls}
 timestep 1.0
-fix lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt
-fix cpl all lbm/couple/ladd lb
 fix grav all gravity {gred} vector 0 0 -1
 fix move all nve/sphere
+fix lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt
+fix cpl all lbm/couple/ladd lb implicit {implicit}
 compute zc all reduce ave z
 compute vz all reduce ave vz
 thermo_style custom step f_lb[1] f_lb[5] c_zc c_vz
@@ -150,7 +172,7 @@ WALLS = "\n".join(f"fix w{k} all wall/gran model hertz tangential history primit
 
 def hard_run(tmp_path, ranks=1, **kw):
     values = dict(boundary="p p f", L=24, H=48, atoms="create_atoms 1 single 12 12 24 units box", rhop=2.0,
-                  velocity="", walls=WALLS, gred=1e-4, steps=300)
+                  velocity="", walls=WALLS, gred=1e-4, steps=300, implicit="no")
     values.update(kw)
     tmp_path.mkdir(parents=True, exist_ok=True)
     (tmp_path / "in.hard").write_text(HARD.format(**values))
@@ -162,12 +184,12 @@ def hard_run(tmp_path, ranks=1, **kw):
 import re  # noqa: E402
 
 
-@pytest.mark.parametrize("rhop", [0.8, 1.0, 10.0])
-def test_heavy_and_light_grains(tmp_path, rhop):
-    """rho_p/rho_f from 0.8 (R = 4: above the explicit-coupling limit 2.6 dx/R = 0.65) to 10:
-    finite, and the grain moves the way its buoyancy says."""
+@pytest.mark.parametrize("rhop,implicit", [(0.5, "yes"), (0.8, "no"), (1.0, "no"), (10.0, "no"), (10.0, "yes")])
+def test_heavy_and_light_grains(tmp_path, rhop, implicit):
+    """rho_p/rho_f from 0.5 (R = 4: below the explicit-coupling limit 2.6 dx/R = 0.65, so
+    implicit) to 10, between walls: finite, and the grain moves the way its buoyancy says."""
     gred = 2e-4 * (1 - 1 / rhop)  # weight less buoyancy, per unit grain mass
-    proc, rows = hard_run(tmp_path, rhop=rhop, gred=gred, steps=400)
+    proc, rows = hard_run(tmp_path, rhop=rhop, gred=gred, steps=400, implicit=implicit)
     assert proc.returncode == 0 and rows is not None, proc.stdout[-1500:]
     assert np.all(np.isfinite(rows))
     vz = rows[-1, 4]
@@ -180,17 +202,22 @@ def test_heavy_and_light_grains(tmp_path, rhop):
 
 
 def test_too_light_grain_is_refused(tmp_path):
-    """rho_p/rho_f = 0.5 at R = 4 dx is below the stability limit: a clear error, not a NaN."""
-    proc, _ = hard_run(tmp_path, rhop=0.5, gred=-2e-4, steps=50)
+    """rho_p/rho_f = 0.5 at R = 4 dx is below the explicit stability limit, 0.03 below the
+    implicit one (0.2 dx/R = 0.05): clear errors that say what to change, not a NaN."""
+    proc, _ = hard_run(tmp_path / "explicit", rhop=0.5, gred=-2e-4, steps=50)
     line = error_line(proc.stdout)
-    assert line is not None and "too light" in line and "0.65" in line, proc.stdout[-1500:]
+    assert line is not None and "too light" in line and "0.65" in line and "implicit yes" in line, \
+        proc.stdout[-1500:]
+    proc, _ = hard_run(tmp_path / "implicit", rhop=0.03, gred=-2e-4, steps=50, implicit="yes")
+    line = error_line(proc.stdout)
+    assert line is not None and "too light even for the implicit" in line and "0.05" in line, proc.stdout[-1500:]
 
 
 def test_fast_grain_trips_the_guard(tmp_path):
     """A grain at lattice speed 0.4 (Mach 0.69, above machmax 0.3): stopped with its speed."""
     proc, _ = run_liggghts_text(tmp_path, HARD.format(boundary="p p p", L=24, H=24, atoms="create_atoms 1 single 12 12 12 units box",
                                                       rhop=5.0, velocity="velocity all set 0.4 0 0", walls="", gred=0.0,
-                                                      steps=300))
+                                                      steps=300, implicit="no"))
     line = error_line(proc.stdout)
     assert line is not None and "Mach 0.693" in line, proc.stdout[-1500:]
 

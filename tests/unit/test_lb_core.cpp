@@ -175,6 +175,59 @@ TEST(Ladd, RestingAndMovingGrainInFluidAtRest) {
   EXPECT_NEAR(ex2.force[2], 0.0, 1e-14);
 }
 
+// The exchange is linear in the grain's velocity: bounce() with any (U, Omega) gives
+// G0 - Z Y from link_sums() to round-off, so the implicit velocity that solves
+// (M + theta Z) Y = M Y_now + theta (G_other + G0) makes the grain's update and the
+// fluid's momentum loss one and the same force.
+TEST(Ladd, LinkSumsGiveTheExchangeAndTheImplicitVelocity) {
+  Lattice lat(16, 16, 16);
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<double> noise(-0.002, 0.002);
+  LaddCoupling ladd;
+  std::vector<LbParticle> parts{LbParticle{{7.3, 7.6, 7.9}, {0, 0, 0}, {0, 0, 0}, 4.0, 1}};
+  ParticleExchange ex;
+  ladd.map(lat, parts, ex);  // covers nodes of an empty lattice: no momentum exchanged yet
+  for (int q = 0; q < Q; q++)
+    for (std::size_t s = 0; s < lat.size(); s++) lat.f(q)[s] = lat.solid[s] ? 0.0 : kW[q] + noise(rng) * kW[q];
+  std::vector<double> sums;
+  ladd.link_sums(lat, parts, sums);
+  const double y[6] = {0.01, -0.004, 0.002, 0.001, 0.0005, -0.002};
+  for (int d = 0; d < 3; d++) {
+    parts[0].v[d] = y[d];
+    parts[0].omega[d] = y[3 + d];
+  }
+  Lattice copy = lat;  // bounce() writes populations; the check below reads none
+  ladd.bounce(copy, parts, ex);
+  // Z Y from the upper triangle
+  double zy[6] = {0, 0, 0, 0, 0, 0};
+  const double *z = &sums[6];
+  for (int d = 0; d < 6; d++)
+    for (int e = d; e < 6; e++, z++) {
+      zy[d] += *z * y[e];
+      if (e != d) zy[e] += *z * y[d];
+    }
+  for (int d = 0; d < 3; d++) {
+    EXPECT_NEAR(ex.force[d], sums[d] - zy[d], 1e-13);
+    EXPECT_NEAR(ex.torque[d], sums[3 + d] - zy[3 + d], 1e-12);
+  }
+  // the solve: residual of (M + theta Z) Y = M Y_now + theta (G_other + G0)
+  const double m = 30.0, inertia = 0.4 * m * 16.0, theta = 0.5;
+  const double now[6] = {0.003, 0, -0.001, 0, 0.0002, 0}, other[6] = {0.01, 0.02, -0.03, 0.1, 0, -0.05};
+  double yi[6];
+  implicit_velocity(sums.data(), m, inertia, theta, now, other, yi);
+  double zyi[6] = {0, 0, 0, 0, 0, 0};
+  z = &sums[6];
+  for (int d = 0; d < 6; d++)
+    for (int e = d; e < 6; e++, z++) {
+      zyi[d] += *z * yi[e];
+      if (e != d) zyi[e] += *z * yi[d];
+    }
+  for (int d = 0; d < 6; d++) {
+    const double mm = d < 3 ? m : inertia;
+    EXPECT_NEAR(mm * yi[d] + theta * zyi[d], mm * now[d] + theta * (other[d] + sums[d]), 1e-12);
+  }
+}
+
 // Lubrication: the squeeze term is the leading 6 pi mu beta^2 U/h minus its value at the
 // cutoff, zero beyond it, constant below hmin; the wall is the a2 -> infinity limit.
 TEST(Lubrication, SqueezeShearWallAndCutoffs) {

@@ -162,25 +162,93 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
   for (std::size_t s : covered_) prev_id_[s] = particles[owner_[s]].id;
 }
 
-void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles, ParticleExchange &ex) const {
+// a covered node deeper than sqrt(2) (the longest D3Q19 link) below the surface has
+// only covered neighbours
+void LaddCoupling::surface_nodes(const Lattice &lat, const LbParticle &P, std::size_t p, std::vector<int> &out) const {
   const int sx = lat.stride(1), sxy = lat.stride(2);
+  const double deep = P.r > std::sqrt(2.0) ? (P.r - std::sqrt(2.0)) * (P.r - std::sqrt(2.0)) : -1.0;
+  out.clear();
+  for (std::size_t s : nodes_of_[p]) {
+    const long t = static_cast<long>(s);
+    const int k = static_cast<int>(t / sxy) - 1, j = static_cast<int>((t % sxy) / sx) - 1,
+              i = static_cast<int>(t % sx) - 1;
+    const double d2 = (i - P.x[0]) * (i - P.x[0]) + (j - P.x[1]) * (j - P.x[1]) + (k - P.x[2]) * (k - P.x[2]);
+    if (d2 < deep) continue;
+    out.push_back(i);
+    out.push_back(j);
+    out.push_back(k);
+  }
+}
+
+void LaddCoupling::link_sums(const Lattice &lat, const std::vector<LbParticle> &particles,
+                             std::vector<double> &sums) const {
+  sums.assign(kLinkSums * particles.size(), 0.0);
+  std::vector<int> surface;
+  for (std::size_t p = 0; p < particles.size(); p++) {
+    const LbParticle &P = particles[p];
+    surface_nodes(lat, P, p, surface);
+    double *out = &sums[kLinkSums * p];
+    for (int q = 1; q < Q; q++) {
+      const double *fq = lat.f(q);
+      const std::ptrdiff_t off = lat.offset(q);
+      const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2], w6 = 6.0 * kW[q], w2 = 2.0 * kW[q];
+      for (std::size_t m = 0; m < surface.size(); m += 3) {
+        const int i = surface[m], j = surface[m + 1], k = surface[m + 2];
+        const int xi = i - kC[q][0], xj = j - kC[q][1], xk = k - kC[q][2];
+        if (!owned(lat, xi, xj, xk)) continue;
+        const std::size_t x = lat.index(i, j, k) - off;
+        if (lat.solid[x]) continue;
+        const double r[3] = {xi + 0.5 * cx - P.x[0], xj + 0.5 * cy - P.x[1], xk + 0.5 * cz - P.x[2]};
+        const double g[6] = {cx, cy, cz, r[1] * cz - r[2] * cy, r[2] * cx - r[0] * cz, r[0] * cy - r[1] * cx};
+        const double a = 2.0 * fq[x] - w2;
+        for (int d = 0; d < 6; d++) out[d] += a * g[d];
+        double *z = out + 6;
+        for (int d = 0; d < 6; d++)
+          for (int e = d; e < 6; e++) *z++ += w6 * g[d] * g[e];
+      }
+    }
+  }
+}
+
+void implicit_velocity(const double *sums, double mass, double inertia, double theta, const double y_now[6],
+                       const double g_other[6], double y[6]) {
+  double a[6][6], b[6];
+  const double *z = sums + 6;
+  for (int d = 0; d < 6; d++)
+    for (int e = d; e < 6; e++) a[d][e] = a[e][d] = theta * *z++;
+  for (int d = 0; d < 6; d++) {
+    const double m = d < 3 ? mass : inertia;
+    a[d][d] += m;
+    b[d] = m * y_now[d] + theta * (g_other[d] + sums[d]);
+  }
+  // Cholesky a = L L^T in place (lower triangle), then two triangular solves
+  for (int j = 0; j < 6; j++) {
+    double s = a[j][j];
+    for (int k = 0; k < j; k++) s -= a[j][k] * a[j][k];
+    a[j][j] = std::sqrt(s);
+    for (int i = j + 1; i < 6; i++) {
+      double t = a[i][j];
+      for (int k = 0; k < j; k++) t -= a[i][k] * a[j][k];
+      a[i][j] = t / a[j][j];
+    }
+  }
+  for (int i = 0; i < 6; i++) {
+    double t = b[i];
+    for (int k = 0; k < i; k++) t -= a[i][k] * y[k];
+    y[i] = t / a[i][i];
+  }
+  for (int i = 5; i >= 0; i--) {
+    double t = y[i];
+    for (int k = i + 1; k < 6; k++) t -= a[k][i] * y[k];
+    y[i] = t / a[i][i];
+  }
+}
+
+void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles, ParticleExchange &ex) const {
   std::vector<int> surface;  // (i, j, k) of the covered nodes near the surface, 3 ints each
   for (std::size_t p = 0; p < particles.size(); p++) {
     const LbParticle &P = particles[p];
-    // a covered node deeper than sqrt(2) (the longest D3Q19 link) below the surface has
-    // only covered neighbours
-    const double deep = P.r > std::sqrt(2.0) ? (P.r - std::sqrt(2.0)) * (P.r - std::sqrt(2.0)) : -1.0;
-    surface.clear();
-    for (std::size_t s : nodes_of_[p]) {
-      const long t = static_cast<long>(s);
-      const int k = static_cast<int>(t / sxy) - 1, j = static_cast<int>((t % sxy) / sx) - 1,
-                i = static_cast<int>(t % sx) - 1;
-      const double d2 = (i - P.x[0]) * (i - P.x[0]) + (j - P.x[1]) * (j - P.x[1]) + (k - P.x[2]) * (k - P.x[2]);
-      if (d2 < deep) continue;
-      surface.push_back(i);
-      surface.push_back(j);
-      surface.push_back(k);
-    }
+    surface_nodes(lat, P, p, surface);
     double F[3] = {0, 0, 0}, T[3] = {0, 0, 0};
     // direction outer, nodes inner: each population array is walked over the grain's
     // small neighbourhood in turn (locality), instead of all 19 arrays per node

@@ -12,7 +12,13 @@
       f_ibar(x) <- f_i(x) - 6 w_i rho0 (c_i . u_b), u_b = U + Omega x (x_b - X),
       x_b = x + c_i/2, rho0 = 1, and the particle receives [2 (f_i(x) - w_i) - 6 w_i (c_i . u_b)] c_i
       (the reference pressure taken out: the w_i terms cancel on closed surfaces and keep
-      the background pressure off incompletely wetted grains) and the torque (x_b - X) x dF. */
+      the background pressure off incompletely wetted grains) and the torque (x_b - X) x dF.
+
+   The exchange is linear in the grain's velocity Y = (U, Omega): G = G0 - Z Y, with
+   G0 = sum (2 f_i - 2 w_i) g_i, Z = sum 6 w_i g_i g_i^T, g_i = (c_i, (x_b - X) x c_i).
+   link_sums() returns G0 and Z before bounce(), for the implicit velocity update of
+   light grains (Nguyen & Ladd 2002): implicit_velocity() solves for the velocity that
+   bounce() should then impose. */
 #ifndef FLUIDS_CORE_LB_LADD_H
 #define FLUIDS_CORE_LB_LADD_H
 
@@ -38,6 +44,16 @@ struct ParticleExchange {
   double mass_change = 0.0;    // fluid mass created (+) or removed (-) by (un)covering
 };
 
+// Per particle, 6 + 21 numbers: G0 (force, torque) and the upper triangle of Z, row by row.
+constexpr int kLinkSums = 27;
+
+// Velocity (U, Omega) that a grain has at the middle of the coming interval theta*2 when its
+// hydrodynamic force follows it implicitly: (M + theta Z) Y = M Y_now + theta (G_other + G0),
+// M = diag(m, m, m, I, I, I) (lattice units throughout). M + theta Z is symmetric positive
+// definite (Z is a sum of g g^T), so a Cholesky solve; sums points at kLinkSums numbers.
+void implicit_velocity(const double *sums, double mass, double inertia, double theta, const double y_now[6],
+                       const double g_other[6], double y[6]);
+
 // Hydrodynamic radius of a mapped sphere, R_h = R + delta (lattice spacings), calibrated
 // against Sangani & Acrivos's periodic-array drag (validation/ladd.py, docs/validation.md):
 // TRT with Lambda = 3/16 puts the surface at a viscosity-independent place, delta = 0.0631;
@@ -62,6 +78,9 @@ class LaddCoupling {
     exchange(lat, particles, ex);
   }
   void bounce(Lattice &lat, const std::vector<LbParticle> &particles, ParticleExchange &ex) const;
+  // G0 and Z of every particle's links in this block (before bounce(), which the
+  // velocities they give then go to): kLinkSums numbers per particle, into sums
+  void link_sums(const Lattice &lat, const std::vector<LbParticle> &particles, std::vector<double> &sums) const;
 
   // Index of the particle covering storage node s, or -1.
   int owner(std::size_t s) const { return s < owner_.size() ? owner_[s] : -1; }
@@ -75,6 +94,9 @@ class LaddCoupling {
   // these lists, never a pass over the whole lattice
   std::vector<std::size_t> covered_, covered_prev_;
   std::vector<std::vector<std::size_t>> nodes_of_;  // per particle, its covered nodes
+
+  // (i, j, k) of particle p's covered nodes that can have fluid links, 3 ints each
+  void surface_nodes(const Lattice &lat, const LbParticle &P, std::size_t p, std::vector<int> &out) const;
 };
 
 }  // namespace fluids::lb

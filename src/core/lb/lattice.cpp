@@ -15,4 +15,17 @@ void Lattice::resize(int nx, int ny, int nz) {
   solid.assign(total_, 0);
 }
 
+Lattice &Lattice::operator=(const Lattice &o) {
+  if (this == &o) return *this;
+  for (int d = 0; d < 3; d++) n_[d] = o.n_[d];
+  sx_ = o.sx_;
+  sy_ = o.sy_;
+  total_ = o.total_;
+  storage_ = o.storage_;
+  solid = o.solid;
+  cur_ = storage_.data() + (o.cur_ - o.storage_.data());
+  next_ = storage_.data() + (o.next_ - o.storage_.data());
+  return *this;
+}
+
 }  // namespace fluids::lb

@@ -19,6 +19,9 @@ class Lattice {
  public:
   Lattice() = default;
   Lattice(int nx, int ny, int nz) { resize(nx, ny, nz); }
+  // deep copies: the population pointers are rebound to the copy's own storage
+  Lattice(const Lattice &o) { *this = o; }
+  Lattice &operator=(const Lattice &o);
   void resize(int nx, int ny, int nz);
 
   int nx() const { return n_[0]; }

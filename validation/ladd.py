@@ -230,4 +230,52 @@ def settling(ranks=1, R=5, L=32, F0=0.02, rhop=2.0, tau=1.0, implicit=False):
             "rho_ratio": rhop, "implicit": implicit}
 
 
-CASES["ladd-settling"] = settling
+CASES["ladd-settling-periodic"] = settling
+
+
+def k_tube_axis(lam):
+    """Wall correction of a sphere moving along the axis of a long tube with the fluid at rest
+    far away (Bohlin 1960; Happel & Brenner eq. 7-4.28), good to lam ~ 0.6."""
+    return 1.0 / (1 - 2.10444 * lam + 2.08877 * lam ** 3 - 0.94813 * lam ** 5 - 1.372 * lam ** 6
+                  + 3.87 * lam ** 8 - 4.19 * lam ** 10)
+
+
+def tube_radius(Rc, tau, ranks=1):
+    """Hydrodynamic radius of the staircased tube of in.settling_tube, from Poiseuille flow:
+    Q = pi g Rc^4/(8 nu), Q = total momentum / length (lattice density 1)."""
+    g, H = 1e-6, 4
+    nu = (tau - 0.5) / 3
+    _, proc, _ = run_liggghts(SCRIPTS / "lb_ladd/in.settling_tube",
+                              {"poiseuille": 1, "Rc": Rc, "H": H, "tau": tau, "g": g,
+                               "nsteps": round(4 * Rc * Rc / nu)}, ranks=ranks)
+    rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s*\d+\s+[-+0-9.eE]+\s+[-+0-9.eE]+\s*$", l)]
+    q = float(rows[-1][2]) / H
+    return (8 * nu * q / (math.pi * g)) ** 0.25
+
+
+def settling_tube(ranks=2, R=4, Rc=24, H=96, F0=0.04, rhop=2.0, tau=1.5, implicit=False):
+    """ladd-settling: a sphere settling along the axis of a closed tube (in.settling_tube).
+    Terminal velocity U = F0/(6 pi mu R_h K(lam)), lam = R_h/Rc_h, against the displacement
+    rate over the last three quarters of the run (the velocity itself flickers by about 1%
+    as nodes are covered and uncovered). Rc_h is the tube's own hydrodynamic radius."""
+    rc = tube_radius(Rc, tau)
+    _, proc, wall = run_liggghts(SCRIPTS / "lb_ladd/in.settling_tube",
+                                 {"R": R, "Rc": Rc, "H": H, "F0": F0, "rhop": rhop, "tau": tau,
+                                  "implicit": "yes" if implicit else "no"}, ranks=ranks)
+    rows = np.array([[float(v) for v in l.split()[:5]] for l in proc.stdout.splitlines()
+                     if re.match(r"^\s*\d+\s+[-+0-9.eE]+\s+[-+0-9.eE]+\s+[-+0-9.eE]+\s+[-+0-9.eE]+\s*$", l)])
+    start = rows[np.searchsorted(rows[:, 0], rows[-1, 0] / 4)]
+    u = -(rows[-1, 2] - start[2]) / (rows[-1, 0] - start[0])
+    rh = R + delta(tau)
+    lam = rh / rc
+    mu = (tau - 0.5) / 3
+    u_exact = F0 / (6 * math.pi * mu * rh * k_tube_axis(lam))
+    err = u / u_exact - 1
+    return {"case": "ladd-settling", "passed": bool(abs(err) <= SETTLING_TOLERANCE), "error": abs(err),
+            "tolerance": SETTLING_TOLERANCE, "wall_s": round(wall, 2), "ranks": ranks, "resolution": R,
+            "tube_radius": rc, "lambda": lam, "wall_factor": k_tube_axis(lam), "terminal_velocity": u,
+            "terminal_velocity_expected": u_exact, "signed_error": err,
+            "reynolds": 2 * rh * u / mu, "travel": start[2] - rows[-1, 2], "rho_ratio": rhop, "implicit": implicit}
+
+
+CASES["ladd-settling"] = settling_tube

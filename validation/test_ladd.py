@@ -24,7 +24,16 @@ def test_drag_and_torque_full_sets():
     assert ladd.torque(full=True)["passed"]
 
 
-def test_settling_sphere_reaches_the_box_terminal_velocity():
+@pytest.mark.parametrize("rhop,implicit", [(2.0, False), (0.5, True)])
+def test_settling_in_a_closed_tube(rhop, implicit):
+    # within 3% (issue) of Stokes drag with the tube's wall correction (Bohlin), lambda = 0.17,
+    # the tube radius from its own Poiseuille flow; measured +0.17% for both, Re = 0.025
+    res = ladd.settling_tube(rhop=rhop, implicit=implicit)
+    assert res["passed"], res
+    assert res["travel"] > 2  # it moved: nodes were covered and uncovered all along
+
+
+def test_settling_sphere_reaches_the_periodic_box_terminal_velocity():
     # within 3% (issue) of the slip that the periodic box's drag correction predicts;
     # measured 0.2% at R = 5, L = 32 with the grain covering and uncovering nodes throughout
     res = ladd.settling()

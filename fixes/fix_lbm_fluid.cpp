@@ -316,9 +316,13 @@ void FixLbmFluid::lb_step() {
     if (particles_->map_particles(lat_)) halo_.exchange(lat_, false, grid_, true);
     particles_->refill_nodes(lat_);
   }
+  const double t1 = MPI_Wtime();
   halo_.exchange(lat_, false, grid_);
   lb::bounce_back(lat_, links_);
+  const double t2 = MPI_Wtime();
   if (particles_) particles_->bounce(lat_);
+  const double t3 = MPI_Wtime();
+  grain_seconds_ += (t1 - t0) + (t3 - t2);
   step_fn_(lat_, params_);
   lat_.swap();
   lb_seconds_ += MPI_Wtime() - t0;
@@ -453,20 +457,27 @@ void FixLbmFluid::write_vtk() {
 
 void FixLbmFluid::post_run() {
   if (lb_steps_ % guard_every_ != 0) guard(false);  // the last steps were not checked yet
-  double t = 0.0;
+  double t = 0.0, tg = 0.0;
   MPI_Allreduce(&lb_seconds_, &t, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&grain_seconds_, &tg, 1, MPI_DOUBLE, MPI_MAX, world);
   if (comm->me == 0 && lb_steps_ > 0 && t > 0.0) {
     const double nodes = static_cast<double>(N_[0]) * N_[1] * N_[2];
-    char msg[512];
-    snprintf(msg, sizeof(msg),
-             "Fix lbm/fluid (id %s): %lld LB steps on %d x %d x %d nodes, %.2f MLUPS (%.3f s), %.0f bytes per node\n",
-             id, static_cast<long long>(lb_steps_), N_[0], N_[1], N_[2], nodes * lb_steps_ / t * 1e-6, t,
-             static_cast<double>(lat_.bytes()) / lat_.size());
+    char msg[640];
+    int n = snprintf(msg, sizeof(msg),
+                     "Fix lbm/fluid (id %s): %lld LB steps on %d x %d x %d nodes, %.2f MLUPS (%.3f s), %.0f bytes per node\n",
+                     id, static_cast<long long>(lb_steps_), N_[0], N_[1], N_[2], nodes * lb_steps_ / t * 1e-6, t,
+                     static_cast<double>(lat_.bytes()) / lat_.size());
+    // the grains' share, measured in the same steps: robust to a busy machine
+    if (particles_ && n > 0 && n < static_cast<int>(sizeof(msg)) && t > tg)
+      snprintf(msg + n, sizeof(msg) - n,
+               "Fix lbm/fluid (id %s): grain coupling %.3f s, %.1f%% on top of the fluid step (slowest rank)\n", id,
+               tg, 100.0 * tg / (t - tg));
     if (screen) fputs(msg, screen);
     if (logfile) fputs(msg, logfile);
   }
   lb_steps_ = 0;
   lb_seconds_ = 0.0;
+  grain_seconds_ = 0.0;
 }
 
 // --- restart: the lattice goes to a side file (MPI-IO, decomposition independent);

@@ -103,6 +103,7 @@ class FixLbmFluid : public Fix {
   class FixLbmCoupleLadd *particles_ = nullptr;
   bigint lb_steps_ = 0;
   double lb_seconds_ = 0.0;
+  double grain_seconds_ = 0.0;  // of lb_seconds_: mapping, refill, particle bounce-back
 };
 
 }  // namespace LAMMPS_NS

@@ -34,6 +34,7 @@ def throughput(script, variables):
 
 
 MLUPS = re.compile(r"Fix lbm/fluid \(id \w+\): \d+ LB steps on .* nodes, ([0-9.]+) MLUPS .*, ([0-9.]+) bytes per node")
+GRAIN_SHARE = re.compile(r"grain coupling [0-9.]+ s, ([0-9.]+)% on top")
 
 
 def lb_mlups(n, steps, ranks, collision="bgk"):
@@ -82,21 +83,26 @@ def lb_bench(n, steps, repeat):
 def ladd_overhead(repeat, steps=200, n=72):
     """Cost of resolved grains: LB step time with coupled grains over the same box without
     coupling. One box size for all solid fractions (5, 9, 16, 25%: k^3 grains of radius 4 on a
-    cubic lattice of spacing n/k), so that cache effects do not differ between them."""
+    cubic lattice of spacing n/k), so that cache effects do not differ between them. Also the
+    grains' share timed inside the coupled run itself (fix lbm/fluid's 'grain coupling' line),
+    which a busy machine disturbs far less than two separate runs."""
     for k in (4, 5, 6, 7):
         s = n / k
-        pure, coupled = [], []
+        pure, coupled, in_run = [], [], []
         for _ in range(repeat):
             for couple, out in ((0, pure), (1, coupled)):
                 _, proc, _ = run_liggghts(SCRIPTS / "bench" / "in.ladd_box",
                                           {"n": n, "s": s, "couple": couple, "steps": steps}, timeout=1800)
                 out.append(float(MLUPS.search(proc.stdout).group(1)))
+                if couple:
+                    in_run.append(float(GRAIN_SHARE.search(proc.stdout).group(1)) / 100)
         mp, mc = statistics.median(pure), statistics.median(coupled)
         phi = 4 / 3 * 3.14159265 * 64 / s ** 3
         print(json.dumps({"bench": f"ladd_overhead_phi_{phi:.2f}", "unit": "MLUPS", "nodes": f"{n}^3",
                           "grains": k ** 3, "solid_fraction": round(phi, 3),
                           "ours_coupled": round(mc, 2), "peer_pure_fluid": round(mp, 2),
-                          "overhead": round(mp / mc - 1, 3), "goal_overhead_at_10pct": 0.25, "runs": repeat}),
+                          "overhead": round(mp / mc - 1, 3), "overhead_in_run": round(statistics.median(in_run), 3),
+                          "goal_overhead_at_10pct": 0.25, "runs": repeat}),
               flush=True)
 
 

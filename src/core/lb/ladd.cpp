@@ -8,6 +8,7 @@
 namespace fluids::lb {
 
 namespace {
+constexpr std::size_t kPrefetch = 16;  // links ahead: enough misses in flight to cover the latency
 // node range of a particle's bounding box, clipped to owned + halo
 void bounds(const Lattice &lat, const LbParticle &p, int lo[3], int hi[3]) {
   for (int d = 0; d < 3; d++) {
@@ -162,50 +163,64 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
   for (std::size_t s : covered_) prev_id_[s] = particles[owner_[s]].id;
 }
 
-// a covered node deeper than sqrt(2) (the longest D3Q19 link) below the surface has
-// only covered neighbours
-void LaddCoupling::surface_nodes(const Lattice &lat, const LbParticle &P, std::size_t p, std::vector<int> &out) const {
+// The fluid links of particle p: from an owned fluid node x into one of its covered
+// nodes s = x + c_q. Only covered nodes within sqrt(2) (the longest D3Q19 link) of the
+// surface can have one. Collected first, from the solid flags alone (one byte per node,
+// cache resident), so that the loops over links that read and write populations run
+// without unpredictable branches and keep many cache misses in flight.
+void LaddCoupling::collect_links(const Lattice &lat, const LbParticle &P, std::size_t p,
+                                 std::vector<Link> &links) const {
   const int sx = lat.stride(1), sxy = lat.stride(2);
   const double deep = P.r > std::sqrt(2.0) ? (P.r - std::sqrt(2.0)) * (P.r - std::sqrt(2.0)) : -1.0;
-  out.clear();
+  surface_.clear();
   for (std::size_t s : nodes_of_[p]) {
     const long t = static_cast<long>(s);
     const int k = static_cast<int>(t / sxy) - 1, j = static_cast<int>((t % sxy) / sx) - 1,
               i = static_cast<int>(t % sx) - 1;
     const double d2 = (i - P.x[0]) * (i - P.x[0]) + (j - P.x[1]) * (j - P.x[1]) + (k - P.x[2]) * (k - P.x[2]);
     if (d2 < deep) continue;
-    out.push_back(i);
-    out.push_back(j);
-    out.push_back(k);
+    // a node of the block's interior has all its neighbours owned
+    const bool interior = i > 0 && j > 0 && k > 0 && i < lat.nx() - 1 && j < lat.ny() - 1 && k < lat.nz() - 1;
+    surface_.push_back(SurfaceNode{s, i, j, k, interior});
+  }
+  // direction outer, nodes inner: the links of one direction walk one population array
+  // over the grain's neighbourhood in storage order (cache lines shared along rows)
+  links.clear();
+  for (int q = 1; q < Q; q++) {
+    const std::ptrdiff_t off = lat.offset(q);
+    for (const SurfaceNode &n : surface_) {
+      const std::size_t x = n.s - off;
+      if (lat.solid[x]) continue;
+      const int xi = n.i - kC[q][0], xj = n.j - kC[q][1], xk = n.k - kC[q][2];
+      if (!n.interior && !owned(lat, xi, xj, xk)) continue;
+      // fields written in place: a temporary Link built on the stack and copied as a
+      // vector stalled on store forwarding (half the cost of this function)
+      Link &l = links.emplace_back();
+      l.x = x;
+      l.s = n.s;
+      l.q = q;
+      l.r[0] = xi + 0.5 * kC[q][0] - P.x[0];
+      l.r[1] = xj + 0.5 * kC[q][1] - P.x[1];
+      l.r[2] = xk + 0.5 * kC[q][2] - P.x[2];
+    }
   }
 }
 
 void LaddCoupling::link_sums(const Lattice &lat, const std::vector<LbParticle> &particles,
                              std::vector<double> &sums) const {
   sums.assign(kLinkSums * particles.size(), 0.0);
-  std::vector<int> surface;
   for (std::size_t p = 0; p < particles.size(); p++) {
-    const LbParticle &P = particles[p];
-    surface_nodes(lat, P, p, surface);
+    collect_links(lat, particles[p], p, links_);
     double *out = &sums[kLinkSums * p];
-    for (int q = 1; q < Q; q++) {
-      const double *fq = lat.f(q);
-      const std::ptrdiff_t off = lat.offset(q);
-      const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2], w6 = 6.0 * kW[q], w2 = 2.0 * kW[q];
-      for (std::size_t m = 0; m < surface.size(); m += 3) {
-        const int i = surface[m], j = surface[m + 1], k = surface[m + 2];
-        const int xi = i - kC[q][0], xj = j - kC[q][1], xk = k - kC[q][2];
-        if (!owned(lat, xi, xj, xk)) continue;
-        const std::size_t x = lat.index(i, j, k) - off;
-        if (lat.solid[x]) continue;
-        const double r[3] = {xi + 0.5 * cx - P.x[0], xj + 0.5 * cy - P.x[1], xk + 0.5 * cz - P.x[2]};
-        const double g[6] = {cx, cy, cz, r[1] * cz - r[2] * cy, r[2] * cx - r[0] * cz, r[0] * cy - r[1] * cx};
-        const double a = 2.0 * fq[x] - w2;
-        for (int d = 0; d < 6; d++) out[d] += a * g[d];
-        double *z = out + 6;
-        for (int d = 0; d < 6; d++)
-          for (int e = d; e < 6; e++) *z++ += w6 * g[d] * g[e];
-      }
+    for (const Link &l : links_) {
+      const double cx = kC[l.q][0], cy = kC[l.q][1], cz = kC[l.q][2];
+      const double *r = l.r;
+      const double g[6] = {cx, cy, cz, r[1] * cz - r[2] * cy, r[2] * cx - r[0] * cz, r[0] * cy - r[1] * cx};
+      const double a = 2.0 * (lat.f(l.q)[l.x] - kW[l.q]), w6 = 6.0 * kW[l.q];
+      for (int d = 0; d < 6; d++) out[d] += a * g[d];
+      double *z = out + 6;
+      for (int d = 0; d < 6; d++)
+        for (int e = d; e < 6; e++) *z++ += w6 * g[d] * g[e];
     }
   }
 }
@@ -245,48 +260,44 @@ void implicit_velocity(const double *sums, double mass, double inertia, double t
 }
 
 void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles, ParticleExchange &ex) const {
-  std::vector<int> surface;  // (i, j, k) of the covered nodes near the surface, 3 ints each
   for (std::size_t p = 0; p < particles.size(); p++) {
     const LbParticle &P = particles[p];
-    surface_nodes(lat, P, p, surface);
+    collect_links(lat, P, p, links_);
     double F[3] = {0, 0, 0}, T[3] = {0, 0, 0};
-    // direction outer, nodes inner: each population array is walked over the grain's
-    // small neighbourhood in turn (locality), instead of all 19 arrays per node
-    for (int q = 1; q < Q; q++) {
-      const double *fq = lat.f(q);
-      double *fo = lat.f(kOpposite[q]);
-      const std::ptrdiff_t off = lat.offset(q);
-      const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2], w6 = 6.0 * kW[q], w2 = 2.0 * kW[q];
-      for (std::size_t m = 0; m < surface.size(); m += 3) {
-        const int i = surface[m], j = surface[m + 1], k = surface[m + 2];
-        // link x -> s with x = s - c_q an owned fluid node; direction q points into s
-        const int xi = i - kC[q][0], xj = j - kC[q][1], xk = k - kC[q][2];
-        if (!owned(lat, xi, xj, xk)) continue;
-        const std::size_t s = lat.index(i, j, k);
-        const std::size_t x = s - off;
-        if (lat.solid[x]) continue;
-        const double xb[3] = {xi + 0.5 * cx, xj + 0.5 * cy, xk + 0.5 * cz};
-        double ub[3];
-        boundary_velocity(P, xb, ub);
-        // Ladd (1994): the moving-surface term with the mean density rho0 = 1 (the local
-        // density would differ by O(Ma^2) and cost 19 loads per link)
-        const double corr = w6 * (cx * ub[0] + cy * ub[1] + cz * ub[2]);
-        const double fi = fq[x];
-        fo[s] = fi - corr;
-        // The reference pressure (w_q per link, rho0 = 1) is taken out of the exchanged
-        // momentum: over a closed surface these terms cancel exactly (every lattice line
-        // enters and leaves the grain), but where the surface is not closed (a grain
-        // touching a wall or another grain) they would press the grain into the contact.
-        const double dF = 2.0 * fi - w2 - corr;
-        const double f[3] = {dF * cx, dF * cy, dF * cz};
-        const double r[3] = {xb[0] - P.x[0], xb[1] - P.x[1], xb[2] - P.x[2]};
-        F[0] += f[0];
-        F[1] += f[1];
-        F[2] += f[2];
-        T[0] += r[1] * f[2] - r[2] * f[1];
-        T[1] += r[2] * f[0] - r[0] * f[2];
-        T[2] += r[0] * f[1] - r[1] * f[0];
+    const std::size_t nl = links_.size();
+    for (std::size_t m = 0; m < nl; m++) {
+      const Link &l = links_[m];
+      // the populations at the fluid nodes are cold (the last sweep went through the
+      // whole lattice): ask for them well ahead
+      if (m + kPrefetch < nl) {
+        const Link &a = links_[m + kPrefetch];
+        __builtin_prefetch(lat.f(a.q) + a.x, 0);
+        __builtin_prefetch(lat.f(kOpposite[a.q]) + a.s, 1);
       }
+      const int q = l.q;
+      const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2];
+      const double *r = l.r;
+      // u_b = U + Omega x (x_b - X)
+      const double ub[3] = {P.v[0] + P.omega[1] * r[2] - P.omega[2] * r[1],
+                            P.v[1] + P.omega[2] * r[0] - P.omega[0] * r[2],
+                            P.v[2] + P.omega[0] * r[1] - P.omega[1] * r[0]};
+      // Ladd (1994): the moving-surface term with the mean density rho0 = 1 (the local
+      // density would differ by O(Ma^2) and cost 19 loads per link)
+      const double corr = 6.0 * kW[q] * (cx * ub[0] + cy * ub[1] + cz * ub[2]);
+      const double fi = lat.f(q)[l.x];
+      lat.f(kOpposite[q])[l.s] = fi - corr;
+      // The reference pressure (w_q per link, rho0 = 1) is taken out of the exchanged
+      // momentum: over a closed surface these terms cancel exactly (every lattice line
+      // enters and leaves the grain), but where the surface is not closed (a grain
+      // touching a wall or another grain) they would press the grain into the contact.
+      const double dF = 2.0 * (fi - kW[q]) - corr;
+      const double f[3] = {dF * cx, dF * cy, dF * cz};
+      F[0] += f[0];
+      F[1] += f[1];
+      F[2] += f[2];
+      T[0] += r[1] * f[2] - r[2] * f[1];
+      T[1] += r[2] * f[0] - r[0] * f[2];
+      T[2] += r[0] * f[1] - r[1] * f[0];
     }
     for (int d = 0; d < 3; d++) {
       ex.force[3 * p + d] += F[d];

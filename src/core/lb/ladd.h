@@ -95,8 +95,21 @@ class LaddCoupling {
   std::vector<std::size_t> covered_, covered_prev_;
   std::vector<std::vector<std::size_t>> nodes_of_;  // per particle, its covered nodes
 
-  // (i, j, k) of particle p's covered nodes that can have fluid links, 3 ints each
-  void surface_nodes(const Lattice &lat, const LbParticle &P, std::size_t p, std::vector<int> &out) const;
+  // a link from fluid node x (storage index) into covered node s along direction q, and
+  // x_b - X, its midpoint relative to the particle's centre
+  struct Link {
+    std::size_t x, s;
+    int q;
+    double r[3];
+  };
+  void collect_links(const Lattice &lat, const LbParticle &P, std::size_t p, std::vector<Link> &links) const;
+  struct SurfaceNode {
+    std::size_t s;
+    int i, j, k;
+    bool interior;  // all neighbours owned
+  };
+  mutable std::vector<Link> links_;  // scratch: one particle's links at a time
+  mutable std::vector<SurfaceNode> surface_;
 };
 
 }  // namespace fluids::lb

@@ -8,7 +8,7 @@
 namespace fluids::lb {
 
 namespace {
-constexpr std::size_t kPrefetch = 16;  // links ahead: enough misses in flight to cover the latency
+constexpr std::size_t kPrefetch = 48;  // links ahead: enough misses in flight to cover the latency
 // node range of a particle's bounding box, clipped to owned + halo
 void bounds(const Lattice &lat, const LbParticle &p, int lo[3], int hi[3]) {
   for (int d = 0; d < 3; d++) {

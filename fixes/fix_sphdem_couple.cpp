@@ -138,7 +138,8 @@ void FixSphdemCouple::init() {
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) dloc = std::fmax(dloc, 2.0 * atom->radius[i]);
   MPI_Allreduce(&dloc, &dmax, 1, MPI_DOUBLE, MPI_MAX, world);
-  if (two_way_ && dmax > 0.0 && hc_ < 5.0 * dmax && comm->me == 0) {
+  if (two_way_ && dmax > 0.0 && hc_ < 5.0 * dmax && comm->me == 0 && !warned_dilute_) {
+    warned_dilute_ = true;  // once per fix, not at every run
     char msg[512];
     snprintf(msg, sizeof(msg),
              "Fix sphdem/couple (id %s): two-way coupling with hc = %g < 5 d = %g: an isolated grain drags the "

@@ -82,6 +82,7 @@ class FixSphdemCouple : public Fix {
   fluids::sph::CellList grain_cells_, fluid_cells_;
   double total_force_[3] = {0, 0, 0};
   double max_fluid_speed_ = 0.0, min_eps_ = 1.0;
+  bool warned_dilute_ = false;
 };
 
 }  // namespace LAMMPS_NS

@@ -290,8 +290,9 @@ template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
       if (rsq >= s2 * hm * hm) continue;
       const double r = std::sqrt(rsq);
       const double fi_k = Kernel::grad_factor(r, hii), fj_k = Kernel::grad_factor(r, b.hinv);
-      // pressure: -(P_a/(Omega_a rho_a^2) grad W(h_a) + P_b/(Omega_b rho_b^2) grad W(h_b))
-      double s = pi_term * fi_k + b.pterm * fj_k;
+      // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
+      const double rr = rhoi / b.rho;
+      double s = pi_term * fi_k * rr + b.pterm * fj_k / rr;
       const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
       const double ux = vxi - b.vx, uy = vyi - b.vy, uz = vzi - b.vz;
       // The pair force on i is m_i m_j (-s x_ab + qv u_ab); j gets the opposite.

@@ -102,8 +102,16 @@ void FixSphdemFluid::parse(int narg, char **arg) {
     else if (!strcmp(key, "hfactor")) { hfactor_ = positive(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "hmax")) { hmax_ = positive(iarg + 1, key); hmax_user_ = true; iarg += 2; }
     else if (!strcmp(key, "init")) {
+      if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "uniform")) {
+        // at rest at the reference density: the hydrostatic start without gravity
+        hydro_zsurf_ = 0.0;
+        hydro_g_ = 0.0;
+        hydro_pending_ = true;
+        iarg += 2;
+        continue;
+      }
       if (iarg + 1 >= narg || strcmp(arg[iarg + 1], "hydrostatic"))
-        fail("keyword 'init' takes 'hydrostatic ZSURFACE GRAVITY' (got '%s')",
+        fail("keyword 'init' takes 'hydrostatic ZSURFACE GRAVITY' or 'uniform' (got '%s')",
              iarg + 1 < narg ? arg[iarg + 1] : "");
       hydro_zsurf_ = number(iarg + 2, "init hydrostatic");
       hydro_g_ = positive(iarg + 3, "init hydrostatic");

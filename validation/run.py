@@ -7,6 +7,7 @@
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
+    validation/run.py cpb | cpb-slab [--resolution H_OVER_D] [--ranks N]
 """
 import argparse
 import json
@@ -15,6 +16,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+import cpb  # noqa: E402
 import ladd  # noqa: E402
 import lb  # noqa: E402
 import sps  # noqa: E402
@@ -52,7 +54,7 @@ def demo_report(res):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES))
+    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque: all cases (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
     ap.add_argument("--drag", default="stokes", choices=["stokes", "difelice"])
@@ -65,6 +67,10 @@ def main():
     if args.case in ladd.CASES:
         res = ladd.CASES[args.case](ranks=args.ranks, full=args.full) \
             if args.case in ("ladd-drag-array", "ladd-torque") else ladd.CASES[args.case](ranks=args.ranks)
+        print(json.dumps(res))
+        return 0 if res["passed"] else 1
+    if args.case in cpb.CASES:
+        res = cpb.CASES[args.case](hd=args.resolution, ranks=args.ranks)
         print(json.dumps(res))
         return 0 if res["passed"] else 1
     if args.case in lb.CASES:

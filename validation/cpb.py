@@ -1,0 +1,128 @@
+"""Constant-porosity block (PHYSICS.md section 6; Robinson et al. 2014, section 3.3).
+
+cpb       grains on a simple cubic lattice fill a periodic cube of water and move rigidly
+          (every grain gets the block-averaged force), in.cpb. The container's mean pressure
+          gradient is applied as the force it exerts (in.cpb, header). The block's weight
+          less the mixture's buoyancy, eps (rho_p - rho_f) V g per grain, is carried by the
+          Di Felice drag 1/2 rho_f (pi d^2/4) C_d(Re) u_s^2 eps^(-chi(Re)) at the superficial
+          slip u_s = eps (u_f - u_p), which in a closed container is the block's velocity:
+              C_d(Re) Re^2 = (4/3) Ar eps^(1 + chi(Re)),  Ar = d^3 (rho_p/rho_f - 1) g / nu^2,
+              u_s = Re nu / d.
+          eps = 1 is the single grain (validation/sps.py with Di Felice drag).
+cpb-slab  the paper's geometry, a slab of grains in a closed column (in.cpb_slab): its faces
+          see the smoothed porosity of half-empty kernels, and the block average carries them.
+"""
+import math
+
+import numpy as np
+
+import sps
+from common import SCRIPTS, run_liggghts
+
+D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
+NU = MU / RHO_F
+T_D = sps.T_D
+TOLERANCE = 0.05  # issue: within 5% of the Di Felice solution at h/d = 2 (the paper's accuracy)
+EPS_SET = (0.6, 0.7, 0.8, 0.9, 0.95, 1.0)
+
+
+def chi(re):
+    return 3.7 - 0.65 * math.exp(-(1.5 - math.log10(re)) ** 2 / 2)
+
+
+def drag_coefficient(re):
+    return (0.63 + 4.8 / math.sqrt(re)) ** 2
+
+
+def terminal_velocity(eps):
+    """Di Felice terminal velocity of a block of porosity eps (bisection in log Re)."""
+    ar = D ** 3 * (RHO_P / RHO_F - 1) * G / NU ** 2
+    lo, hi = 1e-8, 1e4
+    for _ in range(200):
+        re = math.sqrt(lo * hi)
+        if drag_coefficient(re) * re * re > 4 / 3 * ar * eps ** (1 + chi(re)):
+            hi = re
+        else:
+            lo = re
+    return math.sqrt(lo * hi) * NU / D
+
+
+def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15):
+    """One periodic block: the superficial slip averaged from 5 t_d on, against the Di Felice
+    solution for the realised lattice porosity."""
+    if eps >= 1.0:
+        return single_grain(hd, ranks, workdir)
+    wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.cpb", {"eps": eps, "hd": hd, "nrun": nrun},
+                                  ranks=ranks, workdir=workdir)
+    eps_block = realised_porosity(proc.stdout)
+    data = np.loadtxt(wd / "cpb_velocity.dat", comments="#")
+    t, us = data[:, 0] / T_D, data[:, 3]
+    window = t >= 5
+    u = float(us[window].mean())
+    exact = terminal_velocity(eps_block)
+    err = u / exact - 1
+    return {"case": "cpb", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
+            "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
+            "eps_asked": eps, "eps": eps_block, "terminal_velocity": u, "terminal_velocity_expected": exact,
+            "signed_error": err, "block_velocity": float(data[window, 1].mean()),
+            "fluid_velocity": float(data[window, 2].mean())}
+
+
+def realised_porosity(stdout):
+    line = next(l for l in stdout.splitlines() if l.startswith("CPB: porosity"))
+    return float(line.split()[2])
+
+
+def slab(eps, hd=2.0, ranks=1, workdir=None, nramp=12, nmeasure=12):
+    """cpb-slab: the block's velocity averaged after the release ramp (from 2 t_d after its
+    end) against the same solution; the error is the faces' bias."""
+    wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
+                                  {"eps": eps, "hd": hd, "nramp": nramp, "nmeasure": nmeasure},
+                                  ranks=ranks, workdir=workdir)
+    eps_block = realised_porosity(proc.stdout)
+    data = np.loadtxt(wd / "cpb_velocity.dat", comments="#")
+    t, v = data[:, 0] / T_D, -data[:, 1]
+    window = t >= nramp + 2
+    u = float(v[window].mean())
+    exact = terminal_velocity(eps_block)
+    err = u / exact - 1
+    return {"case": "cpb-slab", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
+            "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
+            "eps_asked": eps, "eps": eps_block, "terminal_velocity": u, "terminal_velocity_expected": exact,
+            "signed_error": err}
+
+
+def single_grain(hd, ranks, workdir):
+    """eps = 1: one grain, Di Felice drag, coupling width 5 d (docs/validation.md: an
+    isolated grain needs it in two-way coupling); its velocity at 10 t_d is terminal."""
+    res = sps.run("two-way", "difelice", hd, ranks, workdir=workdir, hcfactor=max(1.0, 5.0 / hd))
+    u = res["v_end"]
+    exact = terminal_velocity(1.0)
+    err = u / exact - 1
+    return {"case": "cpb", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
+            "wall_s": res["wall_s"], "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
+            "eps_asked": 1.0, "eps": 1.0, "terminal_velocity": u, "terminal_velocity_expected": exact,
+            "signed_error": err}
+
+
+def sweep(hd=2.0, ranks=1, eps_set=EPS_SET):
+    """All porosities at one resolution: passes when every one is within the tolerance."""
+    rows = [run(e, hd, ranks) for e in eps_set]
+    worst = max(r["error"] for r in rows)
+    return {"case": "cpb", "passed": all(r["passed"] for r in rows), "error": worst, "tolerance": TOLERANCE,
+            "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,
+            "wall_s": round(sum(r["wall_s"] for r in rows), 2),
+            "rows": [{k: r[k] for k in ("eps", "terminal_velocity", "terminal_velocity_expected", "signed_error",
+                                        "wall_s")} for r in rows]}
+
+
+def slab_sweep(hd=2.0, ranks=1, eps_set=(0.7, 0.9)):
+    rows = [slab(e, hd, ranks) for e in eps_set]
+    return {"case": "cpb-slab", "passed": all(r["passed"] for r in rows), "error": max(r["error"] for r in rows),
+            "tolerance": TOLERANCE, "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,
+            "wall_s": round(sum(r["wall_s"] for r in rows), 2),
+            "rows": [{k: r[k] for k in ("eps", "terminal_velocity", "terminal_velocity_expected", "signed_error",
+                                        "wall_s")} for r in rows]}
+
+
+CASES = {"cpb": sweep, "cpb-slab": slab_sweep}

@@ -1,0 +1,46 @@
+"""Constant-porosity block: SPH-DEM coupling at finite porosity (issue: SPH-DEM part 2)."""
+import re
+
+import numpy as np
+import pytest
+
+import cpb
+from common import SCRIPTS, run_liggghts
+
+
+def test_reference_solution_matches_the_published_table():
+    # PHYSICS.md section 6, water: u_t for eps = 0.6 ... 1.0 to the 4 digits printed there
+    table = {0.6: 8.130e-4, 0.7: 1.635e-3, 0.8: 2.957e-3, 0.9: 4.912e-3, 0.95: 6.162e-3, 1.0: 7.609e-3}
+    for eps, u in table.items():
+        assert abs(cpb.terminal_velocity(eps) / u - 1) < 5e-4, eps
+
+
+def test_dense_block_settles_at_the_di_felice_velocity():
+    # within 5% (issue, h/d = 2) of the Di Felice solution at eps = 0.6 (nominal 0.585 on the
+    # lattice that tiles the cube); the homogeneous periodic block has no faces, and measured
+    # the slip agrees to about 1e-6
+    res = cpb.run(0.6, hd=2.0, nrun=7)
+    assert res["passed"], res
+    # total momentum is zero: the fluid goes up as the block goes down
+    assert res["block_velocity"] < 0 < res["fluid_velocity"]
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("hd", [2.0, 6.0])
+def test_block_sweep(hd):
+    res = cpb.sweep(hd=hd)
+    assert res["passed"], res
+
+
+def test_held_dense_slab_stays_at_rest(tmp_path):
+    """A slab of held grains at eps = 0.68 in a column, undamped for 400 steps: the fluid
+    stays at rest. Fluid speeds must stay below 10% of the block's terminal velocity
+    (1.4e-3 m/s); measured 2.5e-5. With the density form of the SPH pressure force the
+    slab's faces ran away to 0.04 m/s in these steps (docs/theory.md)."""
+    _, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
+                              {"eps": 0.7, "damp": 0, "tsettle": 0.008, "nramp": 0, "nmeasure": 0},
+                              workdir=tmp_path)
+    rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s+\d+\s+[-+0-9.eE]+\s+\d+\s", l)]
+    speeds = np.array([float(r[4]) for r in rows])
+    assert np.all(np.isfinite(speeds))
+    assert speeds.max() < 0.1 * cpb.terminal_velocity(0.678), speeds

@@ -1,0 +1,21 @@
+"""Free surface of SPH water (issue: SPH-DEM part 2, boundaries): a resting pool stays at rest."""
+import numpy as np
+
+from common import SCRIPTS, run_liggghts
+
+H_SMOOTH = 1.5 * 6.6667e-4  # h of in.pool's default spacing
+
+
+def test_resting_pool_stays_at_rest(tmp_path):
+    """10 mm of water on a floor of boundary particles, free surface on top, hydrostatic
+    start, 1 s: the surface layer moves less than 1% of h (issue), as a whole (no clumping:
+    the spread of its displacements below 1% of h too). Measured: 2.4e-7 m = 0.02% of h,
+    largest speed 1.4e-4 m/s, the column's acoustic breathing."""
+    wd, _, _ = run_liggghts(SCRIPTS / "free_surface" / "in.pool", {}, workdir=tmp_path)
+    data = np.loadtxt(wd / "pool_surface.dat", comments="#")
+    t, dz_min, dz_max, speed = data[:, 0], data[:, 2], data[:, 3], data[:, 4]
+    assert t[-1] > 0.99
+    assert np.all(np.isfinite(data))
+    assert max(np.abs(dz_min).max(), np.abs(dz_max).max()) < 0.01 * H_SMOOTH
+    assert (dz_max - dz_min).max() < 0.01 * H_SMOOTH
+    assert speed.max() < 1e-2  # far below sqrt(g H) = 0.31 m/s, the speed of any real motion

@@ -49,6 +49,7 @@ FixSphdemFluid::FixSphdemFluid(LAMMPS *lmp, int narg, char **arg)
   grow_arrays(atom->nmax);
   atom->add_callback(0);
   atom->add_callback(1);
+  create_attribute = 1;
 
   // Fresh atoms start at the reference density; `init hydrostatic` or a restart
   // replaces it.
@@ -179,7 +180,9 @@ void FixSphdemFluid::init() {
       if (atom->mask[i] & groupbit) hloc = std::fmax(hloc, smoothing_length(atom->rmass[i], rho[i]));
     double hall = 0.0;
     MPI_Allreduce(&hloc, &hall, 1, MPI_DOUBLE, MPI_MAX, world);
-    if (hall <= 0.0) fail("group '%s' holds no atoms", group->names[igroup]);
+    if (hall <= 0.0)
+      fail("group '%s' holds no atoms, so the largest smoothing length is not known: give 'hmax' (for a "
+           "fluid that fix sphdem/inlet fills, about 1.2 x 1.5 x its spacing)", group->names[igroup]);
     if (hmax_ < 0.0 || hmax_margin_ * hall > hmax_) hmax_ = hmax_margin_ * hall;
   }
 }
@@ -240,6 +243,9 @@ void FixSphdemFluid::update_state(const double *omega_sum) {
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (advance) rho[i] += dt * drho[i];
+    // Fixed boundary particles are never in tension: fluid leaving a wall (the rim of an
+    // inlet, a jet lifting off) would otherwise expand them without bound and suck it back.
+    if ((mask[i] & boundary_groupbit_) && rho[i] < eps[i] * eos_.rho0) rho[i] = eps[i] * eos_.rho0;
     if (!(rho[i] > 0.0) || !std::isfinite(rho[i])) { bad = i; break; }
     hsml[i] = smoothing_length(rmass[i], rho[i]);
     hworst = std::fmax(hworst, hsml[i]);
@@ -413,17 +419,21 @@ void FixSphdemFluid::grow_arrays(int nmax) {
   memory->grow(csound, nmax, "sphdem/fluid:csound");
   memory->grow(fsph, nmax, 3, "sphdem/fluid:fsph");
   memory->grow(array_peratom, nmax, kOutputCols, "sphdem/fluid:output");
-  for (int i = nmax_; i < nmax; i++) {
-    rho[i] = eos_.rho0;
-    drho[i] = press[i] = 0.0;
-    hsml[i] = 0.0;
-    hinv[i] = pterm[i] = 0.0;
-    omega[i] = eps[i] = 1.0;
-    csound[i] = 0.0;
-    fsph[i][0] = fsph[i][1] = fsph[i][2] = 0.0;
-  }
+  for (int i = nmax_; i < nmax; i++) set_arrays(i);
   nmax_ = nmax;
   array_atom = array_peratom;
+}
+
+// A new atom (fix sphdem/inlet, create_atoms) starts at rest at the reference density,
+// whatever an atom that held its slot before left there.
+void FixSphdemFluid::set_arrays(int i) {
+  rho[i] = eos_.rho0;
+  drho[i] = press[i] = 0.0;
+  hsml[i] = 0.0;
+  hinv[i] = pterm[i] = 0.0;
+  omega[i] = eps[i] = 1.0;
+  csound[i] = 0.0;
+  fsph[i][0] = fsph[i][1] = fsph[i][2] = 0.0;
 }
 
 void FixSphdemFluid::refresh_output(int n) {

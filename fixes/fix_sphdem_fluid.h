@@ -35,6 +35,7 @@ class FixSphdemFluid : public Fix {
 
   void grow_arrays(int);
   void copy_arrays(int, int, int);
+  void set_arrays(int);
   int pack_exchange(int, double *);
   int unpack_exchange(int, double *);
   int pack_restart(int, double *);

@@ -1,0 +1,240 @@
+/* fix sphdem/inlet: see fix_sphdem_inlet.h and docs/styles/fix_sphdem_inlet.md. */
+
+#include "fix_sphdem_inlet.h"
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "atom.h"
+#include "atom_vec.h"
+#include "comm.h"
+#include "domain.h"
+#include "error.h"
+#include "fix_sphdem_fluid.h"
+#include "group.h"
+#include "modify.h"
+#include "partner_fix.h"
+#include "update.h"
+
+using namespace LAMMPS_NS;
+using namespace FixConst;
+
+// fix ID group sphdem/inlet FLUIDFIX center X Y Z axis NX NY NZ radius R
+//     rate Q m3/s|ml/min spacing DX type T [buffer B]
+FixSphdemInlet::FixSphdemInlet(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
+  if (narg < 4) fail("needs the ID of a fix sphdem/fluid: fix ID group sphdem/inlet FLUIDFIX ...");
+  fluid_id_ = new char[strlen(arg[3]) + 1];
+  strcpy(fluid_id_, arg[3]);
+  const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
+  bool have_center = false, have_axis = false;
+  double buffer_spacings = 3.0;  // 2h = 3 dx at h = 1.5 dx: the kernel's support
+  for (int iarg = 4; iarg < narg;) {
+    const char *key = arg[iarg];
+    if (!strcmp(key, "center")) {
+      for (int d = 0; d < 3; d++) center_[d] = args.number(iarg + 1 + d, key);
+      have_center = true;
+      iarg += 4;
+    } else if (!strcmp(key, "axis")) {
+      for (int d = 0; d < 3; d++) axis_[d] = args.number(iarg + 1 + d, key);
+      if (axis_[0] == 0.0 && axis_[1] == 0.0 && axis_[2] == 0.0) fail("keyword 'axis' must not be the zero vector");
+      have_axis = true;
+      iarg += 4;
+    } else if (!strcmp(key, "radius")) {
+      radius_ = args.positive(iarg + 1, key);
+      iarg += 2;
+    } else if (!strcmp(key, "rate")) {
+      rate_ = args.positive(iarg + 1, key);
+      const char *unit = args.word(iarg + 2, key, "a value and a unit, m3/s or ml/min");
+      if (!strcmp(unit, "ml/min")) rate_ *= 1e-6 / 60.0;
+      else if (strcmp(unit, "m3/s")) fail("keyword 'rate': unit must be m3/s or ml/min (got '%s')", unit);
+      iarg += 3;
+    } else if (!strcmp(key, "spacing")) {
+      dx_ = args.positive(iarg + 1, key);
+      iarg += 2;
+    } else if (!strcmp(key, "type")) {
+      type_ = args.whole(iarg + 1, key);
+      if (type_ > atom->ntypes) fail("keyword 'type': %d is not an atom type (the box has %d)", type_, atom->ntypes);
+      iarg += 2;
+    } else if (!strcmp(key, "buffer")) {
+      buffer_spacings = args.positive(iarg + 1, key);
+      iarg += 2;
+    } else {
+      fail("unknown keyword '%s'", key);
+    }
+  }
+  if (!have_center) fail("needs keyword 'center X Y Z' (the orifice's centre)");
+  if (!have_axis) fail("needs keyword 'axis NX NY NZ' (the direction the liquid enters along)");
+  if (radius_ <= 0.0) fail("needs keyword 'radius R' (the orifice's radius)");
+  if (rate_ <= 0.0) fail("needs keyword 'rate Q m3/s|ml/min'");
+  if (dx_ <= 0.0) fail("needs keyword 'spacing DX' (the fluid's particle spacing)");
+  if (type_ <= 0) fail("needs keyword 'type T' (the atom type of the fluid particles)");
+  if (!columns_.build(axis_, radius_, dx_, rate_))
+    fail("radius %g holds no particle column at spacing %g: the orifice must be at least about 0.7 spacings "
+         "wide; refine the fluid or widen the orifice", radius_, dx_);
+  buffer_ = buffer_spacings * dx_;
+
+  // the particles in the buffer form a group of their own, ID_buffer
+  char name[256];
+  snprintf(name, sizeof(name), "%s_buffer", id);
+  if (group->find(name) < 0) {
+    char *garg[2] = {name, const_cast<char *>("initialize")};  // LIGGGHTS: an empty group
+    group->assign(2, garg);
+  }
+  buffer_group_ = group->find(name);
+  buffer_bit_ = group->bitmask[buffer_group_];
+
+  force_reneighbor = 1;
+  next_reneighbor = -1;
+  vector_flag = 1;
+  size_vector = 3;
+  global_freq = 1;
+  extvector = 0;
+  scalar_flag = 1;
+  extscalar = 0;
+  restart_global = 1;
+  nevery = 1;
+}
+
+FixSphdemInlet::~FixSphdemInlet() { delete[] fluid_id_; }
+
+int FixSphdemInlet::setmask() { return PRE_EXCHANGE | POST_FORCE | END_OF_STEP; }
+
+void FixSphdemInlet::init() {
+  fluid_ = static_cast<FixSphdemFluid *>(FluidsBundle::partner_fix(
+      modify, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)), fluid_id_, "sphdem/fluid"));
+  if (!atom->radius_flag || !atom->rmass_flag)
+    fail("needs per-atom radius and mass: use atom_style granular (or sphere)");
+  if (domain->triclinic) fail("does not support triclinic boxes");
+  // a particle must not pass a whole spacing in one step: the feed would fall behind
+  const double umax = columns_.max_speed();
+  if (umax * update->dt >= dx_)
+    fail("the inflow at %g m/s moves %g spacings per time step: lower the time step below %g (dx/u)", umax,
+         umax * update->dt / dx_, dx_ / umax);
+  // the orifice's centre must lie in the box
+  for (int d = 0; d < 3; d++)
+    if (center_[d] < domain->boxlo[d] || center_[d] > domain->boxhi[d])
+      fail("center %g %g %g lies outside the simulation box", center_[0], center_[1], center_[2]);
+}
+
+void FixSphdemInlet::setup(int) {
+  hold_buffer();
+  if (due_) next_reneighbor = update->ntimestep + 1;
+}
+
+// Feed the due columns. Runs in pre_exchange of the step that end_of_step() asked for,
+// after initial_integrate has moved every other particle by this step's u dt.
+void FixSphdemInlet::pre_exchange() {
+  if (next_reneighbor != update->ntimestep || !due_) return;
+  due_ = false;
+  const double *n = columns_.axis();
+  const double mass = fluid_->rho0() * dx_ * dx_ * dx_;
+  const int fluidbit = fluid_->groupbit;
+  double *sublo = domain->sublo, *subhi = domain->subhi;
+  const int nlocal_before = atom->nlocal;
+  const int fed = columns_.feed(update->dt, [&](const fluids::sph::InletColumns::Column &c, double along) {
+    double x[3];
+    for (int d = 0; d < 3; d++) x[d] = center_[d] + c.offset[d] + along * n[d];
+    domain->remap(x);
+    for (int d = 0; d < 3; d++)
+      if (x[d] < sublo[d] || x[d] >= subhi[d]) return;  // another rank's column point
+    atom->avec->create_atom(type_, x);
+    const int i = atom->nlocal - 1;
+    atom->mask[i] = 1 | groupbit | fluidbit | buffer_bit_;
+    atom->radius[i] = 0.5 * dx_;
+    atom->rmass[i] = mass;
+    for (int d = 0; d < 3; d++) atom->v[i][d] = c.speed * n[d];
+    for (int m = 0; m < modify->nfix; m++)
+      if (modify->fix[m]->create_attribute) modify->fix[m]->set_arrays(i);
+  });
+  int local = atom->nlocal - nlocal_before, total = 0;
+  MPI_Allreduce(&local, &total, 1, MPI_INT, MPI_SUM, world);
+  if (total != fed)
+    fail("fed %d particles of %d at step " BIGINT_FORMAT ": a column point fell outside every subdomain", total,
+         fed, update->ntimestep);
+  fed_ += fed;
+  fed_volume_ += fed * dx_ * dx_ * dx_;
+  if (atom->tag_enable) {
+    atom->tag_extend();
+    atom->natoms += fed;
+    if (atom->map_style) {
+      atom->nghost = 0;
+      atom->map_init();
+      atom->map_set();
+    }
+  }
+}
+
+// Buffer particles are a reservoir: the inflow velocity, no force, and the reference
+// density (they slide past the orifice's rim, whose particles would compress some and
+// expand others; released like that, the jet scattered).
+void FixSphdemInlet::post_force(int) { hold_buffer(); }
+
+void FixSphdemInlet::hold_buffer() {
+  const double *n = columns_.axis();
+  double **v = atom->v, **f = atom->f;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & buffer_bit_)) continue;
+    const double u = columns_.max_speed();
+    for (int d = 0; d < 3; d++) {
+      f[i][d] = 0.0;
+      v[i][d] = u * n[d];
+    }
+    fluid_->rho[i] = fluid_->rho0();
+    fluid_->drho[i] = 0.0;
+  }
+}
+
+// Release particles that have left the buffer; plan the next feed.
+void FixSphdemInlet::end_of_step() {
+  const double *n = columns_.axis();
+  double **x = atom->x;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & buffer_bit_)) continue;
+    const double along = (x[i][0] - center_[0]) * n[0] + (x[i][1] - center_[1]) * n[1] + (x[i][2] - center_[2]) * n[2];
+    if (along >= buffer_) atom->mask[i] &= ~buffer_bit_;
+  }
+  // every rank keeps every column's travel (the same arithmetic): they agree on when
+  if (columns_.advance(update->dt)) {
+    due_ = true;
+    next_reneighbor = update->ntimestep + 1;
+  }
+}
+
+// fed volume (m3), fed particles, mean inflow speed (m/s)
+double FixSphdemInlet::compute_vector(int n) {
+  if (n == 0) return fed_volume_;
+  if (n == 1) return fed_;
+  return rate_ / (columns_.columns().size() * dx_ * dx_);
+}
+
+double FixSphdemInlet::compute_scalar() { return fed_volume_; }
+
+// the columns' progress, so that a restarted run feeds on the same lattice
+void FixSphdemInlet::write_restart(FILE *fp) {
+  if (comm->me != 0) return;
+  const auto &cols = columns_.columns();
+  const int n = 3 + static_cast<int>(cols.size());
+  std::vector<double> buf;
+  buf.push_back(fed_);
+  buf.push_back(fed_volume_);
+  buf.push_back(static_cast<double>(cols.size()));
+  for (const auto &c : cols) buf.push_back(c.travel);
+  int size = n * static_cast<int>(sizeof(double));
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(buf.data(), sizeof(double), n, fp);
+}
+
+void FixSphdemInlet::restart(char *buf) {
+  const double *list = reinterpret_cast<double *>(buf);
+  auto &cols = columns_.columns();
+  if (static_cast<std::size_t>(list[2]) != cols.size())
+    fail("the restart file's inlet has %d columns, this one %d: keep center, axis, radius and spacing",
+         static_cast<int>(list[2]), static_cast<int>(cols.size()));
+  fed_ = list[0];
+  fed_volume_ = list[1];
+  for (std::size_t c = 0; c < cols.size(); c++) {
+    cols[c].travel = list[3 + c];
+    cols[c].due = false;
+  }
+}

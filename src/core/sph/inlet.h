@@ -1,0 +1,111 @@
+/* Particle inflow through a circular orifice, host-free: the orifice disc is tiled by
+   columns on a square lattice of the particle spacing dx; each column feeds particles
+   along the axis, one each time the last one it fed has moved dx away from the orifice
+   plane, so that the inflow is a lattice of spacing dx that never overlaps itself. The
+   speed is set so that the columns together carry exactly the volumetric rate
+   Q = N dx^2 u (the disc's lattice area N dx^2 differs from pi R^2 by the staircase; the
+   rate does not). The velocity is uniform across the orifice (the paper's inlet): with a
+   sheared profile the fed particles, held in a buffer at their column's speed, ran into
+   released ones that the shear had slowed. */
+#ifndef FLUIDS_CORE_SPH_INLET_H
+#define FLUIDS_CORE_SPH_INLET_H
+
+#include <cmath>
+#include <vector>
+
+namespace fluids::sph {
+
+class InletColumns {
+ public:
+  struct Column {
+    double offset[3];  // lattice point of the column on the disc, relative to its centre
+    double speed;      // along the axis
+    double travel;     // distance the column's last particle has moved from the plane
+    bool due;          // a particle is to be fed at the next insertion
+  };
+
+  // axis need not be normalised; returns false when no column fits inside the radius
+  bool build(const double axis[3], double radius, double dx, double rate) {
+    const double len = std::sqrt(axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]);
+    for (int d = 0; d < 3; d++) n_[d] = axis[d] / len;
+    // e1, e2: an orthonormal pair across the axis
+    const double pick[3] = {std::fabs(n_[0]) < 0.9 ? 1.0 : 0.0, std::fabs(n_[0]) < 0.9 ? 0.0 : 1.0, 0.0};
+    double e1[3] = {pick[1] * n_[2] - pick[2] * n_[1], pick[2] * n_[0] - pick[0] * n_[2],
+                    pick[0] * n_[1] - pick[1] * n_[0]};
+    const double l1 = std::sqrt(e1[0] * e1[0] + e1[1] * e1[1] + e1[2] * e1[2]);
+    for (double &e : e1) e /= l1;
+    const double e2[3] = {n_[1] * e1[2] - n_[2] * e1[1], n_[2] * e1[0] - n_[0] * e1[2],
+                          n_[0] * e1[1] - n_[1] * e1[0]};
+    columns_.clear();
+    dx_ = dx;
+    const int m = static_cast<int>(std::ceil(radius / dx)) + 1;
+    double weight_sum = 0.0;
+    for (int a = -m; a < m; a++)
+      for (int b = -m; b < m; b++) {
+        const double u = (a + 0.5) * dx, v = (b + 0.5) * dx;
+        const double r2 = u * u + v * v;
+        if (r2 >= radius * radius) continue;
+        Column c;
+        for (int d = 0; d < 3; d++) c.offset[d] = u * e1[d] + v * e2[d];
+        c.speed = 1.0;
+        c.travel = 0.0;
+        c.due = false;
+        weight_sum += c.speed;
+        columns_.push_back(c);
+      }
+    if (columns_.empty()) return false;
+    const double scale = rate / (dx * dx * weight_sum);
+    for (Column &c : columns_) {
+      c.speed *= scale;
+      // half a spacing of head start: the fed volume is then Q t rounded to whole layers
+      // (within half a layer), not Q t plus up to one
+      c.travel = 0.5 * dx;
+      c.due = false;
+    }
+    return true;
+  }
+
+  // Advance every column by one time step; returns whether any particle is due.
+  bool advance(double dt) {
+    bool any = false;
+    for (Column &c : columns_) {
+      c.travel += c.speed * dt;
+      if (c.travel >= dx_) c.due = true;
+      any = any || c.due;
+    }
+    return any;
+  }
+
+  // For each due column: the distance of the particle to feed from the plane (the excess
+  // travel, plus `ahead`: the time step the other particles have already moved since the
+  // last advance()), then the column is reset. f(column, distance).
+  template <class F> int feed(double ahead_dt, F &&f) {
+    int fed = 0;
+    for (Column &c : columns_) {
+      if (!c.due) continue;
+      c.travel -= dx_;
+      c.due = false;
+      f(c, c.travel + c.speed * ahead_dt);
+      fed++;
+    }
+    return fed;
+  }
+
+  const std::vector<Column> &columns() const { return columns_; }
+  std::vector<Column> &columns() { return columns_; }
+  const double *axis() const { return n_; }
+  double max_speed() const {
+    double u = 0.0;
+    for (const Column &c : columns_) u = std::fmax(u, c.speed);
+    return u;
+  }
+
+ private:
+  std::vector<Column> columns_;
+  double n_[3] = {0, 0, 1};
+  double dx_ = 0.0;
+};
+
+}  // namespace fluids::sph
+
+#endif

@@ -1,0 +1,90 @@
+"""fix sphdem/inlet and fix sphdem/outlet: a jet through a 1 mm orifice (in.jet)."""
+import numpy as np
+import pytest
+
+from common import SCRIPTS, error_line, run_liggghts
+
+DX = 2.0e-4  # in.jet's particle spacing
+
+
+def load_dump(path):
+    lines = open(path).read().splitlines()
+    n = int(lines[3])
+    a = np.array([[float(v) for v in l.split()] for l in lines[9:9 + n]])
+    return a[np.argsort(a[:, 0])]
+
+
+def jet(tmp_path, ranks=1, **kw):
+    wd, _, _ = run_liggghts(SCRIPTS / "inlet" / "in.jet", kw, ranks=ranks, workdir=tmp_path)
+    return np.loadtxt(wd / "jet_volume.dat", comments="#"), load_dump(wd / "jet_final.dump")
+
+
+def test_liquid_in_the_box_plus_what_left_is_q_t(tmp_path):
+    # 100 ml/min for 6 ms: within 1% of Q t (issue); the feed rounds to whole layers of
+    # particles (about 80 here), so within half a layer. Measured -0.4%.
+    vol, atoms = jet(tmp_path)
+    t, inside, fed, removed = vol[-1]
+    q = 100e-6 / 60
+    assert removed > 0  # the outlet took part of the jet
+    assert abs((inside + removed) / (q * t) - 1) < 0.01
+    assert abs(fed / (q * t) - 1) < 0.01
+    # nothing beyond the outlet plane, and no two particles closer than 0.9 spacings (the
+    # feed is a lattice of spacing DX; overlapping particles would start at 0)
+    x = atoms[:, 1:4]
+    assert x[:, 2].max() <= 0.010
+    d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(-1)
+    np.fill_diagonal(d2, 1.0)
+    assert np.sqrt(d2.min()) > 0.9 * DX
+
+
+def test_two_ranks_feed_the_same_particles(tmp_path):
+    """The orifice straddles the rank boundary: the same particles, to 1e-10."""
+    _, a = jet(tmp_path / "np1")
+    _, b = jet(tmp_path / "np2", ranks=2)
+    assert a.shape == b.shape
+    assert np.abs(a - b).max() < 1e-10
+
+
+BAD = """
+atom_style granular
+atom_modify map array
+communicate single vel yes
+boundary p p f
+newton off
+units si
+region box block 0 4e-3 0 4e-3 0 4e-3 units box
+create_box 1 box
+pair_style sphdem
+pair_coeff * *
+fix fl all sphdem/fluid rho0 1000 mu 1e-3 soundspeed 20 hmax 3.6e-4
+timestep {dt}
+fix in all sphdem/inlet fl {args}
+run 1
+"""
+GOOD = "center 2e-3 2e-3 0 axis 0 0 1 radius 5e-4 rate 100 ml/min spacing 2e-4 type 1"
+
+
+@pytest.mark.parametrize("args,dt,words", [
+    (GOOD.replace("ml/min", "l/h"), 1e-6, ["sphdem/inlet (id in)", "'l/h'", "m3/s or ml/min"]),
+    (GOOD.replace("radius 5e-4", "radius 5e-5"), 1e-6, ["radius 5e-05", "no particle column"]),
+    (GOOD.replace("axis 0 0 1", "axis 0 0 0"), 1e-6, ["'axis'", "zero vector"]),
+    (GOOD.replace(" type 1", ""), 1e-6, ["needs keyword 'type T'"]),
+    (GOOD, 1e-3, ["moves", "spacings per time step", "lower the time step"]),
+    (GOOD.replace("center 2e-3 2e-3 0", "center 2e-3 2e-3 9e-3"), 1e-6, ["outside the simulation box"]),
+])
+def test_inlet_bad_input(tmp_path, args, dt, words):
+    (tmp_path / "in.bad").write_text(BAD.format(args=args, dt=dt))
+    _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, check=False)
+    line = error_line(proc.stdout)
+    assert line is not None, proc.stdout[-1500:]
+    for w in words:
+        assert w in line, f"'{w}' missing from {line}"
+
+
+def test_outlet_needs_one_geometry(tmp_path):
+    text = BAD.format(args=GOOD, dt=1e-6).replace("fix in all sphdem/inlet fl " + GOOD,
+                                                   "fix out all sphdem/outlet fl every 2")
+    (tmp_path / "in.bad").write_text(text)
+    _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, check=False)
+    line = error_line(proc.stdout)
+    assert line is not None and "sphdem/outlet (id out)" in line and "exactly one of" in line, proc.stdout[-1500:]

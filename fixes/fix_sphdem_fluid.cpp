@@ -49,7 +49,8 @@ FixSphdemFluid::FixSphdemFluid(LAMMPS *lmp, int narg, char **arg)
   grow_arrays(atom->nmax);
   atom->add_callback(0);
   atom->add_callback(1);
-  create_attribute = 1;
+  // not create_attribute: LIGGGHTS would then call set_arrays() on every atom at the first
+  // setup, after the hydrostatic start (fix sphdem/inlet calls it for the atoms it makes)
 
   // Fresh atoms start at the reference density; `init hydrostatic` or a restart
   // replaces it.
@@ -424,7 +425,7 @@ void FixSphdemFluid::grow_arrays(int nmax) {
   array_atom = array_peratom;
 }
 
-// A new atom (fix sphdem/inlet, create_atoms) starts at rest at the reference density,
+// A new atom (fix sphdem/inlet) starts at rest at the reference density,
 // whatever an atom that held its slot before left there.
 void FixSphdemFluid::set_arrays(int i) {
   rho[i] = eos_.rho0;

@@ -144,6 +144,7 @@ void FixSphdemInlet::pre_exchange() {
     atom->radius[i] = 0.5 * dx_;
     atom->rmass[i] = mass;
     for (int d = 0; d < 3; d++) atom->v[i][d] = c.speed * n[d];
+    fluid_->set_arrays(i);
     for (int m = 0; m < modify->nfix; m++)
       if (modify->fix[m]->create_attribute) modify->fix[m]->set_arrays(i);
   });

@@ -19,3 +19,20 @@ def test_resting_pool_stays_at_rest(tmp_path):
     assert max(np.abs(dz_min).max(), np.abs(dz_max).max()) < 0.01 * H_SMOOTH
     assert (dz_max - dz_min).max() < 0.01 * H_SMOOTH
     assert speed.max() < 1e-2  # far below sqrt(g H) = 0.31 m/s, the speed of any real motion
+
+
+def test_water_in_a_cylindrical_cup_stays_inside_and_at_rest(tmp_path):
+    """Walls of boundary particles cut from the lattice with regions (a floor and a
+    cylinder, the cell's geometry): after the 0.1 s in which the surface next to the
+    staircased wall adjusts (about 2% of h), no particle leaves the cup and the surface
+    layer creeps by less than 2% of h over 0.4 s (measured 1.1%: the staircase, not the
+    free surface, which holds 0.02% in the periodic pool). Speeds stay below 1e-3 m/s,
+    0.4% of sqrt(g H)."""
+    wd, _, _ = run_liggghts(SCRIPTS / "free_surface" / "in.cylinder", {}, workdir=tmp_path)
+    data = np.loadtxt(wd / "cylinder_surface.dat", comments="#")
+    dz, speed, rmax = data[:, 1:3], data[:, 3], data[:, 4]
+    h = 1.5 * 5e-4
+    assert np.all(np.isfinite(data))
+    assert rmax.max() < 3e-3  # inside the wall's inner radius
+    assert np.abs(dz).max() < 0.02 * h
+    assert speed.max() < 1e-3

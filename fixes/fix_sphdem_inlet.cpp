@@ -181,7 +181,8 @@ void FixSphdemInlet::hold_buffer() {
       f[i][d] = 0.0;
       v[i][d] = u * n[d];
     }
-    fluid_->rho[i] = fluid_->rho0();
+    // the reference superficial density: eps rho0 where grains take part of the volume
+    fluid_->rho[i] = fluid_->eps[i] * fluid_->rho0();
     fluid_->drho[i] = 0.0;
   }
 }

@@ -128,12 +128,13 @@ void FixSphdemInlet::pre_exchange() {
   if (next_reneighbor != update->ntimestep || !due_) return;
   due_ = false;
   const double *n = columns_.axis();
-  const double mass = fluid_->rho0() * dx_ * dx_ * dx_;
+  double fed_liquid = 0.0;
   const int fluidbit = fluid_->groupbit;
   double *sublo = domain->sublo, *subhi = domain->subhi;
   const int nlocal_before = atom->nlocal;
   const int fed = columns_.feed(update->dt, [&](const fluids::sph::InletColumns::Column &c, double along) {
     double x[3];
+    fed_liquid += c.volume;  // every rank counts every column; only the owner creates
     for (int d = 0; d < 3; d++) x[d] = center_[d] + c.offset[d] + along * n[d];
     domain->remap(x);
     for (int d = 0; d < 3; d++)
@@ -142,7 +143,8 @@ void FixSphdemInlet::pre_exchange() {
     const int i = atom->nlocal - 1;
     atom->mask[i] = 1 | groupbit | fluidbit | buffer_bit_;
     atom->radius[i] = 0.5 * dx_;
-    atom->rmass[i] = mass;
+    // the liquid its column carried: in a porous region, that of the pores only (eps dx^3)
+    atom->rmass[i] = fluid_->rho0() * c.volume;
     for (int d = 0; d < 3; d++) atom->v[i][d] = c.speed * n[d];
     fluid_->set_arrays(i);
     for (int m = 0; m < modify->nfix; m++)
@@ -154,7 +156,7 @@ void FixSphdemInlet::pre_exchange() {
     fail("fed %d particles of %d at step " BIGINT_FORMAT ": a column point fell outside every subdomain", total,
          fed, update->ntimestep);
   fed_ += fed;
-  fed_volume_ += fed * dx_ * dx_ * dx_;
+  fed_volume_ += fed_liquid;
   if (atom->tag_enable) {
     atom->tag_extend();
     atom->natoms += fed;
@@ -191,13 +193,28 @@ void FixSphdemInlet::hold_buffer() {
 void FixSphdemInlet::end_of_step() {
   const double *n = columns_.axis();
   double **x = atom->x;
+  double sum[2] = {0.0, 0.0};
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & buffer_bit_)) continue;
+    sum[0] += fluid_->eps[i];
+    sum[1] += 1.0;
     const double along = (x[i][0] - center_[0]) * n[0] + (x[i][1] - center_[1]) * n[1] + (x[i][2] - center_[2]) * n[2];
     if (along >= buffer_) atom->mask[i] &= ~buffer_bit_;
   }
+  // Porosity at the orifice (grains resting on it): the buffer's mean. The liquid then
+  // fills the pores only: particles of mass eps rho0 dx^3 at the interstitial speed
+  // Q / (eps N dx^2), so that the superficial density is eps rho0 and the rate still Q.
+  double all[2];
+  MPI_Allreduce(sum, all, 2, MPI_DOUBLE, MPI_SUM, world);
+  eps_in_ = all[1] > 0.0 ? all[0] / all[1] : 1.0;
+  const double u = columns_.speed_for(rate_ / eps_in_);
+  if (u * update->dt >= dx_)
+    fail("the inflow at %g m/s (interstitial, porosity %g at the orifice) moves %g spacings per time step at "
+         "step " BIGINT_FORMAT ": lower the time step below %g (dx/u)", u, eps_in_, u * update->dt / dx_,
+         update->ntimestep, dx_ / u);
+  columns_.set_speed(u);
   // every rank keeps every column's travel (the same arithmetic): they agree on when
-  if (columns_.advance(update->dt)) {
+  if (columns_.advance(update->dt, rate_)) {
     due_ = true;
     next_reneighbor = update->ntimestep + 1;
   }
@@ -207,7 +224,7 @@ void FixSphdemInlet::end_of_step() {
 double FixSphdemInlet::compute_vector(int n) {
   if (n == 0) return fed_volume_;
   if (n == 1) return fed_;
-  return rate_ / (columns_.columns().size() * dx_ * dx_);
+  return columns_.max_speed();
 }
 
 double FixSphdemInlet::compute_scalar() { return fed_volume_; }

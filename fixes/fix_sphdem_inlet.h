@@ -49,6 +49,7 @@ class FixSphdemInlet : public Fix {
   double fed_ = 0.0;         // particles fed so far (all ranks)
   double fed_volume_ = 0.0;  // their volume at the reference density, m3
   bool due_ = false;
+  double eps_in_ = 1.0;      // porosity at the orifice (the buffer's mean)
 };
 
 }  // namespace LAMMPS_NS

@@ -21,6 +21,7 @@ class InletColumns {
     double offset[3];  // lattice point of the column on the disc, relative to its centre
     double speed;      // along the axis
     double travel;     // distance the column's last particle has moved from the plane
+    double volume;     // liquid carried since the column last fed: the next particle's
     bool due;          // a particle is to be fed at the next insertion
   };
 
@@ -49,6 +50,7 @@ class InletColumns {
         for (int d = 0; d < 3; d++) c.offset[d] = u * e1[d] + v * e2[d];
         c.speed = 1.0;
         c.travel = 0.0;
+        c.volume = 0.0;
         c.due = false;
         weight_sum += c.speed;
         columns_.push_back(c);
@@ -60,16 +62,22 @@ class InletColumns {
       // half a spacing of head start: the fed volume is then Q t rounded to whole layers
       // (within half a layer), not Q t plus up to one
       c.travel = 0.5 * dx;
+      c.volume = 0.5 * dx * dx * dx;  // the head start's liquid
       c.due = false;
     }
     return true;
   }
 
-  // Advance every column by one time step; returns whether any particle is due.
-  bool advance(double dt) {
+  // Advance every column by one time step, each carrying its share of `rate`; returns
+  // whether any particle is due. The liquid a particle carries is what its column carried
+  // while the particle before it moved a spacing: the fed volume is then Q t to within
+  // one partial layer whatever the speed did meanwhile (porosity at the orifice changes).
+  bool advance(double dt, double rate) {
     bool any = false;
+    const double share = rate / columns_.size();
     for (Column &c : columns_) {
       c.travel += c.speed * dt;
+      c.volume += share * dt;
       if (c.travel >= dx_) c.due = true;
       any = any || c.due;
     }
@@ -86,10 +94,18 @@ class InletColumns {
       c.travel -= dx_;
       c.due = false;
       f(c, c.travel + c.speed * ahead_dt);
+      c.volume = 0.0;
       fed++;
     }
     return fed;
   }
+
+  // Uniform speed of every column; the volumetric rate is then N dx^2 u.
+  void set_speed(double u) {
+    for (Column &c : columns_) c.speed = u;
+  }
+  // the speed that carries `rate` of particle volume (N dx^2 u = rate)
+  double speed_for(double rate) const { return rate / (columns_.size() * dx_ * dx_); }
 
   const std::vector<Column> &columns() const { return columns_; }
   std::vector<Column> &columns() { return columns_; }

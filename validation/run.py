@@ -8,6 +8,7 @@
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab [--resolution H_OVER_D] [--ranks N]
+    validation/run.py poppy-seed-quick [--ranks N]
 """
 import argparse
 import json
@@ -17,6 +18,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import cpb  # noqa: E402
+import poppy_seed  # noqa: E402
 import ladd  # noqa: E402
 import lb  # noqa: E402
 import sps  # noqa: E402
@@ -54,7 +56,8 @@ def demo_report(res):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES))
+    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES)
+                    + sorted(poppy_seed.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque: all cases (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
     ap.add_argument("--drag", default="stokes", choices=["stokes", "difelice"])
@@ -67,6 +70,10 @@ def main():
     if args.case in ladd.CASES:
         res = ladd.CASES[args.case](ranks=args.ranks, full=args.full) \
             if args.case in ("ladd-drag-array", "ladd-torque") else ladd.CASES[args.case](ranks=args.ranks)
+        print(json.dumps(res))
+        return 0 if res["passed"] else 1
+    if args.case in poppy_seed.CASES:
+        res = poppy_seed.CASES[args.case](ranks=args.ranks)
         print(json.dumps(res))
         return 0 if res["passed"] else 1
     if args.case in cpb.CASES:

@@ -23,7 +23,7 @@ def test_liquid_in_the_box_plus_what_left_is_q_t(tmp_path):
     # 100 ml/min for 6 ms: within 1% of Q t (issue); the feed rounds to whole layers of
     # particles (about 80 here), so within half a layer. Measured -0.4%.
     vol, atoms = jet(tmp_path)
-    t, inside, fed, removed = vol[-1]
+    t, inside, fed, removed, _ = vol[-1]
     q = 100e-6 / 60
     assert removed > 0  # the outlet took part of the jet
     assert abs((inside + removed) / (q * t) - 1) < 0.01
@@ -35,6 +35,19 @@ def test_liquid_in_the_box_plus_what_left_is_q_t(tmp_path):
     d2 = ((x[:, None, :] - x[None, :, :]) ** 2).sum(-1)
     np.fill_diagonal(d2, 1.0)
     assert np.sqrt(d2.min()) > 0.9 * DX
+
+
+def test_600_ml_min_jet_runs_stably(tmp_path):
+    """The cell's fastest jet (600 ml/min: 15.6 m/s on the orifice's lattice, c = 156 m/s,
+    the time step from the Courant limit) for 2 ms: Q t within 1% (measured +0.09%), and no
+    particle faster than the inflow by more than 5% (in free flight gravity only slows it;
+    measured 1.0003)."""
+    vol, _ = jet(tmp_path, Q=600, tend=0.002)
+    t, inside, _, removed, _ = vol[-1]
+    assert np.all(np.isfinite(vol))
+    assert abs((inside + removed) / (600e-6 / 60 * t) - 1) < 0.01
+    u_in = 600e-6 / 60 / (16 * DX * DX)  # 16 feed columns at DX = 0.2 mm
+    assert vol[:, 4].max() < 1.05 * u_in
 
 
 def test_two_ranks_feed_the_same_particles(tmp_path):

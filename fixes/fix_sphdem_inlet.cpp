@@ -107,7 +107,7 @@ void FixSphdemInlet::init() {
     fail("needs per-atom radius and mass: use atom_style granular (or sphere)");
   if (domain->triclinic) fail("does not support triclinic boxes");
   // a particle must not pass a whole spacing in one step: the feed would fall behind
-  const double umax = columns_.max_speed();
+  const double umax = columns_.speed();
   if (umax * update->dt >= dx_)
     fail("the inflow at %g m/s moves %g spacings per time step: lower the time step below %g (dx/u)", umax,
          umax * update->dt / dx_, dx_ / umax);
@@ -145,7 +145,7 @@ void FixSphdemInlet::pre_exchange() {
     atom->radius[i] = 0.5 * dx_;
     // the liquid its column carried: in a porous region, that of the pores only (eps dx^3)
     atom->rmass[i] = fluid_->rho0() * c.volume;
-    for (int d = 0; d < 3; d++) atom->v[i][d] = c.speed * n[d];
+    for (int d = 0; d < 3; d++) atom->v[i][d] = columns_.speed() * n[d];
     fluid_->set_arrays(i);
     for (int m = 0; m < modify->nfix; m++)
       if (modify->fix[m]->create_attribute) modify->fix[m]->set_arrays(i);
@@ -175,10 +175,10 @@ void FixSphdemInlet::post_force(int) { hold_buffer(); }
 
 void FixSphdemInlet::hold_buffer() {
   const double *n = columns_.axis();
+  const double u = columns_.speed();
   double **v = atom->v, **f = atom->f;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & buffer_bit_)) continue;
-    const double u = columns_.max_speed();
     for (int d = 0; d < 3; d++) {
       f[i][d] = 0.0;
       v[i][d] = u * n[d];
@@ -224,7 +224,7 @@ void FixSphdemInlet::end_of_step() {
 double FixSphdemInlet::compute_vector(int n) {
   if (n == 0) return fed_volume_;
   if (n == 1) return fed_;
-  return columns_.max_speed();
+  return columns_.speed();
 }
 
 double FixSphdemInlet::compute_scalar() { return fed_volume_; }

@@ -77,7 +77,7 @@ void FixSphdemOutlet::init() {
     region_ = domain->regions[ireg];
   }
   // the group must be fluid: grains and boundary particles stay
-  if ((groupbit & fluid_->boundary_groupbit()) && fluid_->boundary_groupbit())
+  if (groupbit & fluid_->boundary_groupbit())
     fail("the group holds boundary particles of fix sphdem/fluid %s: use the fluid's free particles", fluid_id_);
 }
 

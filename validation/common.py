@@ -51,3 +51,12 @@ def error_line(output):
         if line.startswith("ERROR"):
             return line
     return None
+
+
+def error_of(tmp_path, text):
+    """Run an input script given as text in tmp_path; its ERROR line (asserted to exist)."""
+    (tmp_path / "in.bad").write_text(text)
+    _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, check=False)
+    line = error_line(proc.stdout)
+    assert line is not None, proc.stdout[-1500:]
+    return line

@@ -59,13 +59,18 @@ def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15):
     t, us = data[:, 0] / T_D, data[:, 3]
     window = t >= 5
     u = float(us[window].mean())
-    exact = terminal_velocity(eps_block)
+    return result("cpb", u, eps, eps_block, hd, ranks, wall, block_velocity=float(data[window, 1].mean()),
+                  fluid_velocity=float(data[window, 2].mean()))
+
+
+def result(case, u, eps_asked, eps, hd, ranks, wall, **extra):
+    """The JSON line of one block: its terminal velocity against the Di Felice solution."""
+    exact = terminal_velocity(eps)
     err = u / exact - 1
-    return {"case": "cpb", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
+    return {"case": case, "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
-            "eps_asked": eps, "eps": eps_block, "terminal_velocity": u, "terminal_velocity_expected": exact,
-            "signed_error": err, "block_velocity": float(data[window, 1].mean()),
-            "fluid_velocity": float(data[window, 2].mean())}
+            "eps_asked": eps_asked, "eps": eps, "terminal_velocity": u, "terminal_velocity_expected": exact,
+            "signed_error": err, **extra}
 
 
 def realised_porosity(stdout):
@@ -83,46 +88,32 @@ def slab(eps, hd=2.0, ranks=1, workdir=None, nramp=12, nmeasure=12):
     data = np.loadtxt(wd / "cpb_velocity.dat", comments="#")
     t, v = data[:, 0] / T_D, -data[:, 1]
     window = t >= nramp + 2
-    u = float(v[window].mean())
-    exact = terminal_velocity(eps_block)
-    err = u / exact - 1
-    return {"case": "cpb-slab", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
-            "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
-            "eps_asked": eps, "eps": eps_block, "terminal_velocity": u, "terminal_velocity_expected": exact,
-            "signed_error": err}
+    return result("cpb-slab", float(v[window].mean()), eps, eps_block, hd, ranks, wall)
 
 
 def single_grain(hd, ranks, workdir):
     """eps = 1: one grain, Di Felice drag, coupling width 5 d (docs/validation.md: an
     isolated grain needs it in two-way coupling); its velocity at 10 t_d is terminal."""
     res = sps.run("two-way", "difelice", hd, ranks, workdir=workdir, hcfactor=max(1.0, 5.0 / hd))
-    u = res["v_end"]
-    exact = terminal_velocity(1.0)
-    err = u / exact - 1
-    return {"case": "cpb", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
-            "wall_s": res["wall_s"], "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
-            "eps_asked": 1.0, "eps": 1.0, "terminal_velocity": u, "terminal_velocity_expected": exact,
-            "signed_error": err}
+    return result("cpb", res["v_end"], 1.0, 1.0, hd, ranks, res["wall_s"])
 
 
-def sweep(hd=2.0, ranks=1, eps_set=EPS_SET):
-    """All porosities at one resolution: passes when every one is within the tolerance."""
-    rows = [run(e, hd, ranks) for e in eps_set]
-    worst = max(r["error"] for r in rows)
-    return {"case": "cpb", "passed": all(r["passed"] for r in rows), "error": worst, "tolerance": TOLERANCE,
-            "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,
-            "wall_s": round(sum(r["wall_s"] for r in rows), 2),
-            "rows": [{k: r[k] for k in ("eps", "terminal_velocity", "terminal_velocity_expected", "signed_error",
-                                        "wall_s")} for r in rows]}
-
-
-def slab_sweep(hd=2.0, ranks=1, eps_set=(0.7, 0.9)):
-    rows = [slab(e, hd, ranks) for e in eps_set]
-    return {"case": "cpb-slab", "passed": all(r["passed"] for r in rows), "error": max(r["error"] for r in rows),
+def summary(case, rows, hd, ranks):
+    """One JSON line for several porosities: passes when every one is within the tolerance."""
+    return {"case": case, "passed": all(r["passed"] for r in rows), "error": max(r["error"] for r in rows),
             "tolerance": TOLERANCE, "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,
             "wall_s": round(sum(r["wall_s"] for r in rows), 2),
             "rows": [{k: r[k] for k in ("eps", "terminal_velocity", "terminal_velocity_expected", "signed_error",
                                         "wall_s")} for r in rows]}
+
+
+def sweep(hd=2.0, ranks=1, eps_set=EPS_SET):
+    """All porosities at one resolution."""
+    return summary("cpb", [run(e, hd, ranks) for e in eps_set], hd, ranks)
+
+
+def slab_sweep(hd=2.0, ranks=1, eps_set=(0.7, 0.9)):
+    return summary("cpb-slab", [slab(e, hd, ranks) for e in eps_set], hd, ranks)
 
 
 CASES = {"cpb": sweep, "cpb-slab": slab_sweep}

@@ -67,23 +67,15 @@ def main():
                     help="coupling width h_c in grain diameters (default: h_c = h)")
     ap.add_argument("--demo", action="store_true", help="print a table and write a PNG plot")
     args = ap.parse_args()
-    if args.case in ladd.CASES:
-        res = ladd.CASES[args.case](ranks=args.ranks, full=args.full) \
-            if args.case in ("ladd-drag-array", "ladd-torque") else ladd.CASES[args.case](ranks=args.ranks)
-        print(json.dumps(res))
-        return 0 if res["passed"] else 1
-    if args.case in poppy_seed.CASES:
-        res = poppy_seed.CASES[args.case](ranks=args.ranks)
-        print(json.dumps(res))
-        return 0 if res["passed"] else 1
-    if args.case in cpb.CASES:
-        res = cpb.CASES[args.case](hd=args.resolution, ranks=args.ranks)
-        print(json.dumps(res))
-        return 0 if res["passed"] else 1
-    if args.case in lb.CASES:
-        res = lb.CASES[args.case](ranks=args.ranks)
-        print(json.dumps(res))
-        return 0 if res["passed"] else 1
+    # each module's cases, with the options they take
+    for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque") else {}),
+                            (poppy_seed, lambda c: {}),
+                            (cpb, lambda c: {"hd": args.resolution}),
+                            (lb, lambda c: {})):
+        if args.case in module.CASES:
+            res = module.CASES[args.case](ranks=args.ranks, **options(args.case))
+            print(json.dumps(res))
+            return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution
     res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor)
     if args.demo:

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from common import SCRIPTS, error_line, run_liggghts
+from common import SCRIPTS, error_of, run_liggghts
 
 DX = 2.0e-4  # in.jet's particle spacing
 
@@ -86,10 +86,7 @@ GOOD = "center 2e-3 2e-3 0 axis 0 0 1 radius 5e-4 rate 100 ml/min spacing 2e-4 t
     (GOOD.replace("center 2e-3 2e-3 0", "center 2e-3 2e-3 9e-3"), 1e-6, ["outside the simulation box"]),
 ])
 def test_inlet_bad_input(tmp_path, args, dt, words):
-    (tmp_path / "in.bad").write_text(BAD.format(args=args, dt=dt))
-    _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, check=False)
-    line = error_line(proc.stdout)
-    assert line is not None, proc.stdout[-1500:]
+    line = error_of(tmp_path, BAD.format(args=args, dt=dt))
     for w in words:
         assert w in line, f"'{w}' missing from {line}"
 
@@ -97,7 +94,5 @@ def test_inlet_bad_input(tmp_path, args, dt, words):
 def test_outlet_needs_one_geometry(tmp_path):
     text = BAD.format(args=GOOD, dt=1e-6).replace("fix in all sphdem/inlet fl " + GOOD,
                                                    "fix out all sphdem/outlet fl every 2")
-    (tmp_path / "in.bad").write_text(text)
-    _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, check=False)
-    line = error_line(proc.stdout)
-    assert line is not None and "sphdem/outlet (id out)" in line and "exactly one of" in line, proc.stdout[-1500:]
+    line = error_of(tmp_path, text)
+    assert "sphdem/outlet (id out)" in line and "exactly one of" in line, line

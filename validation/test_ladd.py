@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 import ladd
-from common import SCRIPTS, error_line, run_liggghts
+from common import SCRIPTS, error_line, error_of, run_liggghts
 
 
 def test_drag_on_periodic_arrays():
@@ -127,10 +127,7 @@ LB = "fix lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt"
      ["Fix lbm/couple/ladd (id cpl)", "fix g (gravity)", "before fix lbm/fluid"]),
 ])
 def test_bad_input(tmp_path, what, d, fixes, words):
-    (tmp_path / "in.bad").write_text(BAD.format(d=d, fixes=fixes))
-    _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, check=False)
-    line = error_line(proc.stdout)
-    assert line is not None, proc.stdout[-1500:]
+    line = error_of(tmp_path, BAD.format(d=d, fixes=fixes))
     for w in words:
         assert w in line, f"{what}: '{w}' missing from {line}"
 

@@ -16,11 +16,15 @@ void bounds(const Lattice &lat, const LbParticle &p, int lo[3], int hi[3]) {
     hi[d] = std::min(lat.n(d), static_cast<int>(std::floor(p.x[d] + p.r)));
   }
 }
-inline void boundary_velocity(const LbParticle &p, const double *at, double *u) {
-  const double r[3] = {at[0] - p.x[0], at[1] - p.x[1], at[2] - p.x[2]};
+// u = U + Omega x r, r relative to the centre
+inline void surface_velocity(const LbParticle &p, const double *r, double *u) {
   u[0] = p.v[0] + p.omega[1] * r[2] - p.omega[2] * r[1];
   u[1] = p.v[1] + p.omega[2] * r[0] - p.omega[0] * r[2];
   u[2] = p.v[2] + p.omega[0] * r[1] - p.omega[1] * r[0];
+}
+inline void boundary_velocity(const LbParticle &p, const double *at, double *u) {
+  const double r[3] = {at[0] - p.x[0], at[1] - p.x[1], at[2] - p.x[2]};
+  surface_velocity(p, r, u);
 }
 inline bool owned(const Lattice &lat, int i, int j, int k) {
   return i >= 0 && j >= 0 && k >= 0 && i < lat.nx() && j < lat.ny() && k < lat.nz();
@@ -277,10 +281,8 @@ void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles
       const int q = l.q;
       const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2];
       const double *r = l.r;
-      // u_b = U + Omega x (x_b - X)
-      const double ub[3] = {P.v[0] + P.omega[1] * r[2] - P.omega[2] * r[1],
-                            P.v[1] + P.omega[2] * r[0] - P.omega[0] * r[2],
-                            P.v[2] + P.omega[0] * r[1] - P.omega[1] * r[0]};
+      double ub[3];
+      surface_velocity(P, r, ub);
       // Ladd (1994): the moving-surface term with the mean density rho0 = 1 (the local
       // density would differ by O(Ma^2) and cost 19 loads per link)
       const double corr = 6.0 * kW[q] * (cx * ub[0] + cy * ub[1] + cz * ub[2]);

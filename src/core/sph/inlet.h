@@ -19,7 +19,6 @@ class InletColumns {
  public:
   struct Column {
     double offset[3];  // lattice point of the column on the disc, relative to its centre
-    double speed;      // along the axis
     double travel;     // distance the column's last particle has moved from the plane
     double volume;     // liquid carried since the column last fed: the next particle's
     bool due;          // a particle is to be fed at the next insertion
@@ -40,7 +39,6 @@ class InletColumns {
     columns_.clear();
     dx_ = dx;
     const int m = static_cast<int>(std::ceil(radius / dx)) + 1;
-    double weight_sum = 0.0;
     for (int a = -m; a < m; a++)
       for (int b = -m; b < m; b++) {
         const double u = (a + 0.5) * dx, v = (b + 0.5) * dx;
@@ -48,23 +46,15 @@ class InletColumns {
         if (r2 >= radius * radius) continue;
         Column c;
         for (int d = 0; d < 3; d++) c.offset[d] = u * e1[d] + v * e2[d];
-        c.speed = 1.0;
-        c.travel = 0.0;
-        c.volume = 0.0;
+        // half a spacing of head start: the fed volume is then Q t rounded to whole layers
+        // (within half a layer), not Q t plus up to one
+        c.travel = 0.5 * dx;
+        c.volume = 0.5 * dx * dx * dx;  // the head start's liquid
         c.due = false;
-        weight_sum += c.speed;
         columns_.push_back(c);
       }
     if (columns_.empty()) return false;
-    const double scale = rate / (dx * dx * weight_sum);
-    for (Column &c : columns_) {
-      c.speed *= scale;
-      // half a spacing of head start: the fed volume is then Q t rounded to whole layers
-      // (within half a layer), not Q t plus up to one
-      c.travel = 0.5 * dx;
-      c.volume = 0.5 * dx * dx * dx;  // the head start's liquid
-      c.due = false;
-    }
+    speed_ = speed_for(rate);
     return true;
   }
 
@@ -76,7 +66,7 @@ class InletColumns {
     bool any = false;
     const double share = rate / columns_.size();
     for (Column &c : columns_) {
-      c.travel += c.speed * dt;
+      c.travel += speed_ * dt;
       c.volume += share * dt;
       if (c.travel >= dx_) c.due = true;
       any = any || c.due;
@@ -93,33 +83,28 @@ class InletColumns {
       if (!c.due) continue;
       c.travel -= dx_;
       c.due = false;
-      f(c, c.travel + c.speed * ahead_dt);
+      f(c, c.travel + speed_ * ahead_dt);
       c.volume = 0.0;
       fed++;
     }
     return fed;
   }
 
-  // Uniform speed of every column; the volumetric rate is then N dx^2 u.
-  void set_speed(double u) {
-    for (Column &c : columns_) c.speed = u;
-  }
+  // The speed of every column (along the axis); the volumetric rate is then N dx^2 u.
+  void set_speed(double u) { speed_ = u; }
+  double speed() const { return speed_; }
   // the speed that carries `rate` of particle volume (N dx^2 u = rate)
   double speed_for(double rate) const { return rate / (columns_.size() * dx_ * dx_); }
 
   const std::vector<Column> &columns() const { return columns_; }
   std::vector<Column> &columns() { return columns_; }
   const double *axis() const { return n_; }
-  double max_speed() const {
-    double u = 0.0;
-    for (const Column &c : columns_) u = std::fmax(u, c.speed);
-    return u;
-  }
 
  private:
   std::vector<Column> columns_;
   double n_[3] = {0, 0, 1};
   double dx_ = 0.0;
+  double speed_ = 0.0;
 };
 
 }  // namespace fluids::sph

@@ -193,10 +193,11 @@ void LaddCoupling::collect_links(const Lattice &lat, const LbParticle &P, std::s
   for (int q = 1; q < Q; q++) {
     const std::ptrdiff_t off = lat.offset(q);
     for (const SurfaceNode &n : surface_) {
+      const int xi = n.i - kC[q][0], xj = n.j - kC[q][1], xk = n.k - kC[q][2];
+      // ownership first: for a covered halo node, x may lie outside the storage
+      if (!n.interior && !owned(lat, xi, xj, xk)) continue;
       const std::size_t x = n.s - off;
       if (lat.solid[x]) continue;
-      const int xi = n.i - kC[q][0], xj = n.j - kC[q][1], xk = n.k - kC[q][2];
-      if (!n.interior && !owned(lat, xi, xj, xk)) continue;
       // fields written in place: a temporary Link built on the stack and copied as a
       // vector stalled on store forwarding (half the cost of this function)
       Link &l = links.emplace_back();

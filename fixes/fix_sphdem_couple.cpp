@@ -16,6 +16,7 @@
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "update.h"
 #include "core/sph/kernels.h"
 #include "core/sph/timestep.h"
@@ -151,11 +152,17 @@ void FixSphdemCouple::init() {
 
 double FixSphdemCouple::extend_cut_ghost() {
   // As in fix sphdem/fluid: LIGGGHTS builds granular ghost slabs of half the cutoff.
-  return hc_ > 0.0 ? 2.0 * WendlandC2::support * hc_ : 0.0;
+  // The candidate list reaches the support plus the neighbour skin (atoms move up to skin/2
+  // between re-neighbourings), so the ghost shell must too.
+  return hc_ > 0.0 ? 2.0 * (WendlandC2::support * hc_ + neighbor->skin) : 0.0;
 }
 
 void FixSphdemCouple::setup_pre_force(int) { compute_porosity(); }
-void FixSphdemCouple::pre_force(int) { compute_porosity(); }
+void FixSphdemCouple::pre_force(int) {
+  const double t0 = MPI_Wtime();
+  compute_porosity();
+  fluid_->add_coupling_seconds(MPI_Wtime() - t0);
+}
 
 void FixSphdemCouple::collect_grains() {
   grains_.clear();
@@ -166,57 +173,108 @@ void FixSphdemCouple::collect_grains() {
       grains_.push_back(i);
       grain_x_.push_back(atom->x[i]);
     }
-  grain_cells_.build(grain_x_.data(), static_cast<int>(grain_x_.size()), WendlandC2::support * hc_);
+  grain_cells_.build(grain_x_.data(), static_cast<int>(grain_x_.size()), WendlandC2::support * hc_ + neighbor->skin);
 }
 
-// eps_a = 1 - sum_j W(r_aj, h_c) V_j, floored at epsmin (eq. 6 of the paper).
-void FixSphdemCouple::compute_porosity() {
-  if (atom->nmax > nmax_) grow_arrays(atom->nmax);
+void FixSphdemCouple::collect_ghost_fluid() {
+  ghost_fluid_.clear();
+  ghost_fluid_x_.clear();
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int fluidbit = fluid_->groupbit, wallbit = fluid_->boundary_groupbit();
+  for (int i = nlocal; i < nall; i++)
+    if ((atom->mask[i] & fluidbit) && !(atom->mask[i] & wallbit)) {
+      ghost_fluid_.push_back(i);
+      ghost_fluid_x_.push_back(atom->x[i]);
+    }
+  ghost_fluid_cells_.build(ghost_fluid_x_.data(), static_cast<int>(ghost_fluid_x_.size()),
+                          WendlandC2::support * hc_ + neighbor->skin);
+}
+
+bool FixSphdemCouple::pairs_current() const {
+  return pairs_step_ == update->ntimestep && pairs_nall_ == atom->nlocal + atom->nghost;
+}
+
+// Candidate pairs within the support plus LIGGGHTS's neighbour skin: local fluid (walls
+// too, for their porosity) with every grain, then local grains with ghost non-boundary
+// fluid (ghost-ghost pairs touch nothing local).
+void FixSphdemCouple::build_candidates() {
   collect_grains();
+  collect_ghost_fluid();
+  candidates_.clear();
   const int nlocal = atom->nlocal;
   double **x = atom->x;
-  const double *radius = atom->radius;
-  const double cut = WendlandC2::support * hc_;
-  const double hcinv = 1.0 / hc_;
+  const int *mask = atom->mask;
+  const double reach = WendlandC2::support * hc_ + neighbor->skin;
+  const double reach2 = reach * reach;
   const int fluidbit = fluid_->groupbit;
   for (int a = 0; a < nlocal; a++) {
-    if (!(atom->mask[a] & fluidbit)) continue;
-    double solid = 0.0;
+    if (!(mask[a] & fluidbit)) continue;
     grain_cells_.for_candidates(x[a], [&](int k) {
       const int j = grains_[k];
       const double dx = x[a][0] - x[j][0], dy = x[a][1] - x[j][1], dz = x[a][2] - x[j][2];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (r < cut) solid += WendlandC2::w(r, hcinv) * (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
+      if (dx * dx + dy * dy + dz * dz < reach2) candidates_.push_back({a, j});
     });
-    const double e = 1.0 - solid;
-    porosity_[a] = e < epsmin_ ? epsmin_ : e;
   }
+  for (int j = 0; j < nlocal; j++) {
+    if (!(mask[j] & groupbit)) continue;
+    ghost_fluid_cells_.for_candidates(x[j], [&](int k) {
+      const int b = ghost_fluid_[k];
+      const double dx = x[j][0] - x[b][0], dy = x[j][1] - x[b][1], dz = x[j][2] - x[b][2];
+      if (dx * dx + dy * dy + dz * dz < reach2) candidates_.push_back({b, j});
+    });
+  }
+  candidates_built_ = neighbor->lastcall;
+  candidates_nall_ = nlocal + atom->nghost;
+}
+
+// eps_a = 1 - sum_j W(r_aj, h_c) V_j, floored at epsmin (eq. 6 of the paper). The same
+// pass lists the coupling pairs of this step (within the support, non-boundary fluid).
+void FixSphdemCouple::compute_porosity() {
+  if (atom->nmax > nmax_) grow_arrays(atom->nmax);
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (candidates_built_ != neighbor->lastcall || candidates_nall_ != nall) build_candidates();
+  double **x = atom->x;
+  const int *mask = atom->mask;
+  const double *radius = atom->radius;
+  const double cut = WendlandC2::support * hc_;
+  const double cut2 = cut * cut;
+  const double hcinv = 1.0 / hc_;
+  const int fluidbit = fluid_->groupbit, wallbit = fluid_->boundary_groupbit();
+  for (int a = 0; a < nlocal; a++)
+    if (mask[a] & fluidbit) porosity_[a] = 1.0;  // solid volume is subtracted below
+  pairs_.clear();
+  for (const Candidate &c : candidates_) {
+    const int a = c.fluid, j = c.grain;
+    const double dx = x[a][0] - x[j][0], dy = x[a][1] - x[j][1], dz = x[a][2] - x[j][2];
+    const double r2 = dx * dx + dy * dy + dz * dz;
+    if (r2 >= cut2) continue;
+    const double w = WendlandC2::w(std::sqrt(r2), hcinv);
+    if (a < nlocal) porosity_[a] -= w * (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
+    if (!(mask[a] & wallbit)) pairs_.push_back({a, j, w});
+  }
+  for (int a = 0; a < nlocal; a++)
+    if ((mask[a] & fluidbit) && porosity_[a] < epsmin_) porosity_[a] = epsmin_;
+  pairs_step_ = update->ntimestep;
+  pairs_nall_ = nall;
+
   comm_mode_ = COMM_POROSITY;
   comm->forward_comm_fix(this);
   if (two_way_) {
-    const int nall = nlocal + atom->nghost;
     for (int a = 0; a < nall; a++)
-      if (atom->mask[a] & fluidbit) fluid_->eps[a] = porosity_[a];
+      if (mask[a] & fluidbit) fluid_->eps[a] = porosity_[a];
   }
 }
 
 void FixSphdemCouple::post_force(int) {
+  const double t0 = MPI_Wtime();
   fluid_->communicate(FixSphdemFluid::COMM_FORCE);
-  // fluid atoms that carry the coupling: the fluid group without its fixed boundary
-  fluid_atoms_.clear();
-  fluid_atom_x_.clear();
-  const int nall = atom->nlocal + atom->nghost;
-  const int fluidbit = fluid_->groupbit, wallbit = fluid_->boundary_groupbit();
-  for (int i = 0; i < nall; i++)
-    if ((atom->mask[i] & fluidbit) && !(atom->mask[i] & wallbit)) {
-      fluid_atoms_.push_back(i);
-      fluid_atom_x_.push_back(atom->x[i]);
-    }
-  fluid_cells_.build(fluid_atom_x_.data(), static_cast<int>(fluid_atom_x_.size()), WendlandC2::support * hc_);
-
+  // positions are those of pre_force; a list from another step (a fix that moved or
+  // inserted atoms in between) is found again
+  if (!pairs_current()) compute_porosity();
   if (drag_ == fluids::sph::DragKind::Stokes) grain_forces<fluids::sph::StokesDrag>();
   else grain_forces<fluids::sph::DiFeliceDrag>();
   if (two_way_) reaction_forces();
+  fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
 // Fluid force on each local grain j (eq. 13):
@@ -225,41 +283,43 @@ void FixSphdemCouple::post_force(int) {
 // and (-grad P + div tau)_b = fsph_b / V_b from the SPH sums of pair sphdem.
 template <class Drag> void FixSphdemCouple::grain_forces() {
   const int nlocal = atom->nlocal;
-  double **x = atom->x, **v = atom->v, **f = atom->f;
+  double **v = atom->v, **f = atom->f;
   const double *radius = atom->radius, *rmass = atom->rmass;
   const double *rho = fluid_->rho;
   double **fsph = fluid_->fsph;
-  const double cut = WendlandC2::support * hc_;
-  const double hcinv = 1.0 / hc_;
   const double mu = fluid_->mu(), rho_f = fluid_->rho0();
   double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0;
 
+  // per local grain: S, eps S, (u S)[3], (g S)[3], with g the kernel sum of fsph
+  constexpr int kSums = 8;
+  grain_sums_.assign(static_cast<size_t>(kSums) * nlocal, 0.0);
+  for (const Pair &p : pairs_) {
+    if (p.grain >= nlocal) continue;
+    const int b = p.fluid;
+    const double vw = rmass[b] / rho[b] * p.w;
+    double *acc = &grain_sums_[static_cast<size_t>(kSums) * p.grain];
+    acc[0] += vw;
+    acc[1] += vw * porosity_[b];
+    for (int d = 0; d < 3; d++) {
+      acc[2 + d] += vw * v[b][d];
+      acc[5 + d] += p.w * fsph[b][d];
+    }
+  }
+
   for (int j = 0; j < nlocal; j++) {
     if (!(atom->mask[j] & groupbit)) continue;
-    double S = 0.0, eps = 0.0, u[3] = {0, 0, 0}, g[3] = {0, 0, 0};
-    fluid_cells_.for_candidates(x[j], [&](int k) {
-      const int b = fluid_atoms_[k];
-      const double dx = x[j][0] - x[b][0], dy = x[j][1] - x[b][1], dz = x[j][2] - x[b][2];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (r >= cut) return;
-      const double w = WendlandC2::w(r, hcinv);
-      const double vw = rmass[b] / rho[b] * w;
-      S += vw;
-      eps += vw * porosity_[b];
-      for (int d = 0; d < 3; d++) {
-        u[d] += vw * v[b][d];
-        g[d] += w * fsph[b][d];
-      }
-    });
+    const double *acc = &grain_sums_[static_cast<size_t>(kSums) * j];
+    const double S = acc[0];
     double *out = grain_out_[j];
     reaction_[j][0] = reaction_[j][1] = reaction_[j][2] = 0.0;
     for (int c = 0; c < kGrainCols; c++) out[c] = 0.0;
     if (S < 1e-12) continue;  // no fluid near this grain
     const double inv = 1.0 / S;
-    eps *= inv;
+    const double eps = acc[1] * inv;
+    double u[3], g[3];
     for (int d = 0; d < 3; d++) {
-      u[d] *= inv;
-      g[d] *= inv;
+      u[d] = acc[2 + d] * inv;
+      g[d] = acc[5 + d] * inv;
     }
     // Velocities here are half-step values (velocity Verlet); the drag belongs to the
     // end of the step. Extrapolate the slip by half a step from the previous step's
@@ -291,7 +351,6 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     out[6] = eps;
     umax = std::fmax(umax, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
     emin = std::fmin(emin, eps);
-    (void)rmass;
   }
   MPI_Allreduce(total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(&umax, &max_fluid_speed_, 1, MPI_DOUBLE, MPI_MAX, world);
@@ -305,28 +364,16 @@ void FixSphdemCouple::reaction_forces() {
   comm_mode_ = COMM_REACTION;
   comm->forward_comm_fix(this);
   const int nlocal = atom->nlocal;
-  double **x = atom->x, **f = atom->f;
+  double **f = atom->f;
   const double *rmass = atom->rmass, *rho = fluid_->rho;
-  const double cut = WendlandC2::support * hc_;
-  const double hcinv = 1.0 / hc_;
-  const int fluidbit = fluid_->groupbit, wallbit = fluid_->boundary_groupbit();
-  for (int a = 0; a < nlocal; a++) {
-    if (!(atom->mask[a] & fluidbit) || (atom->mask[a] & wallbit)) continue;
-    double fa[3] = {0, 0, 0};
-    grain_cells_.for_candidates(x[a], [&](int k) {
-      const int j = grains_[k];
-      const double dx = x[a][0] - x[j][0], dy = x[a][1] - x[j][1], dz = x[a][2] - x[j][2];
-      const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
-      if (r >= cut) return;
-      const double w = WendlandC2::w(r, hcinv);
-      fa[0] += reaction_[j][0] * w;
-      fa[1] += reaction_[j][1] * w;
-      fa[2] += reaction_[j][2] * w;
-    });
-    const double vol = rmass[a] / rho[a];
-    f[a][0] -= vol * fa[0];
-    f[a][1] -= vol * fa[1];
-    f[a][2] -= vol * fa[2];
+  for (const Pair &p : pairs_) {
+    const int a = p.fluid;
+    if (a >= nlocal) continue;
+    const double vw = rmass[a] / rho[a] * p.w;
+    const double *r = reaction_[p.grain];
+    f[a][0] -= vw * r[0];
+    f[a][1] -= vw * r[1];
+    f[a][2] -= vw * r[2];
   }
 }
 
@@ -425,4 +472,7 @@ int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {
   return 4;
 }
 
-double FixSphdemCouple::memory_usage() { return static_cast<double>(nmax_) * (1 + kGrainCols + 3 + 4) * sizeof(double); }
+double FixSphdemCouple::memory_usage() {
+  return static_cast<double>(nmax_) * (1 + kGrainCols + 3 + 4) * sizeof(double) +
+         static_cast<double>(pairs_.capacity()) * sizeof(Pair) + static_cast<double>(grain_sums_.capacity()) * sizeof(double);
+}

@@ -55,6 +55,8 @@ class FixSphdemCouple : public Fix {
   template <class Drag> void grain_forces();
   void reaction_forces();
   void collect_grains();
+  void collect_ghost_fluid();
+  bool pairs_current() const;
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
 
   FixSphdemFluid *fluid_ = nullptr;
@@ -77,9 +79,30 @@ class FixSphdemCouple : public Fix {
 
   std::vector<int> grains_;            // local + ghost grain indices
   std::vector<const double *> grain_x_;
-  std::vector<int> fluid_atoms_;             // local + ghost fluid (non-boundary) indices
-  std::vector<const double *> fluid_atom_x_;
-  fluids::sph::CellList grain_cells_, fluid_cells_;
+  std::vector<int> ghost_fluid_;              // ghost fluid (non-boundary) indices
+  std::vector<const double *> ghost_fluid_x_;
+  fluids::sph::CellList grain_cells_, ghost_fluid_cells_;
+  // Every fluid-grain pair within the coupling support that has a local member and a
+  // non-boundary fluid atom, with its kernel value: found once per step (pre_force) and
+  // walked by the porosity, grain-force and reaction passes, which see the same positions.
+  struct Pair {
+    int fluid, grain;
+    double w;
+  };
+  std::vector<Pair> pairs_;
+  bigint pairs_step_ = -1;
+  int pairs_nall_ = -1;
+  // Candidate pairs within h_c support + neighbour skin, found when LIGGGHTS re-neighbours
+  // (atom indices change only then, and no atom moves more than skin/2 in between): the
+  // per-step pass checks distances on this list only, like a Verlet list.
+  struct Candidate {
+    int fluid, grain;
+  };
+  std::vector<Candidate> candidates_;
+  bigint candidates_built_ = -1;  // neighbor->lastcall at the last build
+  int candidates_nall_ = -1;
+  void build_candidates();
+  std::vector<double> grain_sums_;           // per local grain: S, eps S, u S, g S
   double total_force_[3] = {0, 0, 0};
   double max_fluid_speed_ = 0.0, min_eps_ = 1.0;
   bool warned_dilute_ = false;

@@ -198,6 +198,26 @@ double FixSphdemFluid::extend_cut_ghost() {
 void FixSphdemFluid::setup(int) {
   refresh_output(atom->nlocal);
   check_time_step(true);
+  // the run's timers start here (setup's own force evaluation excluded)
+  sph_seconds_ = coupling_seconds_ = 0.0;
+  run_start_step_ = update->ntimestep;
+}
+
+// The run's cost split: the SPH sums and the grain coupling, on the slowest rank; the
+// rest of LIGGGHTS's loop time is DEM contact, neighbour lists, communication and the
+// other fixes (docs/styles/fix_sphdem_fluid.md).
+void FixSphdemFluid::post_run() {
+  const bigint steps = update->ntimestep - run_start_step_;
+  double local[2] = {sph_seconds_, coupling_seconds_}, slowest[2] = {0.0, 0.0};
+  MPI_Allreduce(local, slowest, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (comm->me == 0 && steps > 0) {
+    char msg[320];
+    snprintf(msg, sizeof(msg), "Fix sphdem/fluid (id %s): %lld steps, SPH sums %.3f s, grain coupling %.3f s (slowest rank)\n",
+             id, static_cast<long long>(steps), slowest[0], slowest[1]);
+    if (screen) fputs(msg, screen);
+    if (logfile) fputs(msg, logfile);
+  }
+  sph_seconds_ = coupling_seconds_ = 0.0;
 }
 
 void FixSphdemFluid::initial_integrate(int) { density_step_due_ = true; }

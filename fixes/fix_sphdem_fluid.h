@@ -30,6 +30,7 @@ class FixSphdemFluid : public Fix {
   void setup_pre_force(int);
   void initial_integrate(int);
   void end_of_step();
+  void post_run();
   double compute_vector(int);
   double extend_cut_ghost();
 
@@ -62,6 +63,10 @@ class FixSphdemFluid : public Fix {
   const fluids::sph::TaitEos &eos() const { return eos_; }
   double mu() const { return mu_; }
   double rho0() const { return eos_.rho0; }
+  // Wall time of the SPH sums (pair sphdem) and of the grain coupling, summed over a run
+  // and reported at its end, so that a scene's cost splits in the same run.
+  void add_sph_seconds(double s) { sph_seconds_ += s; }
+  void add_coupling_seconds(double s) { coupling_seconds_ += s; }
 
   // Per-atom state (local + ghost): see docs/styles/fix_sphdem_fluid.md.
   double *rho;     // superficial density (the only evolved state; restart and exchange)
@@ -103,6 +108,8 @@ class FixSphdemFluid : public Fix {
   int nmax_ = 0;
   double last_stable_dt_ = 0.0;
   FixSphdemCouple *coupling_ = nullptr;
+  double sph_seconds_ = 0.0, coupling_seconds_ = 0.0;
+  bigint run_start_step_ = 0;
 };
 
 }  // namespace LAMMPS_NS

@@ -66,7 +66,7 @@ FixSphdemOutlet::~FixSphdemOutlet() {
   delete[] region_id_;
 }
 
-int FixSphdemOutlet::setmask() { return PRE_EXCHANGE; }
+int FixSphdemOutlet::setmask() { return PRE_EXCHANGE | END_OF_STEP; }
 
 void FixSphdemOutlet::init() {
   fluid_ = static_cast<FixSphdemFluid *>(FluidsBundle::partner_fix(
@@ -81,8 +81,18 @@ void FixSphdemOutlet::init() {
     fail("the group holds boundary particles of fix sphdem/fluid %s: use the fluid's free particles", fluid_id_);
 }
 
-void FixSphdemOutlet::setup(int) {
-  next_reneighbor = (update->ntimestep / nevery) * nevery + nevery;
+void FixSphdemOutlet::setup(int) { next_reneighbor = -1; }
+
+// Every N steps: a cheap scan; only when liquid has crossed does the outlet ask for the
+// re-neighbouring that deletes it (a re-neighbouring of the whole cell, walls included, is
+// far dearer than the scan).
+void FixSphdemOutlet::end_of_step() {
+  int local = 0, any = 0;
+  const int nlocal = atom->nlocal;
+  for (int i = 0; i < nlocal && !local; i++)
+    if ((atom->mask[i] & groupbit) && outside(atom->x[i])) local = 1;
+  MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, world);
+  if (any) next_reneighbor = update->ntimestep + 1;
 }
 
 bool FixSphdemOutlet::outside(const double *x) const {
@@ -91,9 +101,8 @@ bool FixSphdemOutlet::outside(const double *x) const {
   return !region_->match(x[0], x[1], x[2]);
 }
 
+// At every re-neighbouring (asked for by end_of_step or due anyway): delete what is out.
 void FixSphdemOutlet::pre_exchange() {
-  if (update->ntimestep != next_reneighbor) return;
-  next_reneighbor += nevery;
   int nlocal = atom->nlocal;
   double local[2] = {0.0, 0.0};
   const double rho0 = fluid_->rho0();

@@ -24,6 +24,7 @@ class FixSphdemOutlet : public Fix {
   void init();
   void setup(int);
   void pre_exchange();
+  void end_of_step();
   double compute_vector(int);
   void write_restart(FILE *);
   void restart(char *);

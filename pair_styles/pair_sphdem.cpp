@@ -140,6 +140,7 @@ double PairSphdem::init_one(int i, int j) {
    3. the fluid fix advances rho (if a step is due) and derives h, P, Omega, c;
    4. ghosts get the new state; 5. force loop: pressure and viscosity. */
 void PairSphdem::compute(int eflag, int vflag) {
+  const double t0 = MPI_Wtime();
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = 0;
 
@@ -161,6 +162,7 @@ void PairSphdem::compute(int eflag, int vflag) {
   fluid_->communicate(FixSphdemFluid::COMM_STATE);
   pack_atoms(true);
   (this->*forces_)();
+  fluid_->add_sph_seconds(MPI_Wtime() - t0);
 }
 
 // Copy what the loops read into one record per atom; `state` adds the values that the

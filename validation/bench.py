@@ -9,6 +9,11 @@
   fraction of the memory-bandwidth roofline from a STREAM-type copy measured in the same run.
 - Resolved grains: the LB step with coupled grains (fix lbm/couple/ladd) against the same box
   without coupling, at solid fractions 5, 10 and 20%.
+- Poppy-seed cell at the CI resolution (poppy-seed-quick): particle-steps per second of the
+  wet cell against the dry DEM settle of the same run, and the split of the wet steps into
+  SPH sums, grain coupling, DEM contact (LIGGGHTS's pair time less the SPH sums),
+  neighbour lists, communication and the rest; with the fluid's and the DEM's own time-step
+  limits, what separate fluid and DEM steps would gain.
 
 Medians of several alternating runs: this machine is shared and noisy."""
 import argparse
@@ -106,6 +111,51 @@ def ladd_overhead(repeat, steps=200, n=72):
               flush=True)
 
 
+PAIR = re.compile(r"^Pair\s+time \(%\) = ([0-9.eE+-]+)", re.M)
+NEIGH_T = re.compile(r"^Neigh\s+time \(%\) = ([0-9.eE+-]+)", re.M)
+COMM_T = re.compile(r"^Comm\s+time \(%\) = ([0-9.eE+-]+)", re.M)
+SPH_SPLIT = re.compile(r"Fix sphdem/fluid \(id \w+\): (\d+) steps, SPH sums ([0-9.]+) s, grain coupling ([0-9.]+) s")
+
+
+def cell_bench(repeat, Q=100.0):
+    """The poppy-seed cell of poppy-seed-quick: its wet steps against its own dry settle."""
+    rows = []
+    for _ in range(repeat):
+        _, proc, _ = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
+                                  {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02}, timeout=1800)
+        out = proc.stdout
+        loops = LOOP.findall(out)
+        t_dry, _, steps_dry, atoms_dry = loops[-2]
+        t_wet, _, steps_wet, atoms_wet = loops[-1]
+        pair = float(PAIR.findall(out)[-1])
+        neigh = float(NEIGH_T.findall(out)[-1])
+        comm = float(COMM_T.findall(out)[-1])
+        _, sph, cpl = SPH_SPLIT.findall(out)[-1]
+        t_wet, sph, cpl = float(t_wet), float(sph), float(cpl)
+        rows.append({"wet": int(atoms_wet) * int(steps_wet) / t_wet, "dry": int(atoms_dry) * int(steps_dry) / float(t_dry),
+                     "step_wet": t_wet / int(steps_wet), "step_dry": float(t_dry) / int(steps_dry),
+                     "sph": sph / t_wet, "coupling": cpl / t_wet, "dem_contact": max(pair - sph, 0.0) / t_wet,
+                     "neighbour": neigh / t_wet, "comm": comm / t_wet, "atoms": int(atoms_wet)})
+    med = {k: statistics.median(r[k] for r in rows) for k in rows[0]}
+    med["rest"] = 1.0 - med["sph"] - med["coupling"] - med["dem_contact"] - med["neighbour"] - med["comm"]
+    # the two time-step limits of in.cell: fluid 0.3 h / c with c = 10 u_in; DEM 0.2 t_Rayleigh
+    dx, dg, rhog, E, nu = 5e-4, 1.1e-3, 1160.0, 5e6, 0.3
+    u_in = Q * 1e-6 / 60 / (4 * dx * dx)
+    dt_fluid = 0.3 * 1.5 * dx / (10 * u_in)
+    t_rayleigh = 3.14159265 * 0.5 * dg * (rhog * 2 * (1 + nu) / E) ** 0.5 / (0.1631 * nu + 0.8766)
+    dt_dem = 0.2 * t_rayleigh
+    # separate steps: the fluid part (SPH, coupling) at its own limit, the rest at the DEM's
+    fluid_share = med["sph"] + med["coupling"]
+    dt = min(dt_fluid, dt_dem)
+    gain = 1.0 / (fluid_share * dt / dt_fluid + (1 - fluid_share) * dt / dt_dem)
+    print(json.dumps({"bench": "poppy_seed_cell_quick", "unit": "particle-steps/s", "flow_rate_ml_min": Q,
+                      "atoms_wet": med["atoms"], "ours_wet": round(med["wet"]), "peer_dry_dem_same_run": round(med["dry"]),
+                      "seconds_per_step_wet": round(med["step_wet"], 5), "seconds_per_step_dry": round(med["step_dry"], 6),
+                      "split": {k: round(med[k], 3) for k in ("sph", "coupling", "dem_contact", "neighbour", "comm", "rest")},
+                      "dt_fluid_limit": dt_fluid, "dt_dem_limit": dt_dem,
+                      "separate_steps_gain_estimate": round(gain, 3), "runs": repeat}), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=30, help="particles per box side")
@@ -113,13 +163,15 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--lb-n", type=int, default=128, help="lattice nodes per box side")
     ap.add_argument("--lb-steps", type=int, default=50)
-    ap.add_argument("--only", choices=["sph", "lb", "ladd"], default=None)
+    ap.add_argument("--only", choices=["sph", "lb", "ladd", "cell"], default=None)
     args = ap.parse_args()
     if args.only in (None, "lb"):
         lb_bench(args.lb_n, args.lb_steps, args.repeat)
     if args.only in (None, "ladd"):
         ladd_overhead(args.repeat)
-    if args.only in ("lb", "ladd"):
+    if args.only in (None, "cell"):
+        cell_bench(args.repeat)
+    if args.only in ("lb", "ladd", "cell"):
         return
     common = {"n": args.n, "steps": args.steps}
     bench = SCRIPTS / "bench"

@@ -8,6 +8,7 @@
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab [--resolution H_OVER_D] [--ranks N]
+    validation/run.py rti [--resolution H_OVER_D] [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
 """
 import argparse
@@ -19,6 +20,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import cpb  # noqa: E402
 import poppy_seed  # noqa: E402
+import rti  # noqa: E402
 import ladd  # noqa: E402
 import lb  # noqa: E402
 import sps  # noqa: E402
@@ -57,7 +59,7 @@ def demo_report(res):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES)
-                    + sorted(poppy_seed.CASES))
+                    + sorted(poppy_seed.CASES) + sorted(rti.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque: all cases (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
     ap.add_argument("--drag", default="stokes", choices=["stokes", "difelice"])
@@ -71,6 +73,7 @@ def main():
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque") else {}),
                             (poppy_seed, lambda c: {}),
                             (cpb, lambda c: {"hd": args.resolution}),
+                            (rti, lambda c: {"hd": args.resolution}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

@@ -1,0 +1,40 @@
+"""Rayleigh-Taylor instability: the reference dispersion relation (issue: SPH-DEM part 2)."""
+import math
+
+import pytest
+
+import rti
+
+
+@pytest.mark.parametrize("mu1,mu2", [(1e-6, 1e-6), (1e-6, 5e-6)])
+def test_inviscid_limit(mu1, mu2):
+    # nu k^2 / n ~ 1e-4: the viscous correction is of order sqrt(nu k^2 / n) ~ 1%
+    # (Chandrasekhar sec. 94), so n must be within 2% of sqrt(g k A), and below it
+    k, rho1, rho2 = 3000.0, 1000.0, 1300.0
+    inviscid = math.sqrt(rti.G * k * (rho2 - rho1) / (rho1 + rho2))
+    n = rti.growth_rate(k, rho1, rho2, mu1, mu2)
+    assert 0.98 * inviscid < n < inviscid
+
+
+@pytest.mark.parametrize("mu1,mu2", [(1e4, 1e4), (1e4, 5e4), (3e4, 1e4)])
+def test_viscous_limit(mu1, mu2):
+    # Stokes limit n = g (rho2 - rho1) / (2 k (mu1 + mu2)) for any viscosity ratio; at
+    # k = 10, n / (nu k^2) ~ 1e-4 and the relation agrees to 1e-5 (measured)
+    k, rho1, rho2 = 10.0, 1000.0, 1300.0
+    stokes = rti.G * (rho2 - rho1) / (2 * k * (mu1 + mu2))
+    assert rti.growth_rate(k, rho1, rho2, mu1, mu2) == pytest.approx(stokes, rel=1e-4)
+
+
+def test_layer_reference_values():
+    # the default layer (eps 0.79, L = 4 mm): inviscid 45.4 /s; water's viscosity takes
+    # 11% off, the Krieger viscosity (x1.87) a little more
+    k = 2 * math.pi / 4e-3
+    n_k, n_w = rti.layer_growth_rate(0.7936, k), rti.layer_growth_rate(0.7936, k, krieger=False)
+    assert rti.krieger_viscosity(0.7936) / rti.MU == pytest.approx(1.87, rel=0.01)
+    assert n_k < n_w < 45.5
+    assert n_w == pytest.approx(40.4, rel=0.01)
+
+
+def test_stable_stratification_is_rejected():
+    with pytest.raises(ValueError):
+        rti.growth_rate(1000.0, 1300.0, 1000.0, 1e-3, 1e-3)

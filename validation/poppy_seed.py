@@ -3,10 +3,17 @@
 poppy-seed-quick  a short span for CI: 0.5 g of seeds settled dry, then 20 ms of injection
                   at 100 ml/min. The injected liquid (in the cell plus what left through the
                   top) must be Q t within 1%, no seed may leave the cell, nothing may be NaN.
+poppy-seed        one flow rate (--flow-rate Q, ml/min) at full bed mass: the run's record, its
+                  classification (jet breakthrough or bottom-up impregnation, classify()), the
+                  free surface's rise and flatness, the lifted fraction, snapshots as PNG side
+                  views (render_cell.py) and VTK. sweep() runs the issue's five rates.
 """
+from pathlib import Path
+
 import numpy as np
 
 from common import SCRIPTS, run_liggghts
+import render_cell
 
 R_CELL, H_CELL = 11.5e-3, 30.0e-3
 TOLERANCE = 0.01  # issue: injected volume within 1% of Q t
@@ -16,8 +23,9 @@ def quick(ranks=1, workdir=None, Q=100.0):
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02},
                                   ranks=ranks, workdir=workdir, timeout=1800)
-    data = np.loadtxt(wd / "cell.dat", comments="#")
-    t, inside, fed, removed, seeds, zmax, rmax = data[-1]
+    rec, _ = read_record(wd)
+    data = np.stack([rec[c] for c in COLUMNS], 1)
+    t, inside, fed, removed, seeds, zmax, rmax = data[-1, :7]
     qt = Q * 1e-6 / 60 * t
     err = (inside + removed) / qt - 1
     finite = bool(np.all(np.isfinite(data)))
@@ -29,4 +37,73 @@ def quick(ranks=1, workdir=None, Q=100.0):
             "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite}
 
 
-CASES = {"poppy-seed-quick": quick}
+COLUMNS = ("t", "liquid_volume", "fed_volume", "removed_volume", "seeds", "seed_zmax", "seed_rmax", "lifted",
+           "jet_height", "rim_height")
+
+
+def read_record(workdir):
+    """The columns of in.cell's record and the dry bed's top (from its title line)."""
+    line = next(l for l in (Path(workdir) / "log.liggghts").read_text().splitlines() if l.startswith("CELL: dry bed top"))
+    bed_top = float(line.split()[4])
+    data = np.loadtxt(Path(workdir) / "cell.dat", comments="#", ndmin=2)
+    return {c: data[:, k] for k, c in enumerate(COLUMNS)}, bed_top
+
+
+def classify(rec, bed_top, grain=1.1e-3):
+    """Jet breakthrough: liquid on the axis gets two seed diameters above the dry bed's top
+    while the liquid near the wall is still below half the bed: the jet has opened a channel
+    instead of filling the bed from below. Otherwise bottom-up impregnation."""
+    through = rec["jet_height"] > bed_top + 2 * grain
+    if not through.any():
+        return "bottom-up"
+    first = int(np.argmax(through))
+    return "jet" if rec["rim_height"][first] < 0.5 * bed_top else "bottom-up"
+
+
+def surface_rise(rec, bed_top):
+    """How the liquid rises while it is in the bed: linearity (R^2 of a straight line through
+    the rim height over time) and flatness (largest axis-rim difference over the bed top)."""
+    wet = (rec["rim_height"] > 0) & (rec["rim_height"] < bed_top)
+    if wet.sum() < 3:
+        return None, None
+    t, z = rec["t"][wet], rec["rim_height"][wet]
+    fit = np.polyval(np.polyfit(t, z, 1), t)
+    r2 = 1 - np.sum((z - fit) ** 2) / max(np.sum((z - z.mean()) ** 2), 1e-300)
+    flat = float(np.max(rec["jet_height"][wet] - rec["rim_height"][wet]) / bed_top)
+    return float(r2), flat
+
+
+def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10):
+    wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
+                                  {"Q": Q, "mgrain": mgrain, "dx": dx, "tinject": tinject, "tsettle": tsettle,
+                                   "ndump": ndump},
+                                  ranks=ranks, workdir=workdir, timeout=7200)
+    rec, bed_top = read_record(wd)
+    t = rec["t"][-1]
+    qt = Q * 1e-6 / 60 * t
+    err = (rec["liquid_volume"][-1] + rec["removed_volume"][-1]) / qt - 1
+    linear, flat = surface_rise(rec, bed_top)
+    pictures = [str(render_cell.render(d)) for d in sorted(Path(wd).glob("cell.dat.*.dump"))]
+    return {"case": "poppy-seed", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
+            "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
+            "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "t": float(t), "bed_top": bed_top,
+            "injected_volume": float(rec["liquid_volume"][-1] + rec["removed_volume"][-1]), "q_t": qt,
+            "regime": classify(rec, bed_top), "lifted_fraction": float(rec["lifted"].max()),
+            "jet_height": float(rec["jet_height"][-1]), "rim_height": float(rec["rim_height"][-1]),
+            "rise_linearity_r2": linear, "rise_flatness": flat, "pictures": pictures, "workdir": str(wd)}
+
+
+SWEEP_RATES = (50.0, 100.0, 200.0, 400.0, 600.0)
+
+
+def sweep(ranks=1, rates=SWEEP_RATES, **kw):
+    """The issue's sweep: the cut-off between bottom-up and jet must lie in (100, 200] ml/min."""
+    rows = [run(ranks=ranks, Q=q, **kw) for q in rates]
+    low = all(r["regime"] == "bottom-up" for r in rows if r["flow_rate_ml_min"] <= 100)
+    high = all(r["regime"] == "jet" for r in rows if r["flow_rate_ml_min"] >= 200)
+    return {"case": "poppy-seed-sweep", "passed": bool(low and high and all(r["passed"] for r in rows)),
+            "error": max(r["error"] for r in rows), "tolerance": TOLERANCE, "ranks": ranks,
+            "wall_s": round(sum(r["wall_s"] for r in rows), 2), "rows": rows}
+
+
+CASES = {"poppy-seed-quick": quick, "poppy-seed": run, "poppy-seed-sweep": sweep}

@@ -10,6 +10,8 @@
     validation/run.py cpb | cpb-slab [--resolution H_OVER_D] [--ranks N]
     validation/run.py rti [--resolution H_OVER_D] [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
+    validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
+    validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
 """
 import argparse
 import json
@@ -68,10 +70,16 @@ def main():
     ap.add_argument("--hc", type=float, default=None,
                     help="coupling width h_c in grain diameters (default: h_c = h)")
     ap.add_argument("--demo", action="store_true", help="print a table and write a PNG plot")
+    ap.add_argument("--flow-rate", type=float, default=100.0, help="poppy-seed: inflow, ml/min")
+    ap.add_argument("--grain-mass", type=float, default=4.0, help="poppy-seed: seeds, g")
+    ap.add_argument("--tinject", type=float, default=0.5, help="poppy-seed: injection time, s")
+    ap.add_argument("--dx", type=float, default=5e-4, help="poppy-seed: fluid spacing, m")
     args = ap.parse_args()
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque") else {}),
-                            (poppy_seed, lambda c: {}),
+                            (poppy_seed, lambda c: {} if c == "poppy-seed-quick" else dict(
+                                {"mgrain": args.grain_mass, "tinject": args.tinject, "dx": args.dx},
+                                **({"Q": args.flow_rate} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
                             (rti, lambda c: {"hd": args.resolution}),
                             (lb, lambda c: {})):

@@ -14,3 +14,21 @@ def test_quick_cell_on_one_and_two_ranks(tmp_path):
     assert b["passed"], b
     assert abs(a["fed_volume"] - b["fed_volume"]) <= 0.01 * a["q_t"]
     assert a["seeds"] == b["seeds"]
+
+
+def test_thin_bed_is_pierced_and_pictured(tmp_path):
+    """The sweep's machinery on a bed too thin to hold a jet: 0.5 g (two to three layers of
+    seeds, top at ~3 mm) under 100 ml/min, 6 ms. The inflow leaves the orifice at 2.1 m/s;
+    a 2.1 m/s jet rises (2.1 m/s)^2 / 2g = 0.2 m against gravity alone, and the few layers
+    above it cannot stop it, so liquid reaches two diameters above the bed on the axis
+    while none has reached the outer half of the floor: classified a jet. Snapshots come as
+    text dumps with PNG side views and as VTK."""
+    res = poppy_seed.run(Q=100.0, mgrain=0.5, tinject=0.006, tsettle=0.1, ndump=2, workdir=tmp_path)
+    # the feed rounds to whole layers of the orifice's 4 columns: within one layer of Q t
+    assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
+    assert res["regime"] == "jet", res
+    assert res["jet_height"] > res["bed_top"] + 2 * 1.1e-3
+    assert 0.0 <= res["lifted_fraction"] <= 1.0
+    assert len(res["pictures"]) == 2 and all((tmp_path / p).exists() for p in res["pictures"])
+    vtk = sorted(tmp_path.glob("cell.dat_[0-9]*.vtk"))
+    assert len(vtk) == 2 and "POINTS" in vtk[0].read_text(errors="replace")

@@ -29,9 +29,16 @@ namespace {
 constexpr int kGrainCols = 10;
 // Shepard sums below this fill of the coupling kernel are treated as a grain leaving
 // the fluid: the fluid force fades linearly from full (S >= 3/4) to none (S <= 1/4).
-inline double immersion(double S) {
-  const double chi = (S - 0.25) / 0.5;
-  return chi < 0.0 ? 0.0 : (chi > 1.0 ? 1.0 : chi);
+// Wetted fraction of a grain's coupling kernel: the fluid's share S of the room that is not
+// wall, 1 - S_wall (boundary particles fill the wall side of the kernel). A grain in the
+// liquid next to a wall is fully wetted; one at a free surface or beside a thin jet in a
+// dry bed is wetted by S alone. With f_j = chi F_j and the reaction F_j chi/S W_aj V_a, the
+// liquid feels the full local drag density of the grains wherever it is.
+inline double immersion(double S, double S_wall) {
+  const double room = 1.0 - S_wall;
+  if (room <= 1e-12) return S > 0.0 ? 1.0 : 0.0;
+  const double chi = S / room;
+  return chi > 1.0 ? 1.0 : chi;
 }
 }  // namespace
 
@@ -180,9 +187,9 @@ void FixSphdemCouple::collect_ghost_fluid() {
   ghost_fluid_.clear();
   ghost_fluid_x_.clear();
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  const int fluidbit = fluid_->groupbit, wallbit = fluid_->boundary_groupbit();
+  const int fluidbit = fluid_->groupbit;
   for (int i = nlocal; i < nall; i++)
-    if ((atom->mask[i] & fluidbit) && !(atom->mask[i] & wallbit)) {
+    if (atom->mask[i] & fluidbit) {  // boundary particles too: the walls' share of a kernel
       ghost_fluid_.push_back(i);
       ghost_fluid_x_.push_back(atom->x[i]);
     }
@@ -195,8 +202,8 @@ bool FixSphdemCouple::pairs_current() const {
 }
 
 // Candidate pairs within the support plus LIGGGHTS's neighbour skin: local fluid (walls
-// too, for their porosity) with every grain, then local grains with ghost non-boundary
-// fluid (ghost-ghost pairs touch nothing local).
+// too, for their porosity and the walls' share of a grain's kernel) with every grain, then
+// local grains with ghost fluid and walls (ghost-ghost pairs touch nothing local).
 void FixSphdemCouple::build_candidates() {
   collect_grains();
   collect_ghost_fluid();
@@ -243,6 +250,7 @@ void FixSphdemCouple::compute_porosity() {
   for (int a = 0; a < nlocal; a++)
     if (mask[a] & fluidbit) porosity_[a] = 1.0;  // solid volume is subtracted below
   pairs_.clear();
+  wall_pairs_.clear();
   for (const Candidate &c : candidates_) {
     const int a = c.fluid, j = c.grain;
     const double dx = x[a][0] - x[j][0], dy = x[a][1] - x[j][1], dz = x[a][2] - x[j][2];
@@ -251,6 +259,7 @@ void FixSphdemCouple::compute_porosity() {
     const double w = WendlandC2::w(std::sqrt(r2), hcinv);
     if (a < nlocal) porosity_[a] -= w * (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
     if (!(mask[a] & wallbit)) pairs_.push_back({a, j, w});
+    else if (j < nlocal) wall_pairs_.push_back({a, j, w});
   }
   for (int a = 0; a < nlocal; a++)
     if ((mask[a] & fluidbit) && porosity_[a] < epsmin_) porosity_[a] = epsmin_;
@@ -291,8 +300,9 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
   double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0;
 
   // per local grain: S, eps S, (u S)[3], (g S)[3], with g the kernel sum of fsph
-  constexpr int kSums = 8;
+  constexpr int kSums = 9;  // ..., and S_wall, the boundary particles' share
   grain_sums_.assign(static_cast<size_t>(kSums) * nlocal, 0.0);
+  for (const Pair &p : wall_pairs_) grain_sums_[static_cast<size_t>(kSums) * p.grain + 8] += rmass[p.fluid] / rho[p.fluid] * p.w;
   for (const Pair &p : pairs_) {
     if (p.grain >= nlocal) continue;
     const int b = p.fluid;
@@ -337,7 +347,7 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     const double d = 2.0 * radius[j];
     const double beta = Drag::beta({eps, slip_mag, d, mu, rho_f});
     const double volume = (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
-    const double chi = immersion(S);
+    const double chi = immersion(S, acc[8]);
     for (int c = 0; c < 3; c++) {
       const double drag = chi * beta * slip[c];
       const double fc = chi * volume * g[c] + drag;

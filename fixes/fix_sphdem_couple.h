@@ -79,7 +79,7 @@ class FixSphdemCouple : public Fix {
 
   std::vector<int> grains_;            // local + ghost grain indices
   std::vector<const double *> grain_x_;
-  std::vector<int> ghost_fluid_;              // ghost fluid (non-boundary) indices
+  std::vector<int> ghost_fluid_;              // ghost atoms of the fluid group (walls too)
   std::vector<const double *> ghost_fluid_x_;
   fluids::sph::CellList grain_cells_, ghost_fluid_cells_;
   // Every fluid-grain pair within the coupling support that has a local member and a
@@ -90,6 +90,7 @@ class FixSphdemCouple : public Fix {
     double w;
   };
   std::vector<Pair> pairs_;
+  std::vector<Pair> wall_pairs_;  // boundary particle - local grain: the walls' share S_wall
   bigint pairs_step_ = -1;
   int pairs_nall_ = -1;
   // Candidate pairs within h_c support + neighbour skin, found when LIGGGHTS re-neighbours

@@ -27,8 +27,6 @@ using fluids::sph::WendlandC2;
 
 namespace {
 constexpr int kGrainCols = 10;
-// Shepard sums below this fill of the coupling kernel are treated as a grain leaving
-// the fluid: the fluid force fades linearly from full (S >= 3/4) to none (S <= 1/4).
 // Wetted fraction of a grain's coupling kernel: the fluid's share S of the room that is not
 // wall, 1 - S_wall (boundary particles fill the wall side of the kernel). A grain in the
 // liquid next to a wall is fully wetted; one at a free surface or beside a thin jet in a
@@ -161,7 +159,7 @@ double FixSphdemCouple::extend_cut_ghost() {
   // As in fix sphdem/fluid: LIGGGHTS builds granular ghost slabs of half the cutoff.
   // The candidate list reaches the support plus the neighbour skin (atoms move up to skin/2
   // between re-neighbourings), so the ghost shell must too.
-  return hc_ > 0.0 ? 2.0 * (WendlandC2::support * hc_ + neighbor->skin) : 0.0;
+  return hc_ > 0.0 ? 2.0 * reach() : 0.0;
 }
 
 void FixSphdemCouple::setup_pre_force(int) { compute_porosity(); }
@@ -171,31 +169,21 @@ void FixSphdemCouple::pre_force(int) {
   fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
-void FixSphdemCouple::collect_grains() {
-  grains_.clear();
-  grain_x_.clear();
-  const int nall = atom->nlocal + atom->nghost;
-  for (int i = 0; i < nall; i++)
-    if (atom->mask[i] & groupbit) {
-      grains_.push_back(i);
-      grain_x_.push_back(atom->x[i]);
+// Atoms i in [from, to) with a bit of `bits`, their positions, and a cell list over them
+// with cells of the candidates' reach.
+void FixSphdemCouple::collect(int from, int to, int bits, std::vector<int> &index, std::vector<const double *> &pos,
+                              fluids::sph::CellList &cells) const {
+  index.clear();
+  pos.clear();
+  for (int i = from; i < to; i++)
+    if (atom->mask[i] & bits) {
+      index.push_back(i);
+      pos.push_back(atom->x[i]);
     }
-  grain_cells_.build(grain_x_.data(), static_cast<int>(grain_x_.size()), WendlandC2::support * hc_ + neighbor->skin);
+  cells.build(pos.data(), static_cast<int>(pos.size()), reach());
 }
 
-void FixSphdemCouple::collect_ghost_fluid() {
-  ghost_fluid_.clear();
-  ghost_fluid_x_.clear();
-  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
-  const int fluidbit = fluid_->groupbit;
-  for (int i = nlocal; i < nall; i++)
-    if (atom->mask[i] & fluidbit) {  // boundary particles too: the walls' share of a kernel
-      ghost_fluid_.push_back(i);
-      ghost_fluid_x_.push_back(atom->x[i]);
-    }
-  ghost_fluid_cells_.build(ghost_fluid_x_.data(), static_cast<int>(ghost_fluid_x_.size()),
-                          WendlandC2::support * hc_ + neighbor->skin);
-}
+double FixSphdemCouple::reach() const { return WendlandC2::support * hc_ + neighbor->skin; }
 
 bool FixSphdemCouple::pairs_current() const {
   return pairs_step_ == update->ntimestep && pairs_nall_ == atom->nlocal + atom->nghost;
@@ -205,14 +193,14 @@ bool FixSphdemCouple::pairs_current() const {
 // too, for their porosity and the walls' share of a grain's kernel) with every grain, then
 // local grains with ghost fluid and walls (ghost-ghost pairs touch nothing local).
 void FixSphdemCouple::build_candidates() {
-  collect_grains();
-  collect_ghost_fluid();
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  collect(0, nall, groupbit, grains_, grain_x_, grain_cells_);
+  // boundary particles too: the walls' share of a grain's kernel
+  collect(nlocal, nall, fluid_->groupbit, ghost_fluid_, ghost_fluid_x_, ghost_fluid_cells_);
   candidates_.clear();
-  const int nlocal = atom->nlocal;
   double **x = atom->x;
   const int *mask = atom->mask;
-  const double reach = WendlandC2::support * hc_ + neighbor->skin;
-  const double reach2 = reach * reach;
+  const double reach2 = reach() * reach();
   const int fluidbit = fluid_->groupbit;
   for (int a = 0; a < nlocal; a++) {
     if (!(mask[a] & fluidbit)) continue;
@@ -231,7 +219,7 @@ void FixSphdemCouple::build_candidates() {
     });
   }
   candidates_built_ = neighbor->lastcall;
-  candidates_nall_ = nlocal + atom->nghost;
+  candidates_nall_ = nall;
 }
 
 // eps_a = 1 - sum_j W(r_aj, h_c) V_j, floored at epsmin (eq. 6 of the paper). The same
@@ -299,10 +287,12 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
   const double mu = fluid_->mu(), rho_f = fluid_->rho0();
   double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0;
 
-  // per local grain: S, eps S, (u S)[3], (g S)[3], with g the kernel sum of fsph
-  constexpr int kSums = 9;  // ..., and S_wall, the boundary particles' share
+  // per local grain: S, eps S, (u S)[3], (g S)[3] with g the kernel sum of fsph, and
+  // S_wall, the boundary particles' share of the kernel
+  constexpr int kSums = 9, kWall = 8;
   grain_sums_.assign(static_cast<size_t>(kSums) * nlocal, 0.0);
-  for (const Pair &p : wall_pairs_) grain_sums_[static_cast<size_t>(kSums) * p.grain + 8] += rmass[p.fluid] / rho[p.fluid] * p.w;
+  for (const Pair &p : wall_pairs_)
+    grain_sums_[static_cast<size_t>(kSums) * p.grain + kWall] += rmass[p.fluid] / rho[p.fluid] * p.w;
   for (const Pair &p : pairs_) {
     if (p.grain >= nlocal) continue;
     const int b = p.fluid;
@@ -347,7 +337,7 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     const double d = 2.0 * radius[j];
     const double beta = Drag::beta({eps, slip_mag, d, mu, rho_f});
     const double volume = (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
-    const double chi = immersion(S, acc[8]);
+    const double chi = immersion(S, acc[kWall]);
     for (int c = 0; c < 3; c++) {
       const double drag = chi * beta * slip[c];
       const double fc = chi * volume * g[c] + drag;

@@ -54,8 +54,9 @@ class FixSphdemCouple : public Fix {
  private:
   template <class Drag> void grain_forces();
   void reaction_forces();
-  void collect_grains();
-  void collect_ghost_fluid();
+  void collect(int from, int to, int bits, std::vector<int> &index, std::vector<const double *> &pos,
+               fluids::sph::CellList &cells) const;
+  double reach() const;  // candidate search radius: coupling support + neighbour skin
   bool pairs_current() const;
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
 

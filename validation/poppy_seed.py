@@ -24,12 +24,13 @@ def quick(ranks=1, workdir=None, Q=100.0):
                                   {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02},
                                   ranks=ranks, workdir=workdir, timeout=1800)
     rec, _ = read_record(wd)
-    data = np.stack([rec[c] for c in COLUMNS], 1)
-    t, inside, fed, removed, seeds, zmax, rmax = data[-1, :7]
+    t, inside, fed, removed, seeds = (rec[c][-1] for c in ("t", "liquid_volume", "fed_volume", "removed_volume",
+                                                           "seeds"))
     qt = Q * 1e-6 / 60 * t
     err = (inside + removed) / qt - 1
-    finite = bool(np.all(np.isfinite(data)))
-    kept = bool(np.all(data[:, 4] == data[0, 4]) and data[:, 5].max() < H_CELL and data[:, 6].max() < R_CELL)
+    finite = all(bool(np.all(np.isfinite(col))) for col in rec.values())
+    kept = bool(np.all(rec["seeds"] == rec["seeds"][0]) and rec["seed_zmax"].max() < H_CELL
+                and rec["seed_rmax"].max() < R_CELL)
     passed = abs(err) <= TOLERANCE and finite and kept
     return {"case": "poppy-seed-quick", "passed": bool(passed), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": 5e-4, "resolution_meaning": "dx (m)",

@@ -15,8 +15,10 @@
 #include "partner_fix.h"
 #include "group.h"
 #include "memory.h"
+#include "force.h"
 #include "modify.h"
 #include "neighbor.h"
+#include "pair_sphdem.h"
 #include "update.h"
 #include "core/sph/kernels.h"
 #include "core/sph/timestep.h"
@@ -86,7 +88,9 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   size_peratom_cols = kGrainCols;
   peratom_freq = 1;
   comm_forward = 3;
+  comm_reverse = 1;  // the wet-wall flags
   restart_peratom = 1;  // the previous step's slip, so a restarted run continues exactly
+  restart_global = 1;   // the coupling width
   grow_arrays(atom->nmax);
   atom->add_callback(0);
   atom->add_callback(1);
@@ -109,6 +113,7 @@ void FixSphdemCouple::init() {
       modify, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)), fluid_id_, "sphdem/fluid", this,
       "the fluid fix sets up its state first"));
   fluid_->attach_coupling(this);
+  candidates_built_ = -1;  // a new run's setup re-orders atoms, possibly at the same step
 
   // A grain group that contains fluid atoms is a script error (it would drag itself).
   int overlap = 0, any = 0;
@@ -118,8 +123,9 @@ void FixSphdemCouple::init() {
   if (any) fail("group '%s' shares atoms with the fluid group '%s' of fix %s: grains and fluid must be distinct",
                 group->names[igroup], group->names[fluid_->igroup], fluid_id_);
 
-  // Default coupling width: the fluid's largest initial smoothing length.
-  if (!hc_user_) {
+  // Default coupling width: the fluid's largest initial smoothing length, found at the first
+  // run with fluid and kept (a later run, or a restart, must not move the porosity field).
+  if (!hc_user_ && !(hc_ > 0.0)) {
     double hloc = 0.0, hall = 0.0;
     for (int i = 0; i < atom->nlocal; i++)
       if (atom->mask[i] & fluid_->groupbit)
@@ -189,11 +195,36 @@ bool FixSphdemCouple::pairs_current() const {
   return pairs_step_ == update->ntimestep && pairs_nall_ == atom->nlocal + atom->nghost;
 }
 
-// Candidate pairs within the support plus LIGGGHTS's neighbour skin: local fluid (walls
+// Boundary particles that mobile fluid can reach before the next re-neighbouring: those
+// in pair sphdem's fluid-boundary list (its cutoff holds the skin).
+// Only they enter SPH sums, so only they need a porosity; and only they count in a
+// grain's S_wall, which matters where the grain is (partly) wetted: for an immersed grain
+// every wall particle in its kernel is near the liquid around it. A cell's walls are mostly
+// dry (34,000 boundary particles beside a 4 g bed, each with ~250 grains in reach), so
+// this keeps the walls' share of the coupling where the liquid is.
+void FixSphdemCouple::mark_wet_walls() {
+  const int nall = atom->nlocal + atom->nghost;
+  wet_wall_.assign(nall, 0.0);
+  if (!fluid_->boundary_groupbit()) return;
+  auto *sph = static_cast<PairSphdem *>(force->pair_match("sphdem", 0));
+  if (!sph) fail("needs pair_style sphdem");
+  const int wallbit = fluid_->boundary_groupbit();
+  for (const PairSphdem::WallPair &p : sph->wall_pairs())
+    wet_wall_[(atom->mask[p.i] & wallbit) ? p.i : p.j] = 1.0;
+  // a ghost wall next to local fluid is wet on its owner too, and the owner's flag is the one
+  // every rank must use (S_wall of a grain next to a ghost wall)
+  comm_mode_ = COMM_WET_WALLS;
+  comm->reverse_comm_fix(this);
+  comm->forward_comm_fix(this);
+}
+
+// Candidate pairs within the support plus LIGGGHTS's neighbour skin: local fluid (wet walls
 // too, for their porosity and the walls' share of a grain's kernel) with every grain, then
-// local grains with ghost fluid and walls (ghost-ghost pairs touch nothing local).
+// local grains with ghost fluid and wet walls (ghost-ghost pairs touch nothing local).
 void FixSphdemCouple::build_candidates() {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  mark_wet_walls();
+  const int wallbit = fluid_->boundary_groupbit();
   collect(0, nall, groupbit, grains_, grain_x_, grain_cells_);
   // boundary particles too: the walls' share of a grain's kernel
   collect(nlocal, nall, fluid_->groupbit, ghost_fluid_, ghost_fluid_x_, ghost_fluid_cells_);
@@ -203,7 +234,7 @@ void FixSphdemCouple::build_candidates() {
   const double reach2 = reach() * reach();
   const int fluidbit = fluid_->groupbit;
   for (int a = 0; a < nlocal; a++) {
-    if (!(mask[a] & fluidbit)) continue;
+    if (!(mask[a] & fluidbit) || ((mask[a] & wallbit) && !wet_wall_[a])) continue;
     grain_cells_.for_candidates(x[a], [&](int k) {
       const int j = grains_[k];
       const double dx = x[a][0] - x[j][0], dy = x[a][1] - x[j][1], dz = x[a][2] - x[j][2];
@@ -214,6 +245,7 @@ void FixSphdemCouple::build_candidates() {
     if (!(mask[j] & groupbit)) continue;
     ghost_fluid_cells_.for_candidates(x[j], [&](int k) {
       const int b = ghost_fluid_[k];
+      if ((mask[b] & wallbit) && !wet_wall_[b]) return;
       const double dx = x[j][0] - x[b][0], dy = x[j][1] - x[b][1], dz = x[j][2] - x[b][2];
       if (dx * dx + dy * dy + dz * dz < reach2) candidates_.push_back({b, j});
     });
@@ -404,6 +436,10 @@ int FixSphdemCouple::pack_comm(int n, int *list, double *buf, int, int *) {
     for (int k = 0; k < n; k++) buf[m++] = porosity_[list[k]];
     return 1;
   }
+  if (comm_mode_ == COMM_WET_WALLS) {
+    for (int k = 0; k < n; k++) buf[m++] = wet_wall_[list[k]];
+    return 1;
+  }
   for (int k = 0; k < n; k++) {
     const int j = list[k];
     buf[m++] = reaction_[j][0];
@@ -420,11 +456,27 @@ void FixSphdemCouple::unpack_comm(int n, int first, double *buf) {
     for (int i = first; i < last; i++) porosity_[i] = buf[m++];
     return;
   }
+  if (comm_mode_ == COMM_WET_WALLS) {
+    for (int i = first; i < last; i++) wet_wall_[i] = buf[m++];
+    return;
+  }
   for (int i = first; i < last; i++) {
     reaction_[i][0] = buf[m++];
     reaction_[i][1] = buf[m++];
     reaction_[i][2] = buf[m++];
   }
+}
+
+// Reverse communication carries only the wet-wall flags: a ghost wall flagged here is
+// flagged on its owner.
+int FixSphdemCouple::pack_reverse_comm(int n, int first, double *buf) {
+  for (int k = 0; k < n; k++) buf[k] = wet_wall_[first + k];
+  return 1;
+}
+
+void FixSphdemCouple::unpack_reverse_comm(int n, int *list, double *buf) {
+  for (int k = 0; k < n; k++)
+    if (buf[k] > 0.0) wet_wall_[list[k]] = 1.0;
 }
 
 void FixSphdemCouple::grow_arrays(int nmax) {
@@ -458,6 +510,20 @@ int FixSphdemCouple::pack_restart(int i, double *buf) {
   buf[0] = 5;
   for (int c = 0; c < 4; c++) buf[1 + c] = slip_prev_[i][c];
   return 5;
+}
+
+// The coupling width goes into the restart file: the continued run keeps the same field.
+void FixSphdemCouple::write_restart(FILE *fp) {
+  if (comm->me != 0) return;
+  const double list[1] = {hc_};
+  const int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 1, fp);
+}
+
+void FixSphdemCouple::restart(char *buf) {
+  const double stored = reinterpret_cast<double *>(buf)[0];
+  if (!hc_user_) hc_ = stored;
 }
 
 void FixSphdemCouple::unpack_restart(int nlocal, int nth) {

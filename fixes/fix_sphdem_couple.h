@@ -40,10 +40,14 @@ class FixSphdemCouple : public Fix {
   int unpack_exchange(int, double *);
   int pack_restart(int, double *);
   void unpack_restart(int, int);
+  void write_restart(FILE *);
+  void restart(char *);
   int size_restart(int) { return 5; }
   int maxsize_restart() { return 5; }
   int pack_comm(int, int *, double *, int, int *);
   void unpack_comm(int, int, double *);
+  int pack_reverse_comm(int, int, double *);
+  void unpack_reverse_comm(int, int *, double *);
   double memory_usage();
 
   // For fix sphdem/fluid.
@@ -76,7 +80,7 @@ class FixSphdemCouple : public Fix {
   double **slip_prev_ = nullptr;   // slip of the previous step and that step's number
                                    // (grains; migrates with the atom)
   int nmax_ = 0;
-  enum { COMM_POROSITY, COMM_REACTION } comm_mode_ = COMM_POROSITY;
+  enum { COMM_POROSITY, COMM_REACTION, COMM_WET_WALLS } comm_mode_ = COMM_POROSITY;
 
   std::vector<int> grains_;            // local + ghost grain indices
   std::vector<const double *> grain_x_;
@@ -101,6 +105,8 @@ class FixSphdemCouple : public Fix {
     int fluid, grain;
   };
   std::vector<Candidate> candidates_;
+  void mark_wet_walls();
+  std::vector<double> wet_wall_;  // per atom: 1 for a boundary particle next to mobile fluid
   bigint candidates_built_ = -1;  // neighbor->lastcall at the last build
   int candidates_nall_ = -1;
   void build_candidates();

@@ -30,7 +30,7 @@ constexpr int kOutputCols = 5;  // rho, p, h, eps, omega
 FixSphdemFluid::FixSphdemFluid(LAMMPS *lmp, int narg, char **arg)
     : Fix(lmp, narg, arg),
       rho(nullptr), drho(nullptr), press(nullptr), hsml(nullptr), hinv(nullptr), pterm(nullptr), omega(nullptr),
-      eps(nullptr), csound(nullptr), fsph(nullptr), array_peratom(nullptr) {
+      eps(nullptr), eps_prev(nullptr), csound(nullptr), fsph(nullptr), array_peratom(nullptr) {
   if (!atom->rmass_flag || !atom->radius_flag)
     fail("needs per-atom mass and radius: use atom_style granular for the fluid atoms");
   parse(narg, arg);
@@ -73,6 +73,7 @@ FixSphdemFluid::~FixSphdemFluid() {
   memory->destroy(pterm);
   memory->destroy(omega);
   memory->destroy(eps);
+  memory->destroy(eps_prev);
   memory->destroy(csound);
   memory->destroy(fsph);
   memory->destroy(array_peratom);
@@ -128,6 +129,18 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       iarg += 2;
     }
     else if (!strcmp(key, "guard")) { guard_every_ = args.whole(iarg + 1, key); iarg += 2; }
+    else if (!strcmp(key, "adapt")) {
+      adapt_ = positive(iarg + 1, key);
+      if (adapt_ > 1.0) fail("keyword 'adapt' takes the share of the stable step to use, in (0, 1] (got %s)",
+                             arg[iarg + 1]);
+      iarg += 2;
+    }
+    else if (!strcmp(key, "tension")) {
+      if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no")))
+        fail("keyword 'tension' takes yes or no (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
+      tension_ = !strcmp(arg[iarg + 1], "yes");
+      iarg += 2;
+    }
     else fail("unknown keyword '%s'", key);
   }
   if (!have_rho0) fail("keyword 'rho0' is required");
@@ -216,8 +229,15 @@ void FixSphdemFluid::post_run() {
              id, static_cast<long long>(steps), slowest[0], slowest[1]);
     if (screen) fputs(msg, screen);
     if (logfile) fputs(msg, logfile);
+    if (adapt_ > 0.0) {
+      snprintf(msg, sizeof(msg), "Fix sphdem/fluid (id %s): timestep adapted between %g and %g (now %g)\n", id,
+               dt_smallest_, dt_ceiling_, update->dt);
+      if (screen) fputs(msg, screen);
+      if (logfile) fputs(msg, logfile);
+    }
   }
   sph_seconds_ = coupling_seconds_ = 0.0;
+  dt_smallest_ = 1e300;
 }
 
 void FixSphdemFluid::initial_integrate(int) { density_step_due_ = true; }
@@ -228,6 +248,8 @@ void FixSphdemFluid::setup_pre_force(int) {
   if (coupling_) coupling_->compute_porosity();
   if (!feels_porosity())
     for (int i = 0; i < nlocal; i++) eps[i] = 1.0;
+  for (int i = 0; i < nlocal; i++)
+    if (eps_prev[i] == 0.0) eps_prev[i] = eps[i];  // read from a restart: rho already holds eps
   if (hydro_pending_) {
     apply_hydrostatic();
     hydro_pending_ = false;
@@ -248,11 +270,12 @@ void FixSphdemFluid::apply_hydrostatic() {
     const double rh = eos_.hydrostatic_density(hydro_g_, depth > 0.0 ? depth : 0.0);
     const double volume = atom->rmass[i] / eos_.rho0;
     rho[i] = eps[i] * rh;
+    eps_prev[i] = eps[i];
     atom->rmass[i] = rho[i] * volume;
   }
 }
 
-void FixSphdemFluid::update_state(const double *omega_sum) {
+void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   const double *rmass = atom->rmass;
@@ -263,10 +286,22 @@ void FixSphdemFluid::update_state(const double *omega_sum) {
   int bad = -1;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
-    if (advance) rho[i] += dt * drho[i];
+    if (advance) {
+      rho[i] += dt * drho[i];
+      // Superficial density rho = eps rho_f: where the pores tighten, the liquid keeps rho_f
+      // by spreading, which continuity sees through the neighbours' motion. The part of the
+      // kernel that holds no liquid (1 - fill: a splash, a front in dry pores, a wall's
+      // outer side) has no neighbours to spread against, so that share of the particle's
+      // volume follows the pores directly; a full kernel is left to continuity alone.
+      if (fill && eps_prev[i] > 0.0 && eps[i] != eps_prev[i]) {
+        const double empty = std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
+        rho[i] *= std::pow(eps[i] / eps_prev[i], empty);
+      }
+      eps_prev[i] = eps[i];
+    }
     // Fixed boundary particles are never in tension: fluid leaving a wall (the rim of an
     // inlet, a jet lifting off) would otherwise expand them without bound and suck it back.
-    if ((mask[i] & boundary_groupbit_) && rho[i] < eps[i] * eos_.rho0) rho[i] = eps[i] * eos_.rho0;
+    if ((!tension_ || (mask[i] & boundary_groupbit_)) && rho[i] < eps[i] * eos_.rho0) rho[i] = eps[i] * eos_.rho0;
     if (!(rho[i] > 0.0) || !std::isfinite(rho[i])) { bad = i; break; }
     hsml[i] = smoothing_length(rmass[i], rho[i]);
     hworst = std::fmax(hworst, hsml[i]);
@@ -399,12 +434,30 @@ void FixSphdemFluid::check_time_step(bool at_setup) {
   double hmin, vsig, amax;
   const auto lim = step_limits(hmin, vsig, amax);
   last_stable_dt_ = lim.min();
+  if (adapt_ > 0.0) {
+    // the script's timestep is the ceiling (it holds the DEM contacts' limit); a timestep
+    // command between runs sets a new one
+    if (at_setup && update->dt != dt_adapted_) dt_ceiling_ = update->dt;
+    const double dt = std::fmin(dt_ceiling_, adapt_ * last_stable_dt_);
+    if (dt != update->dt) set_timestep(dt);
+    dt_smallest_ = std::fmin(dt_smallest_, dt);
+    return;
+  }
   if (update->dt > last_stable_dt_) {
     fail("timestep %g exceeds the %s limit %g at step " BIGINT_FORMAT
          " (h_min = %g, v_sig = %g, |a|_max = %g): reduce the timestep to at most %g%s",
          update->dt, lim.binding(), last_stable_dt_, update->ntimestep, hmin, vsig, amax, last_stable_dt_,
          at_setup ? "" : " or find what accelerates the fluid");
   }
+}
+
+// As fix dt/reset does: bank the time so far, then tell the integrators and the pair style.
+void FixSphdemFluid::set_timestep(double dt) {
+  update->update_time();
+  update->dt = dt;
+  dt_adapted_ = dt;
+  if (force->pair) force->pair->reset_dt();
+  for (int i = 0; i < modify->nfix; i++) modify->fix[i]->reset_dt();
 }
 
 void FixSphdemFluid::end_of_step() {
@@ -437,6 +490,7 @@ void FixSphdemFluid::grow_arrays(int nmax) {
   memory->grow(pterm, nmax, "sphdem/fluid:pterm");
   memory->grow(omega, nmax, "sphdem/fluid:omega");
   memory->grow(eps, nmax, "sphdem/fluid:eps");
+  memory->grow(eps_prev, nmax, "sphdem/fluid:eps_prev");
   memory->grow(csound, nmax, "sphdem/fluid:csound");
   memory->grow(fsph, nmax, 3, "sphdem/fluid:fsph");
   memory->grow(array_peratom, nmax, kOutputCols, "sphdem/fluid:output");
@@ -452,7 +506,9 @@ void FixSphdemFluid::set_arrays(int i) {
   drho[i] = press[i] = 0.0;
   hsml[i] = 0.0;
   hinv[i] = pterm[i] = 0.0;
-  omega[i] = eps[i] = 1.0;
+  // created at the clear fluid's density: it takes the porosity where it is at its first
+  // density step (a boundary particle made inside a bed starts at eps rho0)
+  omega[i] = eps[i] = eps_prev[i] = 1.0;
   csound[i] = 0.0;
   fsph[i][0] = fsph[i][1] = fsph[i][2] = 0.0;
 }
@@ -476,19 +532,26 @@ void FixSphdemFluid::copy_arrays(int i, int j, int) {
   pterm[j] = pterm[i];
   omega[j] = omega[i];
   eps[j] = eps[i];
+  eps_prev[j] = eps_prev[i];
   csound[j] = csound[i];
   fsph[j][0] = fsph[i][0];
   fsph[j][1] = fsph[i][1];
   fsph[j][2] = fsph[i][2];
 }
 
-// Only the density is evolved state; everything else is derived each step.
-int FixSphdemFluid::pack_exchange(int i, double *buf) { buf[0] = rho[i]; return 1; }
+// The density is the evolved state; the porosity of the last density step goes with it
+// (the next step's porosity following needs it); everything else is derived each step.
+int FixSphdemFluid::pack_exchange(int i, double *buf) {
+  buf[0] = rho[i];
+  buf[1] = eps_prev[i];
+  return 2;
+}
 int FixSphdemFluid::unpack_exchange(int nlocal, double *buf) {
   rho[nlocal] = buf[0];
+  eps_prev[nlocal] = buf[1];
   drho[nlocal] = 0.0;
   eps[nlocal] = 1.0;
-  return 1;
+  return 2;
 }
 
 int FixSphdemFluid::pack_restart(int i, double *buf) {
@@ -501,6 +564,7 @@ void FixSphdemFluid::unpack_restart(int nlocal, int nth) {
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   rho[nlocal] = extra[nlocal][m + 1];
+  eps_prev[nlocal] = 0.0;  // the porosity is known at setup
   hydro_pending_ = false;  // the restart holds the state; do not re-initialise it
 }
 int FixSphdemFluid::size_restart(int) { return 2; }

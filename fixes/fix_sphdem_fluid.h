@@ -53,7 +53,7 @@ class FixSphdemFluid : public Fix {
   void communicate(CommMode mode);
   // Called by the pair style after its density-rate loop: advance the density if an
   // integration step is due (not during setup), then derive h, P, Omega, c locally.
-  void update_state(const double *omega_sum);
+  void update_state(const double *omega_sum, const double *fill);
   double cutoff() const { return 2.0 * hmax_; }  // pair cutoff: kernel support at hmax
   double smoothing_length(double mass, double rho) const;
   void attach_coupling(FixSphdemCouple *c) { coupling_ = c; }
@@ -77,6 +77,7 @@ class FixSphdemFluid : public Fix {
   double *pterm;   // P / (Omega rho^2), the pressure factor of the momentum equation
   double *omega;   // variable-h correction Omega
   double *eps;     // porosity (1 without two-way coupling)
+  double *eps_prev;  // porosity at the last density step (0: not known, a new or restarted atom)
   double *csound;  // local sound speed
   double **fsph;   // force from the SPH sums (pressure + viscosity) this step
   double **array_peratom;  // output view for dump: rho, p, h, eps, omega
@@ -95,6 +96,7 @@ class FixSphdemFluid : public Fix {
   double hmax_ = -1.0;       // largest h the pair cutoff covers
   double hmax_margin_ = 1.1; // hmax = margin * initial largest h, unless set
   bool hmax_user_ = false;
+  bool tension_ = true;      // 'tension no': the liquid is never stretched below eps rho0
   double c0_ = -1.0, umax_ = -1.0;
   // hydrostatic initialisation
   bool hydro_pending_ = false;
@@ -103,6 +105,9 @@ class FixSphdemFluid : public Fix {
   int boundary_group_ = -1, boundary_groupbit_ = 0;
   // guard
   int guard_every_ = 100;
+  double adapt_ = 0.0;        // 'adapt F': dt = min(script's dt, F x stable step) at each guard
+  double dt_ceiling_ = 0.0, dt_adapted_ = -1.0, dt_smallest_ = 1e300;
+  void set_timestep(double dt);
   bool density_step_due_ = false;
   CommMode comm_mode_ = COMM_STATE;
   int nmax_ = 0;

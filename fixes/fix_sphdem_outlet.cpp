@@ -76,9 +76,13 @@ void FixSphdemOutlet::init() {
     if (ireg < 0) fail("region '%s' does not exist", region_id_);
     region_ = domain->regions[ireg];
   }
-  // the group must be fluid: grains and boundary particles stay
-  if (groupbit & fluid_->boundary_groupbit())
-    fail("the group holds boundary particles of fix sphdem/fluid %s: use the fluid's free particles", fluid_id_);
+  // only liquid leaves: the group's boundary particles of the fluid, if any, stay
+  if (groupbit == fluid_->boundary_groupbit())
+    fail("the group is the boundary group of fix sphdem/fluid %s: use the fluid's free particles", fluid_id_);
+}
+
+bool FixSphdemOutlet::removable(int i) const {
+  return (atom->mask[i] & groupbit) && !(atom->mask[i] & fluid_->boundary_groupbit());
 }
 
 void FixSphdemOutlet::setup(int) { next_reneighbor = -1; }
@@ -90,7 +94,7 @@ void FixSphdemOutlet::end_of_step() {
   int local = 0, any = 0;
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal && !local; i++)
-    if ((atom->mask[i] & groupbit) && outside(atom->x[i])) local = 1;
+    if (removable(i) && outside(atom->x[i])) local = 1;
   MPI_Allreduce(&local, &any, 1, MPI_INT, MPI_MAX, world);
   if (any) next_reneighbor = update->ntimestep + 1;
 }
@@ -107,7 +111,7 @@ void FixSphdemOutlet::pre_exchange() {
   double local[2] = {0.0, 0.0};
   const double rho0 = fluid_->rho0();
   for (int i = 0; i < nlocal;) {
-    if ((atom->mask[i] & groupbit) && outside(atom->x[i])) {
+    if (removable(i) && outside(atom->x[i])) {
       local[0] += 1.0;
       local[1] += atom->rmass[i] / rho0;
       atom->avec->copy(nlocal - 1, i, 1);

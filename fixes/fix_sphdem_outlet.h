@@ -32,6 +32,7 @@ class FixSphdemOutlet : public Fix {
  private:
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
   bool outside(const double *x) const;
+  bool removable(int i) const;  // in the group and not a boundary particle
 
   char *fluid_id_ = nullptr;
   char *region_id_ = nullptr;

@@ -34,6 +34,7 @@ PairSphdem::PairSphdem(LAMMPS *lmp) : Pair(lmp) {
 
 PairSphdem::~PairSphdem() {
   memory->destroy(omega_sum_);
+  memory->destroy(fill_sum_);
   memory->sfree(packed_);
   if (allocated) FluidsBundle::free_type_tables(this, memory);
 }
@@ -104,29 +105,85 @@ void PairSphdem::init_style() {
   }
   neighbor->request(this);  // half list, newton off
   membership_checked_ = false;
+  wall_pairs_built_ = -1;  // a new run's setup re-orders atoms, possibly at the same step
 }
 
 // The atoms this pair style handles (its neighbour list) and the fluid fix's group
 // must be the same set: a sphdem atom outside the group has no SPH state, and a
 // group atom of another type (a grain) would be given SPH state it never uses.
+// Boundary particles may be left out of LIGGGHTS's list (their pairs are our own).
 void PairSphdem::check_membership() {
   const int nlocal = atom->nlocal;
+  const int wallbit = fluid_->boundary_groupbit();
   std::vector<char> listed(nlocal, 0);
   for (int ii = 0; ii < list->inum; ii++) listed[list->ilist[ii]] = 1;
   int bad[2] = {0, 0}, type_of[2] = {0, 0};
   for (int i = 0; i < nlocal; i++) {
     const bool in_group = atom->mask[i] & fluid_->groupbit;
     if (listed[i] && !in_group) { bad[0]++; type_of[0] = atom->type[i]; }
-    if (!listed[i] && in_group) { bad[1]++; type_of[1] = atom->type[i]; }
+    if (!listed[i] && in_group && !(atom->mask[i] & wallbit)) { bad[1]++; type_of[1] = atom->type[i]; }
   }
   int all[2];
   MPI_Allreduce(bad, all, 2, MPI_INT, MPI_SUM, world);
   if (all[0]) fail("%d atoms of sphdem types (e.g. type %d) are not in the group of fix sphdem/fluid %s",
                    all[0], type_of[0], fluid_->id);
-  if (all[1]) fail("the group of fix sphdem/fluid %s holds %d atoms (e.g. type %d) that are not sphdem types in "
-                   "pair_coeff: the fluid fix must hold only fluid atoms, not grains",
-                   fluid_->id, all[1], type_of[1]);
+  if (all[1]) fail("%d mobile atoms (e.g. type %d) of the group of fix sphdem/fluid %s are in no neighbour list "
+                   "of this pair style: either they are not sphdem types in pair_coeff (the fluid fix must hold "
+                   "only fluid atoms, not grains), or 'neigh_modify include' leaves them out",
+                   all[1], type_of[1], fluid_->id);
   membership_checked_ = true;
+}
+
+const std::vector<PairSphdem::WallPair> &PairSphdem::wall_pairs() {
+  if (wall_pairs_built_ != neighbor->lastcall || wall_pairs_nall_ != atom->nlocal + atom->nghost)
+    build_wall_pairs();
+  return wall_pairs_;
+}
+
+// Fluid-boundary pairs within the cutoff plus the skin, rebuilt at each re-neighbouring:
+// local mobile fluid with every boundary particle, then local boundary particles with
+// ghost mobile fluid (a ghost-ghost pair touches nothing local).
+void PairSphdem::build_wall_pairs() {
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int *mask = atom->mask;
+  double **x = atom->x;
+  const int wallbit = fluid_->boundary_groupbit(), fluidbit = fluid_->groupbit;
+  const double reach = fluid_->cutoff() + neighbor->skin, reach2 = reach * reach;
+  walls_.clear();
+  walls_x_.clear();
+  ghost_mobile_.clear();
+  ghost_mobile_x_.clear();
+  for (int i = 0; i < nall; i++) {
+    if (!(mask[i] & fluidbit)) continue;
+    if (mask[i] & wallbit) {
+      walls_.push_back(i);
+      walls_x_.push_back(x[i]);
+    } else if (i >= nlocal) {
+      ghost_mobile_.push_back(i);
+      ghost_mobile_x_.push_back(x[i]);
+    }
+  }
+  wall_cells_.build(walls_x_.data(), static_cast<int>(walls_.size()), reach);
+  ghost_mobile_cells_.build(ghost_mobile_x_.data(), static_cast<int>(ghost_mobile_.size()), reach);
+  wall_pairs_.clear();
+  auto near = [&](int a, int b) {
+    const double dx = x[a][0] - x[b][0], dy = x[a][1] - x[b][1], dz = x[a][2] - x[b][2];
+    return dx * dx + dy * dy + dz * dz < reach2;
+  };
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & fluidbit)) continue;
+    if (mask[i] & wallbit) {
+      ghost_mobile_cells_.for_candidates(x[i], [&](int k) {
+        if (near(i, ghost_mobile_[k])) wall_pairs_.push_back({i, ghost_mobile_[k]});
+      });
+    } else {
+      wall_cells_.for_candidates(x[i], [&](int k) {
+        if (near(i, walls_[k])) wall_pairs_.push_back({i, walls_[k]});
+      });
+    }
+  }
+  wall_pairs_built_ = neighbor->lastcall;
+  wall_pairs_nall_ = nall;
 }
 
 double PairSphdem::init_one(int i, int j) {
@@ -148,8 +205,11 @@ void PairSphdem::compute(int eflag, int vflag) {
     nmax_ = atom->nmax;
     memory->destroy(omega_sum_);
     memory->create(omega_sum_, nmax_, "pair:omega_sum");
+    memory->destroy(fill_sum_);
+    memory->create(fill_sum_, nmax_, "pair:fill_sum");
   }
   if (!membership_checked_) check_membership();
+  wall_pairs();
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {
     fluid_->hsml[i] = fluid_->smoothing_length(atom->rmass[i], fluid_->rho[i]);
@@ -158,7 +218,7 @@ void PairSphdem::compute(int eflag, int vflag) {
   fluid_->communicate(FixSphdemFluid::COMM_DENSITY);
   pack_atoms(false);
   (this->*density_rate_)();
-  fluid_->update_state(omega_sum_);
+  fluid_->update_state(omega_sum_, fill_sum_);
   fluid_->communicate(FixSphdemFluid::COMM_STATE);
   pack_atoms(true);
   (this->*forces_)();
@@ -176,8 +236,11 @@ void PairSphdem::pack_atoms(bool state) {
   double **x = atom->x, **v = atom->v;
   const double *rmass = atom->rmass;
   const double *h = fluid_->hsml, *hinv = fluid_->hinv;
+  const int *mask = atom->mask;
+  const int wallbit = fluid_->boundary_groupbit();
   for (int i = 0; i < nall; i++) {
     Packed &p = packed_[i];
+    p.wall = mask[i] & wallbit;
     p.x = x[i][0];
     p.y = x[i][1];
     p.z = x[i][2];
@@ -188,6 +251,7 @@ void PairSphdem::pack_atoms(bool state) {
       p.vy = v[i][1];
       p.vz = v[i][2];
       p.m = rmass[i];
+      p.rho = fluid_->rho[i];
     } else {
       p.pterm = fluid_->pterm[i];
       p.rho = fluid_->rho[i];
@@ -196,62 +260,76 @@ void PairSphdem::pack_atoms(bool state) {
   }
 }
 
+// The loops visit the pairs of LIGGGHTS's half list between two mobile atoms or two
+// boundary particles (walls only meet each other there, in the Omega and fill sums, unless
+// the script excludes them), then each mobile-boundary pair of wall_pairs_. Per-atom work
+// runs over the fluid group's local atoms (listed by LIGGGHTS or not).
 template <class Kernel> void PairSphdem::density_rate_loop() {
   const Packed *__restrict P = packed_;
   double *__restrict drho = fluid_->drho;
   double *__restrict osum = omega_sum_;
+  double *__restrict fill = fill_sum_;
   const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const int fluidbit = fluid_->groupbit;
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   constexpr double s2 = Kernel::support * Kernel::support;
 
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & fluidbit)) continue;
     drho[i] = 0.0;
     osum[i] = P[i].m * Kernel::dw_dh(0.0, P[i].hinv);  // self term
+    fill[i] = 0.0;
   }
+  // one pair: i's sums into di, oi, fi; j's straight into its arrays when j is local
+  auto pair = [&](int i, int j, double &di, double &oi, double &fi) {
+    const Packed &a = P[i], &b = P[j];
+    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double hm = a.h > b.h ? a.h : b.h;
+    if (rsq >= s2 * hm * hm) return;
+    const double r = std::sqrt(rsq);
+    const double udotx = (a.vx - b.vx) * dx + (a.vy - b.vy) * dy + (a.vz - b.vz) * dz;
+    double gi, dhi;
+    Kernel::grad_and_dh(r, a.hinv, gi, dhi);
+    di += b.m * udotx * gi;
+    oi += b.m * dhi;
+    // W = h^-3 f(r/h) gives W = -(h dW/dh + r^2 F)/3: the fill costs no kernel call
+    fi += b.m / b.rho * -(a.h * dhi + rsq * gi) / 3.0;
+    if (j < nlocal) {
+      double gj, dhj;
+      Kernel::grad_and_dh(r, b.hinv, gj, dhj);
+      drho[j] += a.m * udotx * gj;
+      osum[j] += a.m * dhj;
+      fill[j] += a.m / a.rho * -(b.h * dhj + rsq * gj) / 3.0;
+    }
+  };
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    const Packed &a = P[i];
-    const double xi = a.x, yi = a.y, zi = a.z;
-    const double vxi = a.vx, vyi = a.vy, vzi = a.vz;
-    const double hi = a.h, hii = a.hinv, mi = a.m;
-    double di = 0.0, oi = 0.0;
+    const bool iwall = P[i].wall;
+    double di = 0.0, oi = 0.0, fi = 0.0;
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const Packed &b = P[j];
-      const double dx = xi - b.x, dy = yi - b.y, dz = zi - b.z;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double hm = hi > b.h ? hi : b.h;
-      if (rsq >= s2 * hm * hm) continue;
-      const double r = std::sqrt(rsq);
-      const double hij = b.hinv;
-      const double udotx = (vxi - b.vx) * dx + (vyi - b.vy) * dy + (vzi - b.vz) * dz;
-      const double mj = b.m;
-      double gi, dhi;
-      Kernel::grad_and_dh(r, hii, gi, dhi);
-      di += mj * udotx * gi;
-      oi += mj * dhi;
-      if (j < nlocal) {
-        double gj, dhj;
-        Kernel::grad_and_dh(r, hij, gj, dhj);
-        drho[j] += mi * udotx * gj;
-        osum[j] += mi * dhj;
-      }
+      if (P[j].wall == iwall) pair(i, j, di, oi, fi);
     }
     drho[i] += di;
     osum[i] += oi;
+    fill[i] += fi;
   }
-  // d rho_a/dt = (1/Omega_a) sum_b m_b u_ab . grad W_ab(h_a)
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
+  for (const WallPair &w : wall_pairs_) pair(w.i, w.j, drho[w.i], osum[w.i], fill[w.i]);
+  // d rho_a/dt = (1/Omega_a) sum_b m_b u_ab . grad W_ab(h_a); the neighbours' fill of the
+  // kernel as a share of the room the particle itself leaves (1 in the bulk, 0 alone)
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & fluidbit)) continue;
     double om = 1.0 + P[i].h / (3.0 * fluid_->rho[i]) * osum[i];
     if (om < 0.1) om = 0.1;
     drho[i] /= om;
+    fill[i] /= 1.0 - P[i].m / P[i].rho * Kernel::w(0.0, P[i].hinv);
   }
 }
 
@@ -262,76 +340,76 @@ template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
   const double mu2 = 2.0 * fluid_->mu();
   const double alpha = alpha_;
   const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  const int fluidbit = fluid_->groupbit;
   const int inum = list->inum;
   const int *ilist = list->ilist;
   const int *numneigh = list->numneigh;
   int **firstneigh = list->firstneigh;
   constexpr double s2 = Kernel::support * Kernel::support;
 
+  for (int i = 0; i < nlocal; i++)
+    if (mask[i] & fluidbit) fs[i][0] = fs[i][1] = fs[i][2] = 0.0;
+  // one pair: the force on i into fi[3]; j gets the opposite when local
+  auto pair = [&](int i, int j, double *fi) {
+    const Packed &a = P[i], &b = P[j];
+    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double hm = a.h > b.h ? a.h : b.h;
+    if (rsq >= s2 * hm * hm) return;
+    const double r = std::sqrt(rsq);
+    const double fi_k = Kernel::grad_factor(r, a.hinv), fj_k = Kernel::grad_factor(r, b.hinv);
+    // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
+    const double rr = a.rho / b.rho;
+    double s = a.pterm * fi_k * rr + b.pterm * fj_k / rr;
+    const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
+    const double ux = a.vx - b.vx, uy = a.vy - b.vy, uz = a.vz - b.vz;
+    // The pair force on i is m_i m_j (-s x_ab + qv u_ab); j gets the opposite.
+    double qv = 0.0;
+    if (V == Viscosity::Laminar) {
+      // Morris et al. (1997): 2 mu/(rho_a rho_b) (x_ab.grad W)/(r^2 + 0.01 h^2) u_ab
+      const double hbar = 0.5 * (a.h + b.h);
+      qv = mu2 / (a.rho * b.rho) * fbar * rsq / (rsq + 0.01 * hbar * hbar);
+    } else {
+      // Monaghan (1992, 1997): Pi_ab = -alpha v_sig w_ab / (2 rho_ab), w_ab = u_ab.x_ab/r < 0,
+      // v_sig = c_a + c_b - 2 w_ab; enters like a pressure term.
+      const double udotx = ux * dx + uy * dy + uz * dz;
+      if (udotx < 0.0) {
+        const double w = udotx / r;
+        const double vsig = a.cs + b.cs - 2.0 * w;
+        s += -alpha * vsig * w / (a.rho + b.rho) * fbar;
+      }
+    }
+    const double mm = a.m * b.m;
+    const double fx = mm * (-s * dx + qv * ux);
+    const double fy = mm * (-s * dy + qv * uy);
+    const double fz = mm * (-s * dz + qv * uz);
+    fi[0] += fx;
+    fi[1] += fy;
+    fi[2] += fz;
+    if (j < nlocal) {
+      fs[j][0] -= fx;
+      fs[j][1] -= fy;
+      fs[j][2] -= fz;
+    }
+  };
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
-    fs[i][0] = fs[i][1] = fs[i][2] = 0.0;
-  }
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
-    const Packed &a = P[i];
-    const double xi = a.x, yi = a.y, zi = a.z;
-    const double vxi = a.vx, vyi = a.vy, vzi = a.vz;
-    const double hi = a.h, hii = a.hinv, mi = a.m, rhoi = a.rho, ci = a.cs;
-    const double pi_term = a.pterm;
-    double fxi = 0.0, fyi = 0.0, fzi = 0.0;
+    const bool iwall = P[i].wall;
+    double fi[3] = {0.0, 0.0, 0.0};
     const int *jlist = firstneigh[i];
     const int jnum = numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & NEIGHMASK;
-      const Packed &b = P[j];
-      const double dx = xi - b.x, dy = yi - b.y, dz = zi - b.z;
-      const double rsq = dx * dx + dy * dy + dz * dz;
-      const double hj = b.h;
-      const double hm = hi > hj ? hi : hj;
-      if (rsq >= s2 * hm * hm) continue;
-      const double r = std::sqrt(rsq);
-      const double fi_k = Kernel::grad_factor(r, hii), fj_k = Kernel::grad_factor(r, b.hinv);
-      // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
-      const double rr = rhoi / b.rho;
-      double s = pi_term * fi_k * rr + b.pterm * fj_k / rr;
-      const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
-      const double ux = vxi - b.vx, uy = vyi - b.vy, uz = vzi - b.vz;
-      // The pair force on i is m_i m_j (-s x_ab + qv u_ab); j gets the opposite.
-      double qv = 0.0;
-      if (V == Viscosity::Laminar) {
-        // Morris et al. (1997): 2 mu/(rho_a rho_b) (x_ab.grad W)/(r^2 + 0.01 h^2) u_ab
-        const double hbar = 0.5 * (hi + hj);
-        qv = mu2 / (rhoi * b.rho) * fbar * rsq / (rsq + 0.01 * hbar * hbar);
-      } else {
-        // Monaghan (1992, 1997): Pi_ab = -alpha v_sig w_ab / (2 rho_ab), w_ab = u_ab.x_ab/r < 0,
-        // v_sig = c_a + c_b - 2 w_ab; enters like a pressure term.
-        const double udotx = ux * dx + uy * dy + uz * dz;
-        if (udotx < 0.0) {
-          const double w = udotx / r;
-          const double vsig = ci + b.cs - 2.0 * w;
-          s += -alpha * vsig * w / (rhoi + b.rho) * fbar;
-        }
-      }
-      const double mm = mi * b.m;
-      const double fx = mm * (-s * dx + qv * ux);
-      const double fy = mm * (-s * dy + qv * uy);
-      const double fz = mm * (-s * dz + qv * uz);
-      fxi += fx;
-      fyi += fy;
-      fzi += fz;
-      if (j < nlocal) {
-        fs[j][0] -= fx;
-        fs[j][1] -= fy;
-        fs[j][2] -= fz;
-      }
+      if (P[j].wall == iwall) pair(i, j, fi);
     }
-    fs[i][0] += fxi;
-    fs[i][1] += fyi;
-    fs[i][2] += fzi;
+    fs[i][0] += fi[0];
+    fs[i][1] += fi[1];
+    fs[i][2] += fi[2];
   }
-  for (int ii = 0; ii < inum; ii++) {
-    const int i = ilist[ii];
+  for (const WallPair &w : wall_pairs_) pair(w.i, w.j, fs[w.i]);
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & fluidbit)) continue;
     f[i][0] += fs[i][0];
     f[i][1] += fs[i][1];
     f[i][2] += fs[i][2];

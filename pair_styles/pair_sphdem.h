@@ -12,7 +12,10 @@ PairStyle(sphdem,PairSphdem)
 #ifndef LMP_PAIR_SPHDEM_H
 #define LMP_PAIR_SPHDEM_H
 
+#include <vector>
+
 #include "pair.h"
+#include "core/sph/cell_list.h"
 
 namespace LAMMPS_NS {
 
@@ -30,11 +33,23 @@ class PairSphdem : public Pair {
 
   enum class Viscosity { Laminar, Artificial };
 
+  // Fluid-boundary pairs, in our own list (half-list semantics: the first atom is local,
+  // the second is updated too when local). Boundary particles never move, so LIGGGHTS's
+  // lists need not hold them at all (`neigh_modify include` a group without them): a cell
+  // of 34,000 wall particles then costs LIGGGHTS nothing at each re-neighbouring, and this
+  // list is found from the mobile fluid alone. Current for this step's neighbour lists
+  // (fix sphdem/couple reads it before the pair compute, to know the wetted walls).
+  struct WallPair {
+    int i, j;
+  };
+  const std::vector<WallPair> &wall_pairs();
+
  private:
   template <class Kernel> void density_rate_loop();
   template <class Kernel, Viscosity V> void force_loop();
   void allocate();
   void check_membership();
+  void build_wall_pairs();
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
 
   using LoopFn = void (PairSphdem::*)();
@@ -45,16 +60,25 @@ class PairSphdem : public Pair {
   double alpha_ = 0.0;         // artificial viscosity coefficient
   FixSphdemFluid *fluid_ = nullptr;
   double *omega_sum_ = nullptr;  // sum_b m_b dW_ab/dh_a, per local atom
+  double *fill_sum_ = nullptr;   // sum_{b != a} (m_b/rho_b) W_ab(h_a) / (1 - self term): how full a's kernel is
   // Per-atom values the pair loops read, packed per atom (local + ghost) so that one
   // neighbour costs one or two cache lines instead of one line per LIGGGHTS array.
   struct Packed {
     double x, y, z, h, vx, vy, vz, m, hinv, pterm, rho, cs;
+    bool wall;  // a boundary particle: its pairs come from wall_pairs_
   };
   Packed *packed_ = nullptr;
   int npacked_ = 0;
   void pack_atoms(bool state);
   int nmax_ = 0;
   bool membership_checked_ = false;
+
+  std::vector<WallPair> wall_pairs_;
+  std::vector<int> walls_, ghost_mobile_;
+  std::vector<const double *> walls_x_, ghost_mobile_x_;
+  fluids::sph::CellList wall_cells_, ghost_mobile_cells_;
+  bigint wall_pairs_built_ = -1;  // neighbor->lastcall at the last build
+  int wall_pairs_nall_ = -1;
 };
 
 }  // namespace LAMMPS_NS

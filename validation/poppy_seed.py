@@ -39,7 +39,9 @@ def quick(ranks=1, workdir=None, Q=100.0):
 
 
 COLUMNS = ("t", "liquid_volume", "fed_volume", "removed_volume", "seeds", "seed_zmax", "seed_rmax", "lifted",
-           "jet_height", "rim_height")
+           "jet_height", "rim_height", "axis_level", "rim_level")
+RHO_SEED = 1160.0
+LIFTED = 0.01  # a jet has lifted 1% of the seeds above the dry bed before the bed is immersed
 
 
 def read_record(workdir):
@@ -50,27 +52,33 @@ def read_record(workdir):
     return {c: data[:, k] for k, c in enumerate(COLUMNS)}, bed_top
 
 
-def classify(rec, bed_top, grain=1.1e-3):
-    """Jet breakthrough: liquid on the axis gets two seed diameters above the dry bed's top
-    while the liquid near the wall is still below half the bed: the jet has opened a channel
-    instead of filling the bed from below. Otherwise bottom-up impregnation."""
-    through = rec["jet_height"] > bed_top + 2 * grain
-    if not through.any():
-        return "bottom-up"
-    first = int(np.argmax(through))
-    return "jet" if rec["rim_height"][first] < 0.5 * bed_top else "bottom-up"
+def pore_volume(bed_top, mgrain):
+    """The dry bed's pores: the cell's volume up to the bed top less the seeds' volume."""
+    return np.pi * R_CELL ** 2 * bed_top - mgrain * 1e-3 / RHO_SEED
+
+
+def classify(rec, bed_top, mgrain, grain=1.1e-3):
+    """Jet breakthrough: liquid on the axis two seed diameters above the dry bed's top, and
+    more than 1% of the seeds lifted a diameter above it, while there is less liquid in the
+    cell than the bed's pores hold: the jet has opened a channel and disperses the bed
+    before it is immersed. Otherwise bottom-up impregnation (the review: the grains barely
+    move until the bed is immersed)."""
+    before_immersion = rec["liquid_volume"] < pore_volume(bed_top, mgrain)
+    through = (rec["jet_height"] > bed_top + 2 * grain) & (rec["lifted"] > LIFTED) & before_immersion
+    return "jet" if through.any() else "bottom-up"
 
 
 def surface_rise(rec, bed_top):
     """How the liquid rises while it is in the bed: linearity (R^2 of a straight line through
-    the rim height over time) and flatness (largest axis-rim difference over the bed top)."""
-    wet = (rec["rim_height"] > 0) & (rec["rim_height"] < bed_top)
+    the rim's liquid level over time) and flatness (largest difference of the axis and rim
+    levels over the bed top), over the records where liquid has reached the rim."""
+    wet = (rec["rim_level"] > 0) & (rec["rim_level"] < bed_top)
     if wet.sum() < 3:
         return None, None
-    t, z = rec["t"][wet], rec["rim_height"][wet]
+    t, z = rec["t"][wet], rec["rim_level"][wet]
     fit = np.polyval(np.polyfit(t, z, 1), t)
     r2 = 1 - np.sum((z - fit) ** 2) / max(np.sum((z - z.mean()) ** 2), 1e-300)
-    flat = float(np.max(rec["jet_height"][wet] - rec["rim_height"][wet]) / bed_top)
+    flat = float(np.max(np.abs(rec["axis_level"][wet] - rec["rim_level"][wet])) / bed_top)
     return float(r2), flat
 
 
@@ -89,22 +97,58 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "t": float(t), "bed_top": bed_top,
             "injected_volume": float(rec["liquid_volume"][-1] + rec["removed_volume"][-1]), "q_t": qt,
-            "regime": classify(rec, bed_top), "lifted_fraction": float(rec["lifted"].max()),
+            "regime": classify(rec, bed_top, mgrain), "lifted_fraction": float(rec["lifted"].max()),
             "jet_height": float(rec["jet_height"][-1]), "rim_height": float(rec["rim_height"][-1]),
+            "axis_level": float(rec["axis_level"][-1]), "rim_level": float(rec["rim_level"][-1]),
+            "pore_volume": pore_volume(bed_top, mgrain),
             "rise_linearity_r2": linear, "rise_flatness": flat, "pictures": pictures, "workdir": str(wd)}
 
 
-SWEEP_RATES = (50.0, 100.0, 200.0, 400.0, 600.0)
+# The issue's rates and the injection span of each (s): long enough at the low rates for
+# the liquid to reach the bed's top or spread, and at the high rates for the jet to break
+# through; the steps grow with the rate (the sound speed is 10 x the inflow speed).
+SWEEP_SPANS = {50.0: 0.1, 100.0: 0.1, 200.0: 0.05, 400.0: 0.02, 600.0: 0.015}
 
 
-def sweep(ranks=1, rates=SWEEP_RATES, **kw):
-    """The issue's sweep: the cut-off between bottom-up and jet must lie in (100, 200] ml/min."""
-    rows = [run(ranks=ranks, Q=q, **kw) for q in rates]
+def sweep(ranks=1, rates=tuple(SWEEP_SPANS), tinject=None, workdir=None, plot=None, **kw):
+    """The issue's sweep: the cut-off between bottom-up and jet must lie in (100, 200] ml/min.
+    Each rate runs in its own folder under `workdir`; `plot` names a PNG of the levels and the
+    lifted fraction against time."""
+    rows = []
+    for q in rates:
+        wd = None if workdir is None else Path(workdir) / f"q{int(q)}"
+        if wd is not None:
+            wd.mkdir(parents=True, exist_ok=True)
+        rows.append(run(ranks=ranks, Q=q, tinject=tinject or SWEEP_SPANS.get(q, 0.05), workdir=wd, **kw))
     low = all(r["regime"] == "bottom-up" for r in rows if r["flow_rate_ml_min"] <= 100)
     high = all(r["regime"] == "jet" for r in rows if r["flow_rate_ml_min"] >= 200)
+    if plot:
+        plot_sweep(rows, plot)
     return {"case": "poppy-seed-sweep", "passed": bool(low and high and all(r["passed"] for r in rows)),
             "error": max(r["error"] for r in rows), "tolerance": TOLERANCE, "ranks": ranks,
             "wall_s": round(sum(r["wall_s"] for r in rows), 2), "rows": rows}
+
+
+def plot_sweep(rows, path):
+    """Liquid levels on the axis and at the rim, and the lifted fraction, against time."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, (a, b) = plt.subplots(1, 2, figsize=(10, 4))
+    for r in rows:
+        rec, bed_top = read_record(r["workdir"])
+        q = r["flow_rate_ml_min"]
+        line, = a.plot(rec["t"] * 1e3, rec["axis_level"] * 1e3, label=f"{q:g} ml/min: axis")
+        a.plot(rec["t"] * 1e3, rec["rim_level"] * 1e3, "--", color=line.get_color(), label="rim")
+        b.plot(rec["t"] * 1e3, rec["lifted"] * 100, color=line.get_color(), label=f"{q:g} ml/min ({r['regime']})")
+    a.axhline(rows[0]["bed_top"] * 1e3, color="k", lw=0.8, ls=":")
+    a.set_xlabel("t (ms)"), a.set_ylabel("liquid level (mm)"), a.legend(fontsize=7, ncol=2)
+    a.set_title("axis (solid) and rim (dashed) levels; dotted: dry bed top")
+    b.set_xlabel("t (ms)"), b.set_ylabel("seeds lifted above the bed (%)"), b.legend(fontsize=7)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
 
 
 CASES = {"poppy-seed-quick": quick, "poppy-seed": run, "poppy-seed-sweep": sweep}

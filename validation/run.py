@@ -12,6 +12,7 @@
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
+                      [--workdir DIR] [--plot PNG]
 """
 import argparse
 import json
@@ -72,13 +73,18 @@ def main():
     ap.add_argument("--demo", action="store_true", help="print a table and write a PNG plot")
     ap.add_argument("--flow-rate", type=float, default=100.0, help="poppy-seed: inflow, ml/min")
     ap.add_argument("--grain-mass", type=float, default=4.0, help="poppy-seed: seeds, g")
-    ap.add_argument("--tinject", type=float, default=0.5, help="poppy-seed: injection time, s")
+    ap.add_argument("--tinject", type=float, default=None,
+                    help="poppy-seed: injection time, s (default 0.5; the sweep: poppy_seed.SWEEP_SPANS)")
+    ap.add_argument("--workdir", default=None, help="poppy-seed-sweep: a folder for the runs")
+    ap.add_argument("--plot", default=None, help="poppy-seed-sweep: a PNG of levels and lifted fraction")
     ap.add_argument("--dx", type=float, default=5e-4, help="poppy-seed: fluid spacing, m")
     args = ap.parse_args()
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque") else {}),
                             (poppy_seed, lambda c: {} if c == "poppy-seed-quick" else dict(
-                                {"mgrain": args.grain_mass, "tinject": args.tinject, "dx": args.dx},
+                                {"mgrain": args.grain_mass, "dx": args.dx,
+                                 "tinject": args.tinject if args.tinject or c == "poppy-seed-sweep" else 0.5},
+                                **({"workdir": args.workdir, "plot": args.plot} if c == "poppy-seed-sweep" else {}),
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
                             (rti, lambda c: {"hd": args.resolution}),

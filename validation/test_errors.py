@@ -1,8 +1,12 @@
 """Bad input gives a clear LIGGGHTS error naming the style, the keyword and the value."""
+import re
+
 import pytest
 
 from common import error_line, run_liggghts
-from small_box import script
+from small_box import DEFAULTS, script
+
+DEFAULTS_FLUID = DEFAULTS["fluid"]
 
 CASES = [
     # (what is wrong, template changes, expected words in the ERROR line)
@@ -16,6 +20,10 @@ CASES = [
      ["Fix sphdem/fluid (id fl)", "'rho0'", "water"]),
     ("no sound speed", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4"),
      ["Fix sphdem/fluid (id fl)", "'soundspeed' or 'umax'"]),
+    ("adapt above 1", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 adapt 1.5"),
+     ["Fix sphdem/fluid (id fl)", "'adapt'", "1.5"]),
+    ("tension neither yes nor no", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 tension maybe"),
+     ["Fix sphdem/fluid (id fl)", "'tension'", "maybe"]),
     ("fluid fix on the grains", dict(fluidgroup="all"),
      ["grain", "fluid"]),
     ("h below 2 d", dict(diameter="2e-4"),
@@ -62,3 +70,24 @@ def test_coupling_before_fluid_is_refused(tmp_path):
     _, proc, _ = run_liggghts(tmp_path / "in.order", workdir=tmp_path, check=False)
     line = error_line(proc.stdout)
     assert line is not None and "Fix sphdem/couple (id cpl)" in line and "after fix sphdem/fluid" in line, proc.stdout[-1500:]
+
+
+def test_adapt_shrinks_the_step_instead_of_stopping(tmp_path):
+    """The Courant case above (dt = 1e-3 against a stable step of ~1.5e-5) with `adapt 0.8`:
+    the run goes on at 0.8 x the stable step, never above the script's timestep, and the
+    simulated time is the sum of the steps taken (thermo's time stays below 20 x 1e-3)."""
+    fluid = DEFAULTS_FLUID + " guard 1 adapt 0.8"
+    text = script(fluid=fluid, dt="1e-3").replace("thermo       10", "thermo_style custom step time f_fl[4] dt\nthermo       10")
+    path = tmp_path / "in.adapt"
+    path.write_text(text)
+    _, proc, _ = run_liggghts(path, workdir=tmp_path, check=False, timeout=120)
+    out = proc.stdout + proc.stderr
+    assert proc.returncode == 0 and error_line(out) is None, out[-1500:]
+    m = re.search(r"timestep adapted between ([0-9.eE+-]+) and ([0-9.eE+-]+)", out)
+    assert m, out[-1500:]
+    smallest, ceiling = float(m.group(1)), float(m.group(2))
+    assert ceiling == 1e-3 and smallest < 1e-4
+    rows = [l.split() for l in out.splitlines() if re.match(r"^\s+20\s", l)]
+    step, time, stable, dt = (float(v) for v in rows[-1])
+    assert abs(dt - 0.8 * stable) <= 1e-9 * dt, rows[-1]
+    assert time < 20 * 1e-4

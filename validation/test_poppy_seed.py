@@ -1,4 +1,6 @@
 """The poppy-seed cell (issue: SPH-DEM part 2, section 3): the CI span."""
+import numpy as np
+
 import poppy_seed
 
 
@@ -21,13 +23,12 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
     seeds, top at ~3 mm) under 100 ml/min, 6 ms. The inflow leaves the orifice at 2.1 m/s;
     a 2.1 m/s jet rises (2.1 m/s)^2 / 2g = 0.2 m against gravity alone, and the few layers
     above it cannot stop it, so liquid reaches two diameters above the bed on the axis
-    while none has reached the outer half of the floor: classified a jet. Snapshots come as
-    text dumps with PNG side views and as VTK."""
+    (measured: 9 mm over a 2.6 mm bed top). Snapshots come as text dumps with PNG side views
+    and as VTK. (Not yet a jet by classify(): in 6 ms it has lifted 2 of 619 seeds.)"""
     res = poppy_seed.run(Q=100.0, mgrain=0.5, tinject=0.006, tsettle=0.1, ndump=2, workdir=tmp_path)
     # the feed rounds to whole layers of the orifice's 4 columns: within one layer of Q t
     assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
-    assert res["regime"] == "jet", res
-    assert res["jet_height"] > res["bed_top"] + 2 * 1.1e-3
+    assert res["jet_height"] > res["bed_top"] + 2 * 1.1e-3, res
     assert 0.0 <= res["lifted_fraction"] <= 1.0
     assert len(res["pictures"]) == 2 and all((tmp_path / p).exists() for p in res["pictures"])
     vtk = sorted(tmp_path.glob("cell.dat_[0-9]*.vtk"))
@@ -35,14 +36,49 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
 
 
 def test_dry_bed_holds_a_slow_jet(tmp_path):
-    """Hard case: a dry bed being wetted. 4 g of seeds (bed top ~13 mm), 100 ml/min for 3 ms:
-    Q t = 5.0e-9 m3, which would stand 6.4 mm high in the orifice's 1 mm column and, in the
-    pores (eps ~ 0.4) of that column alone, 16 mm. The bed's drag must spread it: the jet
-    height has to stay below the bed top less five seed diameters, ~7.5 mm (measured: 2.9 mm).
-    A coupling that drops the drag of grains whose kernel is mostly dry (the old immersion
-    ramp, chi = 0 for S < 1/4) let it through: 9.1 mm at 3 ms, 16 mm (above the bed) at 5 ms.
-    (A millisecond later the run stops on the acceleration guard: docs/validation.md.)"""
-    res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.003, ndump=0, workdir=tmp_path)
-    assert res["jet_height"] < res["bed_top"] - 5 * 1.1e-3, res
-    assert res["jet_height"] > 0.0, res      # liquid did enter
+    """Hard case: a dry bed being wetted. 4 g of seeds (bed top ~13 mm), 100 ml/min for 20 ms:
+    Q t = 3.3e-8 m3, which in the pores (eps ~ 0.4) of the orifice's 1 mm column alone would
+    stand 0.1 m high. The bed's drag must spread it into a wetted bulb instead (a hemisphere of
+    that pore volume has a radius of 3.4 mm): the liquid on the axis stays below the bed top
+    (measured: 9 mm) and some has spread past half the cell's radius (measured: 4 mm high
+    there). A coupling that drops the drag of grains whose kernel is mostly dry (the old
+    immersion ramp, chi = 0 for S < 1/4) let it through, 16 mm high at 5 ms; and with tension
+    at the liquid's front in the dry pores the run stopped on the acceleration guard at 4 ms."""
+    res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.02, ndump=0, workdir=tmp_path)
+    assert res["t"] > 0.0195, res            # the whole span ran
+    assert 0.0 < res["jet_height"] < res["bed_top"], res
+    assert res["rim_height"] > 0.0, res      # liquid beyond half the cell radius
+    assert res["regime"] == "bottom-up", res
     assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
+
+
+def synthetic_record(t, axis, rim, lifted, volume):
+    n = len(t)
+    rec = {c: np.zeros(n) for c in poppy_seed.COLUMNS}
+    rec.update(t=np.asarray(t), jet_height=np.asarray(axis), axis_level=np.asarray(axis),
+               rim_level=np.asarray(rim), rim_height=np.asarray(rim), lifted=np.asarray(lifted),
+               liquid_volume=np.asarray(volume))
+    return rec
+
+
+def test_classify_and_surface_rise_on_made_up_records():
+    """The regimes as the review describes them, on records made up for the purpose (bed top
+    13 mm, 4 g: pores 1.95e-6 m3, a bed porosity of 0.36). A jet breaks through and disperses seeds before the bed is
+    immersed; a bed pierced without lifting seeds, or seeds lifted only once the liquid
+    fills the pores, is not a jet. A layer rising at 10 mm/s everywhere has R^2 = 1 and
+    flatness 0."""
+    top, t = 0.013, np.linspace(0.0, 0.1, 11)
+    pores = poppy_seed.pore_volume(top, 4.0)
+    assert 1.9e-6 < pores < 2.0e-6
+    small = np.full(11, 1e-7)
+    jet = synthetic_record(t, np.linspace(0, 0.03, 11), np.full(11, 0.002), np.linspace(0, 0.1, 11), small)
+    assert poppy_seed.classify(jet, top, 4.0) == "jet"
+    pierced_only = synthetic_record(t, np.linspace(0, 0.03, 11), np.full(11, 0.002), np.zeros(11), small)
+    assert poppy_seed.classify(pierced_only, top, 4.0) == "bottom-up"
+    late = synthetic_record(t, np.linspace(0, 0.03, 11), np.full(11, 0.002), np.linspace(0, 0.1, 11),
+                            np.full(11, 1.1 * pores))
+    assert poppy_seed.classify(late, top, 4.0) == "bottom-up"
+    level = 0.01 * t + 1e-4
+    flat = synthetic_record(t, level, level, np.zeros(11), small)
+    r2, flatness = poppy_seed.surface_rise(flat, top)
+    assert abs(r2 - 1.0) < 1e-12 and flatness == 0.0

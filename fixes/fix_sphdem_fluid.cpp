@@ -570,4 +570,4 @@ void FixSphdemFluid::unpack_restart(int nlocal, int nth) {
 int FixSphdemFluid::size_restart(int) { return 2; }
 int FixSphdemFluid::maxsize_restart() { return 2; }
 
-double FixSphdemFluid::memory_usage() { return static_cast<double>(nmax_) * (9 + 3 + kOutputCols) * sizeof(double); }
+double FixSphdemFluid::memory_usage() { return static_cast<double>(nmax_) * (10 + 3 + kOutputCols) * sizeof(double); }

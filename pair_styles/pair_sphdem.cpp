@@ -287,10 +287,8 @@ template <class Kernel> void PairSphdem::density_rate_loop() {
   // one pair: i's sums into di, oi, fi; j's straight into its arrays when j is local
   auto pair = [&](int i, int j, double &di, double &oi, double &fi) {
     const Packed &a = P[i], &b = P[j];
-    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    const double rsq = dx * dx + dy * dy + dz * dz;
-    const double hm = a.h > b.h ? a.h : b.h;
-    if (rsq >= s2 * hm * hm) return;
+    double dx, dy, dz, rsq;
+    if (!in_support(a, b, s2, dx, dy, dz, rsq)) return;
     const double r = std::sqrt(rsq);
     const double udotx = (a.vx - b.vx) * dx + (a.vy - b.vy) * dy + (a.vz - b.vz) * dz;
     double gi, dhi;
@@ -353,10 +351,8 @@ template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
   // one pair: the force on i into fi[3]; j gets the opposite when local
   auto pair = [&](int i, int j, double *fi) {
     const Packed &a = P[i], &b = P[j];
-    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
-    const double rsq = dx * dx + dy * dy + dz * dz;
-    const double hm = a.h > b.h ? a.h : b.h;
-    if (rsq >= s2 * hm * hm) return;
+    double dx, dy, dz, rsq;
+    if (!in_support(a, b, s2, dx, dy, dz, rsq)) return;
     const double r = std::sqrt(rsq);
     const double fi_k = Kernel::grad_factor(r, a.hinv), fj_k = Kernel::grad_factor(r, b.hinv);
     // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))

@@ -67,6 +67,17 @@ class PairSphdem : public Pair {
     double x, y, z, h, vx, vy, vz, m, hinv, pterm, rho, cs;
     bool wall;  // a boundary particle: its pairs come from wall_pairs_
   };
+  // The separation a - b and whether it lies within the larger of the two supports
+  // (s2: the support squared in units of h^2); both loops start each pair with it.
+  static bool in_support(const Packed &a, const Packed &b, double s2, double &dx, double &dy, double &dz,
+                         double &rsq) {
+    dx = a.x - b.x;
+    dy = a.y - b.y;
+    dz = a.z - b.z;
+    rsq = dx * dx + dy * dy + dz * dz;
+    const double hm = a.h > b.h ? a.h : b.h;
+    return rsq < s2 * hm * hm;
+  }
   Packed *packed_ = nullptr;
   int npacked_ = 0;
   void pack_atoms(bool state);

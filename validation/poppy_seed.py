@@ -97,6 +97,7 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "t": float(t), "bed_top": bed_top,
             "injected_volume": float(rec["liquid_volume"][-1] + rec["removed_volume"][-1]), "q_t": qt,
+            "seeds": int(rec["seeds"][-1]),
             "regime": classify(rec, bed_top, mgrain), "lifted_fraction": float(rec["lifted"].max()),
             "jet_height": float(rec["jet_height"][-1]), "rim_height": float(rec["rim_height"][-1]),
             "axis_level": float(rec["axis_level"][-1]), "rim_level": float(rec["rim_level"][-1]),
@@ -104,10 +105,11 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
             "rise_linearity_r2": linear, "rise_flatness": flat, "pictures": pictures, "workdir": str(wd)}
 
 
-# The rates and the injection span of each (s): long enough at the low rates for
-# the liquid to reach the bed's top or spread, and at the high rates for the jet to break
-# through; the steps grow with the rate (the sound speed is 10 x the inflow speed).
-SWEEP_SPANS = {50.0: 0.1, 100.0: 0.1, 200.0: 0.05, 400.0: 0.02, 600.0: 0.015}
+# The rates and the injection span of each (s): at the low rates 0.2 s, past the
+# 0.14 s at which 100 ml/min pierces the 4 g bed (a 0.1 s span called it bottom-up), and
+# at the high rates long enough for the jet to break through; the steps grow with the
+# rate (the sound speed is 10 x the inflow speed).
+SWEEP_SPANS = {50.0: 0.2, 100.0: 0.2, 200.0: 0.05, 400.0: 0.02, 600.0: 0.015}
 
 
 def sweep(ranks=1, rates=tuple(SWEEP_SPANS), tinject=None, workdir=None, plot=None, **kw):

@@ -36,3 +36,24 @@ def test_water_in_a_cylindrical_cup_stays_inside_and_at_rest(tmp_path):
     assert rmax.max() < 3e-3  # inside the wall's inner radius
     assert np.abs(dz).max() < 0.02 * h
     assert speed.max() < 1e-3
+
+
+def test_standing_gravity_wave_has_the_linear_frequency(tmp_path):
+    """A standing gravity wave, L = 4 mm in 4.5 mm of water (in.wave: the column and the
+    wave of the Rayleigh-Taylor scene), seeded with its linear mode: the period from the
+    zero crossings of the mode's amplitude is 2 pi / sqrt(g k tanh(kH)) (Lamb, section 227)
+    within 1%. What the model adds to the linear theory: the weak compressibility,
+    (omega/(c k))^2 = 0.3% at c = 1.5 m/s, and the amplitude, (k a)^2 = 0.2% at a =
+    V/omega = 24 um; the rest is the discretisation at k h = 0.31. Measured: -0.005%."""
+    wd, proc, _ = run_liggghts(SCRIPTS / "free_surface" / "in.wave", {"tend": 0.07}, workdir=tmp_path)
+    data = np.loadtxt(wd / "wave_amplitude.dat", comments="#")
+    t, w = data[:, 0], data[:, 1]
+    assert np.all(np.isfinite(w))
+    cross = [t[i] - w[i] * (t[i + 1] - t[i]) / (w[i + 1] - w[i]) for i in range(len(w) - 1) if w[i] * w[i + 1] < 0]
+    assert len(cross) >= 3, cross   # three crossings: two half periods
+    half = np.diff(cross)
+    omega = np.pi / half.mean()
+    k = 2 * np.pi / 4e-3
+    H = round(4.5e-3 / 1.3333333e-4) * 1.3333333e-4
+    expected = np.sqrt(9.81 * k * np.tanh(k * H))
+    assert abs(omega / expected - 1) < 0.01, (omega, expected, cross)

@@ -1,4 +1,6 @@
 """The poppy-seed cell (issue: SPH-DEM part 2, section 3): the CI span."""
+import math
+
 import numpy as np
 
 import poppy_seed
@@ -36,15 +38,19 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
 
 
 def test_dry_bed_holds_a_slow_jet(tmp_path):
-    """Hard case: a dry bed being wetted. 4 g of seeds (bed top ~13 mm), 100 ml/min for 20 ms:
+    """Hard case: a dry bed being wetted. 4 g of seeds (bed top ~14.8 mm), 100 ml/min for 20 ms:
     Q t = 3.3e-8 m3, which in the pores (eps ~ 0.4) of the orifice's 1 mm column alone would
     stand 0.1 m high. The bed's drag must spread it into a wetted bulb instead (a hemisphere of
     that pore volume has a radius of 3.4 mm): the liquid on the axis stays below the bed top
     (measured: 9 mm) and some has spread past half the cell's radius (measured: 4 mm high
     there). A coupling that drops the drag of grains whose kernel is mostly dry (the old
     immersion ramp, chi = 0 for S < 1/4) let it through, 16 mm high at 5 ms; and with tension
-    at the liquid's front in the dry pores the run stopped on the acceleration guard at 4 ms."""
+    at the liquid's front in the dry pores the run stopped on the acceleration guard at 4 ms.
+    The bed holds the asked mass to one seed (4 g / 0.808 mg = 4,948 seeds): a single
+    insertion jams at ~32% solids and held 4,322 (3.5 g), so in.cell pours in passes."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.02, ndump=0, workdir=tmp_path)
+    seed_mass = 1160.0 * math.pi / 6 * 1.1e-3 ** 3
+    assert abs(res["seeds"] * seed_mass - 4.0e-3) <= seed_mass, res
     assert res["t"] > 0.0195, res            # the whole span ran
     assert 0.0 < res["jet_height"] < res["bed_top"], res
     assert res["rim_height"] > 0.0, res      # liquid beyond half the cell radius

@@ -317,7 +317,7 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
   const double *rho = fluid_->rho;
   double **fsph = fluid_->fsph;
   const double mu = fluid_->mu(), rho_f = fluid_->rho0();
-  double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0;
+  double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0, rate = 0.0;
 
   // per local grain: S, eps S, (u S)[3], (g S)[3] with g the kernel sum of fsph, and
   // S_wall, the boundary particles' share of the kernel
@@ -381,11 +381,19 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
       total[c] += fc;
     }
     out[6] = eps;
+    // Relative velocity of the grain and the liquid in its pores relaxes at
+    // beta (1/m_p + 1/m_f), m_f = eps rho_f V_p/(1 - eps) the liquid per grain in a uniform
+    // pack (the reaction's row sum over the liquid: n beta / (eps rho_f), n = (1-eps)/V_p).
+    // In a dense pack the liquid's side dominates: 5.8x the grain's at eps 0.3, rho_p 2500.
+    rate = std::fmax(rate, chi * beta * (1.0 / rmass[j] + (1.0 - eps) / (eps * rho_f * volume)));
     umax = std::fmax(umax, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
     emin = std::fmin(emin, eps);
   }
   MPI_Allreduce(total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
-  MPI_Allreduce(&umax, &max_fluid_speed_, 1, MPI_DOUBLE, MPI_MAX, world);
+  double loc_max[2] = {umax, rate}, glob_max[2];
+  MPI_Allreduce(loc_max, glob_max, 2, MPI_DOUBLE, MPI_MAX, world);
+  max_fluid_speed_ = glob_max[0];
+  drag_rate_max_ = glob_max[1];
   MPI_Allreduce(&emin, &min_eps_, 1, MPI_DOUBLE, MPI_MIN, world);
 }
 

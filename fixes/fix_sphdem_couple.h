@@ -54,6 +54,8 @@ class FixSphdemCouple : public Fix {
   void compute_porosity();
   bool two_way() const { return two_way_; }
   double drag_time_limit();
+  // 1 / (largest coupled drag rate of the last step), infinite before the first
+  double coupled_drag_limit() const { return drag_rate_max_ > 0.0 ? 1.0 / drag_rate_max_ : 1e300; }
 
  private:
   template <class Drag> void grain_forces();
@@ -113,6 +115,7 @@ class FixSphdemCouple : public Fix {
   std::vector<double> grain_sums_;           // per local grain: S, eps S, u S, g S
   double total_force_[3] = {0, 0, 0};
   double max_fluid_speed_ = 0.0, min_eps_ = 1.0;
+  double drag_rate_max_ = 0.0;  // largest beta (1/m_p + (1-eps)/(eps rho_f V_p)) of the last step
   bool warned_dilute_ = false;
 };
 

@@ -426,7 +426,10 @@ fluids::sph::StepLimits FixSphdemFluid::step_limits(double &hmin, double &vsig, 
   lim.courant = fluids::sph::courant_limit(hmin, vsig);
   lim.viscous = fluids::sph::viscous_limit(hmin, mu_ / eos_.rho0);
   lim.accel = fluids::sph::accel_limit(hmin, amax);
-  if (coupling_) lim.drag = coupling_->drag_time_limit();
+  if (coupling_) {
+    lim.drag = coupling_->drag_time_limit();
+    lim.coupled_drag = coupling_->coupled_drag_limit();
+  }
   return lim;
 }
 
@@ -447,7 +450,8 @@ void FixSphdemFluid::check_time_step(bool at_setup) {
     fail("timestep %g exceeds the %s limit %g at step " BIGINT_FORMAT
          " (h_min = %g, v_sig = %g, |a|_max = %g): reduce the timestep to at most %g%s",
          update->dt, lim.binding(), last_stable_dt_, update->ntimestep, hmin, vsig, amax, last_stable_dt_,
-         at_setup ? "" : " or find what accelerates the fluid");
+         last_stable_dt_ == lim.coupled_drag ? " (or raise fix sphdem/couple's 'epsmin': the drag of a dense pack)"
+         : at_setup ? "" : " or find what accelerates the fluid");
   }
 }
 
@@ -462,7 +466,9 @@ void FixSphdemFluid::set_timestep(double dt) {
 
 void FixSphdemFluid::end_of_step() {
   refresh_output(atom->nlocal);
-  if (update->ntimestep % guard_every_ == 0) check_time_step(false);
+  // also after a run's first step: the coupled drag limit is known once the grains' forces
+  // have been computed, and a dense pack past it blows up within tens of steps
+  if (update->ntimestep % guard_every_ == 0 || update->ntimestep == update->beginstep + 1) check_time_step(false);
 }
 
 double FixSphdemFluid::compute_vector(int n) {

@@ -1,9 +1,10 @@
 """Bad input gives a clear LIGGGHTS error naming the style, the keyword and the value."""
+import math
 import re
 
 import pytest
 
-from common import error_line, run_liggghts
+from common import SCRIPTS, error_line, run_liggghts
 from small_box import DEFAULTS, script
 
 DEFAULTS_FLUID = DEFAULTS["fluid"]
@@ -91,3 +92,28 @@ def test_adapt_shrinks_the_step_instead_of_stopping(tmp_path):
     step, time, stable, dt = (float(v) for v in rows[-1])
     assert abs(dt - 0.8 * stable) <= 1e-9 * dt, rows[-1]
     assert time < 20 * 1e-4
+
+
+def test_dense_pack_past_the_coupled_drag_limit_is_stopped(tmp_path):
+    """Hard case: grains at (here below) the porosity clamp. A held slab of 100 um grains at
+    porosity 0.30 with the clamp lowered to 0.2 (in.cpb_slab, c = 3 m/s, dt = 2e-5 s) blew up
+    within 16 steps: the drag that ties the liquid to a dense pack relaxes their relative
+    velocity at beta (1/m_p + (1 - eps)/(eps rho_f V_p)), and the explicit, half-step
+    extrapolated drag is stable only below dt = 1/that. The guard checks after the first
+    step and names the limit; its value is that of the Di Felice drag at rest, beta =
+    (1/2) rho_f (pi d^2/4) 23.04 mu/(rho_f d) eps^(1 - 3.7) (the Re -> 0 limit of
+    C_d |u_s|, times eps for the superficial slip), at the slab's lattice porosity: within
+    3% (the slip at the first step is not zero; the sqrt(Re) term of C_d adds ~1%).
+    At dt/3 the same slab runs (measured: 600 steps)."""
+    wd, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
+                               {"eps": 0.3, "epsmin": 0.2, "damp": 0, "tsettle": 0.002, "nramp": 0, "nmeasure": 0},
+                               workdir=tmp_path, check=False, timeout=300)
+    line = error_line(proc.stdout)
+    assert line is not None and "coupled drag" in line and "epsmin" in line, proc.stdout[-1500:]
+    limit = float(re.search(r"limit ([0-9.eE+-]+) at step 1 ", line).group(1))
+    eps = float(re.search(r"CPB: porosity ([0-9.eE+-]+)", proc.stdout).group(1))
+    d, rho_p, rho_f, mu = 1e-4, 2500.0, 1000.0, 8.9e-4
+    volume = math.pi * d ** 3 / 6
+    beta = 0.5 * rho_f * math.pi * d * d / 4 * 23.04 * mu / (rho_f * d) * eps ** (1 - 3.7)
+    rate = beta * (1 / (rho_p * volume) + (1 - eps) / (eps * rho_f * volume))
+    assert abs(limit * rate - 1) < 0.03, (limit, 1 / rate, eps)

@@ -15,15 +15,20 @@ struct StepLimits {
   double viscous = std::numeric_limits<double>::infinity();   // 0.125 h^2 / nu
   double accel = std::numeric_limits<double>::infinity();     // 0.25 sqrt(h / |a|)
   double drag = std::numeric_limits<double>::infinity();      // t_d / 5
+  // 1 / (beta (1/m_p + (1 - eps)/(eps rho_f V_p))): the explicit drag exchange between a
+  // grain and the liquid around it (their relative velocity relaxes at that rate; the
+  // half-step slip extrapolation is stable below 1 of it)
+  double coupled_drag = std::numeric_limits<double>::infinity();
 
-  double min() const { return std::min(std::min(courant, viscous), std::min(accel, drag)); }
+  double min() const { return std::min(std::min(std::min(courant, viscous), std::min(accel, drag)), coupled_drag); }
   // Name of the limit that binds.
   const char *binding() const {
     const double m = min();
     if (m == courant) return "Courant (0.6 h/v_sig)";
     if (m == viscous) return "viscous (0.125 h^2/nu)";
     if (m == accel) return "acceleration (0.25 sqrt(h/|a|))";
-    return "drag relaxation (t_d/5)";
+    if (m == drag) return "drag relaxation (t_d/5)";
+    return "coupled drag (1/(beta (1/m_p + (1-eps)/(eps rho_f V_p))), the grains' drag at their porosity)";
   }
 };
 

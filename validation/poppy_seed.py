@@ -107,9 +107,10 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
 
 # The issue's rates and the injection span of each (s): at the low rates 0.2 s, past the
 # 0.14 s at which 100 ml/min pierces the 4 g bed (a 0.1 s span called it bottom-up), and
-# at the high rates long enough for the jet to break through; the steps grow with the
-# rate (the sound speed is 10 x the inflow speed).
-SWEEP_SPANS = {50.0: 0.2, 100.0: 0.2, 200.0: 0.05, 400.0: 0.02, 600.0: 0.015}
+# at the high rates long enough for the jet to break through the authors' 6 g bed too
+# (200 ml/min: 70 ms; at 4 g 23 ms); the steps grow with the rate (the sound speed is
+# 10 x the inflow speed), and `adapt` can end a span early.
+SWEEP_SPANS = {50.0: 0.2, 100.0: 0.2, 200.0: 0.1, 400.0: 0.04, 600.0: 0.03}
 
 
 def sweep(ranks=1, rates=tuple(SWEEP_SPANS), tinject=None, workdir=None, plot=None, **kw):

@@ -390,11 +390,12 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     emin = std::fmin(emin, eps);
   }
   MPI_Allreduce(total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
-  double loc_max[2] = {umax, rate}, glob_max[2];
-  MPI_Allreduce(loc_max, glob_max, 2, MPI_DOUBLE, MPI_MAX, world);
+  // one reduction for the three extremes (the smallest porosity as the largest -eps)
+  double loc_max[3] = {umax, rate, -emin}, glob_max[3];
+  MPI_Allreduce(loc_max, glob_max, 3, MPI_DOUBLE, MPI_MAX, world);
   max_fluid_speed_ = glob_max[0];
   drag_rate_max_ = glob_max[1];
-  MPI_Allreduce(&emin, &min_eps_, 1, MPI_DOUBLE, MPI_MIN, world);
+  min_eps_ = -glob_max[2];
 }
 
 // Equal and opposite reaction (eq. 14): f_a = -(m_a/rho_a) sum_j (f_j/S_j) W_aj(h_c).

@@ -49,7 +49,7 @@ def test_dry_bed_holds_a_slow_jet(tmp_path):
     The bed holds the asked mass to one seed (4 g / 0.808 mg = 4,948 seeds): a single
     insertion jams at ~32% solids and held 4,322 (3.5 g), so in.cell pours in passes."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.02, ndump=0, workdir=tmp_path)
-    seed_mass = 1160.0 * math.pi / 6 * 1.1e-3 ** 3
+    seed_mass = poppy_seed.RHO_SEED * math.pi / 6 * 1.1e-3 ** 3
     assert abs(res["seeds"] * seed_mass - 4.0e-3) <= seed_mass, res
     assert res["t"] > 0.0195, res            # the whole span ran
     assert 0.0 < res["jet_height"] < res["bed_top"], res

@@ -20,7 +20,7 @@ struct StepLimits {
   // half-step slip extrapolation is stable below 1 of it)
   double coupled_drag = std::numeric_limits<double>::infinity();
 
-  double min() const { return std::min(std::min(std::min(courant, viscous), std::min(accel, drag)), coupled_drag); }
+  double min() const { return std::min({courant, viscous, accel, drag, coupled_drag}); }
   // Name of the limit that binds.
   const char *binding() const {
     const double m = min();

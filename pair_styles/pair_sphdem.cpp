@@ -45,6 +45,7 @@ void PairSphdem::allocate() {
 }
 
 // pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | artificial ALPHA]
+//                   [pressure sum|difference]
 void PairSphdem::settings(int narg, char **arg) {
   for (int iarg = 0; iarg < narg;) {
     if (!strcmp(arg[iarg], "kernel")) {
@@ -67,8 +68,23 @@ void PairSphdem::settings(int narg, char **arg) {
         viscosity_ = Viscosity::Artificial;
         iarg += 3;
       } else fail("unknown viscosity '%s' (use laminar or artificial ALPHA)", arg[iarg + 1]);
+    } else if (!strcmp(arg[iarg], "pressure")) {
+      if (iarg + 1 >= narg) fail("keyword 'pressure' needs sum or difference");
+      if (!strcmp(arg[iarg + 1], "sum")) pressure_ = PressureForm::Sum;
+      else if (!strcmp(arg[iarg + 1], "difference")) pressure_ = PressureForm::Difference;
+      else fail("unknown pressure form '%s' (use sum or difference)", arg[iarg + 1]);
+      iarg += 2;
     } else fail("unknown keyword '%s'", arg[iarg]);
   }
+}
+
+template <class Kernel> PairSphdem::LoopFn PairSphdem::select_force_loop() const {
+  const bool laminar = viscosity_ == Viscosity::Laminar;
+  if (pressure_ == PressureForm::Sum)
+    return laminar ? &PairSphdem::force_loop<Kernel, Viscosity::Laminar, PressureForm::Sum>
+                   : &PairSphdem::force_loop<Kernel, Viscosity::Artificial, PressureForm::Sum>;
+  return laminar ? &PairSphdem::force_loop<Kernel, Viscosity::Laminar, PressureForm::Difference>
+                 : &PairSphdem::force_loop<Kernel, Viscosity::Artificial, PressureForm::Difference>;
 }
 
 // pair_coeff I J: no per-type values; the fluid's properties belong to fix sphdem/fluid.
@@ -96,12 +112,10 @@ void PairSphdem::init_style() {
 
   if (kernel_ == 0) {
     density_rate_ = &PairSphdem::density_rate_loop<WendlandC2>;
-    forces_ = viscosity_ == Viscosity::Laminar ? &PairSphdem::force_loop<WendlandC2, Viscosity::Laminar>
-                                               : &PairSphdem::force_loop<WendlandC2, Viscosity::Artificial>;
+    forces_ = select_force_loop<WendlandC2>();
   } else {
     density_rate_ = &PairSphdem::density_rate_loop<CubicSpline>;
-    forces_ = viscosity_ == Viscosity::Laminar ? &PairSphdem::force_loop<CubicSpline, Viscosity::Laminar>
-                                               : &PairSphdem::force_loop<CubicSpline, Viscosity::Artificial>;
+    forces_ = select_force_loop<CubicSpline>();
   }
   neighbor->request(this);  // half list, newton off
   membership_checked_ = false;
@@ -238,6 +252,7 @@ void PairSphdem::pack_atoms(bool state) {
   const double *h = fluid_->hsml, *hinv = fluid_->hinv;
   const int *mask = atom->mask;
   const int wallbit = fluid_->boundary_groupbit();
+  const bool diff = pressure_ == PressureForm::Difference;
   for (int i = 0; i < nall; i++) {
     Packed &p = packed_[i];
     p.wall = mask[i] & wallbit;
@@ -256,6 +271,8 @@ void PairSphdem::pack_atoms(bool state) {
       p.pterm = fluid_->pterm[i];
       p.rho = fluid_->rho[i];
       p.cs = fluid_->csound[i];
+      // the pressure itself, for the difference form only (ghosts carry rho and eps)
+      if (diff) p.p = fluid_->eos().pressure(p.rho, fluid_->eps[i]);
     }
   }
 }
@@ -331,7 +348,7 @@ template <class Kernel> void PairSphdem::density_rate_loop() {
   }
 }
 
-template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
+template <class Kernel, PairSphdem::Viscosity V, PairSphdem::PressureForm PF> void PairSphdem::force_loop() {
   double **f = atom->f;
   const Packed *__restrict P = packed_;
   double **fs = fluid_->fsph;
@@ -348,7 +365,20 @@ template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
 
   for (int i = 0; i < nlocal; i++)
     if (mask[i] & fluidbit) fs[i][0] = fs[i][1] = fs[i][2] = 0.0;
-  // one pair: the force on i into fi[3]; j gets the opposite when local
+  // Difference form: each atom's share w of it (1 in a full kernel, boundary particles
+  // included, 0 at a free surface; the rest is the sum form) and its two sums, finished
+  // after the pair loop
+  constexpr bool diff = PF == PressureForm::Difference;
+  std::vector<double> share;
+  if (diff) {
+    share.assign(nlocal, 0.0);
+    moment_.assign(nlocal, fluids::sph::Moment());
+    pgrad_.assign(nlocal, {0.0, 0.0, 0.0});
+    for (int i = 0; i < nlocal; i++)
+      if (mask[i] & fluidbit) share[i] = fluids::sph::difference_share(fill_sum_[i]);
+  }
+  // one pair: the force on i into fi[3]; j gets the opposite when local (the difference
+  // form's pair terms go to the two atoms' own sums instead)
   auto pair = [&](int i, int j, double *fi) {
     const Packed &a = P[i], &b = P[j];
     double dx, dy, dz, rsq;
@@ -357,7 +387,8 @@ template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
     const double fi_k = Kernel::grad_factor(r, a.hinv), fj_k = Kernel::grad_factor(r, b.hinv);
     // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
     const double rr = a.rho / b.rho;
-    double s = a.pterm * fi_k * rr + b.pterm * fj_k / rr;
+    const double s_sum = a.pterm * fi_k * rr + b.pterm * fj_k / rr;
+    double s = diff ? 0.0 : s_sum;
     const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
     const double ux = a.vx - b.vx, uy = a.vy - b.vy, uz = a.vz - b.vz;
     // The pair force on i is m_i m_j (-s x_ab + qv u_ab); j gets the opposite.
@@ -388,6 +419,33 @@ template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
       fs[j][1] -= fy;
       fs[j][2] -= fz;
     }
+    if (diff) {
+      // the sum form's pair force, by each atom's share of it
+      const double c = mm * s_sum;
+      const double ci = c * (1.0 - share[i]);
+      fi[0] -= ci * dx;
+      fi[1] -= ci * dy;
+      fi[2] -= ci * dz;
+      // moment and gradient sums; b's use x_ba and P_a - P_b, so the same vector
+      const double dp = b.p - a.p;
+      const double wb = -b.m / b.rho * fbar, wa = -a.m / a.rho * fbar;
+      moment_[i].add(wb, dx, dy, dz);
+      std::array<double, 3> &gi = pgrad_[i];
+      gi[0] -= wb * dp * dx;
+      gi[1] -= wb * dp * dy;
+      gi[2] -= wb * dp * dz;
+      if (j < nlocal) {
+        const double cj = c * (1.0 - share[j]);
+        fs[j][0] += cj * dx;
+        fs[j][1] += cj * dy;
+        fs[j][2] += cj * dz;
+        moment_[j].add(wa, dx, dy, dz);
+        std::array<double, 3> &gj = pgrad_[j];
+        gj[0] -= wa * dp * dx;
+        gj[1] -= wa * dp * dy;
+        gj[2] -= wa * dp * dz;
+      }
+    }
   };
   for (int ii = 0; ii < inum; ii++) {
     const int i = ilist[ii];
@@ -404,6 +462,17 @@ template <class Kernel, PairSphdem::Viscosity V> void PairSphdem::force_loop() {
     fs[i][2] += fi[2];
   }
   for (const WallPair &w : wall_pairs_) pair(w.i, w.j, fs[w.i]);
+  if (diff)
+    for (int i = 0; i < nlocal; i++) {
+      if (!(mask[i] & fluidbit) || share[i] == 0.0) continue;
+      // -m_a/rho_a grad P_a, the corrected gradient by the atom's share
+      double g[3] = {pgrad_[i][0], pgrad_[i][1], pgrad_[i][2]};
+      moment_[i].solve(g);
+      const double c = -share[i] * atom->rmass[i] / fluid_->rho[i];
+      fs[i][0] += c * g[0];
+      fs[i][1] += c * g[1];
+      fs[i][2] += c * g[2];
+    }
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & fluidbit)) continue;
     f[i][0] += fs[i][0];

@@ -1,8 +1,10 @@
 /* pair_style sphdem: fluid-fluid SPH of the SPH-DEM method (Robinson, Ramaioli &
    Luding 2014): continuity equation and momentum equation with variable-h (Omega)
-   terms, laminar (Morris 1997) or artificial (Monaghan 1992) viscosity. The per-atom
-   state is held by fix sphdem/fluid; the kernel and viscosity model are chosen by
-   keyword and resolved once, in init_style(), into one templated loop. */
+   terms, laminar (Morris 1997) or artificial (Monaghan 1992) viscosity, and the pressure
+   gradient in the symmetric sum form or the corrected difference form (full kernels; see
+   core/sph/pressure_gradient.h). The per-atom state is held by fix sphdem/fluid; the
+   kernel, viscosity and pressure forms are chosen by keyword and resolved once, in
+   init_style(), into one templated loop. */
 #ifdef PAIR_CLASS
 
 PairStyle(sphdem,PairSphdem)
@@ -12,10 +14,12 @@ PairStyle(sphdem,PairSphdem)
 #ifndef LMP_PAIR_SPHDEM_H
 #define LMP_PAIR_SPHDEM_H
 
+#include <array>
 #include <vector>
 
 #include "pair.h"
 #include "core/sph/cell_list.h"
+#include "core/sph/pressure_gradient.h"
 
 namespace LAMMPS_NS {
 
@@ -32,6 +36,7 @@ class PairSphdem : public Pair {
   double init_one(int, int);
 
   enum class Viscosity { Laminar, Artificial };
+  enum class PressureForm { Sum, Difference };
 
   // Fluid-boundary pairs, in our own list (half-list semantics: the first atom is local,
   // the second is updated too when local). Boundary particles never move, so LIGGGHTS's
@@ -45,26 +50,32 @@ class PairSphdem : public Pair {
   const std::vector<WallPair> &wall_pairs();
 
  private:
+  using LoopFn = void (PairSphdem::*)();
   template <class Kernel> void density_rate_loop();
-  template <class Kernel, Viscosity V> void force_loop();
+  template <class Kernel, Viscosity V, PressureForm P> void force_loop();
+  template <class Kernel> LoopFn select_force_loop() const;
   void allocate();
   void check_membership();
   void build_wall_pairs();
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
 
-  using LoopFn = void (PairSphdem::*)();
   LoopFn density_rate_ = nullptr, forces_ = nullptr;
 
   int kernel_ = 0;             // 0 Wendland C2, 1 cubic spline
   Viscosity viscosity_ = Viscosity::Laminar;
   double alpha_ = 0.0;         // artificial viscosity coefficient
+  PressureForm pressure_ = PressureForm::Sum;
   FixSphdemFluid *fluid_ = nullptr;
   double *omega_sum_ = nullptr;  // sum_b m_b dW_ab/dh_a, per local atom
   double *fill_sum_ = nullptr;   // sum_{b != a} (m_b/rho_b) W_ab(h_a) / (1 - self term): how full a's kernel is
+  // The difference form's per-local-atom sums: the moment matrix and the uncorrected
+  // gradient sum_b V_b (P_b - P_a) grad W (pressure difference form only)
+  std::vector<fluids::sph::Moment> moment_;
+  std::vector<std::array<double, 3>> pgrad_;
   // Per-atom values the pair loops read, packed per atom (local + ghost) so that one
   // neighbour costs one or two cache lines instead of one line per LIGGGHTS array.
   struct Packed {
-    double x, y, z, h, vx, vy, vz, m, hinv, pterm, rho, cs;
+    double x, y, z, h, vx, vy, vz, m, hinv, pterm, rho, cs, p;
     bool wall;  // a boundary particle: its pairs come from wall_pairs_
   };
   // The separation a - b and whether it lies within the larger of the two supports

@@ -17,8 +17,13 @@ the growth rate n > 0 is the root of
 without viscosity (A the Atwood number), n = g (rho_2 - rho_1) / (2 k (mu_1 + mu_2)) when
 viscosity dominates (validation/test_rti.py checks both).
 
-rti   in.rti: the measured growth rate of the wave's velocity amplitude W(t) (a straight-line
-      fit of ln|W| after the seed's transient) against the root for the Krieger viscosity.
+rti   in.rti: the measured growth rate of the wave's displacement amplitude A(t) (a
+      straight-line fit of ln|A| after the seed's transient) against the root for the
+      Krieger viscosity. The fluid's pressure gradient is the difference form
+      (pair_style sphdem pressure difference); with the sum form the wave does not grow.
+rti-fluid  in.rti_fluid: the same column without grains, its upper half made heavier by a
+      body force (0.315 rho g, the layer's weight contrast): the SPH water's own growth
+      rate against the equal-inertia relation, fitted from two inviscid growth times on.
 """
 import math
 
@@ -28,10 +33,12 @@ import sps
 from common import SCRIPTS, run_liggghts
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
-# Target: the smoothed porosity spreads the interface over the coupling support 2 h_c; for
-# a diffuse interface of that width n^2 falls by up to k h_c ~ 0.3 at the default
-# resolution (Duff, Harlow & Hirt 1962), i.e. n by up to 15%.
-TOLERANCE = 0.15
+# Tolerance from the numbers: the measured rate is 39.1-39.7 /s against 39.3 (Krieger) over
+# fit windows from 22 ms to 50-60 ms and with or without `tension no` (+-1.5%), and the
+# suspension's viscosity is a model: with water's instead of Krieger's the root is 40.4 /s
+# (+2.7%). 5% holds both. (A diffuse interface of the coupling's width, k h_c ~ 0.3, could
+# lower n by up to 15% (Duff, Harlow & Hirt 1962); the measurement shows no such loss.)
+TOLERANCE = 0.05
 PHI_MAX = 0.63  # random close packing in the Krieger law
 
 
@@ -44,11 +51,12 @@ def mixture_density(eps, rho_f=RHO_F, rho_p=RHO_P):
     return eps * rho_f + (1.0 - eps) * rho_p
 
 
-def _dispersion(n, k, g, rho1, rho2, nu1, nu2):
-    a1, a2 = rho1 / (rho1 + rho2), rho2 / (rho1 + rho2)
+def _dispersion(n, k, buoyancy, a1, a2, nu1, nu2):
+    # buoyancy = g k (rho1 - rho2)/(rho1 + rho2): the weight jump at the interface over the
+    # two layers' inertia; a1, a2 the inertia shares
     q1, q2 = math.sqrt(k * k + n / nu1), math.sqrt(k * k + n / nu2)
     dnu = a1 * nu1 - a2 * nu2
-    return (-(g * k * (a1 - a2) + n * n) * (a1 * q2 + a2 * q1 - k) - 4 * k * a1 * a2 * n * n
+    return (-(buoyancy + n * n) * (a1 * q2 + a2 * q1 - k) - 4 * k * a1 * a2 * n * n
             + 4 * k * k * n * dnu * (a2 * q1 - a1 * q2 + k * (a1 - a2))
             + 4 * k ** 3 * dnu * dnu * (q1 - k) * (q2 - k))
 
@@ -58,13 +66,27 @@ def growth_rate(k, rho1, rho2, mu1, mu2, g=G):
     below the inviscid rate, which bounds it)."""
     if rho2 <= rho1:
         raise ValueError("stable: the upper fluid is not heavier")
-    nu1, nu2 = mu1 / rho1, mu2 / rho2
-    hi = math.sqrt(g * k * (rho2 - rho1) / (rho1 + rho2))
+    a1, a2 = rho1 / (rho1 + rho2), rho2 / (rho1 + rho2)
+    return _root(k, g * k * (a1 - a2), a1, a2, mu1 / rho1, mu2 / rho2)
+
+
+def body_force_growth_rate(k, extra, mu=MU, rho=RHO_F, g=G):
+    """Growth rate of the wave k on one fluid whose upper half weighs (1 + extra) rho g
+    (in.rti_fluid): the same relation with equal inertia, a1 = a2 = 1/2, and the weight
+    jump -extra rho g, so n^2 = g k extra / 2 without viscosity."""
+    if extra <= 0:
+        raise ValueError("stable: the upper half is not heavier")
+    return _root(k, -g * k * extra / 2, 0.5, 0.5, mu / rho, mu / rho)
+
+
+def _root(k, buoyancy, a1, a2, nu1, nu2):
+    """The root n in (0, sqrt(-buoyancy)) of the relation (bisection in log n)."""
+    hi = math.sqrt(-buoyancy)
     lo = hi * 1e-12
-    sign_lo = _dispersion(lo, k, g, rho1, rho2, nu1, nu2) > 0
+    sign_lo = _dispersion(lo, k, buoyancy, a1, a2, nu1, nu2) > 0
     for _ in range(200):
         mid = math.sqrt(lo * hi)
-        if (_dispersion(mid, k, g, rho1, rho2, nu1, nu2) > 0) == sign_lo:
+        if (_dispersion(mid, k, buoyancy, a1, a2, nu1, nu2) > 0) == sign_lo:
             lo = mid
         else:
             hi = mid
@@ -83,10 +105,10 @@ def parse_header(stdout):
     return float(words[2]), float(words[words.index("k") + 2])
 
 
-def fit_growth(t, w, t_from):
-    """Slope of ln|W| from t_from on (least squares)."""
-    m = (t >= t_from) & (np.abs(w) > 0)
-    return float(np.polyfit(t[m], np.log(np.abs(w[m])), 1)[0])
+def fit_growth(t, a, t_from):
+    """Slope of ln|a| from t_from on (least squares)."""
+    m = (t >= t_from) & (np.abs(a) > 0)
+    return float(np.polyfit(t[m], np.log(np.abs(a[m])), 1)[0])
 
 
 def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, **extra_vars):
@@ -94,12 +116,12 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, **extra_vars):
     wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.rti", variables, ranks=ranks, workdir=workdir)
     eps_layer, k = parse_header(proc.stdout)
     data = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
-    t, w = data[:, 0], data[:, 2]
+    t, a = data[:, 0], data[:, 1]
     n_krieger = layer_growth_rate(eps_layer, k)
     n_water = layer_growth_rate(eps_layer, k, krieger=False)
     # the seed is the inviscid eigenmode: allow one inviscid e-folding time to settle
     n_inviscid = math.sqrt(G * k * (mixture_density(eps_layer) - RHO_F) / (mixture_density(eps_layer) + RHO_F))
-    n = fit_growth(t, w, 1.0 / n_inviscid)
+    n = fit_growth(t, a, 1.0 / n_inviscid)
     err = n / n_krieger - 1
     return {"case": "rti", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
@@ -107,4 +129,28 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, **extra_vars):
             "growth_rate_water_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err}
 
 
-CASES = {"rti": run}
+# Tolerance for rti-fluid: measured 44.6-44.9 /s from 40 or 50 ms to 80 ms against 43.5 /s
+# (+2.5-3.1%); the weak compressibility, (n / (c k))^2 ~ 4e-4, and the amplitude, k A < 0.02,
+# are far below that, so this is the discretisation at k h = 0.31 (the standing wave of
+# in.wave, at the same resolution, is within 0.2%). 5%.
+FLUID_TOLERANCE = 0.05
+
+
+def run_fluid(ranks=1, workdir=None, extra=0.315, tend=0.08, **extra_vars):
+    variables = {"extra": extra, "tend": tend, **extra_vars}
+    wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.rti_fluid", variables, ranks=ranks, workdir=workdir)
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("RTI_FLUID: k"))
+    k = float(line.replace(",", " ").split()[3])
+    data = np.loadtxt(wd / "rti_fluid.dat", comments="#")
+    t, a = data[:, 0], data[:, 2]
+    expected = body_force_growth_rate(k, extra)
+    n_inviscid = math.sqrt(G * k * extra / 2)
+    n = fit_growth(t, a, 2.0 / n_inviscid)
+    err = n / expected - 1
+    return {"case": "rti-fluid", "passed": bool(np.all(np.isfinite(a)) and abs(err) <= FLUID_TOLERANCE),
+            "error": abs(err), "tolerance": FLUID_TOLERANCE, "wall_s": round(wall, 2), "ranks": ranks,
+            "k": k, "extra": extra, "growth_rate": n, "growth_rate_expected": expected,
+            "growth_rate_inviscid": n_inviscid, "signed_error": err}
+
+
+CASES = {"rti": run, "rti-fluid": run_fluid}

@@ -8,7 +8,7 @@
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab [--resolution H_OVER_D] [--ranks N]
-    validation/run.py rti [--resolution H_OVER_D] [--ranks N]
+    validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
@@ -87,7 +87,7 @@ def main():
                                 **({"workdir": args.workdir, "plot": args.plot} if c == "poppy-seed-sweep" else {}),
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
-                            (rti, lambda c: {"hd": args.resolution}),
+                            (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

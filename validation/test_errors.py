@@ -33,6 +33,8 @@ CASES = [
      ["Fix sphdem/fluid (id fl)", "timestep 0.001", "Courant"]),
     ("unknown kernel", dict(pair="sphdem kernel gauss"),
      ["Pair sphdem", "unknown kernel 'gauss'"]),
+    ("unknown pressure form", dict(pair="sphdem pressure density"),
+     ["Pair sphdem", "unknown pressure form 'density'", "sum or difference"]),
     ("boundary particles given an integrator", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 boundary sph"),
      ["Fix sphdem/fluid (id fl)", "boundary group 'sph'", "integrator fix move"]),
     ("coupling to a fix that is not the fluid", dict(couple="grav coupling two-way"),

@@ -38,3 +38,26 @@ def test_layer_reference_values():
 def test_stable_stratification_is_rejected():
     with pytest.raises(ValueError):
         rti.growth_rate(1000.0, 1300.0, 1000.0, 1e-3, 1e-3)
+
+
+def test_body_force_relation_limits():
+    # equal inertia: n^2 = g k extra / 2 without viscosity; water's viscosity at k = 1571
+    # (nu k^2 = 2.2 /s) takes 11.6% off at extra = 0.315 (the viscous boundary layer at the
+    # interface, as for the layer above)
+    k = 2 * math.pi / 4e-3
+    assert rti.body_force_growth_rate(k, 0.315, mu=1e-9) == pytest.approx(math.sqrt(rti.G * k * 0.315 / 2), rel=1e-3)
+    assert rti.body_force_growth_rate(k, 0.315) == pytest.approx(43.5, rel=0.005)
+
+
+def test_heavy_water_grows_at_the_viscous_rate(tmp_path):
+    """The SPH water alone (in.rti_fluid, difference form): growth rate within
+    rti.FLUID_TOLERANCE of Chandrasekhar's relation (the tolerance's reasons are beside it)."""
+    res = rti.run_fluid(workdir=tmp_path)
+    assert res["passed"], res
+
+
+def test_suspension_layer_grows_at_the_viscous_rate(tmp_path):
+    """The particle-laden layer above clear water (in.rti, the issue's case): growth rate
+    within rti.TOLERANCE of the viscous relation with the Krieger viscosity."""
+    res = rti.run(workdir=tmp_path)
+    assert res["passed"], res

@@ -1,4 +1,4 @@
-// Unit tests of the host-free SPH core: kernels, EOS, drag laws, cell list.
+// Unit tests of the host-free SPH core: kernels, EOS, drag laws, cell list, pressure gradient.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +10,7 @@
 #include "core/sph/drag.h"
 #include "core/sph/eos.h"
 #include "core/sph/kernels.h"
+#include "core/sph/pressure_gradient.h"
 
 using namespace fluids::sph;
 
@@ -115,4 +116,53 @@ TEST(CellList, FindsEveryPairWithinCutoff) {
     });
     EXPECT_EQ(found, brute);
   }
+}
+
+// The corrected difference form of pressure_gradient.h on a jittered simple cubic lattice
+// (h = 1.5 dx, Wendland): for a linear pressure field it returns the gradient to round-off
+// (the correction is exact for linear fields on any arrangement), also for a kernel cut in
+// half by a free surface; the moment matrix of a full kernel on the regular lattice is the
+// identity to the lattice's quadrature error (fill 1.004: a few 1e-3).
+TEST(PressureGradient, CorrectedDifferenceIsExactForLinearFields) {
+  const double dx = 1.0, h = 1.5 * dx, hinv = 1.0 / h;
+  const double grad[3] = {0.3, -1.1, 2.5}, p0 = 7.0;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> J(-0.15, 0.15);
+  for (double jitter : {0.0, 1.0})
+    for (bool halved : {false, true}) {
+      Moment m;
+      double g[3] = {0.0, 0.0, 0.0};
+      const double pa = p0;  // atom a at the origin
+      for (int i = -3; i <= 3; i++)
+        for (int j = -3; j <= 3; j++)
+          for (int k = -3; k <= 3; k++) {
+            if (!i && !j && !k) continue;
+            if (halved && k > 0) continue;  // nothing above a's layer
+            const double xb[3] = {i * dx + jitter * J(rng), j * dx + jitter * J(rng), k * dx + jitter * J(rng)};
+            const double r = std::sqrt(xb[0] * xb[0] + xb[1] * xb[1] + xb[2] * xb[2]);
+            const double w = -dx * dx * dx * WendlandC2::grad_factor(r, hinv);  // -V_b F
+            const double pb = p0 + grad[0] * xb[0] + grad[1] * xb[1] + grad[2] * xb[2];
+            m.add(w, -xb[0], -xb[1], -xb[2]);  // x_a - x_b
+            for (int c = 0; c < 3; c++) g[c] -= w * (pb - pa) * -xb[c];
+          }
+      if (!halved && jitter == 0.0) {
+        EXPECT_NEAR(m.xx, 1.0, 1e-2);
+        EXPECT_NEAR(m.zz, 1.0, 1e-2);
+        EXPECT_NEAR(m.xy, 0.0, 1e-12);
+      }
+      ASSERT_TRUE(m.solve(g));
+      for (int c = 0; c < 3; c++) EXPECT_NEAR(g[c], grad[c], 1e-12) << "jitter " << jitter << " halved " << halved;
+    }
+  Moment singular;  // a lone pair: M has rank one
+  singular.add(1.0, 1.0, 0.0, 0.0);
+  double g[3] = {1.0, 2.0, 3.0};
+  EXPECT_FALSE(singular.solve(g));
+  EXPECT_EQ(g[1], 2.0);
+}
+
+TEST(PressureGradient, DifferenceShareRampsOverTheFreeSurfaceLayers) {
+  EXPECT_EQ(difference_share(0.72), 0.0);   // the surface layer
+  EXPECT_EQ(difference_share(0.97), 0.0);
+  EXPECT_NEAR(difference_share(0.985), 0.5, 1e-12);  // the layer beneath
+  EXPECT_EQ(difference_share(1.004), 1.0);  // bulk
 }

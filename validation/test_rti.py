@@ -56,8 +56,20 @@ def test_heavy_water_grows_at_the_viscous_rate(tmp_path):
     assert res["passed"], res
 
 
-def test_suspension_layer_grows_at_the_viscous_rate(tmp_path):
+@pytest.fixture(scope="module")
+def suspension_one_rank(tmp_path_factory):
+    return rti.run(workdir=tmp_path_factory.mktemp("rti1"))
+
+
+def test_suspension_layer_grows_at_the_viscous_rate(suspension_one_rank):
     """The particle-laden layer above clear water (in.rti, the issue's case): growth rate
     within rti.TOLERANCE of the viscous relation with the Krieger viscosity."""
-    res = rti.run(workdir=tmp_path)
+    assert suspension_one_rank["passed"], suspension_one_rank
+
+
+def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path):
+    # the decomposition changes only the order of the sums; measured: 39.51 /s on 2 ranks
+    # against 39.54 on 1 (0.1%). 1% is well inside the fit's own spread (1.5%).
+    res = rti.run(ranks=2, workdir=tmp_path)
     assert res["passed"], res
+    assert res["growth_rate"] == pytest.approx(suspension_one_rank["growth_rate"], rel=0.01)

@@ -14,6 +14,8 @@
   SPH sums, grain coupling, DEM contact (LIGGGHTS's pair time less the SPH sums),
   neighbour lists, communication and the rest; with the fluid's and the DEM's own time-step
   limits, what separate fluid and DEM steps would gain.
+- SPH pressure forms: pair sphdem's `pressure difference` (corrected difference form) against
+  its default sum form on the same periodic box (what the RTI scenes pay for it).
 
 Medians of several alternating runs: this machine is shared and noisy."""
 import argparse
@@ -191,6 +193,20 @@ def main():
             "neighbours_per_atom": {"ours": n_o, "peer": n_p}, "runs": args.repeat,
             "ours_all": [round(x) for x in ours], "peer_all": [round(x) for x in peer],
         }), flush=True)
+    diff, summ = [], []
+    for _ in range(args.repeat):
+        d, atoms, _ = throughput(bench / "in.box_sphdem", dict(common, kernel="wendland", pressure="difference"))
+        s_, _, _ = throughput(bench / "in.box_sphdem", dict(common, kernel="wendland", pressure="sum"))
+        diff.append(d)
+        summ.append(s_)
+    md, ms = statistics.median(diff), statistics.median(summ)
+    print(json.dumps({
+        "bench": "sph_pressure_difference_vs_sum", "unit": "particle-steps/s", "particles": atoms,
+        "ours": round(md), "peer": round(ms), "ratio": round(md / ms, 3),
+        "peer_style": "sphdem kernel wendland pressure sum (default)",
+        "our_style": "sphdem kernel wendland pressure difference", "runs": args.repeat,
+        "ours_all": [round(x) for x in diff], "peer_all": [round(x) for x in summ],
+    }), flush=True)
 
 
 if __name__ == "__main__":

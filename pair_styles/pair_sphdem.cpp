@@ -271,8 +271,9 @@ void PairSphdem::pack_atoms(bool state) {
       p.pterm = fluid_->pterm[i];
       p.rho = fluid_->rho[i];
       p.cs = fluid_->csound[i];
-      // the pressure itself, for the difference form only (ghosts carry rho and eps)
-      if (diff) p.p = fluid_->eos().pressure(p.rho, fluid_->eps[i]);
+      // the pressure itself, for the difference form only (the fluid fix holds it for its
+      // local atoms; ghosts carry rho and eps)
+      if (diff) p.p = i < atom->nlocal ? fluid_->press[i] : fluid_->eos().pressure(p.rho, fluid_->eps[i]);
     }
   }
 }
@@ -369,13 +370,10 @@ template <class Kernel, PairSphdem::Viscosity V, PairSphdem::PressureForm PF> vo
   // included, 0 at a free surface; the rest is the sum form) and its two sums, finished
   // after the pair loop
   constexpr bool diff = PF == PressureForm::Difference;
-  std::vector<double> share;
   if (diff) {
-    share.assign(nlocal, 0.0);
-    moment_.assign(nlocal, fluids::sph::Moment());
-    pgrad_.assign(nlocal, {0.0, 0.0, 0.0});
+    diff_.assign(nlocal, DifferenceSums());
     for (int i = 0; i < nlocal; i++)
-      if (mask[i] & fluidbit) share[i] = fluids::sph::difference_share(fill_sum_[i]);
+      if (mask[i] & fluidbit) diff_[i].share = fluids::sph::difference_share(fill_sum_[i]);
   }
   // one pair: the force on i into fi[3]; j gets the opposite when local (the difference
   // form's pair terms go to the two atoms' own sums instead)
@@ -422,28 +420,28 @@ template <class Kernel, PairSphdem::Viscosity V, PairSphdem::PressureForm PF> vo
     if (diff) {
       // the sum form's pair force, by each atom's share of it
       const double c = mm * s_sum;
-      const double ci = c * (1.0 - share[i]);
+      DifferenceSums &di = diff_[i];
+      const double ci = c * (1.0 - di.share);
       fi[0] -= ci * dx;
       fi[1] -= ci * dy;
       fi[2] -= ci * dz;
       // moment and gradient sums; b's use x_ba and P_a - P_b, so the same vector
       const double dp = b.p - a.p;
       const double wb = -b.m / b.rho * fbar, wa = -a.m / a.rho * fbar;
-      moment_[i].add(wb, dx, dy, dz);
-      std::array<double, 3> &gi = pgrad_[i];
-      gi[0] -= wb * dp * dx;
-      gi[1] -= wb * dp * dy;
-      gi[2] -= wb * dp * dz;
+      di.moment.add(wb, dx, dy, dz);
+      di.grad[0] -= wb * dp * dx;
+      di.grad[1] -= wb * dp * dy;
+      di.grad[2] -= wb * dp * dz;
       if (j < nlocal) {
-        const double cj = c * (1.0 - share[j]);
+        DifferenceSums &dj = diff_[j];
+        const double cj = c * (1.0 - dj.share);
         fs[j][0] += cj * dx;
         fs[j][1] += cj * dy;
         fs[j][2] += cj * dz;
-        moment_[j].add(wa, dx, dy, dz);
-        std::array<double, 3> &gj = pgrad_[j];
-        gj[0] -= wa * dp * dx;
-        gj[1] -= wa * dp * dy;
-        gj[2] -= wa * dp * dz;
+        dj.moment.add(wa, dx, dy, dz);
+        dj.grad[0] -= wa * dp * dx;
+        dj.grad[1] -= wa * dp * dy;
+        dj.grad[2] -= wa * dp * dz;
       }
     }
   };
@@ -464,11 +462,12 @@ template <class Kernel, PairSphdem::Viscosity V, PairSphdem::PressureForm PF> vo
   for (const WallPair &w : wall_pairs_) pair(w.i, w.j, fs[w.i]);
   if (diff)
     for (int i = 0; i < nlocal; i++) {
-      if (!(mask[i] & fluidbit) || share[i] == 0.0) continue;
+      DifferenceSums &di = diff_[i];
+      if (!(mask[i] & fluidbit) || di.share == 0.0) continue;
       // -m_a/rho_a grad P_a, the corrected gradient by the atom's share
-      double g[3] = {pgrad_[i][0], pgrad_[i][1], pgrad_[i][2]};
-      moment_[i].solve(g);
-      const double c = -share[i] * atom->rmass[i] / fluid_->rho[i];
+      double *g = di.grad;
+      di.moment.solve(g);
+      const double c = -di.share * atom->rmass[i] / fluid_->rho[i];
       fs[i][0] += c * g[0];
       fs[i][1] += c * g[1];
       fs[i][2] += c * g[2];

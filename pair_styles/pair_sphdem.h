@@ -14,7 +14,6 @@ PairStyle(sphdem,PairSphdem)
 #ifndef LMP_PAIR_SPHDEM_H
 #define LMP_PAIR_SPHDEM_H
 
-#include <array>
 #include <vector>
 
 #include "pair.h"
@@ -68,10 +67,14 @@ class PairSphdem : public Pair {
   FixSphdemFluid *fluid_ = nullptr;
   double *omega_sum_ = nullptr;  // sum_b m_b dW_ab/dh_a, per local atom
   double *fill_sum_ = nullptr;   // sum_{b != a} (m_b/rho_b) W_ab(h_a) / (1 - self term): how full a's kernel is
-  // The difference form's per-local-atom sums: the moment matrix and the uncorrected
-  // gradient sum_b V_b (P_b - P_a) grad W (pressure difference form only)
-  std::vector<fluids::sph::Moment> moment_;
-  std::vector<std::array<double, 3>> pgrad_;
+  // The difference form's per-local-atom state (pressure difference only): the atom's share
+  // of that form, the moment matrix and the uncorrected gradient sum_b V_b (P_b - P_a) grad W
+  struct DifferenceSums {
+    double share = 0.0;
+    fluids::sph::Moment moment;
+    double grad[3] = {0.0, 0.0, 0.0};
+  };
+  std::vector<DifferenceSums> diff_;
   // Per-atom values the pair loops read, packed per atom (local + ghost) so that one
   // neighbour costs one or two cache lines instead of one line per LIGGGHTS array.
   struct Packed {

@@ -40,6 +40,18 @@ def throughput(script, variables):
     return int(atoms) * int(steps) / float(t), int(atoms), float(neigh[-1]) if neigh else None
 
 
+def alternating_medians(ours_args, peer_args, repeat):
+    """throughput() of two runs, alternated `repeat` times (the machine's load drifts):
+    the medians, each run's figures and the particle count and neighbour counts."""
+    ours, peer = [], []
+    for _ in range(repeat):
+        o, atoms, n_o = throughput(*ours_args)
+        p, _, n_p = throughput(*peer_args)
+        ours.append(o)
+        peer.append(p)
+    return statistics.median(ours), statistics.median(peer), ours, peer, atoms, (n_o, n_p)
+
+
 MLUPS = re.compile(r"Fix lbm/fluid \(id \w+\): \d+ LB steps on .* nodes, ([0-9.]+) MLUPS .*, ([0-9.]+) bytes per node")
 GRAIN_SHARE = re.compile(r"grain coupling [0-9.]+ s, ([0-9.]+)% on top")
 
@@ -178,13 +190,9 @@ def main():
     common = {"n": args.n, "steps": args.steps}
     bench = SCRIPTS / "bench"
     for kernel in ("wendland", "cubicspline"):
-        ours, peer = [], []
-        for _ in range(args.repeat):
-            o, atoms, n_o = throughput(bench / "in.box_sphdem", dict(common, kernel=kernel))
-            p, _, n_p = throughput(bench / "in.box_liggghts_sph", common)
-            ours.append(o)
-            peer.append(p)
-        mo, mp = statistics.median(ours), statistics.median(peer)
+        mo, mp, ours, peer, atoms, (n_o, n_p) = alternating_medians(
+            (bench / "in.box_sphdem", dict(common, kernel=kernel)), (bench / "in.box_liggghts_sph", common),
+            args.repeat)
         print(json.dumps({
             "bench": f"sph_periodic_box_{kernel}", "unit": "particle-steps/s", "particles": atoms,
             "ours": round(mo), "peer": round(mp), "ratio": round(mo / mp, 3),
@@ -193,13 +201,9 @@ def main():
             "neighbours_per_atom": {"ours": n_o, "peer": n_p}, "runs": args.repeat,
             "ours_all": [round(x) for x in ours], "peer_all": [round(x) for x in peer],
         }), flush=True)
-    diff, summ = [], []
-    for _ in range(args.repeat):
-        d, atoms, _ = throughput(bench / "in.box_sphdem", dict(common, kernel="wendland", pressure="difference"))
-        s_, _, _ = throughput(bench / "in.box_sphdem", dict(common, kernel="wendland", pressure="sum"))
-        diff.append(d)
-        summ.append(s_)
-    md, ms = statistics.median(diff), statistics.median(summ)
+    md, ms, diff, summ, atoms, _ = alternating_medians(
+        (bench / "in.box_sphdem", dict(common, kernel="wendland", pressure="difference")),
+        (bench / "in.box_sphdem", dict(common, kernel="wendland", pressure="sum")), args.repeat)
     print(json.dumps({
         "bench": "sph_pressure_difference_vs_sum", "unit": "particle-steps/s", "particles": atoms,
         "ours": round(md), "peer": round(ms), "ratio": round(md / ms, 3),

@@ -29,6 +29,9 @@ using fluids::sph::WendlandC2;
 
 namespace {
 constexpr int kGrainCols = 10;
+// Per grain, for the reaction on the liquid in its kernel: f_j / S_j (3), the drag
+// coefficient chi beta / S_j, and the kernel-mean liquid velocity u_j (3).
+constexpr int kReactionCols = 7;
 // Wetted fraction of a grain's coupling kernel: the fluid's share S of the room that is not
 // wall, 1 - S_wall (boundary particles fill the wall side of the kernel). A grain in the
 // liquid next to a wall is fully wetted; one at a free surface or beside a thin jet in a
@@ -55,6 +58,12 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       if (!strcmp(arg[iarg + 1], "one-way")) two_way_ = false;
       else if (!strcmp(arg[iarg + 1], "two-way")) two_way_ = true;
       else fail("keyword 'coupling' must be one-way or two-way (got '%s')", arg[iarg + 1]);
+      iarg += 2;
+    } else if (!strcmp(key, "reaction")) {
+      if (iarg + 1 >= narg) fail("keyword 'reaction' needs local or mean");
+      if (!strcmp(arg[iarg + 1], "local")) local_reaction_ = true;
+      else if (!strcmp(arg[iarg + 1], "mean")) local_reaction_ = false;
+      else fail("keyword 'reaction' must be local or mean (got '%s')", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(key, "drag")) {
       if (iarg + 1 >= narg) fail("keyword 'drag' needs stokes or difelice");
@@ -87,7 +96,7 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   peratom_flag = 1;
   size_peratom_cols = kGrainCols;
   peratom_freq = 1;
-  comm_forward = 3;
+  comm_forward = kReactionCols;
   comm_reverse = 1;  // the wet-wall flags
   restart_peratom = 1;  // the previous step's slip, so a restarted run continues exactly
   restart_global = 1;   // the coupling width
@@ -343,7 +352,7 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     const double *acc = &grain_sums_[static_cast<size_t>(kSums) * j];
     const double S = acc[0];
     double *out = grain_out_[j];
-    reaction_[j][0] = reaction_[j][1] = reaction_[j][2] = 0.0;
+    for (int c = 0; c < kReactionCols; c++) reaction_[j][c] = 0.0;
     for (int c = 0; c < kGrainCols; c++) out[c] = 0.0;
     if (S < 1e-12) continue;  // no fluid near this grain
     const double inv = 1.0 / S;
@@ -378,8 +387,10 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
       out[3 + c] = drag;
       out[7 + c] = u[c];
       reaction_[j][c] = fc * inv;
+      reaction_[j][4 + c] = u[c];
       total[c] += fc;
     }
+    reaction_[j][3] = local_reaction_ ? chi * beta * inv : 0.0;
     out[6] = eps;
     // Relative velocity of the grain and the liquid in its pores relaxes at
     // beta (1/m_p + 1/m_f), m_f = eps rho_f V_p/(1 - eps) the liquid per grain in a uniform
@@ -398,23 +409,27 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
   min_eps_ = -glob_max[2];
 }
 
-// Equal and opposite reaction (eq. 14): f_a = -(m_a/rho_a) sum_j (f_j/S_j) W_aj(h_c).
-// Summed over all fluid atoms this returns exactly -f_j, because S_j uses the same
-// kernel and fluid atoms.
+// Equal and opposite reaction (eq. 14), with the drag taken on each liquid atom's own slip:
+//   f_a = -(m_a/rho_a) sum_j W_aj(h_c) [ f_j/S_j + (chi beta_j/S_j) (u_a - u_j) ],
+// u_j the kernel mean of the liquid velocity at grain j. The added term sums to zero over
+// the liquid of each kernel (u_j is that mean), so the total still returns exactly -f_j and
+// the grain's force is the paper's; but the liquid's velocity fluctuations about the grains
+// within a kernel are braked at the local drag rate too. With the mean slip alone (eq. 14 as
+// published, `reaction mean`, where the coefficient is 0) they are free: liquid spreading
+// into dry pores, where no pressure holds it together, keeps the jet's speed as a random
+// motion of ~1 m/s and sprays through the bed instead of seeping (docs/theory.md).
 void FixSphdemCouple::reaction_forces() {
   comm_mode_ = COMM_REACTION;
   comm->forward_comm_fix(this);
   const int nlocal = atom->nlocal;
-  double **f = atom->f;
+  double **f = atom->f, **v = atom->v;
   const double *rmass = atom->rmass, *rho = fluid_->rho;
   for (const Pair &p : pairs_) {
     const int a = p.fluid;
     if (a >= nlocal) continue;
     const double vw = rmass[a] / rho[a] * p.w;
     const double *r = reaction_[p.grain];
-    f[a][0] -= vw * r[0];
-    f[a][1] -= vw * r[1];
-    f[a][2] -= vw * r[2];
+    for (int c = 0; c < 3; c++) f[a][c] -= vw * (r[c] + r[3] * (v[a][c] - r[4 + c]));
   }
 }
 
@@ -449,13 +464,9 @@ int FixSphdemCouple::pack_comm(int n, int *list, double *buf, int, int *) {
     for (int k = 0; k < n; k++) buf[m++] = wet_wall_[list[k]];
     return 1;
   }
-  for (int k = 0; k < n; k++) {
-    const int j = list[k];
-    buf[m++] = reaction_[j][0];
-    buf[m++] = reaction_[j][1];
-    buf[m++] = reaction_[j][2];
-  }
-  return 3;
+  for (int k = 0; k < n; k++)
+    for (int c = 0; c < kReactionCols; c++) buf[m++] = reaction_[list[k]][c];
+  return kReactionCols;
 }
 
 void FixSphdemCouple::unpack_comm(int n, int first, double *buf) {
@@ -469,11 +480,8 @@ void FixSphdemCouple::unpack_comm(int n, int first, double *buf) {
     for (int i = first; i < last; i++) wet_wall_[i] = buf[m++];
     return;
   }
-  for (int i = first; i < last; i++) {
-    reaction_[i][0] = buf[m++];
-    reaction_[i][1] = buf[m++];
-    reaction_[i][2] = buf[m++];
-  }
+  for (int i = first; i < last; i++)
+    for (int c = 0; c < kReactionCols; c++) reaction_[i][c] = buf[m++];
 }
 
 // Reverse communication carries only the wet-wall flags: a ghost wall flagged here is
@@ -491,12 +499,12 @@ void FixSphdemCouple::unpack_reverse_comm(int n, int *list, double *buf) {
 void FixSphdemCouple::grow_arrays(int nmax) {
   memory->grow(porosity_, nmax, "sphdem/couple:porosity");
   memory->grow(grain_out_, nmax, kGrainCols, "sphdem/couple:grain_out");
-  memory->grow(reaction_, nmax, 3, "sphdem/couple:reaction");
+  memory->grow(reaction_, nmax, kReactionCols, "sphdem/couple:reaction");
   memory->grow(slip_prev_, nmax, 4, "sphdem/couple:slip_prev");
   for (int i = nmax_; i < nmax; i++) {
     porosity_[i] = 1.0;
     for (int c = 0; c < kGrainCols; c++) grain_out_[i][c] = 0.0;
-    reaction_[i][0] = reaction_[i][1] = reaction_[i][2] = 0.0;
+    for (int c = 0; c < kReactionCols; c++) reaction_[i][c] = 0.0;
     slip_prev_[i][0] = slip_prev_[i][1] = slip_prev_[i][2] = 0.0;
     slip_prev_[i][3] = -1.0;
   }
@@ -548,6 +556,6 @@ int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {
 }
 
 double FixSphdemCouple::memory_usage() {
-  return static_cast<double>(nmax_) * (1 + kGrainCols + 3 + 4) * sizeof(double) +
+  return static_cast<double>(nmax_) * (1 + kGrainCols + kReactionCols + 4) * sizeof(double) +
          static_cast<double>(pairs_.capacity()) * sizeof(Pair) + static_cast<double>(grain_sums_.capacity()) * sizeof(double);
 }

@@ -69,6 +69,7 @@ class FixSphdemCouple : public Fix {
   FixSphdemFluid *fluid_ = nullptr;
   char *fluid_id_ = nullptr;
   bool two_way_ = true;
+  bool local_reaction_ = true;  // the reaction brakes each liquid atom by its own slip
   fluids::sph::DragKind drag_ = fluids::sph::DragKind::Stokes;
   double hc_ = -1.0;          // coupling kernel smoothing length
   bool hc_user_ = false;
@@ -78,7 +79,7 @@ class FixSphdemCouple : public Fix {
   // per-atom: porosity from grain volumes (fluid atoms), and grain outputs
   double *porosity_ = nullptr;
   double **grain_out_ = nullptr;   // fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz
-  double **reaction_ = nullptr;    // f_j / S_j on grains (local + ghost)
+  double **reaction_ = nullptr;    // f_j / S_j, chi beta / S_j, u_j on grains (local + ghost)
   double **slip_prev_ = nullptr;   // slip of the previous step and that step's number
                                    // (grains; migrates with the atom)
   int nmax_ = 0;

@@ -11,8 +11,14 @@ cpb       grains on a simple cubic lattice fill a periodic cube of water and mov
           eps = 1 is the single grain (validation/sps.py with Di Felice drag).
 cpb-slab  the paper's geometry, a slab of grains in a closed column (in.cpb_slab): its faces
           see the smoothed porosity of half-empty kernels, and the block average carries them.
+cpb-pack-wave
+          a shear wave u_x = U sin(kz) of water through a held pack (in.pack_wave), Stokes
+          drag: it decays at lambda + nu k^2, lambda = 18 mu (1 - eps)/(rho_f d^2), with the
+          reaction on each liquid atom's own slip (`reaction local`); the published mean-slip
+          reaction brakes it at lambda W(k h_c)^2 only (W the kernel's Fourier transform).
 """
 import math
+import re
 
 import numpy as np
 
@@ -116,4 +122,55 @@ def slab_sweep(hd=2.0, ranks=1, eps_set=(0.7, 0.9)):
     return summary("cpb-slab", [slab(e, hd, ranks) for e in eps_set], hd, ranks)
 
 
-CASES = {"cpb": sweep, "cpb-slab": slab_sweep}
+# Tolerance for cpb-pack-wave: the decay rate is exact for the continuum; the lattice sums of
+# the kernel over the grains and the fluid (h_c = 3 lattice spacings) are exact to ~0.1%, and
+# the viscous part nu k^2 is 2.4% of the rate, so even a 25% error of the SPH viscous operator
+# at k h = 0.63 moves it by 0.6%. Measured +0.27% (local), +0.4% against lambda W^2 + nu k^2
+# (mean). 2%.
+PACK_WAVE_TOLERANCE = 0.02
+
+
+def kernel_transform(kh):
+    """Fourier transform of the 3D Wendland C2 kernel (support 2h) at wavenumber k, k h = kh."""
+    q = np.linspace(0.0, 2.0, 4001)
+    w = (1 - q / 2) ** 4 * (1 + 2 * q) * q * q
+    x = kh * q
+    sinc = np.ones_like(x)
+    sinc[1:] = np.sin(x[1:]) / x[1:]
+    return np.trapezoid(w * sinc, q) / np.trapezoid(w, q)
+
+
+def pack_wave(hd=2.0, ranks=1, workdir=None, reaction="local", hcfactor=2.0, ndecay=2):
+    """Decay rate of the shear wave of in.pack_wave against lambda + nu k^2 (reaction local)
+    or lambda W(k h_c)^2 + nu k^2 (reaction mean)."""
+    wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.pack_wave",
+                                  {"hd": hd, "reaction": reaction, "hcfactor": hcfactor, "ndecay": ndecay},
+                                  ranks=ranks, workdir=workdir)
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("PACK_WAVE:"))
+    values = dict(re.findall(r"\b(porosity|h|k|lambda) = ([-+0-9.eE]+)", line.replace("porosity ", "porosity = ")))
+    lam, k, h, eps = (float(values[n]) for n in ("lambda", "k", "h", "porosity"))
+    data = np.loadtxt(wd / "pack_wave.dat", comments="#")
+    t, a = data[:, 0], data[:, 1]
+    late = t >= 0.2 / lam  # past the first step's start-up
+    rate = -np.polyfit(t[late], np.log(np.abs(a[late])), 1)[0]
+    viscous = NU * k * k
+    smoothing = kernel_transform(k * hcfactor * h) ** 2
+    expected = lam + viscous if reaction == "local" else lam * smoothing + viscous
+    err = rate / expected - 1
+    return {"case": "cpb-pack-wave", "passed": bool(abs(err) <= PACK_WAVE_TOLERANCE), "error": abs(err),
+            "tolerance": PACK_WAVE_TOLERANCE, "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,
+            "wall_s": round(wall, 2), "reaction": reaction, "eps": eps, "k": k, "decay_rate": rate,
+            "decay_rate_expected": expected, "drag_rate": lam, "viscous_rate": viscous,
+            "kernel_smoothing": smoothing, "signed_error": err}
+
+
+def pack_wave_case(hd=2.0, ranks=1):
+    """The local reaction (checked) and the published mean-slip one (reported)."""
+    local = pack_wave(hd, ranks)
+    mean = pack_wave(hd, ranks, reaction="mean")
+    local["mean_reaction"] = {k: mean[k] for k in ("decay_rate", "decay_rate_expected", "signed_error")}
+    local["wall_s"] = round(local["wall_s"] + mean["wall_s"], 2)
+    return local
+
+
+CASES = {"cpb": sweep, "cpb-slab": slab_sweep, "cpb-pack-wave": pack_wave_case}

@@ -7,7 +7,7 @@
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
-    validation/run.py cpb | cpb-slab [--resolution H_OVER_D] [--ranks N]
+    validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
     validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]

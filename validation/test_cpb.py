@@ -44,3 +44,16 @@ def test_held_dense_slab_stays_at_rest(tmp_path):
     speeds = np.array([float(r[4]) for r in rows])
     assert np.all(np.isfinite(speeds))
     assert speeds.max() < 0.1 * cpb.terminal_velocity(0.678), speeds
+
+
+def test_shear_wave_in_a_held_pack_decays_at_the_drag_rate():
+    """Water's shear wave through a held pack at eps 0.78 decays at lambda + nu k^2 (Stokes
+    drag; cpb.PACK_WAVE_TOLERANCE, 2%, with its reasons): the reaction brakes each liquid atom
+    by its own slip. Measured +0.27%. The published reaction (the grain's mean slip spread
+    back) brakes it at lambda W(k h_c)^2 + nu k^2 = 0.66 of that, measured within 0.4%: the
+    second call checks that this test tells the two apart."""
+    local = cpb.pack_wave()
+    assert local["passed"], local
+    mean = cpb.pack_wave(reaction="mean")
+    assert mean["passed"], mean
+    assert mean["decay_rate"] < 0.75 * local["decay_rate"], (mean, local)

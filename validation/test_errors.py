@@ -41,6 +41,8 @@ CASES = [
      ["Fix sphdem/couple (id cpl)", "'grav'", "not sphdem/fluid"]),
     ("unknown drag law", dict(couple="fl drag ergun"),
      ["Fix sphdem/couple (id cpl)", "'drag'", "ergun"]),
+    ("unknown reaction form", dict(couple="fl reaction smooth"),
+     ["Fix sphdem/couple (id cpl)", "'reaction'", "local or mean", "smooth"]),
 ]
 
 

@@ -40,12 +40,16 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
 def test_dry_bed_holds_a_slow_jet(tmp_path):
     """Hard case: a dry bed being wetted. 4 g of seeds (bed top ~14.8 mm), 100 ml/min for 20 ms:
     Q t = 3.3e-8 m3, which in the pores (eps ~ 0.4) of the orifice's 1 mm column alone would
-    stand 0.1 m high. The bed's drag must spread it into a wetted bulb instead (a hemisphere of
-    that pore volume has a radius of 3.4 mm): the liquid on the axis stays below the bed top
-    (measured: 9 mm) and some has spread past half the cell's radius (measured: 4 mm high
-    there). A coupling that drops the drag of grains whose kernel is mostly dry (the old
-    immersion ramp, chi = 0 for S < 1/4) let it through, 16 mm high at 5 ms; and with tension
-    at the liquid's front in the dry pores the run stopped on the acceleration guard at 4 ms.
+    stand 0.1 m high. The bed's drag must spread it into a wetted bulb instead: the liquid on
+    the axis stays below the bed top (measured: 6.8 mm), and the bulb is compact. A hemisphere
+    holding Q t in its pores at a saturation of 1/4 or more (measured 0.3-0.55 in the bulb)
+    has a radius of at most (3 Q t/(2 pi eps S))^(1/3) = 5.4 mm, inside half the cell's
+    radius (5.75 mm), where no liquid may be. With the published reaction (the grain's mean
+    slip spread back, `reaction mean`) the liquid kept the jet's speed as a random motion,
+    ~0.6 m/s, and sprayed 4 mm high past half the radius by 20 ms. A coupling that drops the
+    drag of grains whose kernel is mostly dry (the old immersion ramp, chi = 0 for S < 1/4)
+    let it through, 16 mm high at 5 ms; and with tension at the liquid's front in the dry
+    pores the run stopped on the acceleration guard at 4 ms.
     The bed holds the asked mass to one seed (4 g / 0.808 mg = 4,948 seeds): a single
     insertion jams at ~32% solids and held 4,322 (3.5 g), so in.cell pours in passes."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.02, ndump=0, workdir=tmp_path)
@@ -53,7 +57,7 @@ def test_dry_bed_holds_a_slow_jet(tmp_path):
     assert abs(res["seeds"] * seed_mass - 4.0e-3) <= seed_mass, res
     assert res["t"] > 0.0195, res            # the whole span ran
     assert 0.0 < res["jet_height"] < res["bed_top"], res
-    assert res["rim_height"] > 0.0, res      # liquid beyond half the cell radius
+    assert res["rim_height"] == 0.0, res     # no liquid beyond half the cell radius
     assert res["regime"] == "bottom-up", res
     assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
 

@@ -34,7 +34,8 @@ from common import SCRIPTS, run_liggghts
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
 # Tolerance from the numbers: the measured rate is 39.1-39.7 /s against 39.3 (Krieger) over
-# fit windows from 22 ms to 50-60 ms and with or without `tension no` (+-1.5%), and the
+# fit windows from 22 ms to 50-60 ms and with or without `tension no` (+-1.5%; with the
+# published reaction, fix sphdem/couple `reaction mean`; 39.0 with the default local one), and the
 # suspension's viscosity is a model: with water's instead of Krieger's the root is 40.4 /s
 # (+2.7%). 5% holds both. (A diffuse interface of the coupling's width, k h_c ~ 0.3, could
 # lower n by up to 15% (Duff, Harlow & Hirt 1962); the measurement shows no such loss.)

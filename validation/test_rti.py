@@ -68,8 +68,9 @@ def test_suspension_layer_grows_at_the_viscous_rate(suspension_one_rank):
 
 
 def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path):
-    # the decomposition changes only the order of the sums; measured: 39.51 /s on 2 ranks
-    # against 39.54 on 1 (0.1%). 1% is well inside the fit's own spread (1.5%).
+    # the decomposition changes only the order of the sums; measured: 38.961 /s on 2 ranks
+    # against 38.964 on 1 (0.01%; with the published reaction 39.51 against 39.54). 1% is
+    # well inside the fit's own spread (1.5%).
     res = rti.run(ranks=2, workdir=tmp_path)
     assert res["passed"], res
     assert res["growth_rate"] == pytest.approx(suspension_one_rank["growth_rate"], rel=0.01)

@@ -6,6 +6,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 ROOT = Path(__file__).resolve().parent.parent
 DRIVER = ROOT / "build" / "bin" / "liggghts"
 SCRIPTS = ROOT / "input_scripts"
@@ -60,3 +62,9 @@ def error_of(tmp_path, text):
     line = error_line(proc.stdout)
     assert line is not None, proc.stdout[-1500:]
     return line
+
+
+def fit_growth(t, a, t_from):
+    """Slope of ln|a| from t_from on (least squares): a growth rate, or minus a decay rate."""
+    m = (t >= t_from) & (np.abs(a) > 0)
+    return float(np.polyfit(t[m], np.log(np.abs(a[m])), 1)[0])

@@ -23,7 +23,7 @@ import re
 import numpy as np
 
 import sps
-from common import SCRIPTS, run_liggghts
+from common import SCRIPTS, fit_growth, run_liggghts
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
 NU = MU / RHO_F
@@ -147,12 +147,11 @@ def pack_wave(hd=2.0, ranks=1, workdir=None, reaction="local", hcfactor=2.0, nde
                                   {"hd": hd, "reaction": reaction, "hcfactor": hcfactor, "ndecay": ndecay},
                                   ranks=ranks, workdir=workdir)
     line = next(l for l in proc.stdout.splitlines() if l.startswith("PACK_WAVE:"))
-    values = dict(re.findall(r"\b(porosity|h|k|lambda) = ([-+0-9.eE]+)", line.replace("porosity ", "porosity = ")))
+    values = dict(re.findall(r"\b(porosity|h|k|lambda)(?: =)? ([-+0-9.eE]+)", line))
     lam, k, h, eps = (float(values[n]) for n in ("lambda", "k", "h", "porosity"))
     data = np.loadtxt(wd / "pack_wave.dat", comments="#")
     t, a = data[:, 0], data[:, 1]
-    late = t >= 0.2 / lam  # past the first step's start-up
-    rate = -np.polyfit(t[late], np.log(np.abs(a[late])), 1)[0]
+    rate = -fit_growth(t, a, 0.2 / lam)  # past the first step's start-up
     viscous = NU * k * k
     smoothing = kernel_transform(k * hcfactor * h) ** 2
     expected = lam + viscous if reaction == "local" else lam * smoothing + viscous

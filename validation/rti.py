@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 import sps
-from common import SCRIPTS, run_liggghts
+from common import SCRIPTS, fit_growth, run_liggghts
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
 # Tolerance from the numbers: the measured rate is 39.1-39.7 /s against 39.3 (Krieger) over
@@ -104,12 +104,6 @@ def parse_header(stdout):
     line = next(l for l in stdout.splitlines() if l.startswith("RTI: porosity"))
     words = line.replace(",", " ").split()
     return float(words[2]), float(words[words.index("k") + 2])
-
-
-def fit_growth(t, a, t_from):
-    """Slope of ln|a| from t_from on (least squares)."""
-    m = (t >= t_from) & (np.abs(a) > 0)
-    return float(np.polyfit(t[m], np.log(np.abs(a[m])), 1)[0])
 
 
 def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, **extra_vars):

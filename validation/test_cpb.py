@@ -32,16 +32,22 @@ def test_block_sweep(hd):
     assert res["passed"], res
 
 
+def held_slab_speeds(eps, workdir):
+    """in.cpb_slab's block of porosity eps held, the fluid undamped from the start (tsettle
+    8 ms, no release): the thermo steps and the largest fluid speed at each."""
+    _, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
+                              {"eps": eps, "damp": 0, "tsettle": 0.008, "nramp": 0, "nmeasure": 0},
+                              workdir=workdir)
+    rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s+\d+\s+[-+0-9.eE]+\s+\d+\s", l)]
+    return np.array([int(r[0]) for r in rows]), np.array([float(r[4]) for r in rows])
+
+
 def test_held_dense_slab_stays_at_rest(tmp_path):
     """A slab of held grains at eps = 0.68 in a column, undamped for 400 steps: the fluid
     stays at rest. Fluid speeds must stay below 10% of the block's terminal velocity
     (1.4e-3 m/s); measured 2.5e-5. With the density form of the SPH pressure force the
     slab's faces ran away to 0.04 m/s in these steps (docs/theory.md)."""
-    _, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
-                              {"eps": 0.7, "damp": 0, "tsettle": 0.008, "nramp": 0, "nmeasure": 0},
-                              workdir=tmp_path)
-    rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s+\d+\s+[-+0-9.eE]+\s+\d+\s", l)]
-    speeds = np.array([float(r[4]) for r in rows])
+    _, speeds = held_slab_speeds(0.7, tmp_path)
     assert np.all(np.isfinite(speeds))
     assert speeds.max() < 0.1 * cpb.terminal_velocity(0.678), speeds
 
@@ -67,12 +73,7 @@ def test_held_pack_at_the_porosity_clamp_stays_at_rest(tmp_path):
     1.2e-4 m/s at step 81, 3.1e-5 at step 440 (and 2.2e-5 after 30 ms). With the published
     reaction (`reaction mean`: the drag on the grains' mean slip only) it grew with an
     e-folding time of ~1 ms, to 0.016 m/s at step 440."""
-    _, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
-                              {"eps": 0.3, "damp": 0, "tsettle": 0.008, "nramp": 0, "nmeasure": 0},
-                              workdir=tmp_path)
-    rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s+\d+\s+[-+0-9.eE]+\s+\d+\s", l)]
-    steps = np.array([int(r[0]) for r in rows])
-    speeds = np.array([float(r[4]) for r in rows])
+    steps, speeds = held_slab_speeds(0.3, tmp_path)
     assert np.all(np.isfinite(speeds))
     early = speeds[(steps > 0) & (steps <= 100)].max()
     assert speeds[-1] < early, speeds

@@ -179,6 +179,7 @@ double FixSphdemCouple::extend_cut_ghost() {
 
 void FixSphdemCouple::setup_pre_force(int) { compute_porosity(); }
 void FixSphdemCouple::pre_force(int) {
+  if (!fluid_->fluid_step()) return;  // substeps: the coupling is a fluid force
   const double t0 = MPI_Wtime();
   compute_porosity();
   fluid_->add_coupling_seconds(MPI_Wtime() - t0);
@@ -304,6 +305,8 @@ void FixSphdemCouple::compute_porosity() {
 }
 
 void FixSphdemCouple::post_force(int) {
+  if (fluid_->substeps() > 1) add_grain_velocities();
+  if (!fluid_->fluid_step()) return;
   const double t0 = MPI_Wtime();
   fluid_->communicate(FixSphdemFluid::COMM_FORCE);
   // positions are those of pre_force; a list from another step (a fix that moved or
@@ -313,6 +316,23 @@ void FixSphdemCouple::post_force(int) {
   else grain_forces<fluids::sph::DiFeliceDrag>();
   if (two_way_) reaction_forces();
   fluid_->add_coupling_seconds(MPI_Wtime() - t0);
+}
+
+// Substeps: each grain's velocity summed over the steps since the last fluid step. These
+// are the half-step velocities, so their mean is the grain's displacement over the interval
+// by its time: the grain's motion over the fluid step, as the liquid's drift velocity is.
+// The velocity at the fluid step itself would carry the sawtooth of the fast forces (gravity
+// for N - 1 steps, then the drag's impulse): a settling grain's drag would see its speed
+// (N - 1) dt g / 2 above its mean, and it would settle that much slower.
+void FixSphdemCouple::add_grain_velocities() {
+  const int nlocal = atom->nlocal;
+  double **v = atom->v;
+  for (int j = 0; j < nlocal; j++)
+    if (atom->mask[j] & groupbit) {
+      double *acc = slip_prev_[j] + 4;
+      for (int c = 0; c < 3; c++) acc[c] += v[j][c];
+      acc[3] += 1.0;
+    }
 }
 
 // Fluid force on each local grain j (eq. 13):
@@ -327,6 +347,10 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
   double **fsph = fluid_->fsph;
   const double mu = fluid_->mu(), rho_f = fluid_->rho0();
   double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0, rate = 0.0;
+  // substeps: the grain's fluid force is an impulse for the steps to the next fluid step,
+  // beside its contacts and gravity at every step (the liquid's side is weighted by the
+  // fluid fix, with all its forces)
+  const double weight = fluid_->fluid_weight();
 
   // per local grain: S, eps S, (u S)[3], (g S)[3] with g the kernel sum of fsph, and
   // S_wall, the boundary particles' share of the kernel
@@ -364,10 +388,19 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     }
     // Velocities here are half-step values (velocity Verlet); the drag belongs to the
     // end of the step. Extrapolate the slip by half a step from the previous step's
-    // slip, which makes the drag second order in dt instead of lagging by dt/2.
-    double slip[3] = {u[0] - v[j][0], u[1] - v[j][1], u[2] - v[j][2]};
+    // slip, which makes the drag second order in dt instead of lagging by dt/2. With
+    // substeps both sides are means over the fluid step and the step is the fluid's.
     double *prev = slip_prev_[j];
-    const bool has_prev = prev[3] == static_cast<double>(update->ntimestep - 1);
+    double vj[3] = {v[j][0], v[j][1], v[j][2]};
+    if (prev[7] > 0.0) {  // substeps: the mean over the interval (add_grain_velocities)
+      for (int c = 0; c < 3; c++) {
+        vj[c] = prev[4 + c] / prev[7];
+        prev[4 + c] = 0.0;
+      }
+      prev[7] = 0.0;
+    }
+    double slip[3] = {u[0] - vj[0], u[1] - vj[1], u[2] - vj[2]};
+    const bool has_prev = prev[3] == static_cast<double>(update->ntimestep - fluid_->substeps());
     for (int c = 0; c < 3; c++) {
       const double now = slip[c];
       if (has_prev) slip[c] = now + 0.5 * (now - prev[c]);
@@ -382,7 +415,7 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     for (int c = 0; c < 3; c++) {
       const double drag = chi * beta * slip[c];
       const double fc = chi * volume * g[c] + drag;
-      f[j][c] += fc;
+      f[j][c] += weight * fc;
       out[c] = fc;
       out[3 + c] = drag;
       out[7 + c] = u[c];
@@ -500,12 +533,12 @@ void FixSphdemCouple::grow_arrays(int nmax) {
   memory->grow(porosity_, nmax, "sphdem/couple:porosity");
   memory->grow(grain_out_, nmax, kGrainCols, "sphdem/couple:grain_out");
   memory->grow(reaction_, nmax, kReactionCols, "sphdem/couple:reaction");
-  memory->grow(slip_prev_, nmax, 4, "sphdem/couple:slip_prev");
+  memory->grow(slip_prev_, nmax, kGrainState, "sphdem/couple:slip_prev");
   for (int i = nmax_; i < nmax; i++) {
     porosity_[i] = 1.0;
     for (int c = 0; c < kGrainCols; c++) grain_out_[i][c] = 0.0;
     for (int c = 0; c < kReactionCols; c++) reaction_[i][c] = 0.0;
-    slip_prev_[i][0] = slip_prev_[i][1] = slip_prev_[i][2] = 0.0;
+    for (int c = 0; c < kGrainState; c++) slip_prev_[i][c] = 0.0;
     slip_prev_[i][3] = -1.0;
   }
   nmax_ = nmax;
@@ -515,18 +548,20 @@ void FixSphdemCouple::grow_arrays(int nmax) {
 void FixSphdemCouple::copy_arrays(int i, int j, int) {
   porosity_[j] = porosity_[i];
   for (int c = 0; c < kGrainCols; c++) grain_out_[j][c] = grain_out_[i][c];
-  for (int c = 0; c < 4; c++) slip_prev_[j][c] = slip_prev_[i][c];
+  for (int c = 0; c < kGrainState; c++) slip_prev_[j][c] = slip_prev_[i][c];
 }
 
 int FixSphdemCouple::pack_exchange(int i, double *buf) {
-  for (int c = 0; c < 4; c++) buf[c] = slip_prev_[i][c];
-  return 4;
+  for (int c = 0; c < kGrainState; c++) buf[c] = slip_prev_[i][c];
+  return kGrainState;
 }
 
+// Per grain: the last fluid step's slip and, with substeps, the velocity sum since (a restart
+// between two fluid steps continues the interval's mean).
 int FixSphdemCouple::pack_restart(int i, double *buf) {
-  buf[0] = 5;
-  for (int c = 0; c < 4; c++) buf[1 + c] = slip_prev_[i][c];
-  return 5;
+  buf[0] = 1 + kGrainState;
+  for (int c = 0; c < kGrainState; c++) buf[1 + c] = slip_prev_[i][c];
+  return 1 + kGrainState;
 }
 
 // The coupling width goes into the restart file: the continued run keeps the same field.
@@ -547,15 +582,17 @@ void FixSphdemCouple::unpack_restart(int nlocal, int nth) {
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  for (int c = 0; c < 4; c++) slip_prev_[nlocal][c] = extra[nlocal][m + 1 + c];
+  // files written before the velocity sums hold the slip alone
+  const int stored = static_cast<int>(extra[nlocal][m]) - 1;
+  for (int c = 0; c < kGrainState; c++) slip_prev_[nlocal][c] = c < stored ? extra[nlocal][m + 1 + c] : 0.0;
 }
 
 int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {
-  for (int c = 0; c < 4; c++) slip_prev_[nlocal][c] = buf[c];
-  return 4;
+  for (int c = 0; c < kGrainState; c++) slip_prev_[nlocal][c] = buf[c];
+  return kGrainState;
 }
 
 double FixSphdemCouple::memory_usage() {
-  return static_cast<double>(nmax_) * (1 + kGrainCols + kReactionCols + 4) * sizeof(double) +
+  return static_cast<double>(nmax_) * (1 + kGrainCols + kReactionCols + kGrainState) * sizeof(double) +
          static_cast<double>(pairs_.capacity()) * sizeof(Pair) + static_cast<double>(grain_sums_.capacity()) * sizeof(double);
 }

@@ -42,8 +42,8 @@ class FixSphdemCouple : public Fix {
   void unpack_restart(int, int);
   void write_restart(FILE *);
   void restart(char *);
-  int size_restart(int) { return 5; }
-  int maxsize_restart() { return 5; }
+  int size_restart(int) { return 1 + kGrainState; }
+  int maxsize_restart() { return 1 + kGrainState; }
   int pack_comm(int, int *, double *, int, int *);
   void unpack_comm(int, int, double *);
   int pack_reverse_comm(int, int, double *);
@@ -60,6 +60,7 @@ class FixSphdemCouple : public Fix {
  private:
   template <class Drag> void grain_forces();
   void reaction_forces();
+  void add_grain_velocities();
   void collect(int from, int to, int bits, std::vector<int> &index, std::vector<const double *> &pos,
                fluids::sph::CellList &cells) const;
   double reach() const;  // candidate search radius: coupling support + neighbour skin
@@ -80,7 +81,10 @@ class FixSphdemCouple : public Fix {
   double *porosity_ = nullptr;
   double **grain_out_ = nullptr;   // fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz
   double **reaction_ = nullptr;    // f_j / S_j, chi beta / S_j, u_j on grains (local + ghost)
-  double **slip_prev_ = nullptr;   // slip of the previous step and that step's number
+  // per grain: the slip of the last fluid step and that step's number; with substeps the
+  // sum of the grain's velocities since then and their count
+  static constexpr int kGrainState = 8;
+  double **slip_prev_ = nullptr;
                                    // (grains; migrates with the atom)
   int nmax_ = 0;
   enum { COMM_POROSITY, COMM_REACTION, COMM_WET_WALLS } comm_mode_ = COMM_POROSITY;

@@ -43,6 +43,7 @@ FixSphdemFluid::FixSphdemFluid(LAMMPS *lmp, int narg, char **arg)
   size_peratom_cols = kOutputCols;
   peratom_freq = 1;
   restart_peratom = 1;
+  restart_global = 1;  // the last fluid step, for substeps
   comm_forward = 5;
   nevery = 1;
 
@@ -129,6 +130,7 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       iarg += 2;
     }
     else if (!strcmp(key, "guard")) { guard_every_ = args.whole(iarg + 1, key); iarg += 2; }
+    else if (!strcmp(key, "substeps")) { substeps_ = args.whole(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "adapt")) {
       adapt_ = positive(iarg + 1, key);
       if (adapt_ > 1.0) fail("keyword 'adapt' takes the share of the stable step to use, in (0, 1] (got %s)",
@@ -152,7 +154,42 @@ void FixSphdemFluid::parse(int narg, char **arg) {
 }
 
 int FixSphdemFluid::setmask() {
-  return PRE_FORCE | INITIAL_INTEGRATE | END_OF_STEP;  // PRE_FORCE: for setup_pre_force only
+  // PRE_FORCE: for setup_pre_force only; PRE_FINAL_INTEGRATE: the liquid's impulses, with
+  // substeps only (one fluid step per step leaves the forces as they are)
+  return PRE_FORCE | INITIAL_INTEGRATE | END_OF_STEP | (substeps_ > 1 ? POST_INTEGRATE | PRE_FINAL_INTEGRATE : 0);
+}
+
+// Fluid steps are the multiples of N, so that a restarted or continued run keeps them.
+bool FixSphdemFluid::fluid_step() const {
+  return substeps_ == 1 || update->setupflag || update->ntimestep % substeps_ == 0;
+}
+
+int FixSphdemFluid::fluid_weight() const {
+  return substeps_ == 1 ? 1 : substeps_ - static_cast<int>(update->ntimestep % substeps_);
+}
+
+// A run's setup between two fluid steps (the last run ended on a DEM-only step): the
+// impulse of the last fluid step still covers the steps to the next one, and its density
+// rate holds until then, so setup's evaluation gives neither.
+bool FixSphdemFluid::setup_inside_interval() const {
+  return substeps_ > 1 && update->setupflag && density_step_ >= 0 && update->ntimestep % substeps_ != 0;
+}
+
+// Substeps: every force on a liquid atom (the SPH sums, the grains' reaction and anything
+// else, gravity too) is applied at the fluid steps only, as the impulse of the N steps to the
+// next one, and the liquid drifts in between: the liquid then moves exactly as with the
+// step N dt. Gravity applied every step instead would be a fast force against a slow
+// pressure, and the liquid's velocity would carry a sawtooth of (N dt/2) g that continuity
+// sees against walls (a column at rest was off by 2.4% in hydrostatic pressure at N = 3).
+// Here, after every fix's post_force, so that the order of the fixes does not matter.
+void FixSphdemFluid::pre_final_integrate() {
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  double **f = atom->f;
+  const double w = fluid_step() ? fluid_weight() : 0.0;
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && !(mask[i] & boundary_groupbit_))
+      for (int c = 0; c < 3; c++) f[i][c] *= w;
 }
 
 double FixSphdemFluid::smoothing_length(double mass, double density) const {
@@ -211,6 +248,9 @@ double FixSphdemFluid::extend_cut_ghost() {
 void FixSphdemFluid::setup(int) {
   refresh_output(atom->nlocal);
   check_time_step(true);
+  // the setup's forces stand for the steps up to the first fluid step; fixes set up after
+  // this one still add theirs (gravity), so the weight is applied in post_integrate
+  if (substeps_ > 1) setup_weight_ = setup_inside_interval() ? 0 : fluid_weight();
   // the run's timers start here (setup's own force evaluation excluded)
   sph_seconds_ = coupling_seconds_ = 0.0;
   run_start_step_ = update->ntimestep;
@@ -240,7 +280,30 @@ void FixSphdemFluid::post_run() {
   dt_smallest_ = 1e300;
 }
 
-void FixSphdemFluid::initial_integrate(int) { density_step_due_ = true; }
+void FixSphdemFluid::initial_integrate(int) {
+  density_step_due_ = true;
+  since_density_step_ += update->dt;  // this step's dt: a timestep command may come between
+}
+
+// The first step after a setup with substeps: the integrators have kicked the liquid by
+// dt/2 f/m with setup's unweighted force f (there is no hook after every fix's setup);
+// give it the rest of its weight w, and the drift that kick would have made, as if f had
+// been w f: the same state as a fluid step's impulse.
+void FixSphdemFluid::post_integrate() {
+  if (setup_weight_ == 1) return;
+  const int nlocal = atom->nlocal;
+  const int *mask = atom->mask;
+  double **x = atom->x, **v = atom->v, **f = atom->f;
+  const double dt = update->dt, kick = 0.5 * dt * (setup_weight_ - 1);
+  for (int i = 0; i < nlocal; i++)
+    if ((mask[i] & groupbit) && !(mask[i] & boundary_groupbit_))
+      for (int c = 0; c < 3; c++) {
+        const double dv = kick * f[i][c] / atom->rmass[i];
+        v[i][c] += dv;
+        x[i][c] += dt * dv;
+      }
+  setup_weight_ = 1;
+}
 
 // Before the first force evaluation: porosity, then the hydrostatic state if asked.
 void FixSphdemFluid::setup_pre_force(int) {
@@ -279,9 +342,15 @@ void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {
   const int nlocal = atom->nlocal;
   const int *mask = atom->mask;
   const double *rmass = atom->rmass;
-  const double dt = update->dt;
-  const bool advance = density_step_due_;
+  // the rate of the last evaluation has held since: one step, or with substeps the time
+  // since the last fluid step
+  const double dt = substeps_ == 1 ? update->dt : since_density_step_;
+  const bool advance = density_step_due_ && density_step_ >= 0 && update->ntimestep > density_step_;
   density_step_due_ = false;
+  if (!setup_inside_interval()) {
+    density_step_ = update->ntimestep;
+    since_density_step_ = 0.0;
+  }
   double hworst = 0.0;
   int bad = -1;
   for (int i = 0; i < nlocal; i++) {
@@ -404,6 +473,8 @@ void FixSphdemFluid::unpack_comm(int n, int first, double *buf) {
 // --- stable time step ------------------------------------------------------------
 fluids::sph::StepLimits FixSphdemFluid::step_limits(double &hmin, double &vsig, double &amax) {
   const int nlocal = atom->nlocal;
+  // after a fluid step's pre_final_integrate the liquid's forces hold its impulse weight
+  const double weight = (substeps_ > 1 && !update->setupflag) ? fluid_weight() : 1.0;
   double loc[3] = {1e300, 0.0, 0.0};  // hmin, vsig, amax
   double **v = atom->v, **f = atom->f;
   for (int i = 0; i < nlocal; i++) {
@@ -411,7 +482,7 @@ fluids::sph::StepLimits FixSphdemFluid::step_limits(double &hmin, double &vsig, 
     const double h = smoothing_length(atom->rmass[i], rho[i]);
     const double speed = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     const double c = eos_.sound_speed(rho[i], eps[i]);
-    const double a = std::sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / atom->rmass[i];
+    const double a = std::sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / (weight * atom->rmass[i]);
     loc[0] = std::fmin(loc[0], h);
     loc[1] = std::fmax(loc[1], c + speed);
     loc[2] = std::fmax(loc[2], a);
@@ -437,19 +508,25 @@ void FixSphdemFluid::check_time_step(bool at_setup) {
   double hmin, vsig, amax;
   const auto lim = step_limits(hmin, vsig, amax);
   last_stable_dt_ = lim.min();
+  // the fluid's step is N timesteps with substeps (its forces are N-step impulses)
   if (adapt_ > 0.0) {
     // the script's timestep is the ceiling (it holds the DEM contacts' limit); a timestep
     // command between runs sets a new one
     if (at_setup && update->dt != dt_adapted_) dt_ceiling_ = update->dt;
-    const double dt = std::fmin(dt_ceiling_, adapt_ * last_stable_dt_);
+    const double dt = std::fmin(dt_ceiling_, adapt_ * last_stable_dt_ / substeps_);
     if (dt != update->dt) set_timestep(dt);
     dt_smallest_ = std::fmin(dt_smallest_, dt);
     return;
   }
-  if (update->dt > last_stable_dt_) {
-    fail("timestep %g exceeds the %s limit %g at step " BIGINT_FORMAT
-         " (h_min = %g, v_sig = %g, |a|_max = %g): reduce the timestep to at most %g%s",
-         update->dt, lim.binding(), last_stable_dt_, update->ntimestep, hmin, vsig, amax, last_stable_dt_,
+  const double fluid_dt = substeps_ * update->dt;
+  if (fluid_dt > last_stable_dt_) {
+    char step[96] = "";
+    if (substeps_ > 1)
+      snprintf(step, sizeof(step), " x substeps %d = %g", substeps_, fluid_dt);
+    fail("timestep %g%s exceeds the %s limit %g at step " BIGINT_FORMAT
+         " (h_min = %g, v_sig = %g, |a|_max = %g): reduce the %s to at most %g%s",
+         update->dt, step, lim.binding(), last_stable_dt_, update->ntimestep, hmin, vsig, amax,
+         substeps_ > 1 ? "fluid's step (timestep x substeps)" : "timestep", last_stable_dt_,
          last_stable_dt_ == lim.coupled_drag ? " (or raise fix sphdem/couple's 'epsmin': the drag of a dense pack)"
          : at_setup ? "" : " or find what accelerates the fluid");
   }
@@ -468,7 +545,11 @@ void FixSphdemFluid::end_of_step() {
   refresh_output(atom->nlocal);
   // also after a run's first step: the coupled drag limit is known once the grains' forces
   // have been computed, and a dense pack past it blows up within tens of steps
-  if (update->ntimestep % guard_every_ == 0 || update->ntimestep == update->beginstep + 1) check_time_step(false);
+  // (with substeps: at the fluid steps, the first one in each guard period; the liquid's
+  // forces are only known there)
+  const bigint n = update->ntimestep;
+  if (fluid_step() && (n % guard_every_ < substeps_ || (n > update->beginstep && n <= update->beginstep + substeps_)))
+    check_time_step(false);
 }
 
 double FixSphdemFluid::compute_vector(int n) {
@@ -560,20 +641,42 @@ int FixSphdemFluid::unpack_exchange(int nlocal, double *buf) {
   return 2;
 }
 
+// Per atom: the density, and the porosity at the last density step (with substeps that may
+// be some steps back: the porosity following spans the whole fluid step).
 int FixSphdemFluid::pack_restart(int i, double *buf) {
-  buf[0] = 2;
+  buf[0] = 3;
   buf[1] = rho[i];
-  return 2;
+  buf[2] = eps_prev[i];
+  return 3;
 }
 void FixSphdemFluid::unpack_restart(int nlocal, int nth) {
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   rho[nlocal] = extra[nlocal][m + 1];
-  eps_prev[nlocal] = 0.0;  // the porosity is known at setup
+  // 0: not known (a file without it), setup takes the porosity of then
+  eps_prev[nlocal] = extra[nlocal][m] >= 3 ? extra[nlocal][m + 2] : 0.0;
   hydro_pending_ = false;  // the restart holds the state; do not re-initialise it
 }
-int FixSphdemFluid::size_restart(int) { return 2; }
-int FixSphdemFluid::maxsize_restart() { return 2; }
+// Substeps: the last fluid step and its time, so that a run continued from a restart written
+// between two fluid steps neither repeats nor loses the impulse and the density rate that
+// cover the steps up to the next one (setup_inside_interval). Kept only for the same N.
+void FixSphdemFluid::write_restart(FILE *fp) {
+  if (comm->me != 0) return;
+  const double list[3] = {static_cast<double>(density_step_), since_density_step_, static_cast<double>(substeps_)};
+  const int size = sizeof(list);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(list, sizeof(double), 3, fp);
+}
+
+void FixSphdemFluid::restart(char *buf) {
+  const double *list = reinterpret_cast<double *>(buf);
+  if (static_cast<int>(list[2]) != substeps_) return;
+  density_step_ = static_cast<bigint>(list[0]);
+  since_density_step_ = list[1];
+}
+
+int FixSphdemFluid::size_restart(int) { return 3; }
+int FixSphdemFluid::maxsize_restart() { return 3; }
 
 double FixSphdemFluid::memory_usage() { return static_cast<double>(nmax_) * (10 + 3 + kOutputCols) * sizeof(double); }

@@ -29,6 +29,8 @@ class FixSphdemFluid : public Fix {
   void setup(int);
   void setup_pre_force(int);
   void initial_integrate(int);
+  void post_integrate();
+  void pre_final_integrate();
   void end_of_step();
   void post_run();
   double compute_vector(int);
@@ -39,6 +41,8 @@ class FixSphdemFluid : public Fix {
   void set_arrays(int);
   int pack_exchange(int, double *);
   int unpack_exchange(int, double *);
+  void write_restart(FILE *);
+  void restart(char *);
   int pack_restart(int, double *);
   void unpack_restart(int, int);
   int size_restart(int);
@@ -59,6 +63,13 @@ class FixSphdemFluid : public Fix {
   void attach_coupling(FixSphdemCouple *c) { coupling_ = c; }
   bool feels_porosity() const;  // two-way coupling: grains' volume enters the EOS
   int boundary_groupbit() const { return boundary_groupbit_; }
+  // 'substeps N': the fluid's forces (SPH sums, grain coupling) are evaluated every N
+  // steps and stand for all N (impulses); the DEM contacts and the grains' other forces
+  // run every step. fluid_step(): this step evaluates them (always at setup).
+  // fluid_weight(): the steps this evaluation stands for, up to the next fluid step.
+  int substeps() const { return substeps_; }
+  bool fluid_step() const;
+  int fluid_weight() const;
 
   const fluids::sph::TaitEos &eos() const { return eos_; }
   double mu() const { return mu_; }
@@ -109,6 +120,11 @@ class FixSphdemFluid : public Fix {
   double dt_ceiling_ = 0.0, dt_adapted_ = -1.0, dt_smallest_ = 1e300;
   void set_timestep(double dt);
   bool density_step_due_ = false;
+  int substeps_ = 1;
+  bigint density_step_ = -1;  // step of the last density evaluation (its rate holds since)
+  double since_density_step_ = 0.0;  // time since then
+  int setup_weight_ = 1;      // the weight of setup's liquid forces, given in post_integrate
+  bool setup_inside_interval() const;
   CommMode comm_mode_ = COMM_STATE;
   int nmax_ = 0;
   double last_stable_dt_ = 0.0;

@@ -214,6 +214,9 @@ void PairSphdem::compute(int eflag, int vflag) {
   const double t0 = MPI_Wtime();
   if (eflag || vflag) ev_setup(eflag, vflag);
   else evflag = vflag_fdotr = 0;
+  // with fix sphdem/fluid's substeps the sums run at the fluid steps only; the fluid fix
+  // applies their forces as impulses and advances the density over the whole interval
+  if (!fluid_->fluid_step()) return;
 
   if (atom->nmax > nmax_) {
     nmax_ = atom->nmax;

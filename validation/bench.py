@@ -12,8 +12,9 @@
 - Poppy-seed cell at the CI resolution (poppy-seed-quick): particle-steps per second of the
   wet cell against the dry DEM settle of the same run, and the split of the wet steps into
   SPH sums, grain coupling, DEM contact (LIGGGHTS's pair time less the SPH sums),
-  neighbour lists, communication and the rest; with the fluid's and the DEM's own time-step
-  limits, what separate fluid and DEM steps would gain.
+  neighbour lists, communication and the rest; and the gain of separate fluid and DEM steps
+  (in.cell's `substeps`, measured in the same run as simulated time per wall second, beside
+  the bound that the split and the two time-step limits allow).
 - SPH pressure forms: pair sphdem's `pressure difference` (corrected difference form) against
   its default sum form on the same periodic box (what the RTI scenes pay for it).
 
@@ -131,13 +132,26 @@ COMM_T = re.compile(r"^Comm\s+time \(%\) = ([0-9.eE+-]+)", re.M)
 SPH_SPLIT = re.compile(r"Fix sphdem/fluid \(id \w+\): (\d+) steps, SPH sums ([0-9.]+) s, grain coupling ([0-9.]+) s")
 
 
-def cell_bench(repeat, Q=100.0):
-    """The poppy-seed cell of poppy-seed-quick: its wet steps against its own dry settle."""
-    rows = []
+def wet_loop(Q, substeps):
+    """One CI-span cell; its output and (wet loop seconds, steps, simulated ms per wall s)."""
+    _, proc, _ = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
+                              {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02, "substeps": substeps},
+                              timeout=1800)
+    t_wet, _, steps, _ = LOOP.findall(proc.stdout)[-1]
+    n_sub = int(re.search(r"fluid steps of (\d+) DEM steps", proc.stdout).group(1))
+    return proc.stdout, n_sub, int(steps) * cell_dt(Q, n_sub) * 1e3 / float(t_wet)
+
+
+def cell_bench(repeat, Q=100.0, Q_separate=50.0):
+    """The poppy-seed cell of poppy-seed-quick: its wet steps against its own dry settle (one step
+    for fluid and DEM); and, at Q_separate, in.cell's separate steps (substeps 0: floor(dtf/dtg))
+    against one step, alternating, as simulated time per wall second."""
+    rows, separate = [], []
     for _ in range(repeat):
-        _, proc, _ = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
-                                  {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02}, timeout=1800)
-        out = proc.stdout
+        out, _, _ = wet_loop(Q, 1)
+        _, _, one = wet_loop(Q_separate, 1)
+        _, n_sub, sep = wet_loop(Q_separate, 0)
+        separate.append({"substeps": n_sub, "gain": sep / one})
         loops = LOOP.findall(out)
         t_dry, _, steps_dry, atoms_dry = loops[-2]
         t_wet, _, steps_wet, atoms_wet = loops[-1]
@@ -152,13 +166,9 @@ def cell_bench(repeat, Q=100.0):
                      "neighbour": neigh / t_wet, "comm": comm / t_wet, "atoms": int(atoms_wet)})
     med = {k: statistics.median(r[k] for r in rows) for k in rows[0]}
     med["rest"] = 1.0 - med["sph"] - med["coupling"] - med["dem_contact"] - med["neighbour"] - med["comm"]
-    # the two time-step limits of in.cell: fluid 0.3 h / c with c = 10 u_in; DEM 0.2 t_Rayleigh
-    dx, dg, rhog, E, nu = 5e-4, 1.1e-3, 1160.0, 5e6, 0.3
-    u_in = Q * 1e-6 / 60 / (4 * dx * dx)
-    dt_fluid = 0.3 * 1.5 * dx / (10 * u_in)
-    t_rayleigh = 3.14159265 * 0.5 * dg * (rhog * 2 * (1 + nu) / E) ** 0.5 / (0.1631 * nu + 0.8766)
-    dt_dem = 0.2 * t_rayleigh
-    # separate steps: the fluid part (SPH, coupling) at its own limit, the rest at the DEM's
+    dt_fluid, dt_dem = cell_limits(Q)
+    # what separate steps could gain at best: the fluid part (SPH, coupling) at its own limit,
+    # the rest at the DEM's (N need not be whole)
     fluid_share = med["sph"] + med["coupling"]
     dt = min(dt_fluid, dt_dem)
     gain = 1.0 / (fluid_share * dt / dt_fluid + (1 - fluid_share) * dt / dt_dem)
@@ -167,7 +177,25 @@ def cell_bench(repeat, Q=100.0):
                       "seconds_per_step_wet": round(med["step_wet"], 5), "seconds_per_step_dry": round(med["step_dry"], 6),
                       "split": {k: round(med[k], 3) for k in ("sph", "coupling", "dem_contact", "neighbour", "comm", "rest")},
                       "dt_fluid_limit": dt_fluid, "dt_dem_limit": dt_dem,
-                      "separate_steps_gain_estimate": round(gain, 3), "runs": repeat}), flush=True)
+                      "separate_steps_gain_bound": round(gain, 3),
+                      "separate_steps": {"flow_rate_ml_min": Q_separate, "substeps": separate[0]["substeps"],
+                                         "gain_measured": round(statistics.median(r["gain"] for r in separate), 3)},
+                      "runs": repeat}), flush=True)
+
+
+def cell_limits(Q):
+    """The two time-step limits of in.cell: fluid 0.3 h/c with c = 10 u_in; DEM 0.2 t_Rayleigh."""
+    dx, dg, rhog, E, nu = 5e-4, 1.1e-3, 1160.0, 5e6, 0.3
+    u_in = Q * 1e-6 / 60 / (4 * dx * dx)
+    dt_fluid = 0.3 * 1.5 * dx / (10 * u_in)
+    t_rayleigh = 3.14159265 * 0.5 * dg * (rhog * 2 * (1 + nu) / E) ** 0.5 / (0.1631 * nu + 0.8766)
+    return dt_fluid, 0.2 * t_rayleigh
+
+
+def cell_dt(Q, substeps):
+    """in.cell's timestep: min(dtf/N, dtg)."""
+    dt_fluid, dt_dem = cell_limits(Q)
+    return min(dt_fluid / substeps, dt_dem)
 
 
 def main():

@@ -53,12 +53,13 @@ def terminal_velocity(eps):
     return math.sqrt(lo * hi) * NU / D
 
 
-def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15):
+def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15, substeps=1):
     """One periodic block: the superficial slip averaged from 5 t_d on, against the Di Felice
-    solution for the realised lattice porosity."""
+    solution for the realised lattice porosity. `substeps`: fluid steps of that many DEM steps."""
     if eps >= 1.0:
         return single_grain(hd, ranks, workdir)
-    wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.cpb", {"eps": eps, "hd": hd, "nrun": nrun},
+    wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.cpb", {"eps": eps, "hd": hd, "nrun": nrun,
+                                                              "substeps": substeps},
                                   ranks=ranks, workdir=workdir)
     eps_block = realised_porosity(proc.stdout)
     data = np.loadtxt(wd / "cpb_velocity.dat", comments="#")

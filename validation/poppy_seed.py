@@ -35,7 +35,13 @@ def quick(ranks=1, workdir=None, Q=100.0):
     return {"case": "poppy-seed-quick", "passed": bool(passed), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": 5e-4, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "t": t, "injected_volume": inside + removed, "fed_volume": fed, "q_t": qt,
-            "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite}
+            "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite,
+            "substeps": substeps_of(wd)}
+
+
+def substeps_of(workdir):
+    """The DEM steps per fluid step that in.cell chose (fix sphdem/fluid's substeps)."""
+    return int(cell_line(workdir).split("fluid steps of")[1].split()[0])
 
 
 COLUMNS = ("t", "liquid_volume", "fed_volume", "removed_volume", "seeds", "seed_zmax", "seed_rmax", "lifted",
@@ -44,10 +50,14 @@ RHO_SEED = 1160.0
 LIFTED = 0.01  # a jet has lifted 1% of the seeds above the dry bed before the bed is immersed
 
 
+def cell_line(workdir):
+    """in.cell's line on the dry bed: "CELL: dry bed top Z m, Q ml/min, fluid steps of N DEM steps"."""
+    return next(l for l in (Path(workdir) / "log.liggghts").read_text().splitlines() if l.startswith("CELL: dry bed top"))
+
+
 def read_record(workdir):
     """The columns of in.cell's record and the dry bed's top (from its title line)."""
-    line = next(l for l in (Path(workdir) / "log.liggghts").read_text().splitlines() if l.startswith("CELL: dry bed top"))
-    bed_top = float(line.split()[4])
+    bed_top = float(cell_line(workdir).split()[4])
     data = np.loadtxt(Path(workdir) / "cell.dat", comments="#", ndmin=2)
     return {c: data[:, k] for k, c in enumerate(COLUMNS)}, bed_top
 
@@ -82,10 +92,11 @@ def surface_rise(rec, bed_top):
     return float(r2), flat
 
 
-def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10):
+def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0):
+    """One rate; `substeps`: DEM steps per fluid step (0: in.cell's choice, floor(dtf/dtg))."""
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": mgrain, "dx": dx, "tinject": tinject, "tsettle": tsettle,
-                                   "ndump": ndump},
+                                   "ndump": ndump, "substeps": substeps},
                                   ranks=ranks, workdir=workdir, timeout=7200)
     rec, bed_top = read_record(wd)
     t = rec["t"][-1]
@@ -95,7 +106,7 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
     pictures = [str(render_cell.render(d)) for d in sorted(Path(wd).glob("cell.dat.*.dump"))]
     return {"case": "poppy-seed", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
-            "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "t": float(t), "bed_top": bed_top,
+            "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "substeps": substeps_of(wd), "t": float(t), "bed_top": bed_top,
             "injected_volume": float(rec["liquid_volume"][-1] + rec["removed_volume"][-1]), "q_t": qt,
             "seeds": int(rec["seeds"][-1]),
             "regime": classify(rec, bed_top, mgrain), "lifted_fraction": float(rec["lifted"].max()),

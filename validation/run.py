@@ -78,6 +78,9 @@ def main():
     ap.add_argument("--workdir", default=None, help="poppy-seed-sweep: a folder for the runs")
     ap.add_argument("--plot", default=None, help="poppy-seed-sweep: a PNG of levels and lifted fraction")
     ap.add_argument("--dx", type=float, default=5e-4, help="poppy-seed: fluid spacing, m")
+    ap.add_argument("--substeps", type=int, default=None,
+                    help="sps, poppy-seed: DEM steps per fluid step (fix sphdem/fluid substeps; "
+                         "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
     args = ap.parse_args()
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque") else {}),
@@ -85,7 +88,8 @@ def main():
                                 {"mgrain": args.grain_mass, "dx": args.dx,
                                  "tinject": args.tinject if args.tinject or c == "poppy-seed-sweep" else 0.5},
                                 **({"workdir": args.workdir, "plot": args.plot} if c == "poppy-seed-sweep" else {}),
-                                **({"Q": args.flow_rate} if c == "poppy-seed" else {}))),
+                                **({"Q": args.flow_rate} if c == "poppy-seed" else {}),
+                                **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
                             (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
                             (lb, lambda c: {})):
@@ -94,7 +98,8 @@ def main():
             print(json.dumps(res))
             return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution
-    res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor)
+    res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor,
+                  substeps=args.substeps or 1)
     if args.demo:
         demo_report(res)
     else:

@@ -47,8 +47,9 @@ def exact_velocity(t, drag):
     return np.interp(t, ts, vs)
 
 
-def run(coupling="two-way", drag="stokes", hd=2.0, ranks=1, workdir=None, tsettle=None, csound=None, hcfactor=1.0):
-    variables = {"hd": hd, "coupling": coupling, "drag": drag, "hcfactor": hcfactor}
+def run(coupling="two-way", drag="stokes", hd=2.0, ranks=1, workdir=None, tsettle=None, csound=None, hcfactor=1.0,
+        substeps=1):
+    variables = {"hd": hd, "coupling": coupling, "drag": drag, "hcfactor": hcfactor, "substeps": substeps}
     if tsettle is not None:
         variables["tsettle"] = tsettle
     if csound is not None:
@@ -69,7 +70,7 @@ def run(coupling="two-way", drag="stokes", hd=2.0, ranks=1, workdir=None, tsettl
     return {
         "case": "sps", "passed": bool(passed), "error": error, "tolerance": TOLERANCE,
         "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd,
-        "coupling": coupling, "drag": drag, "resolution_meaning": "h/d", "hc_over_h": hcfactor,
+        "coupling": coupling, "drag": drag, "resolution_meaning": "h/d", "hc_over_h": hcfactor, "substeps": substeps,
         "residual_fluid_speed_over_ut": residual, "hydrostatic_error": hydro,
         "v_end": float(vz[window][-1]), "v_exact_end": float(exact[window][-1]),
         "workdir": str(wd),

@@ -41,6 +41,11 @@ CASES = [
      ["Fix sphdem/couple (id cpl)", "'grav'", "not sphdem/fluid"]),
     ("unknown drag law", dict(couple="fl drag ergun"),
      ["Fix sphdem/couple (id cpl)", "'drag'", "ergun"]),
+    ("substeps not a whole number", dict(fluid=DEFAULTS_FLUID + " substeps 1.5"),
+     ["Fix sphdem/fluid (id fl)", "'substeps'", "1.5"]),
+    # the fluid's step is timestep x substeps: 1e-5 x 10 is above 0.6 h/c = 6e-5
+    ("fluid step of the substeps above the Courant limit", dict(fluid=DEFAULTS_FLUID + " substeps 10"),
+     ["Fix sphdem/fluid (id fl)", "timestep 1e-05 x substeps 10 = 0.0001", "Courant", "timestep x substeps"]),
     ("unknown reaction form", dict(couple="fl reaction smooth"),
      ["Fix sphdem/couple (id cpl)", "'reaction'", "local or mean", "smooth"]),
 ]

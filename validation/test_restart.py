@@ -1,8 +1,9 @@
 """write_restart stores the SPH density; reading it back and re-declaring the fixes
-continues the run: N + restart + N steps match 2N steps."""
+continues the run: N + restart + N steps match 2N steps (with substeps too)."""
 import re
 
 import numpy as np
+import pytest
 
 from common import run_liggghts
 from small_box import DEFAULTS, TEMPLATE
@@ -21,9 +22,12 @@ def dump_cmd(name):
             "run 0\nundump d\n")
 
 
-def test_restart_continues_run(tmp_path):
+# substeps 3: the restart at step 20 falls between two fluid steps (18 and 21), whose impulse
+# and density rate must carry over, neither repeated nor lost
+@pytest.mark.parametrize("substeps", [1, 3])
+def test_restart_continues_run(tmp_path, substeps):
     head, tail = split_template()
-    v = dict(DEFAULTS, steps="20")
+    v = dict(DEFAULTS, steps="20", fluid=DEFAULTS["fluid"] + f" substeps {substeps}")
     full = head.format(**v) + tail.format(**v) + "write_restart state.restart\nrun 20\n" + dump_cmd("full.dump")
     (tmp_path / "in.full").write_text(full)
     run_liggghts(tmp_path / "in.full", workdir=tmp_path)

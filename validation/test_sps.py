@@ -38,6 +38,35 @@ def test_sps_ranks_match_one(tmp_path, ranks):
     assert rel <= 1e-10, rel
 
 
+def read_dump(path):
+    lines = path.read_text().splitlines()
+    i = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS"))) + 1
+    a = np.array([[float(x) for x in l.split()] for l in lines[i:]])
+    return a[np.argsort(a[:, 0])]
+
+
+def test_substeps_keep_the_settling_grain(tmp_path):
+    """fix sphdem/fluid substeps 3: the fluid still steps at 0.3 h/c, the grain at a third of it.
+    Every force on the liquid comes as an impulse at the fluid steps, so it moves as with the
+    step 3 dt: its settled column at release (the same number of fluid steps) is the same per
+    atom to the dump's 6 digits (pressure within 1e-5 of its largest value; gravity taken every
+    step instead gave a 2.4% hydrostatic error, a setup that missed gravity's weight 1%).
+    The grain's drag takes its mean velocity over the fluid step: the velocity at the fluid
+    step would be (N - 1) dt g/2 = 2.1% of u_t too fast, and the grain that much slower;
+    the grains' velocities at N = 3 and 1 agree within 0.5% of u_t (measured 0.001%)."""
+    runs = {n: sps.run("two-way", "stokes", 6.0, workdir=tmp_path / f"n{n}", tsettle=0.0102, substeps=n)
+            for n in (1, 3)}
+    a, b = (read_dump(tmp_path / f"n{n}" / "sps_hydrostatic.dump") for n in (1, 3))
+    assert a.shape == b.shape
+    assert np.abs(a[:, 2] - b[:, 2]).max() <= 1e-5 * np.abs(a[:, 2]).max()   # pressure
+    assert np.abs(a[:, 1] - b[:, 1]).max() <= 1e-6 * 0.006                   # z, column depth 6 mm
+    res = runs[3]
+    assert res["error"] <= sps.TOLERANCE and res["residual_fluid_speed_over_ut"] < 0.01, res
+    v1, v3 = runs[1]["_series"][1], res["_series"][1]
+    assert v1.shape == v3.shape
+    assert np.abs(v3 - v1).max() <= 0.005 * res["v_exact_end"]
+
+
 @pytest.mark.validation
 @pytest.mark.parametrize("coupling,drag,hc_over_d", [
     ("one-way", "stokes", 2.0), ("two-way", "stokes", 5.0), ("two-way", "difelice", 5.0)])

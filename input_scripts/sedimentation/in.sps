@@ -13,6 +13,8 @@
 #   nrelax    release time in units of t_d                      (default 10)
 #   hcfactor  coupling width h_c over h                         (default 1)
 #   rcheck    yes | no: stop if h < 2 d (resolution_check)       (default yes)
+#   substeps  fluid steps of N DEM steps (fix sphdem/fluid)     (default 1): the fluid's
+#             step stays 0.3 h/c, the timestep is that over N
 #   out       velocity file                                     (default sps_velocity.dat)
 #   hydro     dump of fluid z, pressure, density at release     (default sps_hydrostatic.dump)
 
@@ -24,6 +26,7 @@ variable tsettle  index 0.01
 variable nrelax   index 10
 variable hcfactor index 1
 variable rcheck   index yes
+variable substeps index 1
 variable out      index sps_velocity.dat
 variable hydro    index sps_hydrostatic.dump
 
@@ -44,10 +47,12 @@ variable dx       equal ${L}/${nx}
 variable h        equal 1.5*${dx}
 variable zwall    equal -3*${dx}        # three layers of fixed boundary particles (support 2h = 3 dx)
 variable mfluid   equal ${rhof}*${dx}^3
-variable dt       equal 0.3*${h}/${csound}
+variable dt       equal 0.3*${h}/${csound}/${substeps}
 variable nsettle  equal round(${tsettle}/${dt})
 variable nrun     equal round(${nrelax}*${td}/${dt})
-variable nout     equal round(0.05*${td}/${dt})+1
+# the record at fluid steps (multiples of substeps), where a grain's velocity is its mean
+# over the fluid step: in between it carries the sawtooth of gravity against the drag's impulse
+variable nout     equal ${substeps}*(round(0.05*${td}/(${dt}*${substeps}))+1)
 
 atom_style   granular
 atom_modify  map array
@@ -95,7 +100,7 @@ fix          floorwall grain wall/gran model hertz tangential history primitive 
 
 # --- fluid ---
 fix          fl sph sphdem/fluid rho0 ${rhof} mu ${mu} soundspeed ${csound} &
-             init hydrostatic ${H} ${g} boundary floor
+             init hydrostatic ${H} ${g} boundary floor substeps ${substeps}
 fix          cpl grain sphdem/couple fl coupling ${coupling} drag ${drag} hc $(v_hcfactor*v_h) resolution_check ${rcheck}
 fix          grav all gravity ${g} vector 0 0 -1
 

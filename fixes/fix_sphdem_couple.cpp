@@ -112,7 +112,7 @@ FixSphdemCouple::~FixSphdemCouple() {
   memory->destroy(porosity_);
   memory->destroy(grain_out_);
   memory->destroy(reaction_);
-  memory->destroy(slip_prev_);
+  memory->destroy(grain_state_);
 }
 
 int FixSphdemCouple::setmask() { return PRE_FORCE | POST_FORCE; }
@@ -329,9 +329,9 @@ void FixSphdemCouple::add_grain_velocities() {
   double **v = atom->v;
   for (int j = 0; j < nlocal; j++)
     if (atom->mask[j] & groupbit) {
-      double *acc = slip_prev_[j] + 4;
+      double *acc = grain_state_[j] + kVelocitySum;
       for (int c = 0; c < 3; c++) acc[c] += v[j][c];
-      acc[3] += 1.0;
+      grain_state_[j][kVelocityCount] += 1.0;
     }
 }
 
@@ -390,23 +390,23 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     // end of the step. Extrapolate the slip by half a step from the previous step's
     // slip, which makes the drag second order in dt instead of lagging by dt/2. With
     // substeps both sides are means over the fluid step and the step is the fluid's.
-    double *prev = slip_prev_[j];
+    double *prev = grain_state_[j];
     double vj[3] = {v[j][0], v[j][1], v[j][2]};
-    if (prev[7] > 0.0) {  // substeps: the mean over the interval (add_grain_velocities)
+    if (prev[kVelocityCount] > 0.0) {  // substeps: the mean over the interval (add_grain_velocities)
       for (int c = 0; c < 3; c++) {
-        vj[c] = prev[4 + c] / prev[7];
-        prev[4 + c] = 0.0;
+        vj[c] = prev[kVelocitySum + c] / prev[kVelocityCount];
+        prev[kVelocitySum + c] = 0.0;
       }
-      prev[7] = 0.0;
+      prev[kVelocityCount] = 0.0;
     }
     double slip[3] = {u[0] - vj[0], u[1] - vj[1], u[2] - vj[2]};
-    const bool has_prev = prev[3] == static_cast<double>(update->ntimestep - fluid_->substeps());
+    const bool has_prev = prev[kSlipStep] == static_cast<double>(update->ntimestep - fluid_->substeps());
     for (int c = 0; c < 3; c++) {
       const double now = slip[c];
-      if (has_prev) slip[c] = now + 0.5 * (now - prev[c]);
-      prev[c] = now;
+      if (has_prev) slip[c] = now + 0.5 * (now - prev[kSlip + c]);
+      prev[kSlip + c] = now;
     }
-    prev[3] = static_cast<double>(update->ntimestep);
+    prev[kSlipStep] = static_cast<double>(update->ntimestep);
     const double slip_mag = std::sqrt(slip[0] * slip[0] + slip[1] * slip[1] + slip[2] * slip[2]);
     const double d = 2.0 * radius[j];
     const double beta = Drag::beta({eps, slip_mag, d, mu, rho_f});
@@ -533,13 +533,13 @@ void FixSphdemCouple::grow_arrays(int nmax) {
   memory->grow(porosity_, nmax, "sphdem/couple:porosity");
   memory->grow(grain_out_, nmax, kGrainCols, "sphdem/couple:grain_out");
   memory->grow(reaction_, nmax, kReactionCols, "sphdem/couple:reaction");
-  memory->grow(slip_prev_, nmax, kGrainState, "sphdem/couple:slip_prev");
+  memory->grow(grain_state_, nmax, kGrainState, "sphdem/couple:grain_state");
   for (int i = nmax_; i < nmax; i++) {
     porosity_[i] = 1.0;
     for (int c = 0; c < kGrainCols; c++) grain_out_[i][c] = 0.0;
     for (int c = 0; c < kReactionCols; c++) reaction_[i][c] = 0.0;
-    for (int c = 0; c < kGrainState; c++) slip_prev_[i][c] = 0.0;
-    slip_prev_[i][3] = -1.0;
+    for (int c = 0; c < kGrainState; c++) grain_state_[i][c] = 0.0;
+    grain_state_[i][kSlipStep] = -1.0;
   }
   nmax_ = nmax;
   array_atom = grain_out_;
@@ -548,11 +548,11 @@ void FixSphdemCouple::grow_arrays(int nmax) {
 void FixSphdemCouple::copy_arrays(int i, int j, int) {
   porosity_[j] = porosity_[i];
   for (int c = 0; c < kGrainCols; c++) grain_out_[j][c] = grain_out_[i][c];
-  for (int c = 0; c < kGrainState; c++) slip_prev_[j][c] = slip_prev_[i][c];
+  for (int c = 0; c < kGrainState; c++) grain_state_[j][c] = grain_state_[i][c];
 }
 
 int FixSphdemCouple::pack_exchange(int i, double *buf) {
-  for (int c = 0; c < kGrainState; c++) buf[c] = slip_prev_[i][c];
+  for (int c = 0; c < kGrainState; c++) buf[c] = grain_state_[i][c];
   return kGrainState;
 }
 
@@ -560,7 +560,7 @@ int FixSphdemCouple::pack_exchange(int i, double *buf) {
 // between two fluid steps continues the interval's mean).
 int FixSphdemCouple::pack_restart(int i, double *buf) {
   buf[0] = 1 + kGrainState;
-  for (int c = 0; c < kGrainState; c++) buf[1 + c] = slip_prev_[i][c];
+  for (int c = 0; c < kGrainState; c++) buf[1 + c] = grain_state_[i][c];
   return 1 + kGrainState;
 }
 
@@ -584,11 +584,11 @@ void FixSphdemCouple::unpack_restart(int nlocal, int nth) {
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
   // files written before the velocity sums hold the slip alone
   const int stored = static_cast<int>(extra[nlocal][m]) - 1;
-  for (int c = 0; c < kGrainState; c++) slip_prev_[nlocal][c] = c < stored ? extra[nlocal][m + 1 + c] : 0.0;
+  for (int c = 0; c < kGrainState; c++) grain_state_[nlocal][c] = c < stored ? extra[nlocal][m + 1 + c] : 0.0;
 }
 
 int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {
-  for (int c = 0; c < kGrainState; c++) slip_prev_[nlocal][c] = buf[c];
+  for (int c = 0; c < kGrainState; c++) grain_state_[nlocal][c] = buf[c];
   return kGrainState;
 }
 

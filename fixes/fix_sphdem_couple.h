@@ -83,9 +83,9 @@ class FixSphdemCouple : public Fix {
   double **reaction_ = nullptr;    // f_j / S_j, chi beta / S_j, u_j on grains (local + ghost)
   // per grain: the slip of the last fluid step and that step's number; with substeps the
   // sum of the grain's velocities since then and their count
-  static constexpr int kGrainState = 8;
-  double **slip_prev_ = nullptr;
-                                   // (grains; migrates with the atom)
+  // (migrates with the atom, and goes into the restart file); its columns:
+  static constexpr int kSlip = 0, kSlipStep = 3, kVelocitySum = 4, kVelocityCount = 7, kGrainState = 8;
+  double **grain_state_ = nullptr;
   int nmax_ = 0;
   enum { COMM_POROSITY, COMM_REACTION, COMM_WET_WALLS } comm_mode_ = COMM_POROSITY;
 

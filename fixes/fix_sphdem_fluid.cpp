@@ -188,7 +188,7 @@ void FixSphdemFluid::pre_final_integrate() {
   double **f = atom->f;
   const double w = fluid_step() ? fluid_weight() : 0.0;
   for (int i = 0; i < nlocal; i++)
-    if ((mask[i] & groupbit) && !(mask[i] & boundary_groupbit_))
+    if (mobile_liquid(mask[i]))
       for (int c = 0; c < 3; c++) f[i][c] *= w;
 }
 
@@ -296,7 +296,7 @@ void FixSphdemFluid::post_integrate() {
   double **x = atom->x, **v = atom->v, **f = atom->f;
   const double dt = update->dt, kick = 0.5 * dt * (setup_weight_ - 1);
   for (int i = 0; i < nlocal; i++)
-    if ((mask[i] & groupbit) && !(mask[i] & boundary_groupbit_))
+    if (mobile_liquid(mask[i]))
       for (int c = 0; c < 3; c++) {
         const double dv = kick * f[i][c] / atom->rmass[i];
         v[i][c] += dv;
@@ -478,7 +478,7 @@ fluids::sph::StepLimits FixSphdemFluid::step_limits(double &hmin, double &vsig, 
   double loc[3] = {1e300, 0.0, 0.0};  // hmin, vsig, amax
   double **v = atom->v, **f = atom->f;
   for (int i = 0; i < nlocal; i++) {
-    if (!(atom->mask[i] & groupbit) || (atom->mask[i] & boundary_groupbit_)) continue;
+    if (!mobile_liquid(atom->mask[i])) continue;
     const double h = smoothing_length(atom->rmass[i], rho[i]);
     const double speed = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
     const double c = eos_.sound_speed(rho[i], eps[i]);
@@ -558,7 +558,7 @@ double FixSphdemFluid::compute_vector(int n) {
   if (n == 3) return last_stable_dt_;
   double loc = 0.0, glob = 0.0;
   for (int i = 0; i < nlocal; i++) {
-    if (!(atom->mask[i] & groupbit) || (atom->mask[i] & boundary_groupbit_)) continue;
+    if (!mobile_liquid(atom->mask[i])) continue;
     if (n == 0) loc += atom->rmass[i];
     else if (n == 1) loc = std::fmax(loc, std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]));
     else if (n == 2) loc = std::fmax(loc, std::fabs(rho[i] / (eps[i] * eos_.rho0) - 1.0));

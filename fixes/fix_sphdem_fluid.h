@@ -63,6 +63,8 @@ class FixSphdemFluid : public Fix {
   void attach_coupling(FixSphdemCouple *c) { coupling_ = c; }
   bool feels_porosity() const;  // two-way coupling: grains' volume enters the EOS
   int boundary_groupbit() const { return boundary_groupbit_; }
+  // a liquid atom the integrators move (in the group, not a boundary particle)
+  bool mobile_liquid(int mask) const { return (mask & groupbit) && !(mask & boundary_groupbit_); }
   // 'substeps N': the fluid's forces (SPH sums, grain coupling) are evaluated every N
   // steps and stand for all N (impulses); the DEM contacts and the grains' other forces
   // run every step. fluid_step(): this step evaluates them (always at setup).

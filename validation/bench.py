@@ -133,13 +133,15 @@ SPH_SPLIT = re.compile(r"Fix sphdem/fluid \(id \w+\): (\d+) steps, SPH sums ([0-
 
 
 def wet_loop(Q, substeps):
-    """One CI-span cell; its output and (wet loop seconds, steps, simulated ms per wall s)."""
+    """One CI-span cell: its output, its loop records (dry settle, then wet), the substeps
+    in.cell chose and the wet run's simulated ms per wall s."""
     _, proc, _ = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                               {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02, "substeps": substeps},
                               timeout=1800)
-    t_wet, _, steps, _ = LOOP.findall(proc.stdout)[-1]
+    loops = LOOP.findall(proc.stdout)
+    t_wet, _, steps, _ = loops[-1]
     n_sub = int(re.search(r"fluid steps of (\d+) DEM steps", proc.stdout).group(1))
-    return proc.stdout, n_sub, int(steps) * cell_dt(Q, n_sub) * 1e3 / float(t_wet)
+    return proc.stdout, loops, n_sub, int(steps) * cell_dt(Q, n_sub) * 1e3 / float(t_wet)
 
 
 def cell_bench(repeat, Q=100.0, Q_separate=50.0):
@@ -148,11 +150,10 @@ def cell_bench(repeat, Q=100.0, Q_separate=50.0):
     against one step, alternating, as simulated time per wall second."""
     rows, separate = [], []
     for _ in range(repeat):
-        out, _, _ = wet_loop(Q, 1)
-        _, _, one = wet_loop(Q_separate, 1)
-        _, n_sub, sep = wet_loop(Q_separate, 0)
+        out, loops, _, _ = wet_loop(Q, 1)
+        _, _, _, one = wet_loop(Q_separate, 1)
+        _, _, n_sub, sep = wet_loop(Q_separate, 0)
         separate.append({"substeps": n_sub, "gain": sep / one})
-        loops = LOOP.findall(out)
         t_dry, _, steps_dry, atoms_dry = loops[-2]
         t_wet, _, steps_wet, atoms_wet = loops[-1]
         pair = float(PAIR.findall(out)[-1])

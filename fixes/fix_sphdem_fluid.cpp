@@ -6,9 +6,12 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
+#include <vector>
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "error_shims.h"
 #include "style_args.h"
@@ -82,7 +85,7 @@ FixSphdemFluid::~FixSphdemFluid() {
 
 
 // fix ID group sphdem/fluid rho0 R mu MU (soundspeed C | umax U) [gamma G] [hfactor F]
-//     [hmax H] [init hydrostatic ZSURF G] [boundary GROUP] [guard N]
+//     [hmax H] [init hydrostatic ZSURF G] [suspended yes|no] [boundary GROUP] [guard N]
 void FixSphdemFluid::parse(int narg, char **arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
   auto number = [&](int iarg, const char *key) { return args.number(iarg, key); };
@@ -122,6 +125,12 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       hydro_pending_ = true;
       iarg += 4;
     }
+    else if (!strcmp(key, "suspended")) {
+      if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no")))
+        fail("keyword 'suspended' takes yes or no (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
+      hydro_suspended_ = !strcmp(arg[iarg + 1], "yes");
+      iarg += 2;
+    }
     else if (!strcmp(key, "boundary")) {
       if (iarg + 1 >= narg) fail("keyword 'boundary' needs a group ID");
       boundary_group_ = group->find(arg[iarg + 1]);
@@ -146,6 +155,8 @@ void FixSphdemFluid::parse(int narg, char **arg) {
     else fail("unknown keyword '%s'", key);
   }
   if (!have_rho0) fail("keyword 'rho0' is required");
+  if (hydro_suspended_ && !(hydro_pending_ && hydro_g_ > 0.0))
+    fail("keyword 'suspended yes' adds the grains' weight to the hydrostatic start: it needs 'init hydrostatic ZSURF G'");
   if (mu_ < 0.0) fail("keyword 'mu' is required (dynamic viscosity)");
   if (c0_ > 0.0 && umax_ > 0.0) fail("give either 'soundspeed' or 'umax', not both");
   if (c0_ < 0.0 && umax_ < 0.0) fail("keyword 'soundspeed' or 'umax' is required (sets B of the equation of state)");
@@ -324,18 +335,63 @@ void FixSphdemFluid::setup_pre_force(int) {
 // lattice it was created on), gets the superficial density eps rho_h(depth) and the
 // mass eps rho_h V, so that the discrete density gradient of the lattice matches the
 // EOS (docs/theory.md, "Hydrostatic start").
+// With `suspended yes` the liquid also carries the buoyant weight of the coupled grains above
+// it (a suspension, whose grains the liquid holds up by drag; a bed resting on the floor
+// is carried by its contacts instead): that weight, binned in z and spread over the box's
+// cross-section, adds to the pressure, so the column starts in equilibrium. Without it the
+// grains load the liquid within their relaxation time (~1.6 ms for 100 um sand in water)
+// and the column rings acoustically at about the load's pressure over rho c.
 void FixSphdemFluid::apply_hydrostatic() {
   const int nlocal = atom->nlocal;
   double **x = atom->x;
+  std::vector<double> overburden;  // suspended: buoyant weight above each bin's bottom, per area
+  double zlo = domain->boxlo[2], bin = 0.0;
+  if (hydro_suspended_) suspended_overburden(overburden, zlo, bin);
   for (int i = 0; i < nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     const double depth = hydro_zsurf_ - x[i][2];
     const double rh = eos_.hydrostatic_density(hydro_g_, depth > 0.0 ? depth : 0.0);
     const double volume = atom->rmass[i] / eos_.rho0;
-    rho[i] = eps[i] * rh;
+    if (overburden.empty()) rho[i] = eps[i] * rh;
+    else {
+      // the weight of the grains above z: the bins above, and the bin's share above z
+      const double u = (x[i][2] - zlo) / bin;
+      const int k = std::max(0, std::min(static_cast<int>(overburden.size()) - 2, static_cast<int>(u)));
+      const double f = std::min(1.0, std::max(0.0, u - k));
+      const double extra = overburden[k] + f * (overburden[k + 1] - overburden[k]);
+      rho[i] = eos_.density_at_pressure(eos_.pressure(rh, 1.0) + extra, eps[i]);
+    }
     eps_prev[i] = eps[i];
     atom->rmass[i] = rho[i] * volume;
   }
+}
+
+// overburden[k]: g/A times the buoyant mass (m - rho0 V) of the coupled grains above
+// zlo + k bin, linear within each bin (grains by their centres; bins of a tenth of the
+// pair cutoff, finer than the coupling's smoothing).
+void FixSphdemFluid::suspended_overburden(std::vector<double> &overburden, double &zlo, double &bin) {
+  if (!coupling_) fail("'suspended yes' needs a fix sphdem/couple on the grains");
+  if (!domain->xperiodic || !domain->yperiodic)
+    fail("'suspended yes' spreads the grains' weight over the box's cross-section, so it "
+         "needs a box periodic in x and y (a laterally uniform suspension)");
+  zlo = domain->boxlo[2];
+  bin = 0.1 * cutoff();
+  const int nbin = static_cast<int>(std::ceil((domain->boxhi[2] - zlo) / bin)) + 1;
+  std::vector<double> local(nbin, 0.0);
+  const int cbit = coupling_->groupbit;
+  for (int j = 0; j < atom->nlocal; j++)
+    if (atom->mask[j] & cbit) {
+      const double r = atom->radius[j];
+      const double buoyant = atom->rmass[j] - eos_.rho0 * (4.0 / 3.0) * fluids::sph::kPi * r * r * r;
+      const int k = std::max(0, std::min(nbin - 1, static_cast<int>((atom->x[j][2] - zlo) / bin)));
+      local[k] += buoyant;
+    }
+  std::vector<double> mass(nbin, 0.0);
+  MPI_Allreduce(local.data(), mass.data(), nbin, MPI_DOUBLE, MPI_SUM, world);
+  const double per_area = hydro_g_ / (domain->xprd * domain->yprd);
+  // overburden at the bottom of bin k: everything in bin k and above
+  overburden.assign(nbin + 1, 0.0);
+  for (int k = nbin - 1; k >= 0; k--) overburden[k] = overburden[k + 1] + mass[k] * per_area;
 }
 
 void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {

@@ -12,6 +12,8 @@ FixStyle(sphdem/fluid,FixSphdemFluid)
 #ifndef LMP_FIX_SPHDEM_FLUID_H
 #define LMP_FIX_SPHDEM_FLUID_H
 
+#include <vector>
+
 #include "fix.h"
 #include "core/sph/eos.h"
 #include "core/sph/timestep.h"
@@ -98,6 +100,7 @@ class FixSphdemFluid : public Fix {
  private:
   void parse(int narg, char **arg);
   void apply_hydrostatic();
+  void suspended_overburden(std::vector<double> &overburden, double &zlo, double &bin);
   void check_time_step(bool at_setup);
   fluids::sph::StepLimits step_limits(double &hmin, double &vsig, double &amax);
   void refresh_output(int n);
@@ -114,6 +117,7 @@ class FixSphdemFluid : public Fix {
   // hydrostatic initialisation
   bool hydro_pending_ = false;
   double hydro_zsurf_ = 0.0, hydro_g_ = 0.0;
+  bool hydro_suspended_ = false;  // 'suspended yes': the grains' buoyant weight in the hydrostatic start
   // boundary (fixed, dynamic boundary particles)
   int boundary_group_ = -1, boundary_groupbit_ = 0;
   // guard

@@ -35,7 +35,8 @@ from common import SCRIPTS, fit_growth, run_liggghts
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
 # Tolerance from the numbers: the measured rate is 39.1-39.7 /s against 39.3 (Krieger) over
 # fit windows from 22 ms to 50-60 ms and with or without `tension no` (+-1.5%; with the
-# published reaction, fix sphdem/couple `reaction mean`; 39.0 with the default local one), and the
+# published reaction, fix sphdem/couple `reaction mean`; 39.0 with the default local one, 39.9
+# with it and the start in equilibrium, `suspended yes`), and the
 # suspension's viscosity is a model: with water's instead of Krieger's the root is 40.4 /s
 # (+2.7%). 5% holds both. (A diffuse interface of the coupling's width, k h_c ~ 0.3, could
 # lower n by up to 15% (Duff, Harlow & Hirt 1962); the measurement shows no such loss.)
@@ -104,6 +105,29 @@ def parse_header(stdout):
     line = next(l for l in stdout.splitlines() if l.startswith("RTI: porosity"))
     words = line.replace(",", " ").split()
     return float(words[2]), float(words[words.index("k") + 2])
+
+
+def thermo_rows(stdout):
+    """The thermo table of a LIGGGHTS run: the header's names and the rows as floats."""
+    lines = stdout.splitlines()
+    first = next(i for i, l in enumerate(lines) if l.split()[:2] == ["Step", "Time"])
+    rows = []
+    for l in lines[first + 1:]:
+        try:
+            rows.append([float(w) for w in l.split()])
+        except ValueError:  # the table ends at the run's first message
+            break
+    return lines[first].split(), rows
+
+
+def start(suspended, workdir=None, tend=0.01):
+    """The first `tend` of in.rti: the liquid's pressure at the floor at the start, the grains'
+    buoyant weight per area, and the liquid's largest speed over the span (thermo rows)."""
+    _, proc, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"tend": tend, "suspended": suspended}, workdir=workdir)
+    names, rows = thermo_rows(proc.stdout)
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("RTI: buoyant weight of the grains"))
+    return {"floor_pressure": rows[0][names.index("pbot")], "grain_weight": float(line.split()[-2]),
+            "max_speed": max(r[names.index("fl[2]")] for r in rows)}
 
 
 def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, **extra_vars):

@@ -4,7 +4,7 @@ TEMPLATE = """
 atom_style   granular
 atom_modify  map array
 {comm}
-boundary     p p f
+boundary     {boundary}
 newton       off
 units        si
 region       box block 0 0.002 0 0.002 -0.0006 0.003 units box
@@ -44,6 +44,7 @@ run          {steps}
 
 DEFAULTS = dict(
     comm="communicate single vel yes",
+    boundary="p p f",
     diameter="5e-5",
     pair="sphdem viscosity laminar",
     fluidgroup="sph",

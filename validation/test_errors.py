@@ -46,6 +46,14 @@ CASES = [
     # the fluid's step is timestep x substeps: 1e-5 x 10 is above 0.6 h/c = 6e-5
     ("fluid step of the substeps above the Courant limit", dict(fluid=DEFAULTS_FLUID + " substeps 10"),
      ["Fix sphdem/fluid (id fl)", "timestep 1e-05 x substeps 10 = 0.0001", "Courant", "timestep x substeps"]),
+    ("suspended neither yes nor no", dict(fluid=DEFAULTS_FLUID + " suspended maybe"),
+     ["Fix sphdem/fluid (id fl)", "'suspended'", "maybe"]),
+    ("suspended without a hydrostatic start",
+     dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 suspended yes boundary floor"),
+     ["Fix sphdem/fluid (id fl)", "'suspended yes'", "init hydrostatic"]),
+    # the grains' weight is spread over the box's cross-section: a laterally uniform column
+    ("suspended in a box not periodic across", dict(fluid=DEFAULTS_FLUID + " suspended yes", boundary="f p f"),
+     ["Fix sphdem/fluid (id fl)", "'suspended yes'", "periodic in x and y"]),
     ("unknown reaction form", dict(couple="fl reaction smooth"),
      ["Fix sphdem/couple (id cpl)", "'reaction'", "local or mean", "smooth"]),
 ]

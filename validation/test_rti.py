@@ -74,3 +74,21 @@ def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path
     res = rti.run(ranks=2, workdir=tmp_path)
     assert res["passed"], res
     assert res["growth_rate"] == pytest.approx(suspension_one_rank["growth_rate"], rel=0.01)
+
+
+def test_suspension_starts_in_equilibrium(tmp_path):
+    """fix sphdem/fluid `suspended yes`: the liquid starts carrying the grains' buoyant weight.
+    At the floor its pressure exceeds the plain hydrostatic start by exactly that weight per
+    area (all grains lie above; to the 8 digits of the thermo output), and the column does not
+    ring: without it the grains load the liquid within their relaxation time (1.6 ms, far
+    below the column's acoustic period of ~20 ms), a step of dP = 6.3 Pa that rings at about
+    dP/(rho c) = 4.2 mm/s (measured: 5.0 mm/s within 10 ms). With it what moves is the seed
+    (0.3 mm/s) and the liquid around the settling grains (measured: 1.5 mm/s): below half the
+    ringing's estimate."""
+    plain = rti.start("no", workdir=tmp_path / "no")
+    held = rti.start("yes", workdir=tmp_path / "yes")
+    w = held["grain_weight"]
+    assert held["floor_pressure"] - plain["floor_pressure"] == pytest.approx(w, rel=1e-6), (held, plain)
+    ringing = w / (rti.RHO_F * 1.5)  # in.rti's sound speed 1.5 m/s
+    assert plain["max_speed"] > 0.75 * ringing, plain
+    assert held["max_speed"] < 0.5 * ringing, held

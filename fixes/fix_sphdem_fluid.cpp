@@ -352,7 +352,7 @@ void FixSphdemFluid::apply_hydrostatic() {
     const double depth = hydro_zsurf_ - x[i][2];
     const double rh = eos_.hydrostatic_density(hydro_g_, depth > 0.0 ? depth : 0.0);
     const double volume = atom->rmass[i] / eos_.rho0;
-    if (overburden.empty()) rho[i] = eps[i] * rh;
+    if (!hydro_suspended_) rho[i] = eps[i] * rh;
     else {
       // the weight of the grains above z: the bins above, and the bin's share above z
       const double u = (x[i][2] - zlo) / bin;

@@ -344,9 +344,9 @@ void FixSphdemFluid::setup_pre_force(int) {
 void FixSphdemFluid::apply_hydrostatic() {
   const int nlocal = atom->nlocal;
   double **x = atom->x;
-  std::vector<double> overburden;  // suspended: buoyant weight above each bin's bottom, per area
-  double zlo = domain->boxlo[2], bin = 0.0;
-  if (hydro_suspended_) suspended_overburden(overburden, zlo, bin);
+  // suspended: the grains' buoyant weight per area above each bin's bottom
+  const double zlo = domain->boxlo[2], bin = 0.1 * cutoff();
+  const std::vector<double> overburden = hydro_suspended_ ? suspended_overburden(zlo, bin) : std::vector<double>();
   for (int i = 0; i < nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     const double depth = hydro_zsurf_ - x[i][2];
@@ -367,15 +367,13 @@ void FixSphdemFluid::apply_hydrostatic() {
 }
 
 // overburden[k]: g/A times the buoyant mass (m - rho0 V) of the coupled grains above
-// zlo + k bin, linear within each bin (grains by their centres; bins of a tenth of the
-// pair cutoff, finer than the coupling's smoothing).
-void FixSphdemFluid::suspended_overburden(std::vector<double> &overburden, double &zlo, double &bin) {
+// zlo + k bin, linear within each bin (grains by their centres; apply_hydrostatic takes bins
+// of a tenth of the pair cutoff, finer than the coupling's smoothing).
+std::vector<double> FixSphdemFluid::suspended_overburden(double zlo, double bin) {
   if (!coupling_) fail("'suspended yes' needs a fix sphdem/couple on the grains");
   if (!domain->xperiodic || !domain->yperiodic)
     fail("'suspended yes' spreads the grains' weight over the box's cross-section, so it "
          "needs a box periodic in x and y (a laterally uniform suspension)");
-  zlo = domain->boxlo[2];
-  bin = 0.1 * cutoff();
   const int nbin = static_cast<int>(std::ceil((domain->boxhi[2] - zlo) / bin)) + 1;
   std::vector<double> local(nbin, 0.0);
   const int cbit = coupling_->groupbit;
@@ -390,8 +388,9 @@ void FixSphdemFluid::suspended_overburden(std::vector<double> &overburden, doubl
   MPI_Allreduce(local.data(), mass.data(), nbin, MPI_DOUBLE, MPI_SUM, world);
   const double per_area = hydro_g_ / (domain->xprd * domain->yprd);
   // overburden at the bottom of bin k: everything in bin k and above
-  overburden.assign(nbin + 1, 0.0);
+  std::vector<double> overburden(nbin + 1, 0.0);
   for (int k = nbin - 1; k >= 0; k--) overburden[k] = overburden[k + 1] + mass[k] * per_area;
+  return overburden;
 }
 
 void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {

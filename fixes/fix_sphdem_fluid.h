@@ -100,7 +100,7 @@ class FixSphdemFluid : public Fix {
  private:
   void parse(int narg, char **arg);
   void apply_hydrostatic();
-  void suspended_overburden(std::vector<double> &overburden, double &zlo, double &bin);
+  std::vector<double> suspended_overburden(double zlo, double bin);
   void check_time_step(bool at_setup);
   fluids::sph::StepLimits step_limits(double &hmin, double &vsig, double &amax);
   void refresh_output(int n);

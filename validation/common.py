@@ -68,3 +68,16 @@ def fit_growth(t, a, t_from):
     """Slope of ln|a| from t_from on (least squares): a growth rate, or minus a decay rate."""
     m = (t >= t_from) & (np.abs(a) > 0)
     return float(np.polyfit(t[m], np.log(np.abs(a[m])), 1)[0])
+
+
+def thermo_rows(stdout):
+    """The thermo table of a LIGGGHTS run: the header's names and the rows as floats."""
+    lines = stdout.splitlines()
+    first = next(i for i, l in enumerate(lines) if l.split()[:2] == ["Step", "Time"])
+    rows = []
+    for l in lines[first + 1:]:
+        try:
+            rows.append([float(w) for w in l.split()])
+        except ValueError:  # the table ends at the run's first message
+            break
+    return lines[first].split(), rows

@@ -30,7 +30,7 @@ import math
 import numpy as np
 
 import sps
-from common import SCRIPTS, fit_growth, run_liggghts
+from common import SCRIPTS, fit_growth, run_liggghts, thermo_rows
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
 # Tolerance from the numbers: the measured rate is 39.1-39.7 /s against 39.3 (Krieger) over
@@ -105,19 +105,6 @@ def parse_header(stdout):
     line = next(l for l in stdout.splitlines() if l.startswith("RTI: porosity"))
     words = line.replace(",", " ").split()
     return float(words[2]), float(words[words.index("k") + 2])
-
-
-def thermo_rows(stdout):
-    """The thermo table of a LIGGGHTS run: the header's names and the rows as floats."""
-    lines = stdout.splitlines()
-    first = next(i for i, l in enumerate(lines) if l.split()[:2] == ["Step", "Time"])
-    rows = []
-    for l in lines[first + 1:]:
-        try:
-            rows.append([float(w) for w in l.split()])
-        except ValueError:  # the table ends at the run's first message
-            break
-    return lines[first].split(), rows
 
 
 def start(suspended, workdir=None, tend=0.01):

@@ -19,7 +19,7 @@ $(STAMP): requirements.txt
 	@missing=""; for p in $(DEB_PKGS); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
 	if [ -n "$$missing" ]; then echo "Installing Debian packages:$$missing"; \
 	  $(SUDO) apt-get update -qq && DEBIAN_FRONTEND=noninteractive $(SUDO) apt-get install -y -qq $$missing; fi
-	@$(PYTHON) -c "import numpy, pytest, matplotlib" 2>/dev/null || $(PYTHON) -m pip install -q -r requirements.txt
+	@$(PYTHON) -c "import numpy, pytest, matplotlib, xdist" 2>/dev/null || $(PYTHON) -m pip install -q -r requirements.txt
 	@mkdir -p $(BUILD) && touch $@
 
 setup: $(STAMP)
@@ -32,13 +32,17 @@ build: $(STAMP)
 demo: build
 	$(PYTHON) validation/run.py sps --coupling two-way --drag stokes --resolution 3 --hc 5 --demo
 
+# The script tests run on every core (pytest-xdist); tests that share one run are kept on
+# one worker (--dist loadgroup, their xdist_group mark).
+PYTEST_JOBS ?= -n $(JOBS) --dist loadgroup
+
 test: build
 	cd $(BUILD) && ctest --output-on-failure
-	$(PYTHON) -m pytest -q validation
+	$(PYTHON) -m pytest -q $(PYTEST_JOBS) validation
 
 # Long validation runs (resolution sweep, all couplings): see docs/validation.md.
 validate: build
-	$(PYTHON) -m pytest -q -m validation validation
+	$(PYTHON) -m pytest -q $(PYTEST_JOBS) -m validation validation
 	$(PYTHON) validation/sweep_sps.py
 
 bench: build

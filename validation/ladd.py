@@ -171,8 +171,9 @@ CASES = {"ladd-drag-array": drag_array, "ladd-momentum": momentum, "ladd-lubrica
 
 
 TORQUE_TOLERANCE = 0.03  # issue: 8 pi mu R^3 Omega within 3%, periodic correction stated
-TORQUE_CASES_QUICK = ((4, 24), (6, 32))
-TORQUE_CASES_FULL = TORQUE_CASES_QUICK + ((8, 32), (8, 48))
+# quick: the calibration configuration (R = 4, L = 24); the full set adds R = 6 and 8
+TORQUE_CASES_QUICK = ((4, 24),)
+TORQUE_CASES_FULL = TORQUE_CASES_QUICK + ((6, 32), (8, 32), (8, 48))
 
 
 def torque(ranks=1, full=False, tau=1.0, omega=1e-3):
@@ -253,11 +254,22 @@ def tube_radius(Rc, tau, ranks=1):
     return (8 * nu * q / (math.pi * g)) ** 0.25
 
 
-def settling_tube(ranks=2, R=4, Rc=24, H=96, F0=0.04, rhop=2.0, tau=1.5, implicit=False):
+# The tube of the validation run (full) and of the test suite (quick): the quick tube is the
+# full one scaled by 2/3 around the same sphere (H/Rc = 4 still), so lambda rises from 0.17
+# to 0.25, inside Bohlin's range (0.6), at a seventh of the cost; F0 doubles so that the
+# sphere still travels over two spacings (Re 0.04, still Stokes flow).
+TUBE_FULL = {"Rc": 24, "H": 96, "F0": 0.04}
+TUBE_QUICK = {"Rc": 16, "H": 64, "F0": 0.08}
+
+
+def settling_tube(ranks=2, R=4, Rc=24, H=96, F0=0.04, rhop=2.0, tau=1.5, implicit=False, full=True):
     """ladd-settling: a sphere settling along the axis of a closed tube (in.settling_tube).
     Terminal velocity U = F0/(6 pi mu R_h K(lam)), lam = R_h/Rc_h, against the displacement
     rate over the last three quarters of the run (the velocity itself flickers by about 1%
-    as nodes are covered and uncovered). Rc_h is the tube's own hydrodynamic radius."""
+    as nodes are covered and uncovered). Rc_h is the tube's own hydrodynamic radius.
+    full=False: the quick tube (TUBE_QUICK) in place of Rc, H and F0."""
+    if not full:
+        Rc, H, F0 = TUBE_QUICK["Rc"], TUBE_QUICK["H"], TUBE_QUICK["F0"]
     rc = tube_radius(Rc, tau)
     _, proc, wall = run_liggghts(SCRIPTS / "lb_ladd/in.settling_tube",
                                  {"R": R, "Rc": Rc, "H": H, "F0": F0, "rhop": rhop, "tau": tau,

@@ -117,11 +117,15 @@ def start(suspended, workdir=None, tend=0.01):
             "max_speed": max(r[names.index("fl[2]")] for r in rows)}
 
 
-def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, **extra_vars):
+def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, **extra_vars):
+    """in.rti's growth rate against the viscous relation; the record (t, A, W rows) as
+    "_series". fit=False: the record only, for a span too short to fit."""
     variables = {"eps": eps, "hd": hd, "tend": tend, **extra_vars}
     wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.rti", variables, ranks=ranks, workdir=workdir)
     eps_layer, k = parse_header(proc.stdout)
     data = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
+    if not fit:
+        return {"case": "rti", "wall_s": round(wall, 2), "ranks": ranks, "_series": data}
     t, a = data[:, 0], data[:, 1]
     n_krieger = layer_growth_rate(eps_layer, k)
     n_water = layer_growth_rate(eps_layer, k, krieger=False)
@@ -132,7 +136,8 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, **extra_vars):
     return {"case": "rti", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
             "eps": eps_layer, "k": k, "growth_rate": n, "growth_rate_expected": n_krieger,
-            "growth_rate_water_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err}
+            "growth_rate_water_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err,
+            "_series": data}
 
 
 # Tolerance for rti-fluid: measured 44.6-44.9 /s from 40 or 50 ms to 80 ms against 43.5 /s

@@ -5,7 +5,7 @@
     validation/run.py sps [--coupling one-way|two-way] [--drag stokes|difelice]
                           [--resolution H_OVER_D] [--ranks N] [--hc HC_OVER_D] [--demo]
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
-    validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling | ladd-settling-periodic | ladd-momentum |
+    validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
     validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
@@ -59,11 +59,16 @@ def demo_report(res):
         pass
 
 
+def summary(res):
+    """The JSON line: the result's numbers, without the records ("_" keys) it carries."""
+    return {k: v for k, v in res.items() if not k.startswith("_")}
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES)
                     + sorted(poppy_seed.CASES) + sorted(rti.CASES))
-    ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque: all cases (slow)")
+    ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
     ap.add_argument("--drag", default="stokes", choices=["stokes", "difelice"])
     ap.add_argument("--resolution", type=float, default=2.0, help="h/d")
@@ -83,7 +88,7 @@ def main():
                          "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
     args = ap.parse_args()
     # each module's cases, with the options they take
-    for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque") else {}),
+    for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque", "ladd-settling") else {}),
                             (poppy_seed, lambda c: {} if c == "poppy-seed-quick" else dict(
                                 {"mgrain": args.grain_mass, "dx": args.dx,
                                  "tinject": args.tinject if args.tinject or c == "poppy-seed-sweep" else 0.5},
@@ -95,16 +100,14 @@ def main():
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))
-            print(json.dumps(res))
+            print(json.dumps(summary(res)))
             return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution
     res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor,
                   substeps=args.substeps or 1)
     if args.demo:
         demo_report(res)
-    else:
-        res.pop("_series")
-    print(json.dumps(res))
+    print(json.dumps(summary(res)))
     return 0 if res["passed"] else 1
 
 

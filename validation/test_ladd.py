@@ -13,7 +13,8 @@ def test_drag_on_periodic_arrays():
 
 
 def test_torque_on_rotating_sphere():
-    # 8 pi mu R_h^3 Omega/(1 - c) within 3% (issue); measured 0.1% (R = 4), 0.4% (R = 6)
+    # 8 pi mu R_h^3 Omega/(1 - c) within 3% (issue); measured 0.13% (R = 4; the full set,
+    # test_drag_and_torque_full_sets: 0.4% at R = 6)
     res = ladd.torque()
     assert res["passed"], res
 
@@ -26,11 +27,21 @@ def test_drag_and_torque_full_sets():
 
 @pytest.mark.parametrize("rhop,implicit", [(2.0, False), (0.5, True)])
 def test_settling_in_a_closed_tube(rhop, implicit):
-    # within 3% (issue) of Stokes drag with the tube's wall correction (Bohlin), lambda = 0.17,
-    # the tube radius from its own Poiseuille flow; measured +0.17% for both, Re = 0.025
-    res = ladd.settling_tube(rhop=rhop, implicit=implicit)
+    # within 3% (issue) of Stokes drag with the tube's wall correction (Bohlin), the tube
+    # radius from its own Poiseuille flow; the quick tube (Rc 16, lambda = 0.25): measured
+    # +0.23% for both, Re = 0.04
+    res = ladd.settling_tube(rhop=rhop, implicit=implicit, full=False)
     assert res["passed"], res
     assert res["travel"] > 2  # it moved: nodes were covered and uncovered all along
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("rhop,implicit", [(2.0, False), (0.5, True)])
+def test_settling_in_the_full_closed_tube(rhop, implicit):
+    # the same at Rc 24, lambda = 0.17: measured +0.17% for both, Re = 0.025
+    res = ladd.settling_tube(rhop=rhop, implicit=implicit)
+    assert res["passed"], res
+    assert res["travel"] > 2
 
 
 def test_settling_sphere_reaches_the_periodic_box_terminal_velocity():

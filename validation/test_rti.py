@@ -1,6 +1,7 @@
 """Rayleigh-Taylor instability: the reference dispersion relation (issue: SPH-DEM part 2)."""
 import math
 
+import numpy as np
 import pytest
 
 import rti
@@ -56,24 +57,34 @@ def test_heavy_water_grows_at_the_viscous_rate(tmp_path):
     assert res["passed"], res
 
 
-@pytest.fixture(scope="module")
+# session scope: under pytest-xdist the two tests that share it run on one worker (their
+# xdist_group), maybe with other modules' tests between them, which would end a module scope
+@pytest.fixture(scope="session")
 def suspension_one_rank(tmp_path_factory):
     return rti.run(workdir=tmp_path_factory.mktemp("rti1"))
 
 
+@pytest.mark.xdist_group("rti_suspension")  # one worker runs the shared 1-rank run
 def test_suspension_layer_grows_at_the_viscous_rate(suspension_one_rank):
     """The particle-laden layer above clear water (in.rti, the issue's case): growth rate
     within rti.TOLERANCE of the viscous relation with the Krieger viscosity."""
     assert suspension_one_rank["passed"], suspension_one_rank
 
 
+@pytest.mark.xdist_group("rti_suspension")  # one worker runs the shared 1-rank run
 def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path):
-    # the decomposition changes only the order of the sums; measured: 38.961 /s on 2 ranks
-    # against 38.964 on 1 (0.01%; with the published reaction 39.51 against 39.54). 1% is
-    # well inside the fit's own spread (1.5%).
-    res = rti.run(ranks=2, workdir=tmp_path)
-    assert res["passed"], res
-    assert res["growth_rate"] == pytest.approx(suspension_one_rank["growth_rate"], rel=0.01)
+    """The decomposition changes only the order of the sums: the first 20 ms on 2 ranks give
+    the 1-rank wave (amplitude A and the layer's mean speed W, every output step) to 1e-9 of
+    its largest value (measured 2e-13: round-off, which the flow amplifies only slowly).
+    Over the full 60 ms the growth rates agreed to 0.01% (38.961 against 38.964 /s)."""
+    res = rti.run(ranks=2, workdir=tmp_path, tend=0.02, fit=False)
+    one = suspension_one_rank["_series"]
+    two = res["_series"]
+    assert len(two) >= 35 and np.all(np.isfinite(two)), two
+    np.testing.assert_array_equal(two[:, 0], one[:len(two), 0])
+    for col in (1, 2):
+        scale = np.abs(one[:len(two), col]).max()
+        assert np.abs(two[:, col] - one[:len(two), col]).max() <= 1e-9 * scale, (col, two, one)
 
 
 def test_suspension_starts_in_equilibrium(tmp_path):

@@ -182,7 +182,7 @@ void FixSphdemCouple::pre_force(int) {
   if (!fluid_->fluid_step()) return;  // substeps: the coupling is a fluid force
   const double t0 = MPI_Wtime();
   compute_porosity();
-  fluid_->add_coupling_seconds(MPI_Wtime() - t0);
+  if (fluid_->has_fluid_atoms()) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
 // Atoms i in [from, to) with a bit of `bits`, their positions, and a cell list over them
@@ -269,6 +269,13 @@ void FixSphdemCouple::build_candidates() {
 void FixSphdemCouple::compute_porosity() {
   if (atom->nmax > nmax_) grow_arrays(atom->nmax);
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  if (!fluid_->has_fluid_atoms()) {  // dry: no fluid to hold a porosity, no coupling pairs
+    pairs_.clear();
+    wall_pairs_.clear();
+    pairs_step_ = update->ntimestep;
+    pairs_nall_ = nall;
+    return;
+  }
   if (candidates_built_ != neighbor->lastcall || candidates_nall_ != nall) build_candidates();
   double **x = atom->x;
   const int *mask = atom->mask;
@@ -308,14 +315,16 @@ void FixSphdemCouple::post_force(int) {
   if (fluid_->substeps() > 1) add_grain_velocities();
   if (!fluid_->fluid_step()) return;
   const double t0 = MPI_Wtime();
-  fluid_->communicate(FixSphdemFluid::COMM_FORCE);
+  const bool wet = fluid_->has_fluid_atoms();
+  if (wet) fluid_->communicate(FixSphdemFluid::COMM_FORCE);
   // positions are those of pre_force; a list from another step (a fix that moved or
   // inserted atoms in between) is found again
   if (!pairs_current()) compute_porosity();
+  // dry, this only clears the grains' fluid forces and the outputs (no pairs)
   if (drag_ == fluids::sph::DragKind::Stokes) grain_forces<fluids::sph::StokesDrag>();
   else grain_forces<fluids::sph::DiFeliceDrag>();
-  if (two_way_) reaction_forces();
-  fluid_->add_coupling_seconds(MPI_Wtime() - t0);
+  if (two_way_ && wet) reaction_forces();
+  if (wet) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
 // Substeps: each grain's velocity summed over the steps since the last fluid step. These
@@ -378,6 +387,18 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     double *out = grain_out_[j];
     for (int c = 0; c < kReactionCols; c++) reaction_[j][c] = 0.0;
     for (int c = 0; c < kGrainCols; c++) out[c] = 0.0;
+    // substeps: the grain's mean velocity over this interval (add_grain_velocities); taken
+    // and cleared for a dry grain too, so that the first interval in which liquid reaches
+    // it sees that interval's mean, not the mean since the run began
+    double *prev = grain_state_[j];
+    double vj[3] = {v[j][0], v[j][1], v[j][2]};
+    if (prev[kVelocityCount] > 0.0) {
+      for (int c = 0; c < 3; c++) {
+        vj[c] = prev[kVelocitySum + c] / prev[kVelocityCount];
+        prev[kVelocitySum + c] = 0.0;
+      }
+      prev[kVelocityCount] = 0.0;
+    }
     if (S < 1e-12) continue;  // no fluid near this grain
     const double inv = 1.0 / S;
     const double eps = acc[1] * inv;
@@ -390,15 +411,6 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     // end of the step. Extrapolate the slip by half a step from the previous step's
     // slip, which makes the drag second order in dt instead of lagging by dt/2. With
     // substeps both sides are means over the fluid step and the step is the fluid's.
-    double *prev = grain_state_[j];
-    double vj[3] = {v[j][0], v[j][1], v[j][2]};
-    if (prev[kVelocityCount] > 0.0) {  // substeps: the mean over the interval (add_grain_velocities)
-      for (int c = 0; c < 3; c++) {
-        vj[c] = prev[kVelocitySum + c] / prev[kVelocityCount];
-        prev[kVelocitySum + c] = 0.0;
-      }
-      prev[kVelocityCount] = 0.0;
-    }
     double slip[3] = {u[0] - vj[0], u[1] - vj[1], u[2] - vj[2]};
     const bool has_prev = prev[kSlipStep] == static_cast<double>(update->ntimestep - fluid_->substeps());
     for (int c = 0; c < 3; c++) {

@@ -179,6 +179,22 @@ int FixSphdemFluid::fluid_weight() const {
   return substeps_ == 1 ? 1 : substeps_ - static_cast<int>(update->ntimestep % substeps_);
 }
 
+// Counted again whenever the number of atoms changed (a run gains or loses atoms only by
+// insertion and deletion, which update natoms on every rank alike, so every rank counts
+// together) and at each init (group commands between runs). While the group is empty no
+// density rate holds, so the first atoms to arrive start from the density they were given.
+bool FixSphdemFluid::has_fluid_atoms() {
+  if (fluid_atoms_counted_at_ != atom->natoms) {
+    bigint local = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if (atom->mask[i] & groupbit) local++;
+    MPI_Allreduce(&local, &fluid_atoms_, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    fluid_atoms_counted_at_ = atom->natoms;
+  }
+  if (fluid_atoms_ == 0) density_step_ = -1;
+  return fluid_atoms_ > 0;
+}
+
 // A run's setup between two fluid steps (the last run ended on a DEM-only step): the
 // impulse of the last fluid step still covers the steps to the next one, and its density
 // rate holds until then, so setup's evaluation gives neither.
@@ -213,6 +229,7 @@ void FixSphdemFluid::init() {
   // a fix sphdem/couple (re-)attaches in its init(), which comes later; one that was
   // unfixed must not be called
   coupling_ = nullptr;
+  fluid_atoms_counted_at_ = -1;
   if (!force->pair || !force->pair_match("sphdem", 0))
     fail("needs pair_style sphdem (alone or as a sub-style of pair_style hybrid)");
   if (!comm->ghost_velocity)

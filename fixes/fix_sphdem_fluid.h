@@ -74,6 +74,9 @@ class FixSphdemFluid : public Fix {
   int substeps() const { return substeps_; }
   bool fluid_step() const;
   int fluid_weight() const;
+  // Whether the group holds atoms on any rank. A dry phase (grains settling before an inlet
+  // opens) then costs no SPH sums and no coupling: a scene pays only for what it holds.
+  bool has_fluid_atoms();
 
   const fluids::sph::TaitEos &eos() const { return eos_; }
   double mu() const { return mu_; }
@@ -137,6 +140,8 @@ class FixSphdemFluid : public Fix {
   FixSphdemCouple *coupling_ = nullptr;
   double sph_seconds_ = 0.0, coupling_seconds_ = 0.0;
   bigint run_start_step_ = 0;
+  bigint fluid_atoms_ = 0;            // atoms in the group, all ranks
+  bigint fluid_atoms_counted_at_ = -1;  // atom->natoms when they were counted (-1: count again)
 };
 
 }  // namespace LAMMPS_NS

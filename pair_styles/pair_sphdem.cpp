@@ -216,7 +216,7 @@ void PairSphdem::compute(int eflag, int vflag) {
   else evflag = vflag_fdotr = 0;
   // with fix sphdem/fluid's substeps the sums run at the fluid steps only; the fluid fix
   // applies their forces as impulses and advances the density over the whole interval
-  if (!fluid_->fluid_step()) return;
+  if (!fluid_->fluid_step() || !fluid_->has_fluid_atoms()) return;
 
   if (atom->nmax > nmax_) {
     nmax_ = atom->nmax;

@@ -1,5 +1,6 @@
 """The poppy-seed cell (issue: SPH-DEM part 2, section 3): the CI span."""
 import math
+import re
 
 import numpy as np
 
@@ -35,6 +36,12 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
     assert len(res["pictures"]) == 2 and all((tmp_path / p).exists() for p in res["pictures"])
     vtk = sorted(tmp_path.glob("cell.dat_[0-9]*.vtk"))
     assert len(vtk) == 2 and "POINTS" in vtk[0].read_text(errors="replace")
+    # the dry pour and settle hold no fluid atom (the liquid's walls come after), so they do no
+    # SPH sums and no coupling: their reports read 0 s (a run with fluid reads more)
+    reports = re.findall(r"Fix sphdem/fluid \(id \w+\): \d+ steps, SPH sums ([0-9.]+) s, grain coupling ([0-9.]+) s",
+                         (tmp_path / "log.liggghts").read_text())
+    assert len(reports) >= 3 and all(r == ("0.000", "0.000") for r in reports[:-1]), reports
+    assert float(reports[-1][0]) > 0, reports
 
 
 def test_dry_bed_holds_a_slow_jet(tmp_path):

@@ -262,14 +262,14 @@ TUBE_FULL = {"Rc": 24, "H": 96, "F0": 0.04}
 TUBE_QUICK = {"Rc": 16, "H": 64, "F0": 0.08}
 
 
-def settling_tube(ranks=2, R=4, Rc=24, H=96, F0=0.04, rhop=2.0, tau=1.5, implicit=False, full=True):
+def settling_tube(ranks=2, R=4, rhop=2.0, tau=1.5, implicit=False, full=True):
     """ladd-settling: a sphere settling along the axis of a closed tube (in.settling_tube).
     Terminal velocity U = F0/(6 pi mu R_h K(lam)), lam = R_h/Rc_h, against the displacement
     rate over the last three quarters of the run (the velocity itself flickers by about 1%
     as nodes are covered and uncovered). Rc_h is the tube's own hydrodynamic radius.
-    full=False: the quick tube (TUBE_QUICK) in place of Rc, H and F0."""
-    if not full:
-        Rc, H, F0 = TUBE_QUICK["Rc"], TUBE_QUICK["H"], TUBE_QUICK["F0"]
+    The tube (Rc, H) and the force F0: TUBE_FULL, or TUBE_QUICK with full=False."""
+    tube = TUBE_FULL if full else TUBE_QUICK
+    Rc, H, F0 = tube["Rc"], tube["H"], tube["F0"]
     rc = tube_radius(Rc, tau)
     _, proc, wall = run_liggghts(SCRIPTS / "lb_ladd/in.settling_tube",
                                  {"R": R, "Rc": Rc, "H": H, "F0": F0, "rhop": rhop, "tau": tau,

@@ -74,7 +74,7 @@ def test_suspension_layer_grows_at_the_viscous_rate(suspension_one_rank):
 @pytest.mark.xdist_group("rti_suspension")  # one worker runs the shared 1-rank run
 def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path):
     """The decomposition changes only the order of the sums: the first 20 ms on 2 ranks give
-    the 1-rank wave (amplitude A and the layer's mean speed W, every output step) to 1e-9 of
+    the 1-rank wave (the grains' displacement and velocity amplitudes, every output step) to 1e-9 of
     its largest value (measured 2e-13: round-off, which the flow amplifies only slowly).
     Over the full 60 ms the growth rates agreed to 0.01% (38.961 against 38.964 /s)."""
     res = rti.run(ranks=2, workdir=tmp_path, tend=0.02, fit=False)

@@ -9,9 +9,10 @@ void Lattice::resize(int nx, int ny, int nz) {
   sx_ = nx + 2;
   sy_ = ny + 2;
   total_ = static_cast<std::size_t>(sx_) * sy_ * (nz + 2);
-  storage_.assign(2 * Q * total_, 0.0);
+  qstride_ = total_ + (9 - total_ % 8) % 8;  // = 1 (mod 8)
+  storage_.assign(2 * Q * qstride_, 0.0);
   cur_ = storage_.data();
-  next_ = cur_ + Q * total_;
+  next_ = cur_ + Q * qstride_;
   solid.assign(total_, 0);
 }
 
@@ -21,6 +22,7 @@ Lattice &Lattice::operator=(const Lattice &o) {
   sx_ = o.sx_;
   sy_ = o.sy_;
   total_ = o.total_;
+  qstride_ = o.qstride_;
   storage_ = o.storage_;
   solid = o.solid;
   cur_ = storage_.data() + (o.cur_ - o.storage_.data());

@@ -40,10 +40,11 @@ class Lattice {
   std::ptrdiff_t offset(int q) const { return kC[q][0] + static_cast<std::ptrdiff_t>(kC[q][1]) * sx_ +
                                               static_cast<std::ptrdiff_t>(kC[q][2]) * sx_ * sy_; }
 
-  // populations: current (post-collision) and next
-  double *f(int q) { return cur_ + q * total_; }
-  const double *f(int q) const { return cur_ + q * total_; }
-  double *f_next(int q) { return next_ + q * total_; }
+  // populations: current (post-collision) and next; direction q's array starts q * qstride_
+  // after direction 0's
+  double *f(int q) { return cur_ + q * qstride_; }
+  const double *f(int q) const { return cur_ + q * qstride_; }
+  double *f_next(int q) { return next_ + q * qstride_; }
   void swap() { std::swap(cur_, next_); }
 
   std::vector<std::uint8_t> solid;  // 1 = solid (wall or obstacle), per storage node
@@ -54,6 +55,11 @@ class Lattice {
   int n_[3] = {0, 0, 0};
   int sx_ = 2, sy_ = 2;
   std::size_t total_ = 0;
+  // Distance between two directions' arrays, in doubles: the node count padded to one past a
+  // multiple of 8 (a cache line). With a stride of whole lines (any even n gives one) the
+  // kernel's 38 row streams sit at the same place in their lines and the fused step ran
+  // 1.65x slower out of cache (64^3-128^3, docs/validation.md).
+  std::size_t qstride_ = 0;
   std::vector<double> storage_;
   double *cur_ = nullptr, *next_ = nullptr;
 };

@@ -58,7 +58,7 @@ class Lattice {
   // Distance between two directions' arrays, in doubles: the node count padded to one past a
   // multiple of 8 (a cache line). With a stride of whole lines (any even n gives one) the
   // kernel's 38 row streams sit at the same place in their lines and the fused step ran
-  // 1.65x slower out of cache (64^3-128^3, docs/validation.md).
+  // 1.7x slower out of cache (1.72x at 128^3; docs/validation.md).
   std::size_t qstride_ = 0;
   std::vector<double> storage_;
   double *cur_ = nullptr, *next_ = nullptr;

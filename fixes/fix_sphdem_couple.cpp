@@ -185,18 +185,21 @@ void FixSphdemCouple::pre_force(int) {
   if (fluid_->has_fluid_atoms()) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
-// Atoms i in [from, to) with a bit of `bits`, their positions, and a cell list over them
-// with cells of the candidates' reach.
-void FixSphdemCouple::collect(int from, int to, int bits, std::vector<int> &index, std::vector<const double *> &pos,
-                              fluids::sph::CellList &cells) const {
+// Atoms i in [from, to) that `keep` accepts into a part of the frame, binned in cells a
+// third of the candidates' reach: the runs then hold 1.9x the points in reach (measured in
+// the 4 g cell: 8.8 million slots for 4.6 million), where the 27 cells of a reach-sized
+// list would hold ~6x; a quarter or a fifth ran no faster (more, shorter runs).
+template <class Keep> void FixSphdemCouple::collect(int from, int to, Keep keep, FramePart part) {
+  std::vector<int> &index = part_atoms_[part];
+  std::vector<const double *> &pos = part_x_[part];
   index.clear();
   pos.clear();
   for (int i = from; i < to; i++)
-    if (atom->mask[i] & bits) {
+    if (keep(i)) {
       index.push_back(i);
       pos.push_back(atom->x[i]);
     }
-  cells.build(pos.data(), static_cast<int>(pos.size()), reach());
+  part_cells_[part].build(pos.data(), static_cast<int>(pos.size()), reach() / 3.0);
 }
 
 double FixSphdemCouple::reach() const { return WendlandC2::support * hc_ + neighbor->skin; }
@@ -228,80 +231,116 @@ void FixSphdemCouple::mark_wet_walls() {
   comm->forward_comm_fix(this);
 }
 
-// Candidate pairs within the support plus LIGGGHTS's neighbour skin: local fluid (wet walls
-// too, for their porosity and the walls' share of a grain's kernel) with every grain, then
-// local grains with ghost fluid and wet walls (ghost-ghost pairs touch nothing local).
+// Candidate runs within the support plus LIGGGHTS's neighbour skin, per grain (local and
+// ghost): local fluid atoms for every grain, ghost fluid for local grains; mobile liquid and
+// the wet walls (their porosity, and the walls' share of a grain's kernel).
 void FixSphdemCouple::build_candidates() {
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   mark_wet_walls();
-  const int wallbit = fluid_->boundary_groupbit();
-  collect(0, nall, groupbit, grains_, grain_x_, grain_cells_);
-  // boundary particles too: the walls' share of a grain's kernel
-  collect(nlocal, nall, fluid_->groupbit, ghost_fluid_, ghost_fluid_x_, ghost_fluid_cells_);
-  candidates_.clear();
-  double **x = atom->x;
   const int *mask = atom->mask;
-  const double reach2 = reach() * reach();
-  const int fluidbit = fluid_->groupbit;
-  for (int a = 0; a < nlocal; a++) {
-    if (!(mask[a] & fluidbit) || ((mask[a] & wallbit) && !wet_wall_[a])) continue;
-    grain_cells_.for_candidates(x[a], [&](int k) {
-      const int j = grains_[k];
-      const double dx = x[a][0] - x[j][0], dy = x[a][1] - x[j][1], dz = x[a][2] - x[j][2];
-      if (dx * dx + dy * dy + dz * dz < reach2) candidates_.push_back({a, j});
-    });
+  const int wallbit = fluid_->boundary_groupbit(), fluidbit = fluid_->groupbit;
+  auto liquid = [&](int i) { return (mask[i] & fluidbit) && !(mask[i] & wallbit); };
+  auto wet_wall = [&](int i) { return (mask[i] & fluidbit) && (mask[i] & wallbit) && wet_wall_[i] > 0.0; };
+  collect(0, nlocal, liquid, kLocalLiquid);
+  collect(nlocal, nall, liquid, kGhostLiquid);
+  collect(0, nlocal, wet_wall, kLocalWall);
+  collect(nlocal, nall, wet_wall, kGhostWall);
+  frame_.clear();
+  for (int part = 0; part < kParts; part++) {
+    part_begin_[part] = static_cast<int>(frame_.size());
+    for (const int k : part_cells_[part].order()) frame_.push_back(part_atoms_[part][k]);
   }
-  for (int j = 0; j < nlocal; j++) {
+  part_begin_[kParts] = static_cast<int>(frame_.size());
+  segments_.clear();
+  runs_.clear();
+  double **x = atom->x;
+  const double r = reach();
+  for (int j = 0; j < nall; j++) {
     if (!(mask[j] & groupbit)) continue;
-    ghost_fluid_cells_.for_candidates(x[j], [&](int k) {
-      const int b = ghost_fluid_[k];
-      if ((mask[b] & wallbit) && !wet_wall_[b]) return;
-      const double dx = x[j][0] - x[b][0], dy = x[j][1] - x[b][1], dz = x[j][2] - x[b][2];
-      if (dx * dx + dy * dy + dz * dz < reach2) candidates_.push_back({b, j});
-    });
+    GrainSegment seg{j, static_cast<int>(runs_.size()), 0, 0, 0};
+    auto take = [&](FramePart part) {
+      const int offset = part_begin_[part];
+      part_cells_[part].for_runs(x[j], r, [&](int s0, int s1) { runs_.push_back({offset + s0, offset + s1}); });
+    };
+    take(kLocalLiquid);
+    seg.ghost = static_cast<int>(runs_.size());
+    if (j < nlocal) take(kGhostLiquid);
+    seg.walls = static_cast<int>(runs_.size());
+    take(kLocalWall);
+    if (j < nlocal) take(kGhostWall);
+    seg.end = static_cast<int>(runs_.size());
+    if (seg.end > seg.begin) segments_.push_back(seg);
   }
   candidates_built_ = neighbor->lastcall;
   candidates_nall_ = nall;
 }
 
 // eps_a = 1 - sum_j W(r_aj, h_c) V_j, floored at epsmin (eq. 6 of the paper). The same
-// pass lists the coupling pairs of this step (within the support, non-boundary fluid).
+// pass lists this step's pairs within the support (a third of the runs' slots in the 4 g
+// cell) for the grain-force and reaction passes.
 void FixSphdemCouple::compute_porosity() {
   if (atom->nmax > nmax_) grow_arrays(atom->nmax);
   const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  pairs_step_ = update->ntimestep;
+  pairs_nall_ = nall;
   if (!fluid_->has_fluid_atoms()) {  // dry: no fluid to hold a porosity, no coupling pairs
-    pairs_.clear();
-    wall_pairs_.clear();
-    pairs_step_ = update->ntimestep;
-    pairs_nall_ = nall;
+    segments_.clear();
+    frame_.clear();
+    for (int &begin : part_begin_) begin = 0;
+    candidates_built_ = -1;  // found again once there is fluid
     return;
   }
   if (candidates_built_ != neighbor->lastcall || candidates_nall_ != nall) build_candidates();
   double **x = atom->x;
   const int *mask = atom->mask;
   const double *radius = atom->radius;
-  const double cut = WendlandC2::support * hc_;
-  const double cut2 = cut * cut;
-  const double hcinv = 1.0 / hc_;
-  const int fluidbit = fluid_->groupbit, wallbit = fluid_->boundary_groupbit();
-  for (int a = 0; a < nlocal; a++)
-    if (mask[a] & fluidbit) porosity_[a] = 1.0;  // solid volume is subtracted below
-  pairs_.clear();
-  wall_pairs_.clear();
-  for (const Candidate &c : candidates_) {
-    const int a = c.fluid, j = c.grain;
-    const double dx = x[a][0] - x[j][0], dy = x[a][1] - x[j][1], dz = x[a][2] - x[j][2];
-    const double r2 = dx * dx + dy * dy + dz * dz;
-    if (r2 >= cut2) continue;
-    const double w = WendlandC2::w(std::sqrt(r2), hcinv);
-    if (a < nlocal) porosity_[a] -= w * (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
-    if (!(mask[a] & wallbit)) pairs_.push_back({a, j, w});
-    else if (j < nlocal) wall_pairs_.push_back({a, j, w});
+  const int nslots = static_cast<int>(frame_.size());
+  frame_x_.resize(3 * static_cast<size_t>(nslots));
+  for (int s = 0; s < nslots; s++)
+    for (int d = 0; d < 3; d++) frame_x_[static_cast<size_t>(d) * nslots + s] = x[frame_[s]][d];
+  frame_sum_.assign(nslots, 0.0);
+  double *solid = frame_sum_.data();
+  // room for every candidate: the pairs are stored without a branch, each write kept only
+  // when the pair is within the support
+  size_t slots_in_runs = 0;
+  for (const Run &run : runs_) slots_in_runs += run.end - run.begin;
+  pair_slot_.resize(slots_in_runs);
+  pair_w_.resize(slots_in_runs);
+  pairs_.resize(segments_.size());
+  int *pslot = pair_slot_.data();
+  double *pw = pair_w_.data();
+  int npairs = 0;
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const GrainSegment &seg = segments_[g];
+    const int j = seg.grain;
+    const double volume = (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
+    PairRange &range = pairs_[g];
+    range.begin = npairs;
+    for (int q = seg.begin; q < seg.end; q++) {
+      if (q == seg.ghost) range.ghost = npairs;
+      if (q == seg.walls) range.walls = npairs;
+      const Run &run = runs_[q];
+      const double *w = run_weights(run, x[j]) - run.begin;
+      for (int s = run.begin; s < run.end; s++) {
+        solid[s] += w[s] * volume;
+        pslot[npairs] = s;
+        pw[npairs] = w[s];
+        npairs += w[s] > 0.0;
+      }
+    }
+    if (seg.ghost == seg.end) range.ghost = npairs;
+    if (seg.walls == seg.end) range.walls = npairs;
+    range.end = npairs;
   }
+  const int fluidbit = fluid_->groupbit;
   for (int a = 0; a < nlocal; a++)
-    if ((mask[a] & fluidbit) && porosity_[a] < epsmin_) porosity_[a] = epsmin_;
-  pairs_step_ = update->ntimestep;
-  pairs_nall_ = nall;
+    if (mask[a] & fluidbit) porosity_[a] = 1.0;  // no grain near
+  auto set_porosity = [&](FramePart part) {
+    for (int s = part_begin_[part]; s < part_begin_[part + 1]; s++)
+      porosity_[frame_[s]] = std::fmax(1.0 - solid[s], epsmin_);
+  };
+  set_porosity(kLocalLiquid);
+  set_porosity(kLocalWall);
 
   comm_mode_ = COMM_POROSITY;
   comm->forward_comm_fix(this);
@@ -309,6 +348,16 @@ void FixSphdemCouple::compute_porosity() {
     for (int a = 0; a < nall; a++)
       if (mask[a] & fluidbit) fluid_->eps[a] = porosity_[a];
   }
+}
+
+// W(r, h_c) from the grain at grain_x over a run's slots, into a scratch buffer.
+const double *FixSphdemCouple::run_weights(const Run &run, const double *grain_x) {
+  const int n = run.end - run.begin, nslots = static_cast<int>(frame_.size());
+  if (static_cast<int>(run_w_.size()) < n) run_w_.resize(n);
+  const double *px = frame_x_.data() + run.begin;
+  fluids::sph::kernel_values<WendlandC2>(n, px, px + nslots, px + 2 * static_cast<size_t>(nslots), grain_x,
+                                         1.0 / hc_, run_w_.data());
+  return run_w_.data();
 }
 
 void FixSphdemCouple::post_force(int) {
@@ -365,19 +414,32 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
   // S_wall, the boundary particles' share of the kernel
   constexpr int kSums = 9, kWall = 8;
   grain_sums_.assign(static_cast<size_t>(kSums) * nlocal, 0.0);
-  for (const Pair &p : wall_pairs_)
-    grain_sums_[static_cast<size_t>(kSums) * p.grain + kWall] += rmass[p.fluid] / rho[p.fluid] * p.w;
-  for (const Pair &p : pairs_) {
-    if (p.grain >= nlocal) continue;
-    const int b = p.fluid;
-    const double vw = rmass[b] / rho[b] * p.w;
-    double *acc = &grain_sums_[static_cast<size_t>(kSums) * p.grain];
-    acc[0] += vw;
-    acc[1] += vw * porosity_[b];
+  // the liquid's side packed in frame order (the reaction reuses V and V v)
+  const int nslots = static_cast<int>(frame_.size());
+  frame_q_.resize(static_cast<size_t>(kFrameQ) * nslots);
+  for (int s = 0; s < nslots; s++) {
+    const int b = frame_[s];
+    double *q = &frame_q_[static_cast<size_t>(kFrameQ) * s];
+    q[0] = rmass[b] / rho[b];
+    q[1] = q[0] * porosity_[b];
     for (int d = 0; d < 3; d++) {
-      acc[2 + d] += vw * v[b][d];
-      acc[5 + d] += p.w * fsph[b][d];
+      q[2 + d] = q[0] * v[b][d];
+      q[5 + d] = fsph[b][d];
     }
+  }
+  const double *q = frame_q_.data(), *w = pair_w_.data();
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    if (j >= nlocal) continue;
+    const PairRange &range = pairs_[g];
+    double acc[kSums] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (int k = range.begin; k < range.walls; k++) {
+      const double *qb = q + static_cast<size_t>(kFrameQ) * slot[k];
+      for (int c = 0; c < kFrameQ; c++) acc[c] += w[k] * qb[c];
+    }
+    for (int k = range.walls; k < range.end; k++) acc[kWall] += w[k] * q[static_cast<size_t>(kFrameQ) * slot[k]];
+    for (int c = 0; c < kSums; c++) grain_sums_[static_cast<size_t>(kSums) * j + c] = acc[c];
   }
 
   for (int j = 0; j < nlocal; j++) {
@@ -466,16 +528,25 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
 void FixSphdemCouple::reaction_forces() {
   comm_mode_ = COMM_REACTION;
   comm->forward_comm_fix(this);
-  const int nlocal = atom->nlocal;
-  double **f = atom->f, **v = atom->v;
-  const double *rmass = atom->rmass, *rho = fluid_->rho;
-  for (const Pair &p : pairs_) {
-    const int a = p.fluid;
-    if (a >= nlocal) continue;
-    const double vw = rmass[a] / rho[a] * p.w;
-    const double *r = reaction_[p.grain];
-    for (int c = 0; c < 3; c++) f[a][c] -= vw * (r[c] + r[3] * (v[a][c] - r[4 + c]));
+  // V_a and V_a u_a are frame_q_'s, packed by grain_forces at this step; local liquid is
+  // the frame's first part
+  const double *q = frame_q_.data();
+  const int nliquid = part_begin_[kLocalLiquid + 1];
+  frame_sum_.assign(3 * static_cast<size_t>(nliquid), 0.0);
+  double *fs = frame_sum_.data();
+  const double *w = pair_w_.data();
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const double *rj = reaction_[segments_[g].grain];
+    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
+      const int s = slot[k];
+      const double *qa = q + static_cast<size_t>(kFrameQ) * s;
+      for (int c = 0; c < 3; c++) fs[3 * s + c] += w[k] * (qa[0] * (rj[c] - rj[3] * rj[4 + c]) + rj[3] * qa[2 + c]);
+    }
   }
+  double **f = atom->f;
+  for (int s = 0; s < nliquid; s++)
+    for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
 }
 
 // Smallest drag relaxation limit t_d/5 over the grains, t_d = rho_p d^2/(18 mu).
@@ -606,5 +677,9 @@ int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {
 
 double FixSphdemCouple::memory_usage() {
   return static_cast<double>(nmax_) * (1 + kGrainCols + kReactionCols + kGrainState) * sizeof(double) +
-         static_cast<double>(pairs_.capacity()) * sizeof(Pair) + static_cast<double>(grain_sums_.capacity()) * sizeof(double);
+         static_cast<double>(runs_.capacity()) * sizeof(Run) +
+         static_cast<double>(pair_slot_.capacity()) * (sizeof(int) + sizeof(double)) +
+         static_cast<double>(frame_.capacity()) * (sizeof(int) + (4 + kFrameQ) * sizeof(double)) +
+         static_cast<double>(segments_.capacity()) * sizeof(GrainSegment) +
+         static_cast<double>(grain_sums_.capacity()) * sizeof(double);
 }

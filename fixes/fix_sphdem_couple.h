@@ -58,11 +58,12 @@ class FixSphdemCouple : public Fix {
   double coupled_drag_limit() const { return drag_rate_max_ > 0.0 ? 1.0 / drag_rate_max_ : 1e300; }
 
  private:
+  // the parts of the frame (see frame_ below)
+  enum FramePart { kLocalLiquid, kGhostLiquid, kLocalWall, kGhostWall, kParts };
   template <class Drag> void grain_forces();
   void reaction_forces();
   void add_grain_velocities();
-  void collect(int from, int to, int bits, std::vector<int> &index, std::vector<const double *> &pos,
-               fluids::sph::CellList &cells) const;
+  template <class Keep> void collect(int from, int to, Keep keep, FramePart part);
   double reach() const;  // candidate search radius: coupling support + neighbour skin
   bool pairs_current() const;
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
@@ -90,28 +91,49 @@ class FixSphdemCouple : public Fix {
   enum { COMM_POROSITY, COMM_REACTION, COMM_WET_WALLS } comm_mode_ = COMM_POROSITY;
 
   std::vector<int> grains_;            // local + ghost grain indices
-  std::vector<const double *> grain_x_;
-  std::vector<int> ghost_fluid_;              // ghost atoms of the fluid group (walls too)
-  std::vector<const double *> ghost_fluid_x_;
-  fluids::sph::CellList grain_cells_, ghost_fluid_cells_;
-  // Every fluid-grain pair within the coupling support that has a local member and a
-  // non-boundary fluid atom, with its kernel value: found once per step (pre_force) and
-  // walked by the porosity, grain-force and reaction passes, which see the same positions.
-  struct Pair {
-    int fluid, grain;
-    double w;
+  // The frame: the fluid atoms that can meet a grain, in four parts (local liquid, ghost
+  // liquid, local wet walls, ghost wet walls), each binned in a cell list and kept in its
+  // cell order. A grain's candidates are then runs of consecutive slots (a row of cells
+  // each), and each pass first packs what it reads of the atoms into slot order: one gather
+  // per atom instead of one per pair, and unit-stride loops over the pairs.
+  std::vector<int> part_atoms_[kParts];
+  std::vector<const double *> part_x_[kParts];
+  fluids::sph::CellList part_cells_[kParts];
+  int part_begin_[kParts + 1] = {0, 0, 0, 0, 0};  // the parts' first slots
+  std::vector<int> frame_;         // the atom of each slot
+  std::vector<double> frame_x_;    // positions: all x, then all y, then all z
+  std::vector<double> frame_q_;    // for the grain sums, kFrameQ per slot: V, V eps, V v (3), fsph (3)
+  std::vector<double> frame_sum_;  // per slot: the solid volume of the porosity pass, the reaction's force (3)
+  static constexpr int kFrameQ = 8;
+  // Candidates of each grain within h_c support + neighbour skin, found when LIGGGHTS
+  // re-neighbours (atom indices change only then, and no atom moves more than skin/2 in
+  // between): the per-step passes evaluate the kernel on these runs only, like a Verlet
+  // list. Grain-major, so that a pass keeps one grain's position and sums in registers.
+  // A segment's runs runs_[begin, end) come in three groups: local liquid [begin, ghost),
+  // ghost liquid [ghost, walls) (a local grain's only: ghost-ghost pairs touch nothing
+  // local) and wet boundary particles [walls, end).
+  struct Run {
+    int begin, end;  // slots
   };
-  std::vector<Pair> pairs_;
-  std::vector<Pair> wall_pairs_;  // boundary particle - local grain: the walls' share S_wall
-  bigint pairs_step_ = -1;
+  struct GrainSegment {
+    int grain, begin, ghost, walls, end;
+  };
+  std::vector<Run> runs_;
+  std::vector<GrainSegment> segments_;
+  // W(r, h_c) over one run at this step's positions (0 beyond the support)
+  const double *run_weights(const Run &run, const double *grain_x);
+  std::vector<double> run_w_;
+  // The pairs within the support at this step, found by the porosity pass and walked by the
+  // grain-force and reaction passes (which see the same positions): slot and kernel value,
+  // per segment in the same three groups as its runs, pairs_[segment] their bounds.
+  std::vector<int> pair_slot_;
+  std::vector<double> pair_w_;
+  struct PairRange {
+    int begin, ghost, walls, end;
+  };
+  std::vector<PairRange> pairs_;
+  bigint pairs_step_ = -1;  // the step, and the atom count, of the pairs
   int pairs_nall_ = -1;
-  // Candidate pairs within h_c support + neighbour skin, found when LIGGGHTS re-neighbours
-  // (atom indices change only then, and no atom moves more than skin/2 in between): the
-  // per-step pass checks distances on this list only, like a Verlet list.
-  struct Candidate {
-    int fluid, grain;
-  };
-  std::vector<Candidate> candidates_;
   void mark_wet_walls();
   std::vector<double> wet_wall_;  // per atom: 1 for a boundary particle next to mobile fluid
   bigint candidates_built_ = -1;  // neighbor->lastcall at the last build

@@ -118,6 +118,60 @@ TEST(CellList, FindsEveryPairWithinCutoff) {
   }
 }
 
+// Runs: every point within r of a query lies in exactly one run, for cells larger and
+// smaller than r, for queries inside and outside the points' box; the runs hold no point
+// twice, and (cells a third of r) not much more than the sphere's share (<= 3x here).
+TEST(CellList, RunsHoldEveryPointWithinRadiusOnce) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(-1.0, 2.0), Q(-1.5, 2.5);
+  std::vector<std::array<double, 3>> pts(2000);
+  std::vector<const double *> ptr;
+  for (auto &p : pts) {
+    p = {U(rng), U(rng), U(rng)};
+    ptr.push_back(p.data());
+  }
+  const double r = 0.45;
+  for (double cell : {r / 3.0, r, 1.7 * r}) {
+    CellList cl;
+    cl.build(ptr.data(), static_cast<int>(ptr.size()), cell);
+    for (int t = 0; t < 50; t++) {
+      const double q[3] = {Q(rng), Q(rng), Q(rng)};
+      std::vector<int> seen(pts.size(), 0);
+      long in_runs = 0;
+      cl.for_runs(q, r, [&](int s0, int s1) {
+        ASSERT_LT(s0, s1);
+        for (int s = s0; s < s1; s++) seen[cl.order()[s]]++;
+        in_runs += s1 - s0;
+      });
+      int inside = 0;
+      for (size_t i = 0; i < pts.size(); i++) {
+        EXPECT_LE(seen[i], 1);
+        if (std::hypot(pts[i][0] - q[0], pts[i][1] - q[1], pts[i][2] - q[2]) < r) {
+          inside++;
+          EXPECT_EQ(seen[i], 1) << "point " << i << " within r missing, cell " << cell;
+        }
+      }
+      if (cell < r && inside > 50) EXPECT_LE(in_runs, 3 * inside);
+    }
+  }
+}
+
+// kernel_values (the coupling's vectorised pass) is W of the distances, 0 beyond the support.
+TEST(Kernels, KernelValuesMatchTheKernel) {
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> U(-3.0, 3.0);
+  const int n = 37;
+  std::vector<double> x(n), y(n), z(n), w(n);
+  for (int k = 0; k < n; k++) x[k] = U(rng), y[k] = U(rng), z[k] = U(rng);
+  const double p[3] = {0.2, -0.1, 0.3}, hinv = 1.0 / 1.3;
+  kernel_values<WendlandC2>(n, x.data(), y.data(), z.data(), p, hinv, w.data());
+  for (int k = 0; k < n; k++) {
+    const double r = std::hypot(x[k] - p[0], y[k] - p[1], z[k] - p[2]);
+    EXPECT_NEAR(w[k], WendlandC2::w(r, hinv), 1e-15);
+    if (r * hinv >= 2.0) EXPECT_EQ(w[k], 0.0);
+  }
+}
+
 // The corrected difference form of pressure_gradient.h on a jittered simple cubic lattice
 // (h = 1.5 dx, Wendland): for a linear pressure field it returns the gradient to round-off
 // (the correction is exact for linear fields on any arrangement), also for a kernel cut in

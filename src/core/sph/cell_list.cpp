@@ -7,7 +7,10 @@ namespace fluids::sph {
 
 void CellList::build(const double *const *x, int n, double cutoff) {
   count_ = n;
-  if (n == 0) return;
+  if (n == 0) {
+    index_.clear();
+    return;
+  }
   double lo[3], hi[3];
   for (int d = 0; d < 3; d++) lo[d] = hi[d] = x[0][d];
   for (int i = 1; i < n; i++)

@@ -28,6 +28,13 @@ struct WendlandC2 {
     const double t = 2.0 - q;
     return norm * hinv * hinv * hinv * t * t * t * t * (1.0 + 2.0 * q);
   }
+  // The same W with a branch-free cut at the support, for loops the compiler vectorises.
+  static inline double w_clamped(double r, double hinv) {
+    const double q = r * hinv;
+    double t = 2.0 - q;
+    t = t > 0.0 ? t : 0.0;
+    return norm * hinv * hinv * hinv * t * t * t * t * (1.0 + 2.0 * q);
+  }
   // dW/dr = -10 norm/h^4 q (2-q)^3, so W'(r)/r = -10 norm/h^5 (2-q)^3.
   static inline double grad_factor(double r, double hinv) {
     double t = 2.0 - r * hinv;
@@ -90,6 +97,19 @@ struct CubicSpline {
 };
 
 enum class KernelKind { Wendland, CubicSpline };
+
+// W(|x_k - p|, h) for n points with coordinates x[k], y[k], z[k] about the point p, into
+// w[k]: a run of one grain's coupling candidates. Branch-free and unit-stride, so that the
+// compiler vectorises it.
+template <class Kernel>
+inline void kernel_values(int n, const double *__restrict x, const double *__restrict y, const double *__restrict z,
+                          const double *p, double hinv, double *__restrict w) {
+  const double px = p[0], py = p[1], pz = p[2];
+  for (int k = 0; k < n; k++) {
+    const double dx = x[k] - px, dy = y[k] - py, dz = z[k] - pz;
+    w[k] = Kernel::w_clamped(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+  }
+}
 
 }  // namespace fluids::sph
 

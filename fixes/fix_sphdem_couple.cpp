@@ -321,8 +321,8 @@ void FixSphdemCouple::compute_porosity() {
       if (q == seg.walls) range.walls = npairs;
       const Run &run = runs_[q];
       const double *w = run_weights(run, x[j]) - run.begin;
+      for (int s = run.begin; s < run.end; s++) solid[s] += w[s] * volume;  // vectorised
       for (int s = run.begin; s < run.end; s++) {
-        solid[s] += w[s] * volume;
         pslot[npairs] = s;
         pw[npairs] = w[s];
         npairs += w[s] > 0.0;

@@ -165,4 +165,30 @@ def plot_sweep(rows, path):
     return path
 
 
+def plot_levels(records, path, bed_top=None):
+    """The liquid's levels on the axis and at the rim, and its highest point on the axis,
+    against time, from one or more of in.cell's records (cell.dat) drawn as one run.
+    `records`: paths, or (path, t0) pairs for parts continued from a restart file, whose
+    time starts again at 0 (LIGGGHTS's restart file does not keep it). `bed_top` (m): a
+    dotted line at the dry bed's top."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    parts = [(r, 0.0) if isinstance(r, (str, Path)) else r for r in records]
+    data = [np.loadtxt(p, comments="#", ndmin=2) for p, _ in parts]
+    t = np.concatenate([d[:, 0] + t0 for d, (_, t0) in zip(data, parts)])
+    col = {c: np.concatenate([d[:, k] for d in data]) for k, c in enumerate(COLUMNS)}
+    fig, ax = plt.subplots(figsize=(6, 4))
+    ax.plot(t, col["axis_level"] * 1e3, label="axis level")
+    ax.plot(t, col["rim_level"] * 1e3, "--", label="rim level")
+    ax.plot(t, col["jet_height"] * 1e3, ":", label="highest liquid on the axis")
+    if bed_top:
+        ax.axhline(bed_top * 1e3, color="k", lw=0.8, ls=":", label="dry bed top")
+    ax.set_xlabel("t (s)"), ax.set_ylabel("height (mm)"), ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
 CASES = {"poppy-seed-quick": quick, "poppy-seed": run, "poppy-seed-sweep": sweep}

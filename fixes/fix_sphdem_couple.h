@@ -90,7 +90,6 @@ class FixSphdemCouple : public Fix {
   int nmax_ = 0;
   enum { COMM_POROSITY, COMM_REACTION, COMM_WET_WALLS } comm_mode_ = COMM_POROSITY;
 
-  std::vector<int> grains_;            // local + ghost grain indices
   // The frame: the fluid atoms that can meet a grain, in four parts (local liquid, ghost
   // liquid, local wet walls, ghost wet walls), each binned in a cell list and kept in its
   // cell order. A grain's candidates are then runs of consecutive slots (a row of cells

@@ -170,13 +170,19 @@ def plot_levels(records, path, bed_top=None):
     against time, from one or more of in.cell's records (cell.dat) drawn as one run.
     `records`: paths, or (path, t0) pairs for parts continued from a restart file, whose
     time starts again at 0 (LIGGGHTS's restart file does not keep it). `bed_top` (m): a
-    dotted line at the dry bed's top."""
+    dotted line at the dry bed's top. Returns the PNG's path and the joined times."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     parts = [(r, 0.0) if isinstance(r, (str, Path)) else r for r in records]
-    data = [np.loadtxt(p, comments="#", ndmin=2) for p, _ in parts]
-    t = np.concatenate([d[:, 0] + t0 for d, (_, t0) in zip(data, parts)])
+    data = []
+    for k, (p, t0) in enumerate(parts):
+        d = np.loadtxt(p, comments="#", ndmin=2)
+        d[:, 0] += t0
+        if k + 1 < len(parts):  # a part's records past the next one's restart are superseded
+            d = d[d[:, 0] < parts[k + 1][1]]
+        data.append(d)
+    t = np.concatenate([d[:, 0] for d in data])
     col = {c: np.concatenate([d[:, k] for d in data]) for k, c in enumerate(COLUMNS)}
     fig, ax = plt.subplots(figsize=(6, 4))
     ax.plot(t, col["axis_level"] * 1e3, label="axis level")
@@ -188,7 +194,7 @@ def plot_levels(records, path, bed_top=None):
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
-    return path
+    return path, t
 
 
 CASES = {"poppy-seed-quick": quick, "poppy-seed": run, "poppy-seed-sweep": sweep}

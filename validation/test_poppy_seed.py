@@ -103,12 +103,13 @@ def test_classify_and_surface_rise_on_made_up_records():
 
 def test_levels_plot_joins_continued_records(tmp_path):
     """plot_levels draws a run and its continuation from a restart (time from 0 again) as
-    one: it reads both records and writes the PNG."""
+    one: the first record's rows past the restart give way to the continuation's."""
     rows = np.zeros((3, len(poppy_seed.COLUMNS)))
     rows[:, 0] = [0.0, 0.01, 0.02]
     rows[:, poppy_seed.COLUMNS.index("axis_level")] = [0.001, 0.002, 0.003]
     first, second = tmp_path / "a.dat", tmp_path / "b.dat"
     np.savetxt(first, rows, header=" ".join(poppy_seed.COLUMNS))
     np.savetxt(second, rows, header=" ".join(poppy_seed.COLUMNS))
-    out = poppy_seed.plot_levels([first, (second, 0.02)], tmp_path / "levels.png", bed_top=0.0148)
+    out, t = poppy_seed.plot_levels([first, (second, 0.015)], tmp_path / "levels.png", bed_top=0.0148)
     assert out.exists() and out.stat().st_size > 1000
+    assert np.allclose(t, [0.0, 0.01, 0.015, 0.025, 0.035])

@@ -320,12 +320,12 @@ void FixSphdemCouple::compute_porosity() {
       if (q == seg.ghost) range.ghost = npairs;
       if (q == seg.walls) range.walls = npairs;
       const Run &run = runs_[q];
-      const double *w = run_weights(run, x[j]) - run.begin;
-      for (int s = run.begin; s < run.end; s++) solid[s] += w[s] * volume;  // vectorised
+      const double *w = run_weights(run, x[j]);  // w[s - run.begin] for slot s
+      for (int s = run.begin; s < run.end; s++) solid[s] += w[s - run.begin] * volume;  // vectorised
       for (int s = run.begin; s < run.end; s++) {
         pslot[npairs] = s;
-        pw[npairs] = w[s];
-        npairs += w[s] > 0.0;
+        pw[npairs] = w[s - run.begin];
+        npairs += w[s - run.begin] > 0.0;
       }
     }
     if (seg.ghost == seg.end) range.ghost = npairs;

@@ -24,15 +24,8 @@ struct WendlandC2 {
   static constexpr double norm = 21.0 / (256.0 * kPi);
   static inline double w(double r, double hinv) {
     const double q = r * hinv;
-    if (q >= 2.0) return 0.0;
-    const double t = 2.0 - q;
-    return norm * hinv * hinv * hinv * t * t * t * t * (1.0 + 2.0 * q);
-  }
-  // The same W with a branch-free cut at the support, for loops the compiler vectorises.
-  static inline double w_clamped(double r, double hinv) {
-    const double q = r * hinv;
     double t = 2.0 - q;
-    t = t > 0.0 ? t : 0.0;
+    t = t > 0.0 ? t : 0.0;  // branch-free cut at the support (kernel_values vectorises)
     return norm * hinv * hinv * hinv * t * t * t * t * (1.0 + 2.0 * q);
   }
   // dW/dr = -10 norm/h^4 q (2-q)^3, so W'(r)/r = -10 norm/h^5 (2-q)^3.
@@ -99,15 +92,15 @@ struct CubicSpline {
 enum class KernelKind { Wendland, CubicSpline };
 
 // W(|x_k - p|, h) for n points with coordinates x[k], y[k], z[k] about the point p, into
-// w[k]: a run of one grain's coupling candidates. Branch-free and unit-stride, so that the
-// compiler vectorises it.
+// w[k]: a run of one grain's coupling candidates. Unit-stride, and branch-free with a kernel
+// whose w is (WendlandC2's), so that the compiler vectorises it.
 template <class Kernel>
 inline void kernel_values(int n, const double *__restrict x, const double *__restrict y, const double *__restrict z,
                           const double *p, double hinv, double *__restrict w) {
   const double px = p[0], py = p[1], pz = p[2];
   for (int k = 0; k < n; k++) {
     const double dx = x[k] - px, dy = y[k] - py, dz = z[k] - pz;
-    w[k] = Kernel::w_clamped(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+    w[k] = Kernel::w(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
   }
 }
 

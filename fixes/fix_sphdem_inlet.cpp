@@ -106,11 +106,11 @@ void FixSphdemInlet::init() {
   if (!atom->radius_flag || !atom->rmass_flag)
     fail("needs per-atom radius and mass: use atom_style granular (or sphere)");
   if (domain->triclinic) fail("does not support triclinic boxes");
-  // a particle must not pass a whole spacing in one step: the feed would fall behind
-  const double umax = columns_.speed();
-  if (umax * update->dt >= dx_)
-    fail("the inflow at %g m/s moves %g spacings per time step: lower the time step below %g (dx/u)", umax,
-         umax * update->dt / dx_, dx_ / umax);
+  // a column must not pass a whole feed pitch in one step: the feed would fall behind
+  const double umax = columns_.speed(), pitch = columns_.pitch();
+  if (umax * update->dt >= pitch)
+    fail("the inflow at %g m/s moves %g feed spacings per time step (the pitch %g): lower the time step below "
+         "%g (pitch/u)", umax, umax * update->dt / pitch, pitch, pitch / umax);
   // the orifice's centre must lie in the box
   for (int d = 0; d < 3; d++)
     if (center_[d] < domain->boxlo[d] || center_[d] > domain->boxhi[d])
@@ -208,10 +208,11 @@ void FixSphdemInlet::end_of_step() {
   MPI_Allreduce(sum, all, 2, MPI_DOUBLE, MPI_SUM, world);
   eps_in_ = all[1] > 0.0 ? all[0] / all[1] : 1.0;
   const double u = columns_.speed_for(rate_ / eps_in_);
-  if (u * update->dt >= dx_)
-    fail("the inflow at %g m/s (interstitial, porosity %g at the orifice) moves %g spacings per time step at "
-         "step " BIGINT_FORMAT ": lower the time step below %g (dx/u)", u, eps_in_, u * update->dt / dx_,
-         update->ntimestep, dx_ / u);
+  const double pitch = columns_.pitch();
+  if (u * update->dt >= pitch)
+    fail("the inflow at %g m/s (interstitial, porosity %g at the orifice) moves %g feed spacings per time step "
+         "at step " BIGINT_FORMAT ": lower the time step below %g (pitch/u)", u, eps_in_, u * update->dt / pitch,
+         update->ntimestep, pitch / u);
   columns_.set_speed(u);
   // every rank keeps every column's travel (the same arithmetic): they agree on when
   if (columns_.advance(update->dt, rate_)) {

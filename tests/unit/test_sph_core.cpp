@@ -9,6 +9,7 @@
 #include "core/sph/cell_list.h"
 #include "core/sph/drag.h"
 #include "core/sph/eos.h"
+#include "core/sph/inlet.h"
 #include "core/sph/kernels.h"
 #include "core/sph/pressure_gradient.h"
 
@@ -219,4 +220,32 @@ TEST(PressureGradient, DifferenceShareRampsOverTheFreeSurfaceLayers) {
   EXPECT_EQ(difference_share(0.97), 0.0);
   EXPECT_NEAR(difference_share(0.985), 0.5, 1e-12);  // the layer beneath
   EXPECT_EQ(difference_share(1.004), 1.0);  // bulk
+}
+
+// The inlet's columns move at the orifice's speed Q/(pi R^2) whatever the lattice: a 1 mm
+// orifice at dx 0.7 mm holds 4 columns (1.96 mm^2 against 0.785), fed at a pitch of 2.5 dx;
+// at dx 0.2 mm its 16 columns (0.64 mm^2) are the smaller area, so the pitch stays dx (no
+// overlap) and the speed is Q/(16 dx^2). Either way the fed volume is Q t within half a
+// layer of particles (N dx^3 / 2).
+TEST(Inlet, OrificeSpeedAndPitchCarryTheRate) {
+  using fluids::sph::InletColumns;
+  const double pi = 3.14159265358979323846, R = 0.5e-3, Q = 100e-6 / 60, axis[3] = {0, 0, 1};
+  struct Case { double dx; std::size_t n; double speed, pitch; };
+  const Case cases[] = {{7e-4, 4, Q / (pi * R * R), 4 * 7e-4 * 7e-4 * 7e-4 / (pi * R * R)},
+                        {2e-4, 16, Q / (16 * 2e-4 * 2e-4), 2e-4}};
+  for (const Case &k : cases) {
+    InletColumns in;
+    ASSERT_TRUE(in.build(axis, R, k.dx, Q));
+    ASSERT_EQ(in.columns().size(), k.n);
+    EXPECT_NEAR(in.speed() / k.speed, 1.0, 1e-12) << "dx " << k.dx;
+    EXPECT_NEAR(in.pitch() / k.pitch, 1.0, 1e-12) << "dx " << k.dx;
+    EXPECT_GE(in.pitch(), k.dx);
+    const double dt = 0.05 * in.pitch() / in.speed();
+    double fed = 0.0, t = 0.0;
+    for (int step = 0; step < 20000; step++) {
+      t += dt;
+      if (in.advance(dt, Q)) in.feed(0.0, [&](const InletColumns::Column &c, double) { fed += c.volume; });
+    }
+    EXPECT_NEAR(fed, Q * t, 0.5 * k.n * k.dx * k.dx * k.dx) << "dx " << k.dx;
+  }
 }

@@ -1,15 +1,19 @@
 /* Particle inflow through a circular orifice, host-free: the orifice disc is tiled by
-   columns on a square lattice of the particle spacing dx; each column feeds particles
-   along the axis, one each time the last one it fed has moved dx away from the orifice
-   plane, so that the inflow is a lattice of spacing dx that never overlaps itself. The
-   speed is set so that the columns together carry exactly the volumetric rate
-   Q = N dx^2 u (the disc's lattice area N dx^2 differs from pi R^2 by the staircase; the
-   rate does not). The velocity is uniform across the orifice (the paper's inlet): with a
-   sheared profile the fed particles, held in a buffer at their column's speed, ran into
-   released ones that the shear had slowed. */
+   columns on a square lattice of the particle spacing dx; each column feeds particles of
+   volume dx^3 along the axis, one each time the last one it fed has moved the feed pitch a
+   away from the orifice plane. The columns move at the orifice's own speed Q/(pi R^2), so
+   that a jet keeps its momentum flux rho Q^2/(pi R^2) at any resolution: the lattice area
+   N dx^2 is a staircase of pi R^2 (twice it for a 1 mm orifice at dx 0.7 mm), and the pitch
+   a = N dx^3/(pi R^2) makes up the difference. Where the lattice area is the smaller, the
+   pitch would fall below dx and the stream overlap itself; the pitch is then dx and the
+   speed Q/(N dx^2), a little faster than the orifice's. The rate is exact either way. The
+   velocity is uniform across the orifice (the paper's inlet): with a sheared profile the fed
+   particles, held in a buffer at their column's speed, ran into released ones that the
+   shear had slowed. */
 #ifndef FLUIDS_CORE_SPH_INLET_H
 #define FLUIDS_CORE_SPH_INLET_H
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -38,6 +42,7 @@ class InletColumns {
                           n_[0] * e1[1] - n_[1] * e1[0]};
     columns_.clear();
     dx_ = dx;
+    pitch_ = dx;
     const int m = static_cast<int>(std::ceil(radius / dx)) + 1;
     for (int a = -m; a < m; a++)
       for (int b = -m; b < m; b++) {
@@ -46,21 +51,25 @@ class InletColumns {
         if (r2 >= radius * radius) continue;
         Column c;
         for (int d = 0; d < 3; d++) c.offset[d] = u * e1[d] + v * e2[d];
-        // half a spacing of head start: the fed volume is then Q t rounded to whole layers
-        // (within half a layer), not Q t plus up to one
-        c.travel = 0.5 * dx;
-        c.volume = 0.5 * dx * dx * dx;  // the head start's liquid
         c.due = false;
         columns_.push_back(c);
       }
     if (columns_.empty()) return false;
+    const double pi = 3.14159265358979323846;
+    pitch_ = std::max(dx, columns_.size() * dx * dx * dx / (pi * radius * radius));
+    for (Column &c : columns_) {
+      // half a pitch of head start: the fed volume is then Q t rounded to whole layers
+      // (within half a layer), not Q t plus up to one
+      c.travel = 0.5 * pitch_;
+      c.volume = 0.5 * dx * dx * dx;  // the head start's liquid
+    }
     speed_ = speed_for(rate);
     return true;
   }
 
   // Advance every column by one time step, each carrying its share of `rate`; returns
   // whether any particle is due. The liquid a particle carries is what its column carried
-  // while the particle before it moved a spacing: the fed volume is then Q t to within
+  // while the particle before it moved a pitch: the fed volume is then Q t to within
   // one partial layer whatever the speed did meanwhile (porosity at the orifice changes).
   bool advance(double dt, double rate) {
     bool any = false;
@@ -68,7 +77,7 @@ class InletColumns {
     for (Column &c : columns_) {
       c.travel += speed_ * dt;
       c.volume += share * dt;
-      if (c.travel >= dx_) c.due = true;
+      if (c.travel >= pitch_) c.due = true;
       any = any || c.due;
     }
     return any;
@@ -81,7 +90,7 @@ class InletColumns {
     int fed = 0;
     for (Column &c : columns_) {
       if (!c.due) continue;
-      c.travel -= dx_;
+      c.travel -= pitch_;
       c.due = false;
       f(c, c.travel + speed_ * ahead_dt);
       c.volume = 0.0;
@@ -90,11 +99,14 @@ class InletColumns {
     return fed;
   }
 
-  // The speed of every column (along the axis); the volumetric rate is then N dx^2 u.
+  // The speed of every column (along the axis); the volumetric rate is then N dx^3 u / a.
   void set_speed(double u) { speed_ = u; }
   double speed() const { return speed_; }
-  // the speed that carries `rate` of particle volume (N dx^2 u = rate)
-  double speed_for(double rate) const { return rate / (columns_.size() * dx_ * dx_); }
+  // the speed that carries `rate` of particle volume (N dx^3 u / a = rate): Q/(pi R^2)
+  // unless the pitch is held at dx
+  double speed_for(double rate) const { return rate * pitch_ / (columns_.size() * dx_ * dx_ * dx_); }
+  // the distance a column moves between two particles it feeds (at least dx)
+  double pitch() const { return pitch_; }
 
   const std::vector<Column> &columns() const { return columns_; }
   std::vector<Column> &columns() { return columns_; }
@@ -104,6 +116,7 @@ class InletColumns {
   std::vector<Column> columns_;
   double n_[3] = {0, 0, 1};
   double dx_ = 0.0;
+  double pitch_ = 0.0;
   double speed_ = 0.0;
 };
 

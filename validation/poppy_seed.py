@@ -8,6 +8,9 @@ poppy-seed        one flow rate (--flow-rate Q, ml/min) at full bed mass: the ru
                   free surface's rise and flatness, the lifted fraction, snapshots as PNG side
                   views (render_cell.py) and VTK. sweep() runs the issue's five rates.
 """
+import os
+import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -78,18 +81,49 @@ def classify(rec, bed_top, mgrain, grain=1.1e-3):
     return "jet" if through.any() else "bottom-up"
 
 
-def surface_rise(rec, bed_top):
-    """How the liquid rises while it is in the bed: linearity (R^2 of a straight line through
-    the rim's liquid level over time) and flatness (largest difference of the axis and rim
-    levels over the bed top), over the records where liquid has reached the rim."""
+# The free surface is flat where the axis and rim levels differ by less than this share of
+# the dry bed's top (one seed diameter in a 15 mm bed is 7%), and its rise nearly linear
+# where a straight line leaves less than 2% of the levels' variance (R^2 >= 0.98).
+FLAT_WITHIN = 0.05
+LINEAR_R2 = 0.98
+
+
+def surface_rise(rec, bed_top, within=FLAT_WITHIN):
+    """How the liquid rises while it is in the bed, over the records where liquid has reached
+    the rim and stays below the bed top. In the cell the liquid first stands as a dome over
+    the orifice, so the flat phase is the longest stretch of records over which the axis and
+    rim levels stay within `within` of the bed top of each other. Returns a dict:
+    t_flat (start of the flat phase, None if there is none), flat_span (its duration),
+    rate (the rim level's rise over it, m/s) and r2 (R^2 of a straight line through it;
+    None for fewer than 3 records), flatness (the largest level difference over the bed top
+    across all wet records, the dome included)."""
+    out = {"t_flat": None, "flat_span": 0.0, "rate": None, "r2": None, "flatness": None}
     wet = (rec["rim_level"] > 0) & (rec["rim_level"] < bed_top)
-    if wet.sum() < 3:
-        return None, None
-    t, z = rec["t"][wet], rec["rim_level"][wet]
-    fit = np.polyval(np.polyfit(t, z, 1), t)
-    r2 = 1 - np.sum((z - fit) ** 2) / max(np.sum((z - z.mean()) ** 2), 1e-300)
-    flat = float(np.max(np.abs(rec["axis_level"][wet] - rec["rim_level"][wet])) / bed_top)
-    return float(r2), flat
+    if not wet.any():
+        return out
+    t, rim, axis = rec["t"][wet], rec["rim_level"][wet], rec["axis_level"][wet]
+    gap = np.abs(axis - rim) / bed_top
+    out["flatness"] = float(gap.max())
+    # the longest stretch of consecutive records within `within`
+    best, start = (0, 0), None
+    for k, close in enumerate(np.append(gap <= within, False)):
+        if close and start is None:
+            start = k
+        elif not close and start is not None:
+            if k - start > best[1] - best[0]:
+                best = (start, k)
+            start = None
+    first, end = best
+    if end == first:
+        return out
+    out["t_flat"], out["flat_span"] = float(t[first]), float(t[end - 1] - t[first])
+    if end - first >= 3:
+        tt, z = t[first:end], rim[first:end]
+        coef = np.polyfit(tt, z, 1)
+        fit = np.polyval(coef, tt)
+        out["rate"] = float(coef[0])
+        out["r2"] = float(1 - np.sum((z - fit) ** 2) / max(np.sum((z - z.mean()) ** 2), 1e-300))
+    return out
 
 
 def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0):
@@ -102,7 +136,7 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
     t = rec["t"][-1]
     qt = Q * 1e-6 / 60 * t
     err = (rec["liquid_volume"][-1] + rec["removed_volume"][-1]) / qt - 1
-    linear, flat = surface_rise(rec, bed_top)
+    rise = surface_rise(rec, bed_top)
     pictures = [str(render_cell.render(d)) for d in sorted(Path(wd).glob("cell.dat.*.dump"))]
     return {"case": "poppy-seed", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
@@ -113,34 +147,56 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
             "jet_height": float(rec["jet_height"][-1]), "rim_height": float(rec["rim_height"][-1]),
             "axis_level": float(rec["axis_level"][-1]), "rim_level": float(rec["rim_level"][-1]),
             "pore_volume": pore_volume(bed_top, mgrain),
-            "rise_linearity_r2": linear, "rise_flatness": flat, "pictures": pictures, "workdir": str(wd)}
+            "rise_flat_from": rise["t_flat"], "rise_flat_span": rise["flat_span"], "rise_rate": rise["rate"],
+            "rise_linearity_r2": rise["r2"], "rise_flatness": rise["flatness"], "pictures": pictures,
+            "workdir": str(wd)}
 
 
-# The issue's rates and the injection span of each (s): at the low rates 0.2 s, past the
-# 0.14 s at which 100 ml/min pierces the 4 g bed (a 0.1 s span called it bottom-up), and
-# at the high rates long enough for the jet to break through the authors' 6 g bed too
-# (200 ml/min: 70 ms; at 4 g 23 ms); the steps grow with the rate (the sound speed is
-# 10 x the inflow speed), and `adapt` can end a span early.
-SWEEP_SPANS = {50.0: 0.2, 100.0: 0.2, 200.0: 0.1, 400.0: 0.04, 600.0: 0.03}
+# The sweep's resolution and the injection span of each rate (s). At dx = 0.7 mm a
+# simulated second costs about half what it costs at 0.5 mm (2.7x fewer particles; the
+# jet's speed, which fix sphdem/inlet keeps at 2.12 m/s at 100 ml/min, sets the step), and
+# the whole sweep runs here within two hours, two runs side by side (docs/validation.md). The low rates run until their level has been flat for
+# a while: at 100 ml/min the axis and rim levels meet at 0.15 s and the liquid reaches the
+# bed top at 0.23 s; at 50 ml/min they meet at ~0.4 s. The jets break through within 25 ms
+# (200 ml/min) and sooner above; `adapt` can end a span early.
+SWEEP_SPANS = {50.0: 0.6, 100.0: 0.25, 200.0: 0.05, 400.0: 0.03, 600.0: 0.03}
+SWEEP_DX = 7e-4
 
 
-def sweep(ranks=1, rates=tuple(SWEEP_SPANS), tinject=None, workdir=None, plot=None, **kw):
-    """The issue's sweep: the cut-off between bottom-up and jet must lie in (100, 200] ml/min.
-    Each rate runs in its own folder under `workdir`; `plot` names a PNG of the levels and the
-    lifted fraction against time."""
-    rows = []
-    for q in rates:
+def flat_linear_rise(row):
+    """The issue's rise at 100 ml/min and below: a flat phase over at least a tenth of the
+    run's span (5 of in.cell's 50 records) whose level rises nearly linearly."""
+    return (row["rise_flat_from"] is not None and row["rise_flat_span"] >= 0.1 * row["t"]
+            and row["rise_linearity_r2"] is not None and row["rise_linearity_r2"] >= LINEAR_R2)
+
+
+def sweep(ranks=1, rates=tuple(SWEEP_SPANS), tinject=None, workdir=None, plot=None, dx=SWEEP_DX, jobs=None, **kw):
+    """The issue's sweep: the cut-off between bottom-up and jet must lie in (100, 200] ml/min,
+    with a flat, nearly linear rise at 100 ml/min and below (flat_linear_rise).
+    Each rate runs in its own folder under `workdir`, `jobs` runs at a time (default: as many
+    as the machine's cores hold at `ranks` each), the longest spans first; `plot` names a PNG
+    of the levels and the lifted fraction against time."""
+    jobs = jobs or max(1, (os.cpu_count() or 1) // ranks)
+
+    def one(q):
         wd = None if workdir is None else Path(workdir) / f"q{int(q)}"
         if wd is not None:
             wd.mkdir(parents=True, exist_ok=True)
-        rows.append(run(ranks=ranks, Q=q, tinject=tinject or SWEEP_SPANS.get(q, 0.05), workdir=wd, **kw))
-    low = all(r["regime"] == "bottom-up" for r in rows if r["flow_rate_ml_min"] <= 100)
+        return run(ranks=ranks, Q=q, tinject=tinject or SWEEP_SPANS.get(q, 0.05), workdir=wd, dx=dx, **kw)
+
+    start = time.time()
+    order = sorted(rates, key=lambda q: -(tinject or SWEEP_SPANS.get(q, 0.05)))
+    with ThreadPoolExecutor(max_workers=jobs) as pool:  # each run is its own process
+        done = dict(zip(order, pool.map(one, order)))
+    rows = [done[q] for q in rates]
+    low = all(r["regime"] == "bottom-up" and flat_linear_rise(r) for r in rows if r["flow_rate_ml_min"] <= 100)
     high = all(r["regime"] == "jet" for r in rows if r["flow_rate_ml_min"] >= 200)
     if plot:
         plot_sweep(rows, plot)
     return {"case": "poppy-seed-sweep", "passed": bool(low and high and all(r["passed"] for r in rows)),
-            "error": max(r["error"] for r in rows), "tolerance": TOLERANCE, "ranks": ranks,
-            "wall_s": round(sum(r["wall_s"] for r in rows), 2), "rows": rows}
+            "error": max(r["error"] for r in rows), "tolerance": TOLERANCE, "ranks": ranks, "jobs": jobs,
+            "wall_s": round(time.time() - start, 2), "run_wall_s": round(sum(r["wall_s"] for r in rows), 2),
+            "rows": rows}
 
 
 def plot_sweep(rows, path):

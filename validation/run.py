@@ -12,7 +12,7 @@
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
-                      [--workdir DIR] [--plot PNG]
+                      [--jobs J] [--workdir DIR] [--plot PNG]
 """
 import argparse
 import json
@@ -82,7 +82,10 @@ def main():
                     help="poppy-seed: injection time, s (default 0.5; the sweep: poppy_seed.SWEEP_SPANS)")
     ap.add_argument("--workdir", default=None, help="poppy-seed-sweep: a folder for the runs")
     ap.add_argument("--plot", default=None, help="poppy-seed-sweep: a PNG of levels and lifted fraction")
-    ap.add_argument("--dx", type=float, default=5e-4, help="poppy-seed: fluid spacing, m")
+    ap.add_argument("--jobs", type=int, default=None,
+                    help="poppy-seed-sweep: runs side by side (default: the cores over --ranks)")
+    ap.add_argument("--dx", type=float, default=None,
+                    help="poppy-seed: fluid spacing, m (default 5e-4; the sweep: poppy_seed.SWEEP_DX)")
     ap.add_argument("--substeps", type=int, default=None,
                     help="sps, poppy-seed: DEM steps per fluid step (fix sphdem/fluid substeps; "
                          "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
@@ -90,9 +93,10 @@ def main():
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque", "ladd-settling") else {}),
                             (poppy_seed, lambda c: {} if c == "poppy-seed-quick" else dict(
-                                {"mgrain": args.grain_mass, "dx": args.dx,
+                                {"mgrain": args.grain_mass,
                                  "tinject": args.tinject if args.tinject or c == "poppy-seed-sweep" else 0.5},
-                                **({"workdir": args.workdir, "plot": args.plot} if c == "poppy-seed-sweep" else {}),
+                                **({"dx": args.dx} if args.dx else {}),
+                                **({"workdir": args.workdir, "plot": args.plot, "jobs": args.jobs} if c == "poppy-seed-sweep" else {}),
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}),
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),

@@ -69,6 +69,21 @@ def test_dry_bed_holds_a_slow_jet(tmp_path):
     assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
 
 
+def test_sweep_runs_side_by_side_and_asks_for_the_flat_rise(tmp_path):
+    """The sweep's machinery at its resolution (dx 0.7 mm) on a thin bed and a span too short
+    for anything to level: two rates run side by side, each in its own folder, rows in rate
+    order, the feed within one layer of Q t (4 columns of dx^3); and the sweep does not pass,
+    since no rate at 100 ml/min or below has a flat rise yet (flat_linear_rise)."""
+    res = poppy_seed.sweep(rates=(100.0, 200.0), tinject=0.004, mgrain=0.5, tsettle=0.05, ndump=0,
+                           workdir=tmp_path, jobs=2)
+    assert res["jobs"] == 2 and [r["flow_rate_ml_min"] for r in res["rows"]] == [100.0, 200.0]
+    for r in res["rows"]:
+        assert r["resolution"] == poppy_seed.SWEEP_DX
+        assert abs(r["injected_volume"] - r["q_t"]) <= 4 * poppy_seed.SWEEP_DX ** 3, r
+        assert (tmp_path / f"q{int(r['flow_rate_ml_min'])}" / "cell.dat").exists()
+    assert not poppy_seed.flat_linear_rise(res["rows"][0]) and not res["passed"]
+
+
 def synthetic_record(t, axis, rim, lifted, volume):
     n = len(t)
     rec = {c: np.zeros(n) for c in poppy_seed.COLUMNS}
@@ -97,8 +112,18 @@ def test_classify_and_surface_rise_on_made_up_records():
     assert poppy_seed.classify(late, top, 4.0) == "bottom-up"
     level = 0.01 * t + 1e-4
     flat = synthetic_record(t, level, level, np.zeros(11), small)
-    r2, flatness = poppy_seed.surface_rise(flat, top)
-    assert abs(r2 - 1.0) < 1e-12 and flatness == 0.0
+    rise = poppy_seed.surface_rise(flat, top)
+    assert abs(rise["r2"] - 1.0) < 1e-12 and rise["flatness"] == 0.0
+    assert rise["t_flat"] == 0.0 and abs(rise["rate"] - 0.01) < 1e-12 and abs(rise["flat_span"] - 0.1) < 1e-12
+    # a dome first: the axis 3 mm (23% of the top) above the rim, closing at 50 mm/s: 1 mm
+    # (7.7%) at 40 ms, 0.5 mm (3.8%) at 50 ms, level from 60 ms: the flat phase starts at 50 ms
+    dome = synthetic_record(t, level + np.clip(0.003 - 0.05 * t, 0.0, None), level, np.zeros(11), small)
+    rise = poppy_seed.surface_rise(dome, top)
+    assert abs(rise["t_flat"] - 0.05) < 1e-12 and abs(rise["flatness"] - 0.003 / top) < 1e-12
+    assert abs(rise["rate"] - 0.01) < 1e-12
+    # a dome that never levels has no flat phase
+    never = synthetic_record(t, level + 0.003, level, np.zeros(11), small)
+    assert poppy_seed.surface_rise(never, top)["t_flat"] is None
 
 
 def test_levels_plot_joins_continued_records(tmp_path):

@@ -12,7 +12,8 @@ def test_quick_cell_on_one_and_two_ranks(tmp_path):
     what left through the top) is Q t within 1% (issue), no seed leaves, nothing is NaN; on
     2 ranks too. The dry bed is a DEM packing, chaotic in round-off, so 2 ranks settle a
     slightly different bed; the porosity at the orifice, hence the feed's phase, differs, and
-    the fed volumes agree to within the same 1% of Q t (measured +0.72% and +0.25%)."""
+    the fed volumes agree to within the same 1% of Q t (measured +0.72% and +0.25% with the
+    lattice feed; -0.03% on 1 rank with the orifice's speed)."""
     a = poppy_seed.quick(ranks=1, workdir=tmp_path / "np1")
     assert a["passed"], a
     b = poppy_seed.quick(ranks=2, workdir=tmp_path / "np2")
@@ -26,8 +27,9 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
     seeds, top at ~3 mm) under 100 ml/min, 6 ms. The inflow leaves the orifice at 2.1 m/s;
     a 2.1 m/s jet rises (2.1 m/s)^2 / 2g = 0.2 m against gravity alone, and the few layers
     above it cannot stop it, so liquid reaches two diameters above the bed on the axis
-    (measured: 9 mm over a 2.6 mm bed top). Snapshots come as text dumps with PNG side views
-    and as VTK. (Not yet a jet by classify(): in 6 ms it has lifted 2 of 619 seeds.)"""
+    (measured: 12.3 mm over a 2.6 mm bed top; 9 mm with the slower lattice feed before Dec 17).
+    Snapshots come as text dumps with PNG side views and as VTK. (Not yet a jet by
+    classify(): in 6 ms it has lifted 5 of 619 seeds, under 1%.)"""
     res = poppy_seed.run(Q=100.0, mgrain=0.5, tinject=0.006, tsettle=0.1, ndump=2, workdir=tmp_path)
     # the feed rounds to whole layers of the orifice's 4 columns: within one layer of Q t
     assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
@@ -48,7 +50,7 @@ def test_dry_bed_holds_a_slow_jet(tmp_path):
     """Hard case: a dry bed being wetted. 4 g of seeds (bed top ~14.8 mm), 100 ml/min for 20 ms:
     Q t = 3.3e-8 m3, which in the pores (eps ~ 0.4) of the orifice's 1 mm column alone would
     stand 0.1 m high. The bed's drag must spread it into a wetted bulb instead: the liquid on
-    the axis stays below the bed top (measured: 6.8 mm), and the bulb is compact. A hemisphere
+    the axis stays below the bed top (measured: 7.3 mm; 6.8 mm with the lattice feed), and the bulb is compact. A hemisphere
     holding Q t in its pores at a saturation of 1/4 or more (measured 0.3-0.55 in the bulb)
     has a radius of at most (3 Q t/(2 pi eps S))^(1/3) = 5.4 mm, inside half the cell's
     radius (5.75 mm), where no liquid may be. With the published reaction (the grain's mean

@@ -3,10 +3,12 @@
    volume dx^3 along the axis, one each time the last one it fed has moved the feed pitch a
    away from the orifice plane. The columns move at the orifice's own speed Q/(pi R^2), so
    that a jet keeps its momentum flux rho Q^2/(pi R^2) at any resolution: the lattice area
-   N dx^2 is a staircase of pi R^2 (twice it for a 1 mm orifice at dx 0.7 mm), and the pitch
-   a = N dx^3/(pi R^2) makes up the difference. Where the lattice area is the smaller, the
-   pitch would fall below dx and the stream overlap itself; the pitch is then dx and the
-   speed Q/(N dx^2), a little faster than the orifice's. The rate is exact either way. The
+   N dx^2 is a staircase of pi R^2 (2.5 times it for a 1 mm orifice at dx 0.7 mm), and the
+   pitch a = N dx^3/(pi R^2) makes up the difference; the innermost 4 lattice points need
+   R > dx/sqrt(2), so a stays below 2.55 dx, inside the default buffer of 3 dx. Where the
+   lattice area is the smaller, the pitch would fall below dx and the stream overlap itself;
+   the pitch is then dx and the speed Q/(N dx^2), faster than the orifice's (1.2x for a
+   1 mm orifice at dx 0.2 mm). The rate is exact either way. The
    velocity is uniform across the orifice (the paper's inlet): with a sheared profile the fed
    particles, held in a buffer at their column's speed, ran into released ones that the
    shear had slowed. */

@@ -155,9 +155,9 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
 # The sweep's resolution and the injection span of each rate (s). At dx = 0.7 mm a
 # simulated second costs about half what it costs at 0.5 mm (2.7x fewer particles; the
 # jet's speed, which fix sphdem/inlet keeps at 2.12 m/s at 100 ml/min, sets the step), and
-# the whole sweep runs here within two hours, two runs side by side (docs/validation.md). The low rates run until their level has been flat for
+# the whole sweep runs here in 40 min, two runs side by side (docs/validation.md). The low rates run until their level has been flat for
 # a while: at 100 ml/min the axis and rim levels meet at 0.15 s and the liquid reaches the
-# bed top at 0.23 s; at 50 ml/min they meet at ~0.4 s. The jets break through within 25 ms
+# bed top at 0.23 s; at 50 ml/min they meet at 0.46 s. The jets break through within 25 ms
 # (200 ml/min) and sooner above; `adapt` can end a span early.
 SWEEP_SPANS = {50.0: 0.6, 100.0: 0.25, 200.0: 0.05, 400.0: 0.03, 600.0: 0.03}
 SWEEP_DX = 7e-4

@@ -155,8 +155,8 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
 # The sweep's resolution and the injection span of each rate (s). At dx = 0.7 mm a
 # simulated second costs about half what it costs at 0.5 mm (2.7x fewer particles; the
 # jet's speed, which fix sphdem/inlet keeps at 2.12 m/s at 100 ml/min, sets the step), and
-# the whole sweep runs here in 40 min, two runs side by side (docs/validation.md). The low rates run until their level has been flat for
-# a while: at 100 ml/min the axis and rim levels meet at 0.15 s and the liquid reaches the
+# the whole sweep runs here in 40 min, two runs side by side (docs/validation.md). The low
+# rates run until their level has been flat for a while: at 100 ml/min the axis and rim levels meet at 0.15 s and the liquid reaches the
 # bed top at 0.23 s; at 50 ml/min they meet at 0.46 s. The jets break through within 25 ms
 # (200 ml/min) and sooner above; `adapt` can end a span early.
 SWEEP_SPANS = {50.0: 0.6, 100.0: 0.25, 200.0: 0.05, 400.0: 0.03, 600.0: 0.03}
@@ -178,14 +178,17 @@ def sweep(ranks=1, rates=tuple(SWEEP_SPANS), tinject=None, workdir=None, plot=No
     of the levels and the lifted fraction against time."""
     jobs = jobs or max(1, (os.cpu_count() or 1) // ranks)
 
+    def span(q):
+        return tinject or SWEEP_SPANS.get(q, 0.05)
+
     def one(q):
         wd = None if workdir is None else Path(workdir) / f"q{int(q)}"
         if wd is not None:
             wd.mkdir(parents=True, exist_ok=True)
-        return run(ranks=ranks, Q=q, tinject=tinject or SWEEP_SPANS.get(q, 0.05), workdir=wd, dx=dx, **kw)
+        return run(ranks=ranks, Q=q, tinject=span(q), workdir=wd, dx=dx, **kw)
 
     start = time.time()
-    order = sorted(rates, key=lambda q: -(tinject or SWEEP_SPANS.get(q, 0.05)))
+    order = sorted(rates, key=span, reverse=True)
     with ThreadPoolExecutor(max_workers=jobs) as pool:  # each run is its own process
         done = dict(zip(order, pool.map(one, order)))
     rows = [done[q] for q in rates]

@@ -46,12 +46,16 @@ FixLbmCoupleLadd::FixLbmCoupleLadd(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   peratom_freq = 1;
   comm_reverse = implicit_ ? fluids::lb::kLinkSums : 6;
   comm_forward = implicit_ ? 6 : 0;
+  restart_peratom = 1;
+  restart_global = 1;
   grow_arrays(atom->nmax);
   atom->add_callback(0);
+  atom->add_callback(1);
 }
 
 FixLbmCoupleLadd::~FixLbmCoupleLadd() {
   atom->delete_callback(id, 0);
+  atom->delete_callback(id, 1);
   delete[] fluid_id_;
   memory->destroy(hforce_);
   memory->destroy(link_);
@@ -314,7 +318,16 @@ void FixLbmCoupleLadd::add_forces() {
   }
 }
 
-void FixLbmCoupleLadd::setup(int) { add_forces(); }
+// A run's first forces are the held ones (after a restart: those read back), and the
+// thermo total is theirs.
+void FixLbmCoupleLadd::setup(int) {
+  double loc[6] = {0, 0, 0, 0, 0, 0};
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit)
+      for (int c = 0; c < 6; c++) loc[c] += hforce_[i][c];
+  MPI_Allreduce(loc, total_, 6, MPI_DOUBLE, MPI_SUM, world);
+  add_forces();
+}
 void FixLbmCoupleLadd::post_force(int) { add_forces(); }
 
 // total hydrodynamic force (3), torque (3), fluid mass created by (un)covering
@@ -381,6 +394,38 @@ int FixLbmCoupleLadd::pack_exchange(int i, double *buf) {
 int FixLbmCoupleLadd::unpack_exchange(int nlocal, double *buf) {
   for (int c = 0; c < 6; c++) hforce_[nlocal][c] = buf[c];
   return 6;
+}
+
+// The held force of each grain: with sub-cycling (every N) it acts until the next LB call,
+// and a run's first step applies it, so a restart must keep it to continue bitwise.
+int FixLbmCoupleLadd::pack_restart(int i, double *buf) {
+  buf[0] = 7;
+  for (int c = 0; c < 6; c++) buf[1 + c] = hforce_[i][c];
+  return 7;
+}
+
+void FixLbmCoupleLadd::unpack_restart(int nlocal, int nth) {
+  double **extra = atom->extra;
+  int m = 0;
+  for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
+  for (int c = 0; c < 6; c++) hforce_[nlocal][c] = extra[nlocal][m + 1 + c];
+}
+
+int FixLbmCoupleLadd::size_restart(int) { return 7; }
+int FixLbmCoupleLadd::maxsize_restart() { return 7; }
+
+void FixLbmCoupleLadd::write_restart(FILE *fp) {
+  double all = 0.0;
+  MPI_Allreduce(&mass_change_, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me != 0) return;
+  const int size = sizeof(double);
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(&all, sizeof(double), 1, fp);
+}
+
+// the total lives on rank 0 from here on (compute_vector sums over ranks)
+void FixLbmCoupleLadd::restart(char *buf) {
+  mass_change_ = comm->me == 0 ? *reinterpret_cast<double *>(buf) : 0.0;
 }
 
 double FixLbmCoupleLadd::memory_usage() {

@@ -50,6 +50,17 @@ class FixLbmCoupleLadd : public Fix {
   void refill_nodes(fluids::lb::Lattice &lat);
   void bounce(fluids::lb::Lattice &lat);
   void finish_lb_steps(int nsub);
+  // the covering the lattice's restart keeps (src/core/lb/ladd.h)
+  long covering_id(std::size_t s) const { return ladd_.covering_id(s); }
+  void restore_covering(fluids::lb::Lattice &lat, const std::vector<double> &ids) { ladd_.restore_covering(lat, ids); }
+
+  // restart: the held force per grain, and the fluid mass created by (un)covering
+  int pack_restart(int, double *);
+  void unpack_restart(int, int);
+  int size_restart(int);
+  int maxsize_restart();
+  void write_restart(FILE *);
+  void restart(char *);
 
  private:
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;

@@ -25,7 +25,10 @@ namespace lb = fluids::lb;
 
 namespace {
 const char *const kFaceNames[6] = {"xlo", "xhi", "ylo", "yhi", "zlo", "zhi"};
-constexpr double kMagicHeader = 19.0311;  // side-file signature
+// side-file signatures: populations only (files written before grains were kept), and
+// populations followed by the covering grain's tag per node
+constexpr double kMagicHeader = 19.0311;
+constexpr double kMagicHeaderCovering = 19.0312;
 }  // namespace
 
 FixLbmFluid::FixLbmFluid(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
@@ -294,6 +297,11 @@ void FixLbmFluid::initialise_populations() {
 void FixLbmFluid::setup(int) {
   // Grains of a coupling that was unfixed leave their nodes behind: give them back to the
   // fluid (at rest, reference density) so that nothing pulls from dead nodes.
+  // A restart with resolved grains: their nodes as the last step left them, so that the
+  // next step covers and uncovers exactly as the unbroken run would (not a fresh covering,
+  // which would take the stale inside of every grain for fluid).
+  if (particles_ && !restart_covering_.empty()) particles_->restore_covering(lat_, restart_covering_);
+  restart_covering_.clear();
   if (!particles_) {
     for (std::size_t s = 0; s < lat_.size(); s++) {
       if (lat_.solid[s] != lb::LaddCoupling::kParticle) continue;
@@ -518,15 +526,17 @@ void FixLbmFluid::write_restart_file(char *file) {
     error->all(FLERR, msg);
   }
   MPI_File_set_size(fh, 0);
-  const double header[4] = {kMagicHeader, static_cast<double>(N_[0]), static_cast<double>(N_[1]), static_cast<double>(N_[2])};
+  const double header[4] = {kMagicHeaderCovering, static_cast<double>(N_[0]), static_cast<double>(N_[1]),
+                            static_cast<double>(N_[2])};
   if (comm->me == 0) MPI_File_write_at(fh, 0, header, 4, MPI_DOUBLE, MPI_STATUS_IGNORE);
-  transfer_side_file(fh, true);
+  transfer_side_file(fh, true, true);
   MPI_File_close(&fh);
 }
 
-// Side-file body: for each q the global N2 x N1 x N0 array of populations, each rank
+// Side-file body: for each q the global N2 x N1 x N0 array of populations, then (with
+// `covering`) one more of the tag of the grain covering each node (-1: none), each rank
 // reading or writing its own block through a subarray view (any decomposition).
-void FixLbmFluid::transfer_side_file(MPI_File fh, bool write) {
+void FixLbmFluid::transfer_side_file(MPI_File fh, bool write, bool covering) {
   int sizes[3] = {N_[2], N_[1], N_[0]}, subs[3] = {n_[2], n_[1], n_[0]}, starts[3] = {lo_[2], lo_[1], lo_[0]};
   MPI_Datatype block;
   MPI_Type_create_subarray(3, sizes, subs, starts, MPI_ORDER_C, MPI_DOUBLE, &block);
@@ -546,6 +556,39 @@ void FixLbmFluid::transfer_side_file(MPI_File fh, bool write) {
         }
     if (write) MPI_File_write_all(fh, buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, MPI_STATUS_IGNORE);
   }
+  if (covering) {
+    MPI_File_set_view(fh, 4 * sizeof(double) + lb::Q * per_q, MPI_DOUBLE, block, "native", MPI_INFO_NULL);
+    if (write) {
+      std::size_t m = 0;
+      for (int k = 0; k < n_[2]; k++)
+        for (int j = 0; j < n_[1]; j++)
+          for (int i = 0; i < n_[0]; i++, m++)
+            buf[m] = particles_ ? static_cast<double>(particles_->covering_id(lat_.index(i, j, k))) : -1.0;
+      MPI_File_write_all(fh, buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, MPI_STATUS_IGNORE);
+    } else {
+      MPI_File_read_all(fh, buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, MPI_STATUS_IGNORE);
+      restart_covering_.assign(lat_.size(), -1.0);
+      std::size_t m = 0;
+      bool any = false;
+      for (int k = 0; k < n_[2]; k++)
+        for (int j = 0; j < n_[1]; j++)
+          for (int i = 0; i < n_[0]; i++, m++) {
+            restart_covering_[lat_.index(i, j, k)] = buf[m];
+            any = any || buf[m] >= 0.0;
+          }
+      int any_all = 0, mine = any ? 1 : 0;
+      MPI_Allreduce(&mine, &any_all, 1, MPI_INT, MPI_MAX, world);
+      if (!any_all) {
+        restart_covering_.clear();
+      } else {
+        // the refill of a node uncovered next step reads its neighbours' covering, halo too;
+        // until then the covered nodes are particle nodes (the guard and VTK skip them)
+        halo_.exchange_field(lat_, restart_covering_, grid_);
+        for (std::size_t s = 0; s < lat_.size(); s++)
+          if (restart_covering_[s] >= 0.0 && lat_.solid[s] != 1) lat_.solid[s] = lb::LaddCoupling::kParticle;
+      }
+    }
+  }
   MPI_Type_free(&block);
 }
 
@@ -556,12 +599,13 @@ void FixLbmFluid::read_restart_side_file() {
          restart_side_file_.c_str());
   double header[4];
   MPI_File_read_at_all(fh, 0, header, 4, MPI_DOUBLE, MPI_STATUS_IGNORE);
-  if (header[0] != kMagicHeader) fail("%s is not a lattice restart file", restart_side_file_.c_str());
+  if (header[0] != kMagicHeader && header[0] != kMagicHeaderCovering)
+    fail("%s is not a lattice restart file", restart_side_file_.c_str());
   for (int d = 0; d < 3; d++)
     if (static_cast<int>(header[1 + d]) != N_[d])
       fail("lattice restart file %s holds %d nodes in %c, this run has %d", restart_side_file_.c_str(),
            static_cast<int>(header[1 + d]), "xyz"[d], N_[d]);
-  transfer_side_file(fh, false);
+  transfer_side_file(fh, false, header[0] == kMagicHeaderCovering);
   MPI_File_close(&fh);
 }
 

@@ -65,7 +65,7 @@ class FixLbmFluid : public Fix {
   void guard(bool at_setup);
   void write_vtk();
   void read_restart_side_file();
-  void transfer_side_file(MPI_File fh, bool write);
+  void transfer_side_file(MPI_File fh, bool write, bool covering);
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
   int node_owner_range(int d, int &lo, int &hi) const;
 
@@ -100,6 +100,7 @@ class FixLbmFluid : public Fix {
   StepFn step_fn_ = nullptr;
   bool populated_ = false;
   std::string restart_side_file_;
+  std::vector<double> restart_covering_;  // grain tag per storage node from a restart, until setup
   class FixLbmCoupleLadd *particles_ = nullptr;
   bigint lb_steps_ = 0;
   double lb_seconds_ = 0.0;

@@ -141,6 +141,63 @@ TEST(Halo, PeriodicSingleRankCopiesCrossingPopulations) {
   EXPECT_EQ(lat.f(7)[lat.index(-1, -1, 1)], lat.f(7)[lat.index(3, 2, 1)]);
 }
 
+TEST(Halo, FieldExchangeFillsEveryHaloNodeWithItsPeriodicImage) {
+  Lattice lat(4, 3, 5);
+  std::vector<double> field(lat.size(), -7.0);
+  for (int k = 0; k < 5; k++)
+    for (int j = 0; j < 3; j++)
+      for (int i = 0; i < 4; i++) field[lat.index(i, j, k)] = 100 * k + 10 * j + i;
+  ProcessGrid g;
+  g.comm = MPI_COMM_SELF;
+  HaloExchange h;
+  h.exchange_field(lat, field, g);
+  auto wrap = [](int a, int n) { return (a + n) % n; };
+  for (int k = -1; k <= 5; k++)
+    for (int j = -1; j <= 3; j++)
+      for (int i = -1; i <= 4; i++)
+        EXPECT_EQ(field[lat.index(i, j, k)], 100 * wrap(k, 5) + 10 * wrap(j, 3) + wrap(i, 4)) << i << " " << j << " " << k;
+  // a wall face keeps its halo
+  std::vector<double> walled(lat.size(), -7.0);
+  for (int k = 0; k < 5; k++)
+    for (int j = 0; j < 3; j++)
+      for (int i = 0; i < 4; i++) walled[lat.index(i, j, k)] = 1.0;
+  g.has_left[2] = g.has_right[2] = false;
+  h.exchange_field(lat, walled, g);
+  EXPECT_EQ(walled[lat.index(1, 1, -1)], -7.0);
+  EXPECT_EQ(walled[lat.index(-1, 1, 2)], 1.0);
+}
+
+// The covering kept by a restart (covering_id, restore_covering) makes the next map() the
+// unbroken run's: nothing newly covered, the nodes the grain left refilled and paid for.
+TEST(Ladd, RestoredCoveringContinuesAsTheUnbrokenRun) {
+  Lattice base(16, 16, 16);
+  for (int q = 0; q < Q; q++)
+    for (std::size_t s = 0; s < base.size(); s++) base.f(q)[s] = kW[q];
+  std::vector<LbParticle> before{LbParticle{{7.3, 7.6, 7.9}, {0.01, 0, 0}, {0, 0, 0}, 4.0, 5}};
+  std::vector<LbParticle> after{LbParticle{{7.9, 7.6, 7.9}, {0.01, 0, 0}, {0, 0, 0}, 4.0, 5}};
+  LaddCoupling unbroken;
+  ParticleExchange ex;
+  unbroken.map(base, before, ex);
+  std::vector<double> ids(base.size());
+  for (std::size_t s = 0; s < base.size(); s++) ids[s] = static_cast<double>(unbroken.covering_id(s));
+  Lattice restarted = base;
+  for (std::size_t s = 0; s < restarted.size(); s++)
+    if (restarted.solid[s] == LaddCoupling::kParticle) restarted.solid[s] = 0;  // as build_geometry leaves it
+  LaddCoupling fresh;
+  fresh.restore_covering(restarted, ids);
+  EXPECT_EQ(restarted.solid, base.solid);
+  ParticleExchange e1, e2;
+  unbroken.map(base, after, e1);
+  fresh.map(restarted, after, e2);
+  EXPECT_EQ(e1.force, e2.force);
+  EXPECT_EQ(e1.torque, e2.torque);
+  EXPECT_EQ(e1.mass_change, e2.mass_change);
+  EXPECT_NE(e1.mass_change, 0.0);  // the move covered and uncovered nodes
+  EXPECT_EQ(restarted.solid, base.solid);
+  for (int q = 0; q < Q; q++)
+    for (std::size_t s = 0; s < base.size(); s++) ASSERT_EQ(base.f(q)[s], restarted.f(q)[s]);
+}
+
 // A grain in fluid at rest (f = w): no force; moving, the link force opposes its velocity.
 TEST(Ladd, RestingAndMovingGrainInFluidAtRest) {
   Lattice lat(16, 16, 16);

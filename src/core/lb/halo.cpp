@@ -99,4 +99,57 @@ void HaloExchange::exchange(Lattice &lat, bool next, const ProcessGrid &grid, bo
   }
 }
 
+void HaloExchange::exchange_field(const Lattice &lat, std::vector<double> &field, const ProcessGrid &grid) {
+  // one plane of the field, owned ranges in the dimensions still to come and the halo
+  // in those done (as transfer_plane)
+  auto plane = [&](int d, int layer, double *buf, bool pack) {
+    int lo[3], hi[3];
+    plane_ranges(lat, d, lo, hi);
+    lo[d] = layer;
+    hi[d] = layer + 1;
+    std::size_t m = 0;
+    for (int k = lo[2]; k < hi[2]; k++)
+      for (int j = lo[1]; j < hi[1]; j++)
+        for (int i = lo[0]; i < hi[0]; i++, m++) {
+          double &v = field[lat.index(i, j, k)];
+          if (pack) buf[m] = v;
+          else v = buf[m];
+        }
+    return m;
+  };
+  for (int d = 0; d < 3; d++) {
+    int lo[3], hi[3];
+    plane_ranges(lat, d, lo, hi);
+    std::size_t size = 1;
+    for (int e = 0; e < 3; e++)
+      if (e != d) size *= static_cast<std::size_t>(hi[e] - lo[e]);
+    if (send_.size() < size) {
+      send_.resize(size);
+      recv_.resize(size);
+    }
+    const int n = lat.n(d);
+    for (int pass = 0; pass < 2; pass++) {
+      const bool send_ok = pass == 0 ? grid.has_right[d] : grid.has_left[d];
+      const bool recv_ok = pass == 0 ? grid.has_left[d] : grid.has_right[d];
+      const int to = pass == 0 ? grid.right[d] : grid.left[d];
+      const int from = pass == 0 ? grid.left[d] : grid.right[d];
+      const int send_layer = pass == 0 ? n - 1 : 0;
+      const int recv_layer = pass == 0 ? -1 : n;
+      if (!send_ok && !recv_ok) continue;
+      if (to == grid.me && from == grid.me) {
+        if (send_ok && recv_ok) {
+          plane(d, send_layer, send_.data(), true);
+          plane(d, recv_layer, send_.data(), false);
+        }
+        continue;
+      }
+      if (send_ok) plane(d, send_layer, send_.data(), true);
+      MPI_Sendrecv(send_.data(), send_ok ? static_cast<int>(size) : 0, MPI_DOUBLE, send_ok ? to : MPI_PROC_NULL,
+                   120 + 2 * d + pass, recv_.data(), recv_ok ? static_cast<int>(size) : 0, MPI_DOUBLE,
+                   recv_ok ? from : MPI_PROC_NULL, 120 + 2 * d + pass, grid.comm, MPI_STATUS_IGNORE);
+      if (recv_ok) plane(d, recv_layer, recv_.data(), false);
+    }
+  }
+}
+
 }  // namespace fluids::lb

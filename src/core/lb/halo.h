@@ -28,6 +28,9 @@ class HaloExchange {
   // all_populations: send all 19, so that moments of halo nodes are valid too (needed when
   // particles refill uncovered nodes from their neighbours' densities).
   void exchange(Lattice &lat, bool next, const ProcessGrid &grid, bool all_populations = false);
+  // Exchange the halo of a scalar field with one value per storage node of lat (edges and
+  // corners included, as for the populations); halo nodes at a wall face keep their value.
+  void exchange_field(const Lattice &lat, std::vector<double> &field, const ProcessGrid &grid);
 
  private:
   // Only the 5 populations that cross the face towards the receiver are sent (those

@@ -167,6 +167,20 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
   for (std::size_t s : covered_) prev_id_[s] = particles[owner_[s]].id;
 }
 
+void LaddCoupling::restore_covering(Lattice &lat, const std::vector<double> &ids) {
+  const std::size_t n = lat.size();
+  owner_.assign(n, -1);
+  prev_id_.assign(n, -1);
+  covered_.clear();
+  covered_prev_.clear();
+  for (std::size_t s = 0; s < n && s < ids.size(); s++) {
+    if (!(ids[s] >= 0.0) || lat.solid[s] == 1) continue;
+    prev_id_[s] = static_cast<long>(ids[s]);
+    lat.solid[s] = kParticle;
+    covered_.push_back(s);
+  }
+}
+
 // The fluid links of particle p: from an owned fluid node x into one of its covered
 // nodes s = x + c_q. Only covered nodes within sqrt(2) (the longest D3Q19 link) of the
 // surface can have one. Collected first, from the solid flags alone (one byte per node,

@@ -84,6 +84,13 @@ class LaddCoupling {
 
   // Index of the particle covering storage node s, or -1.
   int owner(std::size_t s) const { return s < owner_.size() ? owner_[s] : -1; }
+  // Identity (LbParticle::id) of the particle covering storage node s after the last
+  // exchange(), or -1: what a restart must keep so that the next step's covering and
+  // uncovering are those of the unbroken run.
+  long covering_id(std::size_t s) const { return s < prev_id_.size() ? prev_id_[s] : -1; }
+  // The state of the last exchange() back from covering_id() of every storage node (owned
+  // and halo, -1 where none): the nodes are flagged kParticle until the next mark().
+  void restore_covering(Lattice &lat, const std::vector<double> &ids);
 
  private:
   // this step's covering particle (index into the particle list) and the previous

@@ -14,6 +14,7 @@
 #include "partner_fix.h"
 #include "memory.h"
 #include "modify.h"
+#include "properties.h"
 #include "update.h"
 
 using namespace LAMMPS_NS;
@@ -77,77 +78,105 @@ void FixLbmCoupleLadd::init() {
     if (!strcmp(modify->fix[i]->style, "nve/sphere")) implicit_bits_ |= modify->fix[i]->groupbit;
   if (implicit_) check_implicit_order();
 
+  ghost_radius_ = largest_radius();
+  check_grains();
+}
+
+// Every check that depends on the grains, over every grain of the group this rank holds:
+// at init and again whenever the atom count changes (grains inserted during the run meet
+// the same checks as those present at setup; map_particles() watches atom->natoms).
+void FixLbmCoupleLadd::check_grains() {
+  checked_natoms_ = atom->natoms;
+  const double dx = fluid_->dx();
+  const bool later = update->setupflag == 0 && update->ntimestep > update->beginstep;
+  char when[96] = "";
+  if (later) snprintf(when, sizeof(when), " (grains that arrived by step " BIGINT_FORMAT ")", update->ntimestep);
+
   // Explicit coupling is unstable for grains much lighter than the fluid they displace:
   // the link force grows with the grain's own velocity faster than its inertia can follow.
   // Measured here (TRT, settling at R = 3, 4, 6 dx, docs/validation.md): explicit is stable
   // above rho_p/rho_f ~ 2.6 dx/R; the implicit update (Nguyen & Ladd 2002) above about
   // 0.2 dx/R (stable at 0.05 for R = 4 and 0.03 for R = 6, unstable at 0.03 for R = 4).
   // Only grains that something integrates can go unstable.
-  {
-    const double limit = implicit_ ? 0.2 : 2.6;
-    int moving_bits = 0;
-    for (int i = 0; i < modify->nfix; i++)
-      if (modify->fix[i]->time_integrate) moving_bits |= modify->fix[i]->groupbit;
-    double worst = 1e300, worst_r = 0.0;
-    for (int i = 0; i < atom->nlocal; i++) {
-      if (!(atom->mask[i] & groupbit) || !(atom->mask[i] & moving_bits)) continue;
-      const double r = atom->radius[i];
-      const double ratio = atom->rmass[i] / ((4.0 / 3.0) * M_PI * r * r * r) / fluid_->rho_ref();
-      const double margin = ratio / (limit * fluid_->dx() / r);
-      if (margin < worst) { worst = margin; worst_r = r; }
-    }
-    double out = 0.0;
-    MPI_Allreduce(&worst, &out, 1, MPI_DOUBLE, MPI_MIN, world);
-    if (out < 1.0) {
-      double rr = worst == out ? worst_r : 0.0, rmax = 0.0;
-      MPI_Allreduce(&rr, &rmax, 1, MPI_DOUBLE, MPI_MAX, world);
-      if (implicit_)
-        fail("a moving grain is too light even for the implicit update: rho_p/rho_f is %.3g of the stability "
-             "limit 0.2 dx/R = %.3g (R = %g); use heavier grains or a finer lattice (larger R/dx)",
-             out, 0.2 * fluid_->dx() / rmax, rmax);
-      fail("a moving grain is too light for explicit coupling: rho_p/rho_f is %.3g of the stability limit "
-           "2.6 dx/R = %.3g (R = %g); use implicit yes (stable down to 0.2 dx/R), heavier grains or a finer "
-           "lattice (larger R/dx)", out, 2.6 * fluid_->dx() / rmax, rmax);
-    }
+  const double limit = implicit_ ? 0.2 : 2.6;
+  int moving_bits = 0;
+  for (int i = 0; i < modify->nfix; i++)
+    if (modify->fix[i]->time_integrate) moving_bits |= modify->fix[i]->groupbit;
+  double worst = 1e300, worst_r = 0.0, rmin = 1e300, rmax = 0.0;
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    const double r = atom->radius[i];
+    rmin = std::fmin(rmin, r);
+    rmax = std::fmax(rmax, r);
+    if (!(atom->mask[i] & moving_bits)) continue;
+    const double ratio = atom->rmass[i] / ((4.0 / 3.0) * M_PI * r * r * r) / fluid_->rho_ref();
+    const double margin = ratio / (limit * dx / r);
+    if (margin < worst) { worst = margin; worst_r = r; }
+  }
+  double out = 0.0;
+  MPI_Allreduce(&worst, &out, 1, MPI_DOUBLE, MPI_MIN, world);
+  if (out < 1.0) {
+    double rr = worst == out ? worst_r : 0.0, rlight = 0.0;
+    MPI_Allreduce(&rr, &rlight, 1, MPI_DOUBLE, MPI_MAX, world);
+    if (implicit_)
+      fail("a moving grain is too light even for the implicit update%s: rho_p/rho_f is %.3g of the stability "
+           "limit 0.2 dx/R = %.3g (R = %g); use heavier grains or a finer lattice (larger R/dx)",
+           when, out, 0.2 * dx / rlight, rlight);
+    fail("a moving grain is too light for explicit coupling%s: rho_p/rho_f is %.3g of the stability limit "
+         "2.6 dx/R = %.3g (R = %g); use implicit yes (stable down to 0.2 dx/R), heavier grains or a finer "
+         "lattice (larger R/dx)", when, out, 2.6 * dx / rlight, rlight);
   }
 
   // radius in lattice spacings: below 2 the sphere is a handful of nodes
-  double rmin = 1e300, rall = 1e300;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) rmin = std::fmin(rmin, atom->radius[i]);
+  double rall = 1e300, rbig = 0.0;
   MPI_Allreduce(&rmin, &rall, 1, MPI_DOUBLE, MPI_MIN, world);
-  const double dx = fluid_->dx();
+  MPI_Allreduce(&rmax, &rbig, 1, MPI_DOUBLE, MPI_MAX, world);
   if (rall < 1e300) {
     if (rall < 2.0 * dx)
-      fail("grain radius %g is %.2f lattice spacings: below 2 dx a resolved sphere is not a sphere; "
-           "use dx <= radius/4 (at least radius/2)", rall, rall / dx);
-    if (rall < 4.0 * dx && comm->me == 0) {
-      char msg[400];
+      fail("grain radius %g is %.2f lattice spacings%s: below 2 dx a resolved sphere is not a sphere; "
+           "use dx <= radius/4 (at least radius/2)", rall, rall / dx, when);
+    if (rall < 4.0 * dx && rall < warned_radius_ && comm->me == 0) {
+      char msg[500];
       snprintf(msg, sizeof(msg),
-               "Fix lbm/couple/ladd (id %s): grain radius %g is %.2f lattice spacings; below 4 dx the Stokes drag "
-               "of a bounce-back sphere is off by several percent even with the hydrodynamic radius "
-               "(docs/validation.md)", id, rall, rall / dx);
+               "Fix lbm/couple/ladd (id %s): grain radius %g is %.2f lattice spacings%s; below 4 dx the Stokes "
+               "drag of a bounce-back sphere is off by several percent even with the hydrodynamic radius "
+               "(docs/validation.md)", id, rall, rall / dx, when);
       error->warning(FLERR, msg);
     }
+    if (rall < 4.0 * dx) warned_radius_ = std::fmin(warned_radius_, rall);
   }
+  // the ghost cutoff was sized at setup from the largest grain then (and the insertion
+  // fixes' largest): a larger one would miss the lattice blocks of its neighbours
+  if (rbig > ghost_radius_ * (1.0 + 1e-12))
+    fail("a grain of radius %g%s is larger than the largest known at setup (%g), which sized the ghost "
+         "cutoff; insert it with a fix insert/* (whose largest radius counts at setup) or run 0 after "
+         "creating it", rbig, when, ghost_radius_);
 }
 
 // ghosts must cover radius + two lattice spacings (the mapped nodes and the links into
 // them); LIGGGHTS builds granular ghost slabs of half the cutoff, hence the factor 2
 double FixLbmCoupleLadd::extend_cut_ghost() {
+  ghost_radius_ = std::fmax(ghost_radius_, largest_radius());
+  const int ifix = modify->find_fix(fluid_id_);
+  const double dx = ifix >= 0 && !strcmp(modify->fix[ifix]->style, "lbm/fluid")
+                        ? static_cast<FixLbmFluid *>(modify->fix[ifix])->dx() : 0.0;
+  return 2.0 * (ghost_radius_ + 2.0 * dx);
+}
+
+// The largest grain of the group, and of what insertion fixes will add later (LIGGGHTS's
+// largest radius of atoms and particle templates); collective.
+double FixLbmCoupleLadd::largest_radius() {
   double rmax = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) rmax = std::fmax(rmax, atom->radius[i]);
   double all = 0.0;
   MPI_Allreduce(&rmax, &all, 1, MPI_DOUBLE, MPI_MAX, world);
-  const int ifix = modify->find_fix(fluid_id_);
-  const double dx = ifix >= 0 && !strcmp(modify->fix[ifix]->style, "lbm/fluid")
-                        ? static_cast<FixLbmFluid *>(modify->fix[ifix])->dx() : 0.0;
-  return 2.0 * (all + 2.0 * dx);
+  return std::fmax(all, atom->get_properties()->max_radius());
 }
 
 // Lattice particles from the grains (local and ghost) whose spheres reach this block.
 bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
+  if (atom->natoms != checked_natoms_) check_grains();
   parts_.clear();
   part_atom_.clear();
   const int nall = atom->nlocal + atom->nghost;

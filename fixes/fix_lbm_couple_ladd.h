@@ -67,6 +67,8 @@ class FixLbmCoupleLadd : public Fix {
   void add_forces();
   void implicit_velocities(const fluids::lb::Lattice &lat);
   void check_implicit_order();
+  void check_grains();
+  double largest_radius();
 
   char *fluid_id_ = nullptr;
   FixLbmFluid *fluid_ = nullptr;
@@ -79,6 +81,9 @@ class FixLbmCoupleLadd : public Fix {
   double total_[6] = {0, 0, 0, 0, 0, 0};
   double mass_change_ = 0.0;     // fluid mass created by (un)covering, accumulated (script units)
   bool have_forces_ = false;
+  bigint checked_natoms_ = -1;     // atom count at the last check_grains()
+  double warned_radius_ = 1e300;   // smallest radius warned about (below 4 dx), once each
+  double ghost_radius_ = 0.0;      // largest grain radius the ghost cutoff was sized for
 
   // implicit velocity update (keyword implicit): per atom, the summed link sums G0, Z
   // (fluids::lb::kLinkSums) and the velocity (U, Omega, lattice units) imposed on its links

@@ -1,4 +1,5 @@
-# liggghts-fluids: fluids for LIGGGHTS. `make demo`, `make test`, `make bench`.
+# liggghts-fluids: fluids for LIGGGHTS. `make demo`, `make test` (= `make test-unit` +
+# `make test-scripts`), `make bench`.
 # Each target installs what is missing (Debian packages, Python packages), configures
 # and builds incrementally.
 
@@ -36,8 +37,15 @@ demo: build
 # one worker (--dist loadgroup, their xdist_group mark).
 PYTEST_JOBS ?= -n $(JOBS) --dist loadgroup
 
-test: build
+# `make test` is both parts: the unit tests (ctest), then the script tests (pytest).
+test: test-unit test-scripts
+
+test-unit: build
 	cd $(BUILD) && ctest --output-on-failure
+
+# When the unit tests are asked for too (`make test`), the script tests wait for them,
+# under `make -j` as well; on their own they need only the build.
+test-scripts: build $(if $(filter test test-unit,$(MAKECMDGOALS)),test-unit)
 	$(PYTHON) -m pytest -q $(PYTEST_JOBS) validation
 
 # Long validation runs (resolution sweep, all couplings): see docs/validation.md.

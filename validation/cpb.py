@@ -1,4 +1,5 @@
-"""Constant-porosity block (PHYSICS.md section 6; Robinson et al. 2014, section 3.3).
+"""Constant-porosity block (Robinson, Ramaioli & Luding, IJMF 59 (2014) 121, section 3.3;
+parameters and the terminal-velocity table in docs/theory.md, "Reference cases").
 
 cpb       grains on a simple cubic lattice fill a periodic cube of water and move rigidly
           (every grain gets the block-averaged force), in.cpb. The container's mean pressure

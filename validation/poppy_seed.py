@@ -1,4 +1,6 @@
-"""Poppy-seed dispersion cell (PHYSICS.md section 7; input_scripts/poppy_seed/in.cell).
+"""Poppy-seed dispersion cell (Harting et al., Eur. Phys. J. Special Topics 223 (2014) 2253,
+section 3.4; geometry, materials and rates in docs/theory.md, "Reference cases";
+input_scripts/poppy_seed/in.cell).
 
 poppy-seed-quick  a short span for CI: 0.5 g of seeds settled dry, then 20 ms of injection
                   at 100 ml/min. The injected liquid (in the cell plus what left through the

@@ -1,5 +1,5 @@
-"""Rayleigh-Taylor instability of a particle-laden layer (PHYSICS.md section 6; Robinson,
-Ramaioli & Luding 2014): growth rate of one wave on the interface between a suspension of
+"""Rayleigh-Taylor instability of a particle-laden layer (Robinson, Ramaioli & Luding 2014;
+the scene's parameters in docs/theory.md, "Reference cases"): growth rate of one wave on the interface between a suspension of
 porosity eps above clear water, against Chandrasekhar's viscous two-layer dispersion
 relation (Hydrodynamic and Hydromagnetic Stability, 1961, ch. X, sec. 94).
 

@@ -1,4 +1,5 @@
-"""Single-particle sedimentation (PHYSICS.md section 6; Robinson et al. 2014, section 3.2).
+"""Single-particle sedimentation (Robinson, Ramaioli & Luding, IJMF 59 (2014) 121, section 3.2;
+parameters and reference values in docs/theory.md, "Reference cases").
 
 The exact solution for Stokes drag (buoyancy in, added mass out) is
     v(t) = u_t (1 - exp(-t/t_d)),  u_t = (rho_p - rho_f) g d^2/(18 mu),  t_d = rho_p d^2/(18 mu).

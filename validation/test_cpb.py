@@ -9,7 +9,8 @@ from common import SCRIPTS, run_liggghts
 
 
 def test_reference_solution_matches_the_published_table():
-    # PHYSICS.md section 6, water: u_t for eps = 0.6 ... 1.0 to the 4 digits printed there
+    # docs/theory.md, "Reference cases" (constant-porosity block, water): u_t for eps = 0.6 ... 1.0
+    # to the 4 digits printed there
     table = {0.6: 8.130e-4, 0.7: 1.635e-3, 0.8: 2.957e-3, 0.9: 4.912e-3, 0.95: 6.162e-3, 1.0: 7.609e-3}
     for eps, u in table.items():
         assert abs(cpb.terminal_velocity(eps) / u - 1) < 5e-4, eps

@@ -10,6 +10,7 @@
 #include "comm.h"
 #include "domain.h"
 #include "error.h"
+#include "force.h"
 #include "fix_lbm_fluid.h"
 #include "partner_fix.h"
 #include "memory.h"
@@ -203,21 +204,56 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
   // the fluid at a grain's surface moves with it: a grain faster than the lattice's
   // Mach bound is stopped here, before the fluid around it degrades
   double umax = 0.0;
-  for (const lb::LbParticle &p : parts_) {
+  int fastest = -1;
+  for (std::size_t k = 0; k < parts_.size(); k++) {
+    const lb::LbParticle &p = parts_[k];
+    if (part_atom_[k] >= atom->nlocal) continue;  // its owner reports it
     const double v = std::sqrt(p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]);
     const double w = std::sqrt(p.omega[0] * p.omega[0] + p.omega[1] * p.omega[1] + p.omega[2] * p.omega[2]);
-    umax = std::fmax(umax, v + w * p.r);
+    if (v + w * p.r > umax) { umax = v + w * p.r; fastest = static_cast<int>(k); }
   }
   double uall = 0.0;
   MPI_Allreduce(&umax, &uall, 1, MPI_DOUBLE, MPI_MAX, world);
-  const double mach = uall * std::sqrt(3.0);
-  if (mach > fluid_->mach_max())
-    fail("a grain's surface moves at Mach %.3g (lattice speed |U| + |Omega| R = %.3g) at step " BIGINT_FORMAT
-         ", above machmax %g of fix lbm/fluid %s: lower its speed, or the time step (u dt/dx)",
-         mach, uall, update->ntimestep, fluid_->mach_max(), fluid_id_);
+  if (uall * std::sqrt(3.0) > fluid_->mach_max()) grain_mach_error(uall, umax == uall ? fastest : -1);
   int any = 0;
   MPI_Allreduce(&near_halo, &any, 1, MPI_INT, MPI_MAX, world);
   return any != 0;
+}
+
+// The fastest grain, where it is and whether it touches or nearly touches another (the
+// usual cause: a contact that the DEM step does not resolve, or an approach without the
+// lubrication that the lattice cannot give below one spacing). Collective; `fastest` is
+// the fastest local grain's index in parts_ on the rank(s) that hold it, -1 elsewhere.
+void FixLbmCoupleLadd::grain_mach_error(double speed, int fastest) {
+  struct { double tag, x[3], other, gap; } here = {-1.0, {0, 0, 0}, -1.0, 1e300};
+  int holder = fastest >= 0 ? comm->me : comm->nprocs, first = 0;
+  MPI_Allreduce(&holder, &first, 1, MPI_INT, MPI_MIN, world);
+  if (comm->me == first) {
+    const lb::LbParticle &p = parts_[fastest];
+    const int i = part_atom_[fastest];
+    here.tag = static_cast<double>(atom->tag[i]);
+    for (int d = 0; d < 3; d++) here.x[d] = atom->x[i][d];
+    for (std::size_t k = 0; k < parts_.size(); k++) {
+      const lb::LbParticle &o = parts_[k];
+      if (o.id == p.id) continue;
+      const double r = std::sqrt((o.x[0] - p.x[0]) * (o.x[0] - p.x[0]) + (o.x[1] - p.x[1]) * (o.x[1] - p.x[1]) +
+                                 (o.x[2] - p.x[2]) * (o.x[2] - p.x[2]));
+      if (r - o.r - p.r < here.gap) { here.gap = r - o.r - p.r; here.other = static_cast<double>(o.id); }
+    }
+  }
+  MPI_Bcast(&here, 6, MPI_DOUBLE, first < comm->nprocs ? first : 0, world);
+  const double mach = speed * std::sqrt(3.0);
+  const bool lubricated = force->pair_match("lbm/lubricate", 0) != nullptr;
+  char near[400] = "";
+  if (here.gap < 1.0)
+    snprintf(near, sizeof(near),
+             "; it %s grain %ld (gap %.3g dx): %scheck the DEM time step against the contact (fix check/timestep/gran)",
+             here.gap < 0.0 ? "overlaps" : "nearly touches", static_cast<long>(here.other), here.gap,
+             lubricated ? "" : "add pair_style lbm/lubricate for gaps below 1 dx, and ");
+  fail("grain %ld at x = (%g,%g,%g) moves at Mach %.3g (lattice speed |U| + |Omega| R = %.3g) at step " BIGINT_FORMAT
+       ", above machmax %g of fix lbm/fluid %s%s; otherwise lower its speed, or the time step (u dt/dx)",
+       static_cast<long>(here.tag), here.x[0], here.x[1], here.x[2], mach, speed, update->ntimestep,
+       fluid_->mach_max(), fluid_id_, near);
 }
 
 // (un)covering momentum counts towards this step's exchange

@@ -68,6 +68,7 @@ class FixLbmCoupleLadd : public Fix {
   void implicit_velocities(const fluids::lb::Lattice &lat);
   void check_implicit_order();
   void check_grains();
+  [[noreturn]] void grain_mach_error(double speed, int fastest);
   double largest_radius();
 
   char *fluid_id_ = nullptr;

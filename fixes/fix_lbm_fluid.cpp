@@ -352,7 +352,7 @@ void FixLbmFluid::post_force(int) {
 // NaN anywhere or Mach above the bound stops the run, saying where and what to change.
 void FixLbmFluid::guard(bool at_setup) {
   double umax = 0.0;
-  long bad = -1;
+  long bad = -1, fastest = -1;
   for (int k = 0; k < n_[2] && bad < 0; k++)
     for (int j = 0; j < n_[1] && bad < 0; j++)
       for (int i = 0; i < n_[0]; i++) {
@@ -365,7 +365,10 @@ void FixLbmFluid::guard(bool at_setup) {
           bad = (static_cast<long>(k) * n_[1] + j) * n_[0] + i;
           break;
         }
-        umax = std::fmax(umax, std::sqrt(speed2));
+        if (speed2 > umax * umax) {
+          umax = std::sqrt(speed2);
+          fastest = (static_cast<long>(k) * n_[1] + j) * n_[0] + i;
+        }
       }
   if (bad >= 0) {
     const int i = static_cast<int>(bad % n_[0]), j = static_cast<int>((bad / n_[0]) % n_[1]),
@@ -382,10 +385,48 @@ void FixLbmFluid::guard(bool at_setup) {
   double umax_all = 0.0;
   MPI_Allreduce(&umax, &umax_all, 1, MPI_DOUBLE, MPI_MAX, world);
   const double mach = umax_all / std::sqrt(lb::kCs2);
-  if (mach > mach_max_)
-    fail("Mach number %.3g exceeds machmax %g at step " BIGINT_FORMAT
-         " (lattice speed %.3g): lower the force or wall speed, or the time step (u dt/dx), or raise machmax%s",
-         mach, mach_max_, update->ntimestep, umax_all, at_setup ? " (initial state)" : "");
+  if (mach > mach_max_) mach_error(mach, umax_all, umax == umax_all ? fastest : -1, at_setup);
+}
+
+// The fastest node, its place and, where it touches a grain, that grain: the fluid at a
+// grain's surface moves with the grain, so the remedy is then the grains' (their contacts,
+// lubrication, the DEM step), not the lattice's. Collective; `fastest` is the local node
+// index on the rank(s) holding the fastest node, -1 elsewhere.
+void FixLbmFluid::mach_error(double mach, double speed, long fastest, bool at_setup) {
+  struct { double x[3]; double tag; double node[3]; } here = {{0, 0, 0}, -1.0, {0, 0, 0}}, there;
+  int holder = fastest >= 0 ? comm->me : comm->nprocs, first = 0;
+  MPI_Allreduce(&holder, &first, 1, MPI_INT, MPI_MIN, world);
+  if (comm->me == first) {
+    const int g[3] = {static_cast<int>(fastest % n_[0]), static_cast<int>((fastest / n_[0]) % n_[1]),
+                      static_cast<int>(fastest / (static_cast<long>(n_[0]) * n_[1]))};
+    for (int d = 0; d < 3; d++) {
+      here.x[d] = domain->boxlo[d] + (lo_[d] + g[d] + 0.5) * dx_;
+      here.node[d] = lo_[d] + g[d];
+    }
+    const std::size_t s = lat_.index(g[0], g[1], g[2]);
+    for (int q = 1; q < lb::Q && particles_; q++) {
+      const std::size_t nb = s + lat_.offset(q);
+      if (lat_.solid[nb] == lb::LaddCoupling::kParticle) {
+        here.tag = static_cast<double>(particles_->covering_id(nb));
+        break;
+      }
+    }
+  }
+  MPI_Bcast(&here, 7, MPI_DOUBLE, first < comm->nprocs ? first : 0, world);
+  there = here;
+  char where[200];
+  snprintf(where, sizeof(where), " at node (%d,%d,%d), x = (%g,%g,%g)", static_cast<int>(there.node[0]),
+           static_cast<int>(there.node[1]), static_cast<int>(there.node[2]), there.x[0], there.x[1], there.x[2]);
+  if (there.tag >= 0.0)
+    fail("Mach number %.3g exceeds machmax %g at step " BIGINT_FORMAT "%s (lattice speed %.3g), next to grain %ld "
+         "of fix lbm/couple/ladd: the fluid there moves with the grain. If grains touch or nearly touch "
+         "(gaps below 1 dx), add pair_style lbm/lubricate; check the DEM time step against the contacts "
+         "(fix check/timestep/gran); or lower the grains' lattice speed (u dt/dx: a smaller time step or "
+         "'every')%s",
+         mach, mach_max_, update->ntimestep, where, speed, static_cast<long>(there.tag), at_setup ? " (initial state)" : "");
+  fail("Mach number %.3g exceeds machmax %g at step " BIGINT_FORMAT "%s (lattice speed %.3g): lower the force or "
+       "wall speed, or the time step (u dt/dx), or raise machmax%s",
+       mach, mach_max_, update->ntimestep, where, speed, at_setup ? " (initial state)" : "");
 }
 
 // mass, momentum (3), maximum speed, maximum Mach number, in script units

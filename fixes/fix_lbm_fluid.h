@@ -63,6 +63,7 @@ class FixLbmFluid : public Fix {
   void initialise_populations();
   void lb_step();
   void guard(bool at_setup);
+  [[noreturn]] void mach_error(double mach, double speed, long fastest, bool at_setup);
   void write_vtk();
   void read_restart_side_file();
   void transfer_side_file(MPI_File fh, bool write, bool covering);

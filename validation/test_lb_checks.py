@@ -3,7 +3,7 @@ the run meet the same checks as grains present at setup (fix lbm/couple/ladd wat
 count), and what goes wrong during a run is reported at its cause."""
 import pytest
 
-from common import error_line, run_liggghts
+from common import error_line, run_liggghts, thermo_rows
 
 INSERTED = """
 units        lj
@@ -71,3 +71,68 @@ def test_small_grain_that_arrives_is_warned_about_once(tmp_path):
     assert proc.returncode == 0, proc.stdout[-1500:]
     warnings = [l for l in proc.stdout.splitlines() if l.startswith("WARNING: Fix lbm/couple/ladd")]
     assert len(warnings) == 1 and "2.50 lattice spacings" in warnings[0] and "step 6" in warnings[0], warnings
+
+
+PAIR = """
+units        lj
+atom_style   granular
+atom_modify  map array sort 0 0
+communicate  single vel yes
+boundary     p p p
+newton       off
+region       box block 0 24 0 16 0 16 units box
+create_box   1 box
+create_atoms 1 single 7.3 8.1 7.9 units box
+create_atoms 1 single 16.6 {y2} {z2} units box
+set          group all diameter 8 density 3
+fix          m1 all property/global youngsModulus peratomtype 5e4
+fix          m2 all property/global poissonsRatio peratomtype 0.3
+fix          m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix          m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style   gran model hertz tangential history
+pair_coeff   * *
+neighbor     0.5 bin
+neigh_modify delay 0
+timestep     1.0
+group        a id 1
+group        b id 2
+{motion}
+fix          lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt
+fix          cpl all lbm/couple/ladd lb
+variable     gap equal sqrt((x[2]-x[1])^2+(y[2]-y[1])^2+(z[2]-z[1])^2)-8
+thermo_style custom step time v_gap f_lb[5]
+thermo_modify format float %.10g
+thermo       10
+run          {steps}
+"""
+
+
+def test_grains_pressed_together_are_stopped_at_the_grains_with_the_cause(tmp_path):
+    """Two R = 4 grains pushed into each other (force 1, lattice units) with a Hertz modulus whose
+    contact the DEM step of 1 cannot resolve: they rebound at lattice speed 0.4. The run stops at
+    the grain, naming it, the grain it touched and the remedies (the DEM step, lubrication),
+    instead of the lattice guard's advice about forces and wall speeds."""
+    motion = ("fix pa a addforce 1 0 0\nfix pb b addforce -1 0 0\nfix move all nve/sphere")
+    (tmp_path / "in.pair").write_text(PAIR.format(y2=8.1, z2=7.9, motion=motion, steps=300))
+    _, proc, _ = run_liggghts(tmp_path / "in.pair", workdir=tmp_path, check=False, timeout=120)
+    line = error_line(proc.stdout)
+    assert line is not None, proc.stdout[-1500:]
+    for w in ("Fix lbm/couple/ladd (id cpl)", "grain 1 at x = (", "above machmax 0.3", "grain 2 (gap",
+              "fix check/timestep/gran", "add pair_style lbm/lubricate"):
+        assert w in line, line
+
+
+def test_grains_driven_through_contact_keep_the_fluid_calm(tmp_path):
+    """The same grains moved into each other at 0.002 (fix move, no DEM forces), from a gap of
+    1.3 dx to an overlap of 0.7 dx: the mapping, the refill and the link sums stay stable at
+    every gap, the fastest fluid (squeezed out of the gap) within 1.5x the grains' speed
+    (measured 1.47x at gap 0.2 dx). The growth seen with grains pressed together comes from
+    their dynamics (a pressed pair is an unstable equilibrium that buckles sideways; an
+    unresolved contact rebounds), not from the lattice at small gaps."""
+    motion = "fix ma a move linear 0.002 0 0\nfix mb b move linear -0.002 0 0"
+    (tmp_path / "in.pair").write_text(PAIR.format(y2=7.7, z2=8.25, motion=motion, steps=500))
+    _, proc, _ = run_liggghts(tmp_path / "in.pair", workdir=tmp_path, timeout=120)
+    _, rows = thermo_rows(proc.stdout)  # step, time, gap, largest fluid speed
+    assert min(r[2] for r in rows) < -0.6
+    fastest = max(r[3] for r in rows)
+    assert 0.002 < fastest < 1.5 * 0.002, fastest

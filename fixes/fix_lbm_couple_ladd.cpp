@@ -72,7 +72,9 @@ void FixLbmCoupleLadd::init() {
   fluid_ = static_cast<FixLbmFluid *>(FluidsBundle::partner_fix(
       modify, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)), fluid_id_, "lbm/fluid", this,
       "the lattice step computes the forces it applies"));
-  fluid_->attach_particles(this);
+  if (!fluid_->attach_particles(this))
+    fail("fix lbm/fluid %s already has fix lbm/couple/ladd %s: couple every grain through one fix (its group "
+         "may hold them all)", fluid_id_, fluid_->particles()->id);
 
   implicit_bits_ = 0;
   for (int i = 0; i < modify->nfix; i++)
@@ -104,11 +106,18 @@ void FixLbmCoupleLadd::check_grains() {
   for (int i = 0; i < modify->nfix; i++)
     if (modify->fix[i]->time_integrate) moving_bits |= modify->fix[i]->groupbit;
   double worst = 1e300, worst_r = 0.0, rmin = 1e300, rmax = 0.0;
+  // geometry: a sphere wider than a periodic box overlaps its own image; one reaching more
+  // than a spacing through a lattice wall covers the wall's nodes
+  int through_wall = 0;
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     const double r = atom->radius[i];
     rmin = std::fmin(rmin, r);
     rmax = std::fmax(rmax, r);
+    for (int d = 0; d < 3; d++)
+      if (!domain->periodicity[d] &&
+          (atom->x[i][d] - r < domain->boxlo[d] - dx || atom->x[i][d] + r > domain->boxhi[d] + dx))
+        through_wall = 1;
     if (!(atom->mask[i] & moving_bits)) continue;
     const double ratio = atom->rmass[i] / ((4.0 / 3.0) * M_PI * r * r * r) / fluid_->rho_ref();
     const double margin = ratio / (limit * dx / r);
@@ -132,6 +141,15 @@ void FixLbmCoupleLadd::check_grains() {
   double rall = 1e300, rbig = 0.0;
   MPI_Allreduce(&rmin, &rall, 1, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(&rmax, &rbig, 1, MPI_DOUBLE, MPI_MAX, world);
+  for (int d = 0; d < 3; d++)
+    if (domain->periodicity[d] && 2.0 * rbig >= domain->prd[d])
+      fail("a grain of radius %g%s is as wide as the periodic box in %c (length %g): it would overlap its own "
+           "image; use a longer box", rbig, when, "xyz"[d], domain->prd[d]);
+  int through_any = 0;
+  MPI_Allreduce(&through_wall, &through_any, 1, MPI_INT, MPI_MAX, world);
+  if (through_any)
+    fail("a grain%s reaches more than one lattice spacing (%g) through a wall of the box (a non-periodic face, "
+         "where the lattice has its wall): keep grains inside, e.g. with fix wall/gran at the face", when, dx);
   if (rall < 1e300) {
     if (rall < 2.0 * dx)
       fail("grain radius %g is %.2f lattice spacings%s: below 2 dx a resolved sphere is not a sphere; "

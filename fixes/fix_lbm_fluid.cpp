@@ -14,6 +14,7 @@
 #include "error.h"
 #include "style_args.h"
 #include "error_shims.h"
+#include "modify.h"
 #include "region.h"
 #include "update.h"
 #include "core/io/vtk_image.h"
@@ -150,6 +151,16 @@ int FixLbmFluid::node_owner_range(int d, int &lo, int &hi) const {
 
 void FixLbmFluid::init() {
   if (domain->triclinic) fail("needs an orthogonal box");
+  // the lattice is laid on the box once: a shrink-wrapped face would move it
+  for (int d = 0; d < 3; d++)
+    for (int side = 0; side < 2; side++)
+      if (domain->boundary[d][side] >= 2)
+        fail("boundary '%c' in %c is shrink-wrapped: the lattice is laid on a fixed box; use f (a wall) or p",
+             domain->boundary[d][side] == 2 ? 's' : 'm', "xyz"[d]);
+  for (int i = 0; i < modify->nfix; i++)
+    if (modify->fix[i] != this && !strcmp(modify->fix[i]->style, "lbm/fluid"))
+      fail("fix %s is a second lbm/fluid: one lattice fills the box (several fluids are components of one "
+           "fix); unfix one of them", modify->fix[i]->id);
   particles_ = nullptr;  // a fix lbm/couple/ladd (re-)attaches in its init(), which comes later
   dt_lb_ = every_ * update->dt / substeps_;
   for (int d = 0; d < 3; d++) {
@@ -204,8 +215,12 @@ void FixLbmFluid::init() {
     for (int d = 0; d < 3; d++) {
       int hi;
       n_[d] = node_owner_range(d, lo_[d], hi);
-      if (n_[d] < 1) fail("a subdomain holds no lattice node in %c (%d nodes over %d processors): use fewer processors or a smaller dx",
-                          "xyz"[d], N_[d], comm->procgrid[d]);
+      // every rank must reach the error together (error->all), not only the empty ones
+      int fewest = 0;
+      MPI_Allreduce(&n_[d], &fewest, 1, MPI_INT, MPI_MIN, world);
+      if (fewest < 1)
+        fail("a subdomain holds no lattice node in %c (%d nodes over %d processors): use fewer processors or a "
+             "smaller dx (processors keyword, or processors * 1 1 style layouts)", "xyz"[d], N_[d], comm->procgrid[d]);
     }
     lat_.resize(n_[0], n_[1], n_[2]);
     build_geometry();

@@ -40,7 +40,13 @@ class FixLbmFluid : public Fix {
 
   // for fix lbm/couple/ladd: units and this rank's block
   const fluids::lb::Lattice &lattice() const { return lat_; }
-  void attach_particles(class FixLbmCoupleLadd *c) { particles_ = c; }
+  // one coupling per lattice (its group may hold every grain); false if another is attached
+  bool attach_particles(class FixLbmCoupleLadd *c) {
+    if (particles_ && particles_ != c) return false;
+    particles_ = c;
+    return true;
+  }
+  const class FixLbmCoupleLadd *particles() const { return particles_; }
   double dx() const { return dx_; }
   double dt_lb() const { return dt_lb_; }
   double rho_ref() const { return rho_ref_; }

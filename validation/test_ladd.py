@@ -125,24 +125,6 @@ run 2
 LB = "fix lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt"
 
 
-@pytest.mark.parametrize("what,d,fixes,words", [
-    ("radius below 2 dx", 3.0, LB + "\nfix cpl all lbm/couple/ladd lb", ["Fix lbm/couple/ladd (id cpl)", "1.50 lattice spacings"]),
-    ("coupling before the fluid", 8.0, "fix cpl all lbm/couple/ladd lb\n" + LB, ["Fix lbm/couple/ladd (id cpl)", "after fix lbm/fluid"]),
-    ("not a lattice fix", 8.0, LB + "\nfix g all gravity 1 vector 0 0 -1\nfix cpl all lbm/couple/ladd g",
-     ["Fix lbm/couple/ladd (id cpl)", "'g'", "not lbm/fluid"]),
-    ("unknown keyword", 8.0, LB + "\nfix cpl all lbm/couple/ladd lb sticky", ["Fix lbm/couple/ladd (id cpl)", "'sticky'"]),
-    ("implicit value", 8.0, LB + "\nfix cpl all lbm/couple/ladd lb implicit maybe",
-     ["Fix lbm/couple/ladd (id cpl)", "implicit", "'maybe'"]),
-    ("implicit with a force after the lattice", 8.0,
-     LB + "\nfix g all gravity 1 vector 0 0 -1\nfix cpl all lbm/couple/ladd lb implicit yes",
-     ["Fix lbm/couple/ladd (id cpl)", "fix g (gravity)", "before fix lbm/fluid"]),
-])
-def test_bad_input(tmp_path, what, d, fixes, words):
-    line = error_of(tmp_path, BAD.format(d=d, fixes=fixes))
-    for w in words:
-        assert w in line, f"{what}: '{w}' missing from {line}"
-
-
 def test_small_radius_warns_with_expected_error(tmp_path):
     (tmp_path / "in.warn").write_text(BAD.format(d=6.0, fixes=LB + "\nfix cpl all lbm/couple/ladd lb"))
     _, proc, _ = run_liggghts(tmp_path / "in.warn", workdir=tmp_path)
@@ -295,13 +277,6 @@ def test_squeeze_force_against_exact_two_sphere_solution():
 def test_squeeze_force_at_radius_8():
     res = ladd.lubrication(R=8, L=64)
     assert res["passed"], res
-
-
-def test_lubrication_bad_input(tmp_path):
-    _, proc, _ = run_liggghts(SCRIPTS / "lb_ladd/in.lubrication", {"lubargs": "hmin 0.9"}, workdir=tmp_path,
-                              check=False)
-    line = error_line(proc.stdout)
-    assert line is not None and "Pair lbm/lubricate" in line and "hmin 0.9" in line, proc.stdout[-1500:]
 
 
 def test_unfix_and_clear_leave_no_dangling_coupling(tmp_path):

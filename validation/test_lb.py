@@ -1,4 +1,4 @@
-"""fix lbm/fluid: validation cases, decomposition independence, restart, bad input."""
+"""fix lbm/fluid: validation cases, decomposition independence, restart (bad input: test_lb_errors.py)."""
 import numpy as np
 import pytest
 
@@ -65,48 +65,6 @@ def test_restart_continues_bitwise(tmp_path):
     a, b = lb.last_pvti(tmp_path, "full"), lb.last_pvti(tmp_path, "cont")
     for name in ("density", "velocity"):
         assert np.array_equal(a[name], b[name]), name
-
-
-BAD = """
-units        lj
-atom_style   atomic
-atom_modify  sort 0 0
-boundary     p p f
-region       box block 0 10 0 10 0 10 units box
-create_box   1 box
-mass         1 1.0
-timestep     {dt}
-fix          lb all lbm/fluid {args}
-run          10
-"""
-
-BAD_CASES = [
-    ("dx does not divide the box", dict(args="dx 3 nu 0.1 rho 1"), ["Fix lbm/fluid (id lb)", "dx must divide", "in x"]),
-    ("missing nu", dict(args="dx 1 rho 1"), ["Fix lbm/fluid (id lb)", "'nu' is required"]),
-    ("negative dx", dict(args="dx -1 nu 0.1 rho 1"), ["Fix lbm/fluid (id lb)", "'dx'", "-1"]),
-    ("unknown collision", dict(args="dx 1 nu 0.1 rho 1 collision mrt2"), ["Fix lbm/fluid (id lb)", "'mrt2'"]),
-    ("tau near 1/2", dict(args="dx 1 nu 0.001 rho 1"), ["Fix lbm/fluid (id lb)", "tau = 0.503", "bgk", "trt"]),
-    ("Mach too high", dict(args="dx 1 nu 0.1 rho 1 wall_velocity zhi 0.9 0 0", dt="1.0"),
-     ["Fix lbm/fluid (id lb)", "Mach number", "machmax"]),
-    ("normal wall velocity", dict(args="dx 1 nu 0.1 rho 1 wall_velocity zhi 0 0 0.1"),
-     ["Fix lbm/fluid (id lb)", "tangential", "0.1"]),
-    ("wall on a periodic face", dict(args="dx 1 nu 0.1 rho 1 wall_velocity xlo 0 0.1 0"),
-     ["Fix lbm/fluid (id lb)", "periodic in x"]),
-    ("unknown region", dict(args="dx 1 nu 0.1 rho 1 solid nowhere"), ["Fix lbm/fluid (id lb)", "'nowhere'"]),
-    ("unknown keyword", dict(args="dx 1 nu 0.1 rho 1 colour red"), ["Fix lbm/fluid (id lb)", "'colour'"]),
-]
-
-
-@pytest.mark.parametrize("what,changes,words", BAD_CASES, ids=[c[0] for c in BAD_CASES])
-def test_lb_bad_input(tmp_path, what, changes, words):
-    values = dict(dt="1.0")
-    values.update(changes)
-    (tmp_path / "in.bad").write_text(BAD.format(**values))
-    _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, check=False, timeout=120)
-    line = error_line(proc.stdout + proc.stderr)
-    assert line is not None, (proc.stdout + proc.stderr)[-1500:]
-    for w in words:
-        assert w in line, f"{what}: '{w}' missing from: {line}"
 
 
 def test_init_region_and_vtk_output(tmp_path):

@@ -274,6 +274,17 @@ void FixLbmCoupleLadd::grain_mach_error(double speed, int fastest) {
        fluid_->mach_max(), fluid_id_, near);
 }
 
+void FixLbmCoupleLadd::node_velocity(std::size_t s, int i, int j, int k, double u[3]) const {
+  const int p = ladd_.owner(s);
+  u[0] = u[1] = u[2] = 0.0;
+  if (p < 0 || p >= static_cast<int>(parts_.size())) return;
+  const lb::LbParticle &P = parts_[p];
+  const double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
+  u[0] = P.v[0] + P.omega[1] * r[2] - P.omega[2] * r[1];
+  u[1] = P.v[1] + P.omega[2] * r[0] - P.omega[0] * r[2];
+  u[2] = P.v[2] + P.omega[0] * r[1] - P.omega[1] * r[0];
+}
+
 // (un)covering momentum counts towards this step's exchange
 void FixLbmCoupleLadd::refill_nodes(lb::Lattice &lat) { ladd_.exchange(lat, parts_, ex_); }
 

@@ -50,6 +50,9 @@ class FixLbmCoupleLadd : public Fix {
   void refill_nodes(fluids::lb::Lattice &lat);
   void bounce(fluids::lb::Lattice &lat);
   void finish_lb_steps(int nsub);
+  // lattice velocity of the grain covering storage node s (local node i, j, k) in the last
+  // mapping, for output; zero if none
+  void node_velocity(std::size_t s, int i, int j, int k, double u[3]) const;
   // the covering the lattice's restart keeps (src/core/lb/ladd.h)
   long covering_id(std::size_t s) const { return ladd_.covering_id(s); }
   void restore_covering(fluids::lb::Lattice &lat, const std::vector<double> &ids) { ladd_.restore_covering(lat, ids); }

@@ -470,18 +470,25 @@ double FixLbmFluid::compute_vector(int n) {
 
 void FixLbmFluid::write_vtk() {
   namespace io = fluids::io;
-  io::VtkField rho{"density", 1, {}}, vel{"velocity", 3, {}};
+  // Solid nodes carry the reference density (so that they do not stretch a colour map of
+  // the fluid's) and the velocity of what fills them (a grain's rigid motion at the node,
+  // zero in walls and obstacles); the field "solid" tells them apart: 0 fluid, 1 wall or
+  // obstacle, 2 grain.
+  io::VtkField rho{"density", 1, {}}, vel{"velocity", 3, {}}, solid{"solid", 1, {}};
   rho.values.reserve(lat_.owned());
   vel.values.reserve(3 * lat_.owned());
+  solid.values.reserve(lat_.owned());
   const double vel_unit = dx_ / dt_lb_;
   for (int k = 0; k < n_[2]; k++)
     for (int j = 0; j < n_[1]; j++)
       for (int i = 0; i < n_[0]; i++) {
         const std::size_t s = lat_.index(i, j, k);
-        double r = 0.0, u[3] = {0, 0, 0};
+        double r = 1.0, u[3] = {0, 0, 0};
         if (!lat_.solid[s]) lb::node_moments(lat_, s, params_, r, u);
+        else if (lat_.solid[s] == lb::LaddCoupling::kParticle && particles_) particles_->node_velocity(s, i, j, k, u);
         rho.values.push_back(r * rho_ref_);
         for (int d = 0; d < 3; d++) vel.values.push_back(u[d] * vel_unit);
+        solid.values.push_back(lat_.solid[s]);
       }
   io::VtkExtent mine;
   for (int d = 0; d < 3; d++) {
@@ -490,7 +497,7 @@ void FixLbmFluid::write_vtk() {
   }
   char name[512];
   snprintf(name, sizeof(name), "%s_" BIGINT_FORMAT "_p%d.vti", vtk_prefix_.c_str(), update->ntimestep, comm->me);
-  if (!io::write_vti(name, mine, domain->boxlo, dx_, {rho, vel})) {
+  if (!io::write_vti(name, mine, domain->boxlo, dx_, {rho, vel, solid})) {
     char msg[600];
     snprintf(msg, sizeof(msg), "Fix lbm/fluid (id %s): cannot write VTK file %s", id, name);
     FluidsBundle::error_one(lmp, FLERR, msg);
@@ -515,7 +522,7 @@ void FixLbmFluid::write_vtk() {
     }
     io::VtkExtent whole{{0, 0, 0}, {N_[0], N_[1], N_[2]}};
     snprintf(name, sizeof(name), "%s_" BIGINT_FORMAT ".pvti", vtk_prefix_.c_str(), update->ntimestep);
-    io::write_pvti(name, whole, domain->boxlo, dx_, pieces, files, {rho, vel});
+    io::write_pvti(name, whole, domain->boxlo, dx_, pieces, files, {rho, vel, solid});
   }
 }
 

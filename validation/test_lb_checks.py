@@ -136,3 +136,34 @@ def test_grains_driven_through_contact_keep_the_fluid_calm(tmp_path):
     assert min(r[2] for r in rows) < -0.6
     fastest = max(r[3] for r in rows)
     assert 0.002 < fastest < 1.5 * 0.002, fastest
+
+
+def test_vtk_inside_grains_holds_the_grain_velocity_and_a_solid_flag(tmp_path):
+    """The lattice's VTK writes, at nodes inside a grain, the grain's rigid velocity there, the
+    reference density (not 0, which stretched the colour range) and solid = 2; fluid nodes
+    solid = 0. Six beads of in.settling_si after 1000 steps (VTK and dump at the same step)."""
+    import numpy as np
+    import lb
+    from common import SCRIPTS
+    dump = ('write_dump all custom grains.dump id x y z vx vy vz omegax omegay omegaz modify sort id format "%d'
+            + " %.17g" * 9 + '"\n')
+    text = (SCRIPTS / "lb_ladd/in.settling_si").read_text() + dump
+    (tmp_path / "in.si").write_text(text)
+    run_liggghts(tmp_path / "in.si", {"nsteps": 1000, "out": "post/si"}, workdir=tmp_path, timeout=120)
+    f = lb.last_pvti(tmp_path / "post", "si")
+    g = np.loadtxt(tmp_path / "grains.dump", skiprows=9)
+    solid, rho, u = f["solid"], f["density"], f["velocity"]
+    assert set(np.unique(solid)) == {0.0, 2.0}
+    # fluid within 2% of rho_ref (measured -1.2% .. +0.5%: the beads' start sends pressure waves)
+    assert np.all(rho[solid == 2] == 1000.0) and np.abs(rho[solid == 0] / 1000.0 - 1).max() < 0.02
+    dx = 1e-4
+    z, y, x = np.meshgrid(*[(np.arange(n) + 0.5) * dx for n in solid.shape], indexing="ij")
+    for row in g:
+        c, v, w = row[1:4], row[4:7], row[7:10]
+        dxv = np.stack([x - c[0], y - c[1], z - c[2]], axis=-1)
+        dxv[..., :2] -= 1.6e-3 * np.round(dxv[..., :2] / 1.6e-3)  # periodic in x and y
+        inside = (np.sum(dxv ** 2, axis=-1) < (3e-4 - 0.5 * dx) ** 2) & (solid == 2)
+        rigid = v + np.cross(w, dxv[inside])
+        # the lattice maps the grains at the step's forces, the dump after the last half
+        # kick: they differ by F dt / 2m, 1e-5 of the speed here; 1% of the bead's speed
+        assert np.abs(u[inside] - rigid).max() < 1e-2 * np.linalg.norm(v), row[0]

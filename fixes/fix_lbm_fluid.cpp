@@ -317,6 +317,22 @@ void FixLbmFluid::setup(int) {
   // which would take the stale inside of every grain for fluid).
   if (particles_ && !restart_covering_.empty()) particles_->restore_covering(lat_, restart_covering_);
   restart_covering_.clear();
+  if (comm->me == 0) {
+    // what the keywords became on the lattice, so that a user sees tau and the speed
+    // bound without the docs (docs/choosing_parameters.md)
+    const double c_lattice = dx_ / dt_lb_;
+    char msg[700];
+    snprintf(msg, sizeof(msg),
+             "Fix lbm/fluid (id %s): %d x %d x %d nodes of dx %g, dt_LB %g (every %d, substeps %d), tau %.6g (%s), "
+             "lattice viscosity %.4g, body force %.3g %.3g %.3g (lattice units); one lattice speed dx/dt_LB = %g, "
+             "sound speed %g, machmax %g stops fluid or grain speeds above %g\n",
+             id, N_[0], N_[1], N_[2], dx_, dt_lb_, every_, substeps_, tau_,
+             kind_ == lb::CollisionKind::Bgk ? "bgk" : (kind_ == lb::CollisionKind::Trt ? "trt" : "regularized"),
+             (tau_ - 0.5) / 3.0, params_.accel[0], params_.accel[1], params_.accel[2], c_lattice,
+             c_lattice * std::sqrt(lb::kCs2), mach_max_, mach_max_ * c_lattice * std::sqrt(lb::kCs2));
+    if (screen) fputs(msg, screen);
+    if (logfile) fputs(msg, logfile);
+  }
   if (!particles_) {
     for (std::size_t s = 0; s < lat_.size(); s++) {
       if (lat_.solid[s] != lb::LaddCoupling::kParticle) continue;

@@ -3,7 +3,9 @@ the run meet the same checks as grains present at setup (fix lbm/couple/ladd wat
 count), and what goes wrong during a run is reported at its cause."""
 import pytest
 
-from common import error_line, run_liggghts, thermo_rows
+from common import SCRIPTS, error_line, run_liggghts, thermo_rows
+
+SCRIPTS_SI = SCRIPTS / "lb_ladd/in.settling_si"
 
 INSERTED = """
 units        lj
@@ -144,7 +146,7 @@ def test_vtk_inside_grains_holds_the_grain_velocity_and_a_solid_flag(tmp_path):
     solid = 0. Six beads of in.settling_si after 1000 steps (VTK and dump at the same step)."""
     import numpy as np
     import lb
-    from common import SCRIPTS
+
     dump = ('write_dump all custom grains.dump id x y z vx vy vz omegax omegay omegaz modify sort id format "%d'
             + " %.17g" * 9 + '"\n')
     text = (SCRIPTS / "lb_ladd/in.settling_si").read_text() + dump
@@ -167,3 +169,13 @@ def test_vtk_inside_grains_holds_the_grain_velocity_and_a_solid_flag(tmp_path):
         # the lattice maps the grains at the step's forces, the dump after the last half
         # kick: they differ by F dt / 2m, 1e-5 of the speed here; 1% of the bead's speed
         assert np.abs(u[inside] - rigid).max() < 1e-2 * np.linalg.norm(v), row[0]
+
+
+def test_setup_prints_the_derived_lattice_numbers(tmp_path):
+    """in.settling_si: dx 1e-4 m, dt_LB 10 x 1e-5 s, nu 1e-5: tau = 1/2 + 3 nu dt/dx^2 = 0.8, one
+    lattice speed 1 m/s, sound speed 1/sqrt(3), machmax 0.3 of it = 0.173 m/s."""
+    _, proc, _ = run_liggghts(SCRIPTS_SI, {"nsteps": 10, "out": "post/s"}, workdir=tmp_path, timeout=120)
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("Fix lbm/fluid (id lb): 16 x 16 x 24 nodes"))
+    for w in ("dt_LB 0.0001 (every 10, substeps 1)", "tau 0.8 (trt)", "lattice viscosity 0.1",
+              "one lattice speed dx/dt_LB = 1,", "sound speed 0.57735", "speeds above 0.173205"):
+        assert w in line, line

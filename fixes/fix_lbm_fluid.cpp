@@ -48,7 +48,7 @@ FixLbmFluid::~FixLbmFluid() {}
 // fix ID group lbm/fluid dx DX nu NU rho RHO [every N] [collision bgk|trt|regularized]
 //   [magic L] [force ax ay az] [wall_velocity FACE ux uy uz] [solid REGION]
 //   [init region REGION rho R vel ux uy uz] [init taylor-green U] [vtk N PREFIX]
-//   [machmax M] [guard N]
+//   [machmax M] [guard N] [progress S|no]
 void FixLbmFluid::parse(int narg, char **arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
   auto number = [&](int iarg, const char *key) { return args.number(iarg, key); };
@@ -120,6 +120,12 @@ void FixLbmFluid::parse(int narg, char **arg) {
     }
     else if (!strcmp(key, "machmax")) { mach_max_ = positive(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "guard")) { guard_every_ = whole(iarg + 1, key); iarg += 2; }
+    else if (!strcmp(key, "progress")) {
+      // wall seconds between progress lines, or no
+      if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "no")) progress_.set_interval(0.0);
+      else progress_.set_interval(positive(iarg + 1, key));
+      iarg += 2;
+    }
     else fail("unknown keyword '%s'", key);
   }
   if (dx_ < 0) fail("keyword 'dx' is required (lattice spacing)");
@@ -317,6 +323,7 @@ void FixLbmFluid::setup(int) {
   // which would take the stale inside of every grain for fluid).
   if (particles_ && !restart_covering_.empty()) particles_->restore_covering(lat_, restart_covering_);
   restart_covering_.clear();
+  progress_.start(lmp);
   if (comm->me == 0) {
     // what the keywords became on the lattice, so that a user sees tau and the speed
     // bound without the docs (docs/choosing_parameters.md)
@@ -376,6 +383,7 @@ void FixLbmFluid::post_force(int) {
       if (lb_steps_ % guard_every_ == 0) guard(false);
     }
     if (particles_) particles_->finish_lb_steps(substeps_);
+    progress_.tick(lmp, FluidsBundle::fix_prefix(style, id));
   }
   if (vtk_every_ && step % vtk_every_ == 0) write_vtk();
 }

@@ -19,6 +19,7 @@ FixStyle(lbm/fluid,FixLbmFluid)
 #include "core/lb/halo.h"
 #include "core/lb/lattice.h"
 #include "core/lb/stream_collide.h"
+#include "progress.h"
 
 namespace LAMMPS_NS {
 
@@ -93,6 +94,7 @@ class FixLbmFluid : public Fix {
   std::string vtk_prefix_;
   double mach_max_ = 0.3;
   int guard_every_ = 100;
+  FluidsBundle::ProgressLine progress_;  // `progress S`: a line every S wall seconds
 
   // derived
   double dt_lb_ = 0.0, tau_ = 1.0;

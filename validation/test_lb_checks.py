@@ -179,3 +179,25 @@ def test_setup_prints_the_derived_lattice_numbers(tmp_path):
     for w in ("dt_LB 0.0001 (every 10, substeps 1)", "tau 0.8 (trt)", "lattice viscosity 0.1",
               "one lattice speed dx/dt_LB = 1,", "sound speed 0.57735", "speeds above 0.173205"):
         assert w in line, line
+
+
+def test_progress_line_reports_time_rate_and_time_left(tmp_path):
+    """`progress S` prints, every S wall seconds, the step, the simulated time, the simulated
+    time per wall second and the wall time left in the run; `progress no` prints none."""
+    import re
+    text = SCRIPTS_SI.read_text()
+    for interval, expect in (("0.02", True), ("no", False)):
+        (tmp_path / "in.p").write_text(text.replace("collision trt vtk", f"collision trt progress {interval} vtk"))
+        _, proc, _ = run_liggghts(tmp_path / "in.p", {"nsteps": 20000, "out": "post/p"}, workdir=tmp_path, timeout=300)
+        lines = [l for l in proc.stdout.splitlines() if l.startswith("Fix lbm/fluid (id lb): step ")]
+        if not expect:
+            assert not lines
+            continue
+        assert lines, proc.stdout[-1500:]
+        m = re.match(r".*step (\d+) of 20000 \((\d+)%\), simulated time ([-0-9.e]+), ([-0-9.e+]+) simulated per wall "
+                     r"second, about (\d+) s left in this run", lines[-1])
+        assert m, lines[-1]
+        step, pct, t = int(m.group(1)), int(m.group(2)), float(m.group(3))
+        assert 0 < step <= 20000 and pct == round(100 * step / 20000)
+        assert abs(t - step * 1e-5) < 1e-12  # the DEM step is 10 us
+        assert float(m.group(4)) > 0

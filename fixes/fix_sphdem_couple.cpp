@@ -11,6 +11,7 @@
 #include "comm.h"
 #include "error.h"
 #include "style_args.h"
+#include "fix_insert_pack.h"
 #include "fix_sphdem_fluid.h"
 #include "partner_fix.h"
 #include "group.h"
@@ -19,6 +20,7 @@
 #include "modify.h"
 #include "neighbor.h"
 #include "pair_sphdem.h"
+#include "region.h"
 #include "update.h"
 #include "core/sph/kernels.h"
 #include "core/sph/timestep.h"
@@ -115,7 +117,7 @@ FixSphdemCouple::~FixSphdemCouple() {
   memory->destroy(grain_state_);
 }
 
-int FixSphdemCouple::setmask() { return PRE_FORCE | POST_FORCE; }
+int FixSphdemCouple::setmask() { return PRE_FORCE | POST_FORCE | END_OF_STEP; }
 
 void FixSphdemCouple::init() {
   fluid_ = static_cast<FixSphdemFluid *>(FluidsBundle::partner_fix(
@@ -124,13 +126,25 @@ void FixSphdemCouple::init() {
   fluid_->attach_coupling(this);
   candidates_built_ = -1;  // a new run's setup re-orders atoms, possibly at the same step
 
-  // A grain group that contains fluid atoms is a script error (it would drag itself).
-  int overlap = 0, any = 0;
-  for (int i = 0; i < atom->nlocal; i++)
-    if ((atom->mask[i] & groupbit) && (atom->mask[i] & fluid_->groupbit)) overlap = 1;
-  MPI_Allreduce(&overlap, &any, 1, MPI_INT, MPI_MAX, world);
-  if (any) fail("group '%s' shares atoms with the fluid group '%s' of fix %s: grains and fluid must be distinct",
-                group->names[igroup], group->names[fluid_->igroup], fluid_id_);
+  // One coupling per fluid: the fluid fix holds one coupling (its porosity, its grains'
+  // weight), and a second fix on the same grains would add every grain's drag twice.
+  for (int i = 0; i < modify->nfix && modify->fix[i] != this; i++) {  // the later fix reports
+    Fix *other = modify->fix[i];
+    if (strcmp(other->style, style)) continue;
+    if (!strcmp(static_cast<FixSphdemCouple *>(other)->fluid_id_, fluid_id_))
+      fail("fix sphdem/couple %s (group '%s') couples fix sphdem/fluid %s already: one coupling fix per fluid "
+           "(two would add the drag twice and overwrite each other's porosity); put all the grains in one group "
+           "and unfix one of them",
+           other->id, group->names[other->igroup], fluid_id_);
+  }
+  // The fluid on group 'all' holds every grain too, the inserted ones included (LIGGGHTS
+  // puts every new atom in 'all'): they would get SPH state, a smoothing length from their
+  // mass and the fluid's density, and the run would stop later on a misleading
+  // "smoothing length exceeds hmax".
+  if (fluid_->igroup == 0)
+    fail("the fluid fix %s is on group 'all', which holds the grains of group '%s' too (and every grain "
+         "inserted later): give fix sphdem/fluid a group of the fluid atoms only (e.g. 'group fluid type ...')",
+         fluid_id_, group->names[igroup]);
 
   // Default coupling width: the fluid's largest initial smoothing length, found at the first
   // run with fluid and kept (a later run, or a restart, must not move the porosity field).
@@ -142,30 +156,107 @@ void FixSphdemCouple::init() {
     MPI_Allreduce(&hloc, &hall, 1, MPI_DOUBLE, MPI_MAX, world);
     hc_ = hall;
   }
-  if (resolution_check_) {
-    double dloc = 0.0, dall = 0.0;
-    for (int i = 0; i < atom->nlocal; i++)
-      if (atom->mask[i] & groupbit) dloc = std::fmax(dloc, 2.0 * atom->radius[i]);
-    MPI_Allreduce(&dloc, &dall, 1, MPI_DOUBLE, MPI_MAX, world);
-    if (dall > 0.0 && hc_ < 2.0 * dall * (1.0 - 1e-9))
-      fail("coupling width hc = %g is below 2 d = %g (largest grain diameter): the porosity field is not "
-           "smooth and the drag is wrong by ~(d/h)^3 (Robinson et al. 2014 need h >= 2d); raise hc or the fluid's h, "
-           "or add 'resolution_check no' to accept the error",
-           hc_, 2.0 * dall);
-  }
+  check_grains(true);
+
+  inserters_.clear();
+  inserted_.clear();
+  inserter_warned_.clear();
+  for (int i = 0; i < modify->nfix; i++)
+    if (!strncmp(modify->fix[i]->style, "insert/", 7)) {
+      inserters_.push_back(modify->fix[i]);
+      inserted_.push_back(modify->fix[i]->compute_vector(0));
+      inserter_warned_.push_back(0);
+    }
+}
+
+// Over every grain present: the largest diameter against hc (the error and the once-only
+// two-way warning) and no grain in the fluid group. At init (the grains of the script so
+// far) and during a run when grains may have arrived: the error then names the step.
+void FixSphdemCouple::check_grains(bool at_init) {
+  grains_checked_natoms_ = atom->natoms;
+  double loc[2] = {0.0, 0.0}, all[2];  // largest grain diameter, grains in the fluid group
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) {
+      loc[0] = std::fmax(loc[0], 2.0 * atom->radius[i]);
+      if (atom->mask[i] & fluid_->groupbit) loc[1] = 1.0;
+    }
+  MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_MAX, world);
+  const double dmax = all[0];
+  char when[128] = "";
+  if (!at_init)
+    snprintf(when, sizeof(when), " at step " BIGINT_FORMAT " (grains that arrived during the run)",
+             update->ntimestep);
+  // A grain group that contains fluid atoms is a script error (it would drag itself).
+  if (all[1] > 0.0)
+    fail("group '%s' shares atoms with the fluid group '%s' of fix %s%s: grains and fluid must be distinct",
+         group->names[igroup], group->names[fluid_->igroup], fluid_id_, when);
+  if (resolution_check_ && dmax > 0.0 && hc_ < 2.0 * dmax * (1.0 - 1e-9))
+    fail("coupling width hc = %g is below 2 d = %g (largest grain diameter, d = %g)%s: the porosity field is not "
+         "smooth and the drag is wrong by ~(d/h)^3 (Robinson et al. 2014 need h >= 2d); raise hc or the fluid's h, "
+         "or add 'resolution_check no' to accept the error",
+         hc_, 2.0 * dmax, dmax, when);
   // Two-way: the reaction, spread over the coupling kernel, drags the fluid at the grain
   // along; measured ~3% (3 d/h_c)^3 of the slip for a settling grain (docs/validation.md).
-  double dloc = 0.0, dmax = 0.0;
-  for (int i = 0; i < atom->nlocal; i++)
-    if (atom->mask[i] & groupbit) dloc = std::fmax(dloc, 2.0 * atom->radius[i]);
-  MPI_Allreduce(&dloc, &dmax, 1, MPI_DOUBLE, MPI_MAX, world);
-  if (two_way_ && dmax > 0.0 && hc_ < 5.0 * dmax && comm->me == 0 && !warned_dilute_) {
-    warned_dilute_ = true;  // once per fix, not at every run
-    char msg[512];
+  if (two_way_ && dmax > 0.0 && hc_ < 5.0 * dmax && !warned_dilute_) {
+    warned_dilute_ = true;  // once per fix, not at every run nor at every insertion
+    if (comm->me == 0) {
+      char msg[640];
+      snprintf(msg, sizeof(msg),
+               "Fix sphdem/couple (id %s): two-way coupling with hc = %g < 5 d = %g (d = %g)%s: an isolated grain "
+               "drags the fluid it feels along, slip low by about %.1f%%; use hc >= 5 d for dilute grains",
+               id, hc_, 5.0 * dmax, dmax, when, 3.0 * std::pow(3.0 * dmax / hc_, 3));
+      error->warning(FLERR, msg);
+    }
+  }
+}
+
+// Grains arrive by insertion (fix insert/*, which raise atom->natoms) between two checks:
+// check them on that step. The guard steps check too (a group changed otherwise), each a
+// single pass over the local atoms.
+void FixSphdemCouple::end_of_step() {
+  if (atom->natoms != grains_checked_natoms_ || update->ntimestep % fluid_->guard_every() == 0)
+    check_grains(false);
+  if (!inserters_.empty()) check_insertions();
+}
+
+namespace {
+// fix insert/pack's (and insert/rate/region's) insertion region is protected; a derived
+// class may name it, and the pointer-to-member it names reads it on any FixInsertPack.
+struct InsertPackRegion : FixInsertPack {
+  static Region *of(FixInsertPack *f) { return f->*(&InsertPackRegion::ins_region); }
+};
+}  // namespace
+
+// An insertion fix that tried at this step and inserted nothing: LIGGGHTS counts every
+// atom in the insertion volume, fluid atoms too, against its target (volumefraction_region,
+// particles_in_region) and in its overlap check, so a region filled with liquid takes no
+// grain and LIGGGHTS says nothing. Warn once per fix and run, with the fluid atoms found
+// in the region (insert/pack, insert/rate/region) or in the box (insert/stream).
+void FixSphdemCouple::check_insertions() {
+  for (size_t k = 0; k < inserters_.size(); k++) {
+    auto *ins = static_cast<FixInsert *>(inserters_[k]);
+    if (!ins->has_inserted()) continue;
+    const double now = ins->compute_vector(0), before = inserted_[k];
+    inserted_[k] = now;
+    if (now > before || inserter_warned_[k]) continue;
+    Region *region = nullptr;
+    if (!strcmp(ins->style, "insert/pack") || !strcmp(ins->style, "insert/rate/region"))
+      region = InsertPackRegion::of(static_cast<FixInsertPack *>(ins));
+    bigint loc = 0, in_region = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & fluid_->groupbit) && (!region || region->match(atom->x[i][0], atom->x[i][1], atom->x[i][2])))
+        loc++;
+    MPI_Allreduce(&loc, &in_region, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    if (in_region == 0) continue;
+    inserter_warned_[k] = 1;
+    if (comm->me != 0) continue;
+    char msg[900];
     snprintf(msg, sizeof(msg),
-             "Fix sphdem/couple (id %s): two-way coupling with hc = %g < 5 d = %g: an isolated grain drags the "
-             "fluid it feels along, slip low by about %.1f%%; use hc >= 5 d for dilute grains",
-             id, hc_, 5.0 * dmax, 3.0 * std::pow(3.0 * dmax / hc_, 3));
+             "Fix sphdem/couple (id %s): fix %s %s inserted no grain at step " BIGINT_FORMAT " while %s holds "
+             BIGINT_FORMAT " fluid atoms of fix %s: LIGGGHTS counts fluid atoms as particles in its insertion target "
+             "and its overlap check, so a region full of liquid takes no grain; insert into a region free of fluid "
+             "(above the liquid), or insert the grains before the fluid is created",
+             id, ins->id, ins->style, update->ntimestep, region ? "its region" : "the box", in_region, fluid_id_);
     error->warning(FLERR, msg);
   }
 }

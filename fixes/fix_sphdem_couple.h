@@ -32,6 +32,7 @@ class FixSphdemCouple : public Fix {
   void setup_pre_force(int);
   void pre_force(int);
   void post_force(int);
+  void end_of_step();
   double compute_vector(int);
   double extend_cut_ghost();
   void grow_arrays(int);
@@ -143,6 +144,20 @@ class FixSphdemCouple : public Fix {
   double max_fluid_speed_ = 0.0, min_eps_ = 1.0;
   double drag_rate_max_ = 0.0;  // largest beta (1/m_p + (1-eps)/(eps rho_f V_p)) of the last step
   bool warned_dilute_ = false;
+
+  // Checks that follow the grains: the grains' size against hc (and that none is in the
+  // fluid group), at init over the grains present and again during a run whenever the atom
+  // count changed (an insertion) and at the fluid's guard steps, so a grain inserted later
+  // is held to the same limits on the step it arrives.
+  void check_grains(bool at_init);
+  bigint grains_checked_natoms_ = -1;  // atom->natoms at the last check
+  // LIGGGHTS insertion fixes (insert/pack, insert/rate/region, insert/stream) and the
+  // count each had inserted at the last step: one that tries and inserts no grain while
+  // the liquid fills its region is told why (LIGGGHTS counts fluid atoms as particles)
+  void check_insertions();
+  std::vector<Fix *> inserters_;
+  std::vector<double> inserted_;
+  std::vector<char> inserter_warned_;
 };
 
 }  // namespace LAMMPS_NS

@@ -282,6 +282,41 @@ void FixSphdemFluid::setup(int) {
   // the run's timers start here (setup's own force evaluation excluded)
   sph_seconds_ = coupling_seconds_ = 0.0;
   run_start_step_ = update->ntimestep;
+  guard_count_ = count_group();
+  fluid_atoms_noted_ = 0;
+  lost_in_run_ = first_lost_ = 0;
+  first_lost_step_ = -1;
+}
+
+bigint FixSphdemFluid::count_group() {
+  bigint local = 0, all = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & groupbit) local++;
+  MPI_Allreduce(&local, &all, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+  return all;
+}
+
+// At each guard step: atoms of the group that are gone without an outlet's word were lost
+// (LIGGGHTS deletes atoms that leave through a fixed boundary). Warned once per run, at
+// the first loss; the run's total is printed at its end.
+void FixSphdemFluid::check_lost_atoms() {
+  const bigint now = count_group(), expected = guard_count_ + fluid_atoms_noted_;
+  guard_count_ = now;
+  fluid_atoms_noted_ = 0;
+  if (now >= expected) return;  // (more: atoms added by other fixes)
+  const bigint lost = expected - now;
+  lost_in_run_ += lost;
+  if (first_lost_step_ >= 0) return;
+  first_lost_step_ = update->ntimestep;
+  first_lost_ = lost;
+  if (comm->me != 0) return;
+  char msg[512];
+  snprintf(msg, sizeof(msg),
+           "Fix sphdem/fluid (id %s): lost " BIGINT_FORMAT " fluid atoms of group '%s' by step " BIGINT_FORMAT
+           " (they left the box through a fixed boundary; 'thermo_modify lost ignore' hides it from LIGGGHTS): "
+           "close the box, use periodic sides, or remove the liquid with fix sphdem/outlet",
+           id, lost, group->names[igroup], update->ntimestep);
+  error->warning(FLERR, msg);
 }
 
 // The run's cost split: the SPH sums and the grain coupling, on the slowest rank; the
@@ -304,6 +339,14 @@ void FixSphdemFluid::post_run() {
       if (logfile) fputs(msg, logfile);
     }
   }
+  if (guard_count_ >= 0) check_lost_atoms();  // losses since the last guard step
+  if (lost_in_run_ > first_lost_ && comm->me == 0) {  // more than the warning said
+    char msg[320];
+    snprintf(msg, sizeof(msg), "Fix sphdem/fluid (id %s): lost " BIGINT_FORMAT " fluid atoms in this run (the first by step "
+             BIGINT_FORMAT ")", id, lost_in_run_, first_lost_step_);
+    error->warning(FLERR, msg);
+  }
+  guard_count_ = -1;
   sph_seconds_ = coupling_seconds_ = 0.0;
   dt_smallest_ = 1e300;
 }
@@ -364,6 +407,18 @@ void FixSphdemFluid::apply_hydrostatic() {
   // suspended: the grains' buoyant weight per area above each bin's bottom
   const double zlo = domain->boxlo[2], bin = 0.1 * cutoff();
   const std::vector<double> overburden = hydro_suspended_ ? suspended_overburden(zlo, bin) : std::vector<double>();
+  // a free surface below every liquid atom leaves the whole column at zero depth: no
+  // pressure holds it up, and it falls onto the floor (a sign or unit slip in ZSURF)
+  if (hydro_g_ > 0.0) {
+    double zloc = 1e300, zmin = 1e300;
+    for (int i = 0; i < nlocal; i++)
+      if (mobile_liquid(atom->mask[i])) zloc = std::fmin(zloc, x[i][2]);
+    MPI_Allreduce(&zloc, &zmin, 1, MPI_DOUBLE, MPI_MIN, world);
+    if (zmin < 1e300 && hydro_zsurf_ < zmin)
+      fail("keyword 'init hydrostatic': the free surface z = %g lies below all the liquid (the lowest liquid "
+           "atom is at z = %g), so the column would start without pressure: give the height of the liquid's "
+           "top (in box units)", hydro_zsurf_, zmin);
+  }
   for (int i = 0; i < nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     const double depth = hydro_zsurf_ - x[i][2];
@@ -577,6 +632,7 @@ fluids::sph::StepLimits FixSphdemFluid::step_limits(double &hmin, double &vsig, 
 }
 
 void FixSphdemFluid::check_time_step(bool at_setup) {
+  guard_natoms_ = atom->natoms;
   double hmin, vsig, amax;
   const auto lim = step_limits(hmin, vsig, amax);
   last_stable_dt_ = lim.min();
@@ -619,9 +675,13 @@ void FixSphdemFluid::end_of_step() {
   // have been computed, and a dense pack past it blows up within tens of steps
   // (with substeps: at the fluid steps, the first one in each guard period; the liquid's
   // forces are only known there)
+  // and at the first fluid step after the atom count changed: grains inserted during the
+  // run are held to the drag's limits from the step they arrive
   const bigint n = update->ntimestep;
-  if (fluid_step() && (n % guard_every_ < substeps_ || (n > update->beginstep && n <= update->beginstep + substeps_)))
+  if (fluid_step() && (n % guard_every_ < substeps_ || (n > update->beginstep && n <= update->beginstep + substeps_) ||
+                       atom->natoms != guard_natoms_))
     check_time_step(false);
+  if (n % guard_every_ == 0) check_lost_atoms();
 }
 
 double FixSphdemFluid::compute_vector(int n) {

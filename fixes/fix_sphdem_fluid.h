@@ -72,6 +72,10 @@ class FixSphdemFluid : public Fix {
   // run every step. fluid_step(): this step evaluates them (always at setup).
   // fluid_weight(): the steps this evaluation stands for, up to the next fluid step.
   int substeps() const { return substeps_; }
+  int guard_every() const { return guard_every_; }
+  // Atoms added to (n > 0, fix sphdem/inlet) or removed from (n < 0, fix sphdem/outlet) the
+  // group on purpose since the last guard step: the lost-atom check does not count them.
+  void note_fluid_atoms(bigint n) { fluid_atoms_noted_ += n; }
   bool fluid_step() const;
   int fluid_weight() const;
   // Whether the group holds atoms on any rank. A dry phase (grains settling before an inlet
@@ -142,6 +146,14 @@ class FixSphdemFluid : public Fix {
   bigint run_start_step_ = 0;
   bigint fluid_atoms_ = 0;            // atoms in the group, all ranks
   bigint fluid_atoms_counted_at_ = -1;  // atom->natoms when they were counted (-1: count again)
+  // Lost fluid atoms (left a fixed boundary; 'thermo_modify lost ignore' silences LIGGGHTS
+  // and leaves atom->natoms as it was): the group's count at each guard step against the
+  // last one plus what the inlets and outlets noted.
+  bigint count_group();
+  void check_lost_atoms();
+  bigint guard_count_ = -1, fluid_atoms_noted_ = 0;
+  bigint lost_in_run_ = 0, first_lost_step_ = -1, first_lost_ = 0;
+  bigint guard_natoms_ = -1;  // atom->natoms at the last time-step check (an insertion checks again)
 };
 
 }  // namespace LAMMPS_NS

@@ -115,6 +115,20 @@ void FixSphdemInlet::init() {
   for (int d = 0; d < 3; d++)
     if (center_[d] < domain->boxlo[d] || center_[d] > domain->boxhi[d])
       fail("center %g %g %g lies outside the simulation box", center_[0], center_[1], center_[2]);
+  // the orifice (a disc of the radius across the axis) must fit the box: its extent along
+  // box direction d is R sqrt(1 - n_d^2); across a periodic side it may wrap, but not
+  // overlap itself
+  const double *n = columns_.axis();
+  const char *dim = "xyz";
+  for (int d = 0; d < 3; d++) {
+    const double extent = radius_ * std::sqrt(std::fmax(0.0, 1.0 - n[d] * n[d]));
+    const double lo = domain->boxlo[d], hi = domain->boxhi[d];
+    if (domain->periodicity[d] ? 2.0 * extent > hi - lo
+                               : center_[d] - extent < lo - 1e-12 * (hi - lo) || center_[d] + extent > hi + 1e-12 * (hi - lo))
+      fail("the orifice (radius %g about center %g %g %g) reaches %g to %g in %c, beyond the box (%g to %g): "
+           "narrow the radius or move the center inside", radius_, center_[0], center_[1], center_[2],
+           center_[d] - extent, center_[d] + extent, dim[d], lo, hi);
+  }
 }
 
 void FixSphdemInlet::setup(int) {
@@ -155,6 +169,7 @@ void FixSphdemInlet::pre_exchange() {
   if (total != fed)
     fail("fed %d particles of %d at step " BIGINT_FORMAT ": a column point fell outside every subdomain", total,
          fed, update->ntimestep);
+  fluid_->note_fluid_atoms(fed);
   fed_ += fed;
   fed_volume_ += fed_liquid;
   if (atom->tag_enable) {

@@ -11,6 +11,7 @@
 #include "domain.h"
 #include "error.h"
 #include "fix_sphdem_fluid.h"
+#include "group.h"
 #include "modify.h"
 #include "partner_fix.h"
 #include "region.h"
@@ -79,6 +80,17 @@ void FixSphdemOutlet::init() {
   // only liquid leaves: the group's boundary particles of the fluid, if any, stay
   if (groupbit == fluid_->boundary_groupbit())
     fail("the group is the boundary group of fix sphdem/fluid %s: use the fluid's free particles", fluid_id_);
+  // it deletes the atoms of its group that cross: a grain in the group would be deleted too
+  int loc = 0, all = 0, type = 0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if ((atom->mask[i] & groupbit) && !(atom->mask[i] & fluid_->groupbit)) { loc++; type = atom->type[i]; }
+  int counts[2] = {loc, type}, sums[2];
+  MPI_Allreduce(counts, sums, 2, MPI_INT, MPI_MAX, world);
+  MPI_Allreduce(&loc, &all, 1, MPI_INT, MPI_SUM, world);
+  if (all > 0)
+    fail("group '%s' holds %d atoms that are not in the group '%s' of fix sphdem/fluid %s (e.g. of type %d: "
+         "grains): the outlet deletes only liquid, so give it the fluid's group or a group of fluid atoms",
+         group->names[igroup], all, group->names[fluid_->igroup], fluid_id_, sums[1]);
 }
 
 bool FixSphdemOutlet::removable(int i) const {
@@ -124,6 +136,7 @@ void FixSphdemOutlet::pre_exchange() {
   double all[2];
   MPI_Allreduce(local, all, 2, MPI_DOUBLE, MPI_SUM, world);
   if (all[0] == 0.0) return;
+  fluid_->note_fluid_atoms(-static_cast<bigint>(all[0]));  // removed on purpose: not lost
   removed_ += all[0];
   removed_volume_ += all[1];
   bigint nblocal = atom->nlocal;

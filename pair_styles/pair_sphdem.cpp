@@ -6,6 +6,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "atom.h"
@@ -19,6 +20,7 @@
 #include "neigh_list.h"
 #include "neigh_request.h"
 #include "neighbor.h"
+#include "pair_hybrid.h"
 #include "pair_type_tables.h"
 #include "core/sph/kernels.h"
 
@@ -61,10 +63,7 @@ void PairSphdem::settings(int narg, char **arg) {
         iarg += 2;
       } else if (!strcmp(arg[iarg + 1], "artificial")) {
         if (iarg + 2 >= narg) fail("'viscosity artificial' needs the coefficient ALPHA");
-        char *end = nullptr;
-        alpha_ = strtod(arg[iarg + 2], &end);
-        if (end == arg[iarg + 2] || *end || !(alpha_ > 0.0))
-          fail("'viscosity artificial' needs a positive ALPHA (got '%s')", arg[iarg + 2]);
+        alpha_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).positive(iarg + 2, "viscosity artificial");
         viscosity_ = Viscosity::Artificial;
         iarg += 3;
       } else fail("unknown viscosity '%s' (use laminar or artificial ALPHA)", arg[iarg + 1]);
@@ -106,6 +105,7 @@ void PairSphdem::init_style() {
       fluid_ = static_cast<FixSphdemFluid *>(modify->fix[i]);
     }
   if (!fluid_) fail("requires fix sphdem/fluid on the fluid atoms");
+  check_hybrid_coeffs();
   // The fluid fix decides hmax (and with it the cutoff) in its init(); make sure it
   // has done so before init_one() reads it.
   fluid_->init();
@@ -120,6 +120,39 @@ void PairSphdem::init_style() {
   neighbor->request(this);  // half list, newton off
   membership_checked_ = false;
   wall_pairs_built_ = -1;  // a new run's setup re-orders atoms, possibly at the same step
+}
+
+// As a sub-style of pair_style hybrid: a type pair with no pair_coeff is mixed only when
+// both types belong to the same single sub-style; a grain type (gran) against a fluid type
+// (sphdem) is not, and PairHybrid::init_one() then stops with Error::one("All pair coeffs
+// are not set"), whose MPI_Abort comes before the unflushed message reaches screen or
+// log. Run before it (a sub-style's init_style() comes first) and say what is missing.
+void PairSphdem::check_hybrid_coeffs() {
+  auto *hybrid = dynamic_cast<PairHybrid *>(force->pair);
+  if (!hybrid || !hybrid->setflag) return;
+  const int n = atom->ntypes;
+  // for each type: whether this style acts on its like pair, and how many sub-styles do
+  auto ours = [&](int i) { return allocated && setflag[i][i]; };
+  auto styles_of = [&](int i) {
+    int count = 0;
+    for (int m = 0; m < hybrid->nstyles; m++)
+      if (hybrid->styles[m]->allocated && hybrid->styles[m]->setflag && hybrid->styles[m]->setflag[i][i]) count++;
+    return count;
+  };
+  std::string fluid_types, grain_types;
+  for (int i = 1; i <= n; i++) {
+    if (ours(i)) fluid_types += (fluid_types.empty() ? "" : " ") + std::to_string(i);
+    else if (styles_of(i) > 0) grain_types += (grain_types.empty() ? "" : " ") + std::to_string(i);
+  }
+  for (int i = 1; i <= n; i++)
+    for (int j = i + 1; j <= n; j++) {
+      if (hybrid->setflag[i][j] || ours(i) == ours(j) || styles_of(i) == 0 || styles_of(j) == 0) continue;
+      const int fluid = ours(i) ? i : j, grain = ours(i) ? j : i;
+      fail("pair_coeff %d %d is not set: pair_style hybrid cannot mix sphdem's fluid type %d with type %d of "
+           "another sub-style (a grain type); add 'pair_coeff <grain types> <fluid types> none' (grain types %s, "
+           "fluid types %s), so that gran stays off grain-fluid pairs (fix sphdem/couple couples them)",
+           i, j, fluid, grain, grain_types.c_str(), fluid_types.c_str());
+    }
 }
 
 // The atoms this pair style handles (its neighbour list) and the fluid fix's group

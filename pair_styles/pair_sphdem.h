@@ -57,6 +57,7 @@ class PairSphdem : public Pair {
   void check_membership();
   void build_wall_pairs();
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
+  void check_hybrid_coeffs();
 
   LoopFn density_rate_ = nullptr, forces_ = nullptr;
 

@@ -30,13 +30,14 @@ fix          m4 all property/global coefficientFriction peratomtypepair 3 0.3 0.
 pair_style   hybrid gran model hertz tangential history {pair}
 pair_coeff   1 1 gran
 pair_coeff   2*3 2*3 sphdem
-pair_coeff   1 2*3 none
+{cross}
 neighbor     0.00005 bin
 fix          fl {fluidgroup} {fluid}
 fix          cpl grain sphdem/couple {couple}
 fix          grav all gravity 9.81 vector 0 0 -1
 fix          move fluid nve
 fix          fall grain nve/sphere
+{extra}
 timestep     {dt}
 thermo       10
 run          {steps}
@@ -52,6 +53,8 @@ DEFAULTS = dict(
     couple="fl coupling two-way drag stokes",
     dt="1e-5",
     steps="20",
+    cross="pair_coeff   1 2*3 none",  # keeps gran off grain-fluid pairs
+    extra="",  # more commands before the run (fixes of the scene)
 )
 
 

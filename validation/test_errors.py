@@ -26,7 +26,7 @@ CASES = [
     ("tension neither yes nor no", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 tension maybe"),
      ["Fix sphdem/fluid (id fl)", "'tension'", "maybe"]),
     ("fluid fix on the grains", dict(fluidgroup="all"),
-     ["grain", "fluid"]),
+     ["Fix sphdem/couple (id cpl)", "fluid fix fl is on group 'all'", "grains of group 'grain'"]),
     ("h below 2 d", dict(diameter="2e-4"),
      ["Fix sphdem/couple (id cpl)", "below 2 d", "0.0004"]),
     ("time step above the Courant limit", dict(dt="1e-3"),
@@ -56,20 +56,89 @@ CASES = [
      ["Fix sphdem/fluid (id fl)", "'suspended yes'", "periodic in x and y"]),
     ("unknown reaction form", dict(couple="fl reaction smooth"),
      ["Fix sphdem/couple (id cpl)", "'reaction'", "local or mean", "smooth"]),
+    # non-finite numbers: StyleArgs::number() refuses them for every keyword
+    ("infinite coupling width", dict(couple="fl hc inf"),
+     ["Fix sphdem/couple (id cpl)", "'hc'", "finite number", "'inf'"]),
+    ("coupling width nan", dict(couple="fl hc nan"),
+     ["Fix sphdem/couple (id cpl)", "'hc'", "finite number", "'nan'"]),
+    ("infinite viscosity", dict(fluid="sphdem/fluid rho0 1000 mu inf soundspeed 3"),
+     ["Fix sphdem/fluid (id fl)", "'mu'", "finite number", "'inf'"]),
+    ("infinite reference density", dict(fluid="sphdem/fluid rho0 inf mu 8.9e-4 soundspeed 3"),
+     ["Fix sphdem/fluid (id fl)", "'rho0'", "finite number", "'inf'"]),
+    ("overflowing reference density", dict(fluid="sphdem/fluid rho0 1e999 mu 8.9e-4 soundspeed 3"),
+     ["Fix sphdem/fluid (id fl)", "'rho0'", "finite number", "'1e999'"]),
+    ("sound speed nan", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed nan"),
+     ["Fix sphdem/fluid (id fl)", "'soundspeed'", "finite number", "'nan'"]),
+    ("gamma nan", dict(fluid=DEFAULTS_FLUID + " gamma nan"),
+     ["Fix sphdem/fluid (id fl)", "'gamma'", "finite number", "'nan'"]),
+    ("infinite hmax", dict(fluid=DEFAULTS_FLUID + " hmax inf"),
+     ["Fix sphdem/fluid (id fl)", "'hmax'", "finite number", "'inf'"]),
+    ("infinite guard interval", dict(fluid=DEFAULTS_FLUID + " guard inf"),
+     ["Fix sphdem/fluid (id fl)", "'guard'", "finite number", "'inf'"]),
+    ("free surface nan", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 init hydrostatic nan 9.81"),
+     ["Fix sphdem/fluid (id fl)", "'init hydrostatic'", "finite number", "'nan'"]),
+    ("artificial viscosity nan", dict(pair="sphdem viscosity artificial nan"),
+     ["Pair sphdem", "'viscosity artificial'", "finite number", "'nan'"]),
+    ("epsmin inf", dict(couple="fl epsmin inf"),
+     ["Fix sphdem/couple (id cpl)", "'epsmin'", "finite number", "'inf'"]),
+    # the liquid lies at 0.1 .. 1.9 mm: a surface at -1 mm leaves it all at zero depth
+    ("free surface below all the liquid",
+     dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 init hydrostatic -0.001 9.81 boundary floor"),
+     ["Fix sphdem/fluid (id fl)", "'init hydrostatic'", "z = -0.001", "below all the liquid", "z = 0.0001"]),
+    ("grain-fluid pair_coeff none missing", dict(cross=""),
+     ["Pair sphdem", "pair_coeff 1 2 is not set", "pair_coeff <grain types> <fluid types> none",
+      "grain types 1", "fluid types 2 3"]),
+    ("two couplings of the same grains", dict(extra="fix          cpl2 grain sphdem/couple fl coupling one-way"),
+     ["Fix sphdem/couple (id cpl2)", "fix sphdem/couple cpl (group 'grain')", "couples fix sphdem/fluid fl already"]),
+    ("outlet whose group holds the grain", dict(extra="fix          out all sphdem/outlet fl plane 0 0 0.0025 0 0 1"),
+     ["Fix sphdem/outlet (id out)", "group 'all' holds 1 atoms", "not in the group 'sph'", "type 1"]),
+    ("outlet plane nan", dict(extra="fix          out fluid sphdem/outlet fl plane 0 0 nan 0 0 1"),
+     ["Fix sphdem/outlet (id out)", "'plane'", "finite number", "'nan'"]),
+    ("outlet every inf", dict(extra="fix          out fluid sphdem/outlet fl plane 0 0 0.0025 0 0 1 every inf"),
+     ["Fix sphdem/outlet (id out)", "'every'", "finite number", "'inf'"]),
+    ("inlet axis nan", dict(extra="fix          in fluid sphdem/inlet fl center 0.001 0.001 0.0025 axis 0 nan -1 "
+                                  "radius 3e-4 rate 1 ml/min spacing 2e-4 type 2"),
+     ["Fix sphdem/inlet (id in)", "'axis'", "finite number", "'nan'"]),
+    ("inlet rate inf", dict(extra="fix          in fluid sphdem/inlet fl center 0.001 0.001 0.0025 axis 0 0 -1 "
+                                  "radius 3e-4 rate inf ml/min spacing 2e-4 type 2"),
+     ["Fix sphdem/inlet (id in)", "'rate'", "finite number", "'inf'"]),
+    # the box is 2 mm across (periodic in x and y): a 1.5 mm orifice overlaps itself
+    ("inlet wider than the box", dict(extra="fix          in fluid sphdem/inlet fl center 0.001 0.001 0.0025 "
+                                            "axis 0 0 -1 radius 1.5e-3 rate 1 ml/min spacing 2e-4 type 2"),
+     ["Fix sphdem/inlet (id in)", "radius 0.0015", "beyond the box", "in x", "0 to 0.002"]),
+    # box closed in z (-0.6 .. 3 mm): a horizontal orifice reaching past its top
+    ("inlet past a closed side", dict(extra="fix          in fluid sphdem/inlet fl center 0.001 0.001 0.0025 "
+                                            "axis 1 0 0 radius 8e-4 rate 1 ml/min spacing 2e-4 type 2"),
+     ["Fix sphdem/inlet (id in)", "radius 0.0008", "beyond the box", "in z"]),
 ]
 
+# a few of them on two ranks: every rank stops with the same message, nothing hangs
+TWO_RANKS = ["infinite coupling width", "grain-fluid pair_coeff none missing", "two couplings of the same grains",
+             "outlet whose group holds the grain", "free surface below all the liquid"]
 
-@pytest.mark.parametrize("what,changes,words", CASES, ids=[c[0] for c in CASES])
-def test_bad_input_is_reported(tmp_path, what, changes, words):
+
+def check_reported(tmp_path, what, changes, words, ranks=1):
     path = tmp_path / "in.bad"
     path.write_text(script(**changes))
-    _, proc, _ = run_liggghts(path, workdir=tmp_path, check=False, timeout=120)
+    _, proc, _ = run_liggghts(path, workdir=tmp_path, check=False, timeout=120, ranks=ranks)
     out = proc.stdout + proc.stderr
     line = error_line(out)
     assert line is not None, f"{what}: no ERROR line; output tail:\n{out[-1500:]}"
     for w in words:
         assert w in line, f"{what}: '{w}' missing from: {line}"
-    assert "nan" not in line.lower()
+    if not any("nan" in v for v in changes.values()):  # a nan of the script is quoted
+        assert "nan" not in line.lower()
+    assert proc.returncode != 0
+
+
+@pytest.mark.parametrize("what,changes,words", CASES, ids=[c[0] for c in CASES])
+def test_bad_input_is_reported(tmp_path, what, changes, words):
+    check_reported(tmp_path, what, changes, words)
+
+
+@pytest.mark.parametrize("what,changes,words", [c for c in CASES if c[0] in TWO_RANKS], ids=TWO_RANKS)
+def test_bad_input_is_reported_on_two_ranks(tmp_path, what, changes, words):
+    check_reported(tmp_path, what, changes, words, ranks=2)
 
 
 def test_good_small_box_runs(tmp_path):

@@ -15,7 +15,9 @@ def load_dump(path):
 
 
 def jet(tmp_path, ranks=1, **kw):
-    wd, _, _ = run_liggghts(SCRIPTS / "inlet" / "in.jet", kw, ranks=ranks, workdir=tmp_path)
+    wd, proc, _ = run_liggghts(SCRIPTS / "inlet" / "in.jet", kw, ranks=ranks, workdir=tmp_path)
+    # what the inlet feeds and the outlet removes is noted: the fluid fix reports no lost atoms
+    assert "fluid atoms" not in proc.stdout, proc.stdout[-1500:]
     return np.loadtxt(wd / "jet_volume.dat", comments="#"), load_dump(wd / "jet_final.dump")
 
 
@@ -84,6 +86,11 @@ GOOD = "center 2e-3 2e-3 0 axis 0 0 1 radius 5e-4 rate 100 ml/min spacing 2e-4 t
     (GOOD.replace(" type 1", ""), 1e-6, ["needs keyword 'type T'"]),
     (GOOD, 1e-3, ["moves", "spacings per time step", "lower the time step"]),
     (GOOD.replace("center 2e-3 2e-3 0", "center 2e-3 2e-3 9e-3"), 1e-6, ["outside the simulation box"]),
+    (GOOD.replace("axis 0 0 1", "axis 0 0 nan"), 1e-6, ["'axis'", "finite number", "'nan'"]),
+    (GOOD.replace("radius 5e-4", "radius inf"), 1e-6, ["'radius'", "finite number", "'inf'"]),
+    (GOOD.replace("spacing 2e-4", "spacing nan"), 1e-6, ["'spacing'", "finite number", "'nan'"]),
+    # the box is 4 mm across: a 2.5 mm orifice overlaps itself across the periodic sides
+    (GOOD.replace("radius 5e-4", "radius 2.5e-3"), 1e-6, ["radius 0.0025", "beyond the box", "in x"]),
 ])
 def test_inlet_bad_input(tmp_path, args, dt, words):
     line = error_of(tmp_path, BAD.format(args=args, dt=dt))

@@ -33,12 +33,16 @@ class StyleArgs {
     __builtin_unreachable();
   }
 
-  // the value of keyword `key` at arg[iarg], as a number
+  // the value of keyword `key` at arg[iarg], as a finite number: every numeric keyword of the
+  // bundle's styles goes through here (or positive()/whole()), so nan and inf are refused once
   double number(int iarg, const char *key) const {
     if (iarg >= narg_) fail("keyword '%s' needs a value", key);
     char *end = nullptr;
     const double v = std::strtod(arg_[iarg], &end);
     if (end == arg_[iarg] || *end != '\0') fail("keyword '%s' needs a number (got '%s')", key, arg_[iarg]);
+    // strtod reads "inf" and "nan" (and overflows to inf): no keyword of the bundle takes them,
+    // and a non-finite value would pass every range check below and fail much later
+    if (!std::isfinite(v)) fail("keyword '%s' needs a finite number (got '%s')", key, arg_[iarg]);
     return v;
   }
   double positive(int iarg, const char *key) const {

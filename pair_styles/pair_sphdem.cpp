@@ -22,6 +22,7 @@
 #include "neighbor.h"
 #include "pair_hybrid.h"
 #include "pair_type_tables.h"
+#include "update.h"
 #include "core/sph/kernels.h"
 
 using namespace LAMMPS_NS;
@@ -172,13 +173,17 @@ void PairSphdem::check_membership() {
   }
   int all[2];
   MPI_Allreduce(bad, all, 2, MPI_INT, MPI_SUM, world);
-  if (all[0]) fail("%d atoms of sphdem types (e.g. type %d) are not in the group of fix sphdem/fluid %s",
-                   all[0], type_of[0], fluid_->id);
+  char when[96] = "";
+  if (!update->setupflag) snprintf(when, sizeof(when), " at step " BIGINT_FORMAT, update->ntimestep);
+  if (all[0]) fail("%d atoms of sphdem types (e.g. type %d) are not in the group of fix sphdem/fluid %s%s",
+                   all[0], type_of[0], fluid_->id, when);
   if (all[1]) fail("%d mobile atoms (e.g. type %d) of the group of fix sphdem/fluid %s are in no neighbour list "
-                   "of this pair style: either they are not sphdem types in pair_coeff (the fluid fix must hold "
-                   "only fluid atoms, not grains), or 'neigh_modify include' leaves them out",
-                   all[1], type_of[1], fluid_->id);
+                   "of this pair style%s: either they are not sphdem types in pair_coeff (the fluid fix must hold "
+                   "only fluid atoms, not grains, nor grains inserted later), or 'neigh_modify include' leaves "
+                   "them out",
+                   all[1], type_of[1], fluid_->id, when);
   membership_checked_ = true;
+  membership_natoms_ = atom->natoms;
 }
 
 const std::vector<PairSphdem::WallPair> &PairSphdem::wall_pairs() {
@@ -258,7 +263,8 @@ void PairSphdem::compute(int eflag, int vflag) {
     memory->destroy(fill_sum_);
     memory->create(fill_sum_, nmax_, "pair:fill_sum");
   }
-  if (!membership_checked_) check_membership();
+  // again when atoms arrived (an insertion fix's grains join group 'all', maybe the fluid's)
+  if (!membership_checked_ || membership_natoms_ != atom->natoms) check_membership();
   wall_pairs();
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {

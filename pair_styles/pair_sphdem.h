@@ -98,6 +98,7 @@ class PairSphdem : public Pair {
   void pack_atoms(bool state);
   int nmax_ = 0;
   bool membership_checked_ = false;
+  bigint membership_natoms_ = -1;  // atom->natoms at the last check
 
   std::vector<WallPair> wall_pairs_;
   std::vector<int> walls_, ghost_mobile_;

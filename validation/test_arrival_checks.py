@@ -108,3 +108,19 @@ def test_atoms_an_outlet_removes_are_not_lost(tmp_path):
     assert "fluid atoms" not in out, out[-2000:]
     atoms = [int(l.split()[1]) for l in out.splitlines() if re.match(r"^\s+30\s", l)]
     assert atoms and atoms[-1] == 1301 - 100, out[-2000:]
+
+
+def test_grains_arriving_in_a_fluid_group_are_refused_on_arrival(tmp_path):
+    """The fluid fix on group 'all' without a coupling (a pure-SPH script that inserts grains
+    later): the box starts with fluid only, which is valid; the grain that fix insert/pack adds
+    at step 5 joins 'all' and pair sphdem stops the run at that step, naming the grains, instead
+    of the fluid fix failing later on a misleading smoothing length."""
+    text = script(fluidgroup="all", steps="20", extra=insert("2.5e-5"))
+    text = text.replace("create_atoms 1 single 0.00105 0.00105 0.0015 units box\n", "")
+    text = text.replace("fix          cpl grain sphdem/couple fl coupling two-way drag stokes\n", "")
+    (tmp_path / "in.all").write_text(text)
+    _, proc, _ = run_liggghts(tmp_path / "in.all", workdir=tmp_path, check=False, timeout=120)
+    line = error_line(proc.stdout + proc.stderr)
+    assert line is not None, proc.stdout[-2000:]
+    for w in ["Pair sphdem", "1 mobile atoms (e.g. type 1)", "fix sphdem/fluid fl", "at step 5", "grains inserted later"]:
+        assert w in line, f"'{w}' missing from {line}"

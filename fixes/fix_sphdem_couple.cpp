@@ -173,7 +173,7 @@ void FixSphdemCouple::init() {
 // two-way warning) and no grain in the fluid group. At init (the grains of the script so
 // far) and during a run when grains may have arrived: the error then names the step.
 void FixSphdemCouple::check_grains(bool at_init) {
-  grains_checked_natoms_ = atom->natoms;
+  grains_checked_ = fluid_->coupled_grains();
   double loc[2] = {0.0, 0.0}, all[2];  // largest grain diameter, grains in the fluid group
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) {
@@ -210,11 +210,12 @@ void FixSphdemCouple::check_grains(bool at_init) {
   }
 }
 
-// Grains arrive by insertion (fix insert/*, which raise atom->natoms) between two checks:
-// check them on that step. The guard steps check too (a group changed otherwise), each a
+// Grains arrive by insertion (fix insert/*) between two checks: check them on that step.
+// Their count comes with the fluid fix's count of its atoms, made only when atom->natoms
+// changed (an inlet's feed costs no check of the grains); the guard steps check too, each a
 // single pass over the local atoms.
 void FixSphdemCouple::end_of_step() {
-  if (atom->natoms != grains_checked_natoms_ || update->ntimestep % fluid_->guard_every() == 0)
+  if (fluid_->coupled_grains() != grains_checked_ || update->ntimestep % fluid_->guard_every() == 0)
     check_grains(false);
   if (!inserters_.empty()) check_insertions();
 }

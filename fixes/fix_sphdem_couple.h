@@ -146,11 +146,11 @@ class FixSphdemCouple : public Fix {
   bool warned_dilute_ = false;
 
   // Checks that follow the grains: the grains' size against hc (and that none is in the
-  // fluid group), at init over the grains present and again during a run whenever the atom
-  // count changed (an insertion) and at the fluid's guard steps, so a grain inserted later
-  // is held to the same limits on the step it arrives.
+  // fluid group), at init over the grains present and again during a run whenever the
+  // grains' count changed (an insertion) and at the fluid's guard steps, so that a grain
+  // inserted later is held to the same limits on the step it arrives.
   void check_grains(bool at_init);
-  bigint grains_checked_natoms_ = -1;  // atom->natoms at the last check
+  bigint grains_checked_ = -1;  // the grains' count at the last check
   // LIGGGHTS insertion fixes (insert/pack, insert/rate/region, insert/stream) and the
   // count each had inserted at the last step: one that tries and inserts no grain while
   // the liquid fills its region is told why (LIGGGHTS counts fluid atoms as particles)

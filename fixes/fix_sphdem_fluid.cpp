@@ -185,10 +185,15 @@ int FixSphdemFluid::fluid_weight() const {
 // density rate holds, so the first atoms to arrive start from the density they were given.
 bool FixSphdemFluid::has_fluid_atoms() {
   if (fluid_atoms_counted_at_ != atom->natoms) {
-    bigint local = 0;
-    for (int i = 0; i < atom->nlocal; i++)
-      if (atom->mask[i] & groupbit) local++;
-    MPI_Allreduce(&local, &fluid_atoms_, 1, MPI_LMP_BIGINT, MPI_SUM, world);
+    bigint local[2] = {0, 0}, all[2];
+    const int grainbit = coupling_ ? coupling_->groupbit : 0;
+    for (int i = 0; i < atom->nlocal; i++) {
+      if (atom->mask[i] & groupbit) local[0]++;
+      if (atom->mask[i] & grainbit) local[1]++;
+    }
+    MPI_Allreduce(local, all, 2, MPI_LMP_BIGINT, MPI_SUM, world);
+    fluid_atoms_ = all[0];
+    coupled_grains_ = all[1];
     fluid_atoms_counted_at_ = atom->natoms;
   }
   if (fluid_atoms_ == 0) density_step_ = -1;
@@ -632,7 +637,7 @@ fluids::sph::StepLimits FixSphdemFluid::step_limits(double &hmin, double &vsig, 
 }
 
 void FixSphdemFluid::check_time_step(bool at_setup) {
-  guard_natoms_ = atom->natoms;
+  guard_grains_ = coupling_ ? coupled_grains() : 0;
   double hmin, vsig, amax;
   const auto lim = step_limits(hmin, vsig, amax);
   last_stable_dt_ = lim.min();
@@ -675,11 +680,11 @@ void FixSphdemFluid::end_of_step() {
   // have been computed, and a dense pack past it blows up within tens of steps
   // (with substeps: at the fluid steps, the first one in each guard period; the liquid's
   // forces are only known there)
-  // and at the first fluid step after the atom count changed: grains inserted during the
-  // run are held to the drag's limits from the step they arrive
+  // and at the first fluid step after the coupled grains' count changed: grains inserted
+  // during the run are held to the drag's limits from the step they arrive
   const bigint n = update->ntimestep;
   if (fluid_step() && (n % guard_every_ < substeps_ || (n > update->beginstep && n <= update->beginstep + substeps_) ||
-                       atom->natoms != guard_natoms_))
+                       (coupling_ && coupled_grains() != guard_grains_)))
     check_time_step(false);
   if (n % guard_every_ == 0) check_lost_atoms();
 }

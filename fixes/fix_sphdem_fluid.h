@@ -62,7 +62,10 @@ class FixSphdemFluid : public Fix {
   void update_state(const double *omega_sum, const double *fill);
   double cutoff() const { return 2.0 * hmax_; }  // pair cutoff: kernel support at hmax
   double smoothing_length(double mass, double rho) const;
-  void attach_coupling(FixSphdemCouple *c) { coupling_ = c; }
+  void attach_coupling(FixSphdemCouple *c) {
+    coupling_ = c;
+    fluid_atoms_counted_at_ = -1;  // count its grains too
+  }
   bool feels_porosity() const;  // two-way coupling: grains' volume enters the EOS
   int boundary_groupbit() const { return boundary_groupbit_; }
   // a liquid atom the integrators move (in the group, not a boundary particle)
@@ -81,6 +84,12 @@ class FixSphdemFluid : public Fix {
   // Whether the group holds atoms on any rank. A dry phase (grains settling before an inlet
   // opens) then costs no SPH sums and no coupling: a scene pays only for what it holds.
   bool has_fluid_atoms();
+  // The attached coupling's grains, all ranks: counted in the same pass, when the atom count
+  // changes (the checks that follow the grains run again when it changes).
+  bigint coupled_grains() {
+    has_fluid_atoms();
+    return coupled_grains_;
+  }
 
   const fluids::sph::TaitEos &eos() const { return eos_; }
   double mu() const { return mu_; }
@@ -153,7 +162,8 @@ class FixSphdemFluid : public Fix {
   void check_lost_atoms();
   bigint guard_count_ = -1, fluid_atoms_noted_ = 0;
   bigint lost_in_run_ = 0, first_lost_step_ = -1, first_lost_ = 0;
-  bigint guard_natoms_ = -1;  // atom->natoms at the last time-step check (an insertion checks again)
+  bigint coupled_grains_ = 0;
+  bigint guard_grains_ = -1;  // coupled_grains() at the last time-step check (arrivals check again)
 };
 
 }  // namespace LAMMPS_NS

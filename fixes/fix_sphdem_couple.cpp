@@ -161,8 +161,12 @@ void FixSphdemCouple::init() {
   inserters_.clear();
   inserted_.clear();
   inserter_warned_.clear();
+  // the styles known to derive from LIGGGHTS's FixInsert (whose counters are read)
+  auto inserter = [](const char *s) {
+    return !strcmp(s, "insert/pack") || !strcmp(s, "insert/rate/region") || !strcmp(s, "insert/stream");
+  };
   for (int i = 0; i < modify->nfix; i++)
-    if (!strncmp(modify->fix[i]->style, "insert/", 7)) {
+    if (inserter(modify->fix[i]->style)) {
       inserters_.push_back(modify->fix[i]);
       inserted_.push_back(modify->fix[i]->compute_vector(0));
       inserter_warned_.push_back(0);

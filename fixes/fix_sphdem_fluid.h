@@ -62,7 +62,10 @@ class FixSphdemFluid : public Fix {
   void update_state(const double *omega_sum, const double *fill);
   double cutoff() const { return 2.0 * hmax_; }  // pair cutoff: kernel support at hmax
   double smoothing_length(double mass, double rho) const;
-  void attach_coupling(FixSphdemCouple *c) { coupling_ = c; }
+  void attach_coupling(FixSphdemCouple *c) {
+    coupling_ = c;
+    fluid_atoms_counted_at_ = -1;  // count its grains too
+  }
   bool feels_porosity() const;  // two-way coupling: grains' volume enters the EOS
   int boundary_groupbit() const { return boundary_groupbit_; }
   // a liquid atom the integrators move (in the group, not a boundary particle)
@@ -72,11 +75,21 @@ class FixSphdemFluid : public Fix {
   // run every step. fluid_step(): this step evaluates them (always at setup).
   // fluid_weight(): the steps this evaluation stands for, up to the next fluid step.
   int substeps() const { return substeps_; }
+  int guard_every() const { return guard_every_; }
+  // Atoms added to (n > 0, fix sphdem/inlet) or removed from (n < 0, fix sphdem/outlet) the
+  // group on purpose since the last guard step: the lost-atom check does not count them.
+  void note_fluid_atoms(bigint n) { fluid_atoms_noted_ += n; }
   bool fluid_step() const;
   int fluid_weight() const;
   // Whether the group holds atoms on any rank. A dry phase (grains settling before an inlet
   // opens) then costs no SPH sums and no coupling: a scene pays only for what it holds.
   bool has_fluid_atoms();
+  // The attached coupling's grains, all ranks: counted in the same pass, when the atom count
+  // changes (the checks that follow the grains run again when it changes).
+  bigint coupled_grains() {
+    has_fluid_atoms();
+    return coupled_grains_;
+  }
 
   const fluids::sph::TaitEos &eos() const { return eos_; }
   double mu() const { return mu_; }
@@ -142,6 +155,15 @@ class FixSphdemFluid : public Fix {
   bigint run_start_step_ = 0;
   bigint fluid_atoms_ = 0;            // atoms in the group, all ranks
   bigint fluid_atoms_counted_at_ = -1;  // atom->natoms when they were counted (-1: count again)
+  // Lost fluid atoms (left a fixed boundary; 'thermo_modify lost ignore' silences LIGGGHTS
+  // and leaves atom->natoms as it was): the group's count at each guard step against the
+  // last one plus what the inlets and outlets noted.
+  bigint count_group();
+  void check_lost_atoms();
+  bigint guard_count_ = -1, fluid_atoms_noted_ = 0;
+  bigint lost_in_run_ = 0, first_lost_step_ = -1, first_lost_ = 0;
+  bigint coupled_grains_ = 0;
+  bigint guard_grains_ = -1;  // coupled_grains() at the last time-step check (arrivals check again)
 };
 
 }  // namespace LAMMPS_NS

@@ -6,6 +6,7 @@
 #include <cstdarg>
 #include <cstdio>
 #include <cstring>
+#include <string>
 #include <vector>
 
 #include "atom.h"
@@ -19,7 +20,9 @@
 #include "neigh_list.h"
 #include "neigh_request.h"
 #include "neighbor.h"
+#include "pair_hybrid.h"
 #include "pair_type_tables.h"
+#include "update.h"
 #include "core/sph/kernels.h"
 
 using namespace LAMMPS_NS;
@@ -61,10 +64,7 @@ void PairSphdem::settings(int narg, char **arg) {
         iarg += 2;
       } else if (!strcmp(arg[iarg + 1], "artificial")) {
         if (iarg + 2 >= narg) fail("'viscosity artificial' needs the coefficient ALPHA");
-        char *end = nullptr;
-        alpha_ = strtod(arg[iarg + 2], &end);
-        if (end == arg[iarg + 2] || *end || !(alpha_ > 0.0))
-          fail("'viscosity artificial' needs a positive ALPHA (got '%s')", arg[iarg + 2]);
+        alpha_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).positive(iarg + 2, "viscosity artificial");
         viscosity_ = Viscosity::Artificial;
         iarg += 3;
       } else fail("unknown viscosity '%s' (use laminar or artificial ALPHA)", arg[iarg + 1]);
@@ -106,6 +106,7 @@ void PairSphdem::init_style() {
       fluid_ = static_cast<FixSphdemFluid *>(modify->fix[i]);
     }
   if (!fluid_) fail("requires fix sphdem/fluid on the fluid atoms");
+  check_hybrid_coeffs();
   // The fluid fix decides hmax (and with it the cutoff) in its init(); make sure it
   // has done so before init_one() reads it.
   fluid_->init();
@@ -120,6 +121,39 @@ void PairSphdem::init_style() {
   neighbor->request(this);  // half list, newton off
   membership_checked_ = false;
   wall_pairs_built_ = -1;  // a new run's setup re-orders atoms, possibly at the same step
+}
+
+// As a sub-style of pair_style hybrid: a type pair with no pair_coeff is mixed only when
+// both types belong to the same single sub-style; a grain type (gran) against a fluid type
+// (sphdem) is not, and PairHybrid::init_one() then stops with Error::one("All pair coeffs
+// are not set"), whose MPI_Abort comes before the unflushed message reaches screen or
+// log. Run before it (a sub-style's init_style() comes first) and say what is missing.
+void PairSphdem::check_hybrid_coeffs() {
+  auto *hybrid = dynamic_cast<PairHybrid *>(force->pair);
+  if (!hybrid || !hybrid->setflag) return;
+  const int n = atom->ntypes;
+  // for each type: whether this style acts on its like pair, and how many sub-styles do
+  auto ours = [&](int i) { return allocated && setflag[i][i]; };
+  auto styles_of = [&](int i) {
+    int count = 0;
+    for (int m = 0; m < hybrid->nstyles; m++)
+      if (hybrid->styles[m]->allocated && hybrid->styles[m]->setflag && hybrid->styles[m]->setflag[i][i]) count++;
+    return count;
+  };
+  std::string fluid_types, grain_types;
+  for (int i = 1; i <= n; i++) {
+    if (ours(i)) fluid_types += (fluid_types.empty() ? "" : " ") + std::to_string(i);
+    else if (styles_of(i) > 0) grain_types += (grain_types.empty() ? "" : " ") + std::to_string(i);
+  }
+  for (int i = 1; i <= n; i++)
+    for (int j = i + 1; j <= n; j++) {
+      if (hybrid->setflag[i][j] || ours(i) == ours(j) || styles_of(i) == 0 || styles_of(j) == 0) continue;
+      const int fluid = ours(i) ? i : j, grain = ours(i) ? j : i;
+      fail("pair_coeff %d %d is not set: pair_style hybrid cannot mix sphdem's fluid type %d with type %d of "
+           "another sub-style (a grain type); add 'pair_coeff <grain types> <fluid types> none' (grain types %s, "
+           "fluid types %s), so that gran stays off grain-fluid pairs (fix sphdem/couple couples them)",
+           i, j, fluid, grain, grain_types.c_str(), fluid_types.c_str());
+    }
 }
 
 // The atoms this pair style handles (its neighbour list) and the fluid fix's group
@@ -139,13 +173,17 @@ void PairSphdem::check_membership() {
   }
   int all[2];
   MPI_Allreduce(bad, all, 2, MPI_INT, MPI_SUM, world);
-  if (all[0]) fail("%d atoms of sphdem types (e.g. type %d) are not in the group of fix sphdem/fluid %s",
-                   all[0], type_of[0], fluid_->id);
+  char when[96] = "";
+  if (!update->setupflag) snprintf(when, sizeof(when), " at step " BIGINT_FORMAT, update->ntimestep);
+  if (all[0]) fail("%d atoms of sphdem types (e.g. type %d) are not in the group of fix sphdem/fluid %s%s",
+                   all[0], type_of[0], fluid_->id, when);
   if (all[1]) fail("%d mobile atoms (e.g. type %d) of the group of fix sphdem/fluid %s are in no neighbour list "
-                   "of this pair style: either they are not sphdem types in pair_coeff (the fluid fix must hold "
-                   "only fluid atoms, not grains), or 'neigh_modify include' leaves them out",
-                   all[1], type_of[1], fluid_->id);
+                   "of this pair style%s: either they are not sphdem types in pair_coeff (the fluid fix must hold "
+                   "only fluid atoms, not grains, nor grains inserted later), or 'neigh_modify include' leaves "
+                   "them out",
+                   all[1], type_of[1], fluid_->id, when);
   membership_checked_ = true;
+  membership_natoms_ = atom->natoms;
 }
 
 const std::vector<PairSphdem::WallPair> &PairSphdem::wall_pairs() {
@@ -225,7 +263,8 @@ void PairSphdem::compute(int eflag, int vflag) {
     memory->destroy(fill_sum_);
     memory->create(fill_sum_, nmax_, "pair:fill_sum");
   }
-  if (!membership_checked_) check_membership();
+  // again when atoms arrived (an insertion fix's grains join group 'all', maybe the fluid's)
+  if (!membership_checked_ || membership_natoms_ != atom->natoms) check_membership();
   wall_pairs();
   const int nlocal = atom->nlocal;
   for (int i = 0; i < nlocal; i++) {

@@ -50,6 +50,12 @@ FLUID_CASES = [
     # one node in z over two ranks split in z: the empty rank and the full one stop together
     ("a subdomain without nodes (2 ranks)", dict(zhi=1, pre="processors 1 1 2"), 2,
      ["Fix lbm/fluid (id lb)", "holds no lattice node in z", "1 nodes over 2 processors"]),
+    # non-finite numbers are refused where they are read, with the keyword and the value
+    ("infinite dx", dict(args="dx inf nu 0.1 rho 1"), 1, ["Fix lbm/fluid (id lb)", "'dx'", "inf"]),
+    ("NaN viscosity", dict(args="dx 1 nu nan rho 1"), 1, ["Fix lbm/fluid (id lb)", "'nu'", "nan"]),
+    ("NaN force", dict(args=OK + " force nan 0 0"), 1, ["Fix lbm/fluid (id lb)", "'force'", "nan"]),
+    ("infinite wall speed", dict(args=OK + " wall_velocity zhi inf 0 0"), 1, ["Fix lbm/fluid (id lb)", "inf"]),
+    ("NaN viscosity (2 ranks)", dict(args="dx 1 nu nan rho 1"), 2, ["Fix lbm/fluid (id lb)", "'nu'", "nan"]),
     ("dx does not divide the box (2 ranks)", dict(args="dx 3 nu 0.1 rho 1"), 2, ["Fix lbm/fluid (id lb)", "dx must divide"]),
 ]
 
@@ -65,7 +71,8 @@ def test_lb_fluid_bad_input(tmp_path, what, changes, ranks, words):
     assert line is not None, f"{what}: no ERROR line:\n{out[-1500:]}"
     for w in words:
         assert w in line, f"{what}: '{w}' missing from: {line}"
-    assert "nan" not in line.lower().replace("nanosecond", "")
+    if "nan" not in what.lower():  # an error about a value, never a NaN born later
+        assert "nan" not in line.lower()
 
 
 GRAINS = """

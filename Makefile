@@ -11,7 +11,7 @@ DEB_PKGS  := liggghts libliggghts-dev openmpi-bin libopenmpi-dev libeigen3-dev \
              googletest libgtest-dev liggghts-doc cmake g++ make
 STAMP     := $(BUILD)/.deps-installed
 
-.PHONY: all setup build demo test test-unit test-scripts validate bench clean
+.PHONY: all setup build demo test test-unit test-scripts validate bench report clean
 
 all: build
 
@@ -52,6 +52,11 @@ test-scripts: build $(if $(filter test test-unit,$(MAKECMDGOALS)),test-unit)
 validate: build
 	$(PYTHON) -m pytest -q $(PYTEST_JOBS) -m validation validation
 	$(PYTHON) validation/sweep_sps.py
+
+# Speed against error: the quick cases (LONG=1: the long ones too) into report/report.md
+# (error against wall time per method and resolution, stamped with machine, date, commit).
+report: build
+	$(PYTHON) validation/report.py --out report $(if $(LONG),--long)
 
 bench: build
 	@$(PYTHON) -c "import lbmpy" 2>/dev/null || $(PYTHON) -m pip install -q -r requirements-bench.txt

@@ -139,6 +139,12 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       iarg += 2;
     }
     else if (!strcmp(key, "guard")) { guard_every_ = args.whole(iarg + 1, key); iarg += 2; }
+    else if (!strcmp(key, "progress")) {
+      // wall seconds between progress lines, or no
+      if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "no")) progress_.set_interval(0.0);
+      else progress_.set_interval(args.positive(iarg + 1, key));
+      iarg += 2;
+    }
     else if (!strcmp(key, "substeps")) { substeps_ = args.whole(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "adapt")) {
       adapt_ = positive(iarg + 1, key);
@@ -281,6 +287,8 @@ double FixSphdemFluid::extend_cut_ghost() {
 void FixSphdemFluid::setup(int) {
   refresh_output(atom->nlocal);
   check_time_step(true);
+  report_derived();
+  progress_.start(lmp);
   // the setup's forces stand for the steps up to the first fluid step; fixes set up after
   // this one still add theirs (gravity), so the weight is applied in post_integrate
   if (substeps_ > 1) setup_weight_ = setup_inside_interval() ? 0 : fluid_weight();
@@ -641,6 +649,8 @@ void FixSphdemFluid::check_time_step(bool at_setup) {
   double hmin, vsig, amax;
   const auto lim = step_limits(hmin, vsig, amax);
   last_stable_dt_ = lim.min();
+  last_limits_ = lim;
+  last_hmin_ = hmin;
   // the fluid's step is N timesteps with substeps (its forces are N-step impulses)
   if (adapt_ > 0.0) {
     // the script's timestep is the ceiling (it holds the DEM contacts' limit); a timestep
@@ -687,6 +697,31 @@ void FixSphdemFluid::end_of_step() {
                        (coupling_ && coupled_grains() != guard_grains_)))
     check_time_step(false);
   if (n % guard_every_ == 0) check_lost_atoms();
+  progress_.tick(lmp, FluidsBundle::fix_prefix(style, id));
+}
+
+// What the keywords became, once per run: h, the sound speed and B of the EOS, and the
+// stable fluid step with every limit and the one that binds (docs/choosing_parameters.md).
+void FixSphdemFluid::report_derived() const {
+  if (comm->me != 0) return;
+  const fluids::sph::StepLimits &l = last_limits_;
+  const double fluid_dt = substeps_ * update->dt;
+  // a limit that does not apply (no grains, no viscosity) is infinite or the 1e300 of "none"
+  char v[5][32];
+  const double values[5] = {l.courant, l.viscous, l.accel, l.drag, l.coupled_drag};
+  for (int k = 0; k < 5; k++) {
+    if (std::isfinite(values[k]) && values[k] < 1e299) snprintf(v[k], sizeof(v[k]), "%g", values[k]);
+    else snprintf(v[k], sizeof(v[k]), "none");
+  }
+  char msg[900];
+  snprintf(msg, sizeof(msg),
+           "Fix sphdem/fluid (id %s): h_min %g, sound speed c0 %g (B %g, gamma %g), stable fluid step %g bound by "
+           "%s; limits: Courant %s, viscous %s, acceleration %s, drag relaxation %s, coupled drag %s; the fluid "
+           "step timestep x substeps = %g is %.0f%% of it\n",
+           id, last_hmin_, eos_.sound_speed_ref(), eos_.B, eos_.gamma, last_stable_dt_, l.binding(), v[0], v[1], v[2],
+           v[3], v[4], fluid_dt, 100.0 * fluid_dt / last_stable_dt_);
+  if (screen) fputs(msg, screen);
+  if (logfile) fputs(msg, logfile);
 }
 
 double FixSphdemFluid::compute_vector(int n) {

@@ -17,6 +17,7 @@ FixStyle(sphdem/fluid,FixSphdemFluid)
 #include "fix.h"
 #include "core/sph/eos.h"
 #include "core/sph/timestep.h"
+#include "progress.h"
 
 namespace LAMMPS_NS {
 
@@ -118,6 +119,7 @@ class FixSphdemFluid : public Fix {
   void apply_hydrostatic();
   std::vector<double> suspended_overburden(double zlo, double bin);
   void check_time_step(bool at_setup);
+  void report_derived() const;
   fluids::sph::StepLimits step_limits(double &hmin, double &vsig, double &amax);
   void refresh_output(int n);
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
@@ -150,6 +152,9 @@ class FixSphdemFluid : public Fix {
   CommMode comm_mode_ = COMM_STATE;
   int nmax_ = 0;
   double last_stable_dt_ = 0.0;
+  fluids::sph::StepLimits last_limits_;  // of the last check_time_step(), for report_derived()
+  double last_hmin_ = 0.0;
+  FluidsBundle::ProgressLine progress_;  // `progress S`: a line every S wall seconds
   FixSphdemCouple *coupling_ = nullptr;
   double sph_seconds_ = 0.0, coupling_seconds_ = 0.0;
   bigint run_start_step_ = 0;

@@ -1,7 +1,9 @@
 """write_restart stores the SPH density; reading it back and re-declaring the fixes
-continues the run: N + restart + N steps match 2N steps (with substeps too)."""
-import re
-
+continues the run: N + restart + N steps match 2N steps bit for bit on the same ranks (with
+substeps too, and with several grains on 2 ranks), and to round-off on another number of
+ranks: there the neighbour lists and the coupling's grain sums add the same terms in another
+order, and the last-bit differences then grow with the flow (2.7e-11 of the velocity scale
+after 100 steps of four settling grains, 2 ranks continued on 1)."""
 import numpy as np
 import pytest
 
@@ -22,24 +24,26 @@ def dump_cmd(name):
             "run 0\nundump d\n")
 
 
-# substeps 3: the restart at step 20 falls between two fluid steps (18 and 21), whose impulse
-# and density rate must carry over, neither repeated nor lost
-@pytest.mark.parametrize("substeps", [1, 3])
-def test_restart_continues_run(tmp_path, substeps):
-    head, tail = split_template()
-    v = dict(DEFAULTS, steps="20", fluid=DEFAULTS["fluid"] + f" substeps {substeps}")
-    full = head.format(**v) + tail.format(**v) + "write_restart state.restart\nrun 20\n" + dump_cmd("full.dump")
-    (tmp_path / "in.full").write_text(full)
-    run_liggghts(tmp_path / "in.full", workdir=tmp_path)
+GRAINS = ("create_atoms 1 single 0.0005 0.0005 0.0012 units box\ncreate_atoms 1 single 0.0015 0.0006 0.0009 units box\n"
+          "create_atoms 1 single 0.0007 0.0014 0.0006 units box\ngroup grain type 1\nset group grain diameter 5e-5\n"
+          "set group grain density 2500\n")
 
-    # continue from the restart: the same styles and fixes (with the same IDs), no init
-    v2 = dict(v, fluid=v["fluid"].replace(" init hydrostatic 0.002 9.81", ""))
-    body = tail.format(**v2).replace("run          20", "run          20")
+
+def full_and_continued(tmp_path, substeps=1, steps=20, extra="", ranks=(1, 1)):
+    head, tail = split_template()
+    v = dict(DEFAULTS, steps=str(steps), fluid=DEFAULTS["fluid"] + f" substeps {substeps}", extra=extra)
+    full = head.format(**v) + tail.format(**v) + f"write_restart state.restart\nrun {steps}\n" + dump_cmd("full.dump")
+    (tmp_path / "in.full").write_text(full)
+    run_liggghts(tmp_path / "in.full", workdir=tmp_path, ranks=ranks[0])
+
+    # continue from the restart: the same styles and fixes (with the same IDs), no init, no
+    # new atoms; LIGGGHTS keeps neither the ghost velocities nor newton off in the file
+    v2 = dict(v, fluid=v["fluid"].replace(" init hydrostatic 0.002 9.81", ""), extra="")
     cont = ("atom_style granular\natom_modify map array\ncommunicate single vel yes\nnewton off\n"
             "read_restart state.restart\n" + "group        grain type 1\ngroup        fluid type 2\n"
-            "group        floor type 3\ngroup        sph type 2 3\n" + body + dump_cmd("cont.dump"))
+            "group        floor type 3\ngroup        sph type 2 3\n" + tail.format(**v2) + dump_cmd("cont.dump"))
     (tmp_path / "in.cont").write_text(cont)
-    run_liggghts(tmp_path / "in.cont", workdir=tmp_path)
+    run_liggghts(tmp_path / "in.cont", workdir=tmp_path, ranks=ranks[1])
 
     def read(name):
         lines = (tmp_path / name).read_text().splitlines()
@@ -48,8 +52,21 @@ def test_restart_continues_run(tmp_path, substeps):
 
     a, b = read("full.dump"), read("cont.dump")
     assert a.shape == b.shape
-    # positions, velocities and density agree to round-off: after the restart LIGGGHTS
-    # rebuilds neighbour lists in another order, so sums differ in the last bits
+    return a, b
+
+
+# substeps 3: the restart at step 20 falls between two fluid steps (18 and 21), whose impulse
+# and density rate must carry over, neither repeated nor lost
+@pytest.mark.parametrize("substeps,steps,extra,ranks", [(1, 20, "", 1), (3, 20, "", 1), (1, 100, GRAINS, 2)],
+                         ids=["one grain", "substeps 3", "four grains, 2 ranks"])
+def test_restart_continues_run_bitwise(tmp_path, substeps, steps, extra, ranks):
+    a, b = full_and_continued(tmp_path, substeps, steps, extra, (ranks, ranks))
+    assert np.array_equal(a, b), np.abs(a - b).max(axis=0)
+
+
+def test_restart_on_another_rank_count_agrees_to_round_off(tmp_path):
+    a, b = full_and_continued(tmp_path, 1, 100, GRAINS, (2, 1))
+    # measured 2.7e-11 of each column's scale (positions 1e-16, velocities 3e-11, density 2e-16)
     scale = np.abs(a[:, 1:]).max(axis=0) + 1e-300
     rel = np.abs(a[:, 1:] - b[:, 1:]).max(axis=0) / scale
-    assert rel.max() < 1e-10, rel
+    assert rel.max() < 1e-9, rel

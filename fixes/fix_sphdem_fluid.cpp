@@ -414,6 +414,77 @@ void FixSphdemFluid::setup_pre_force(int) {
 // cross-section, adds to the pressure, so the column starts in equilibrium. Without it the
 // grains load the liquid within their relaxation time (~1.6 ms for 100 um sand in water)
 // and the column rings acoustically at about the load's pressure over rho c.
+// The free surface above each place, for a liquid of any shape: the box's cross-section in
+// columns of the liquid's spacing, each with the top of its liquid (the highest liquid atom
+// plus half a spacing), capped at ZSURF. A liquid atom's surface is its own column's; a
+// boundary particle's is the highest within the kernel's reach around its column (so the
+// wall beside or under the liquid is pressed as the liquid next to it), and it is dry (zero
+// depth) with no liquid in reach: the floor beside a dam-break column, the walls above a pool.
+// A layer spanning the box gets ZSURF everywhere, as before.
+FixSphdemFluid::LiquidColumns FixSphdemFluid::liquid_columns() const {
+  LiquidColumns c;
+  c.zsurf = hydro_zsurf_;
+  double spacing = 0.0, hbig = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mobile_liquid(atom->mask[i])) {
+      spacing = std::fmax(spacing, std::cbrt(atom->rmass[i] / eos_.rho0));
+      hbig = std::fmax(hbig, smoothing_length(atom->rmass[i], eps[i] * eos_.rho0));
+    }
+  double g[2] = {spacing, hbig}, all[2];
+  MPI_Allreduce(g, all, 2, MPI_DOUBLE, MPI_MAX, world);
+  if (!(all[0] > 0.0)) return c;  // no liquid: every depth is ZSURF's
+  c.cell = all[0];
+  c.half = 0.5 * all[0];
+  c.reach = static_cast<int>(std::ceil(2.0 * all[1] / c.cell));
+  for (int d = 0; d < 2; d++) {
+    c.lo[d] = domain->boxlo[d];
+    c.n[d] = std::max(1, static_cast<int>(std::ceil(domain->prd[d] / c.cell)));
+    c.periodic[d] = domain->periodicity[d] != 0;
+  }
+  std::vector<double> top(static_cast<std::size_t>(c.n[0]) * c.n[1], -1e300);
+  for (int i = 0; i < atom->nlocal; i++)
+    if (mobile_liquid(atom->mask[i])) {
+      double &t = top[c.bin(atom->x[i])];
+      t = std::fmax(t, atom->x[i][2]);
+    }
+  c.top.resize(top.size());
+  MPI_Allreduce(top.data(), c.top.data(), static_cast<int>(top.size()), MPI_DOUBLE, MPI_MAX, world);
+  return c;
+}
+
+std::size_t FixSphdemFluid::LiquidColumns::bin(const double *x) const {
+  int b[2];
+  for (int d = 0; d < 2; d++) b[d] = std::min(n[d] - 1, std::max(0, static_cast<int>((x[d] - lo[d]) / cell)));
+  return static_cast<std::size_t>(b[1]) * n[0] + b[0];
+}
+
+double FixSphdemFluid::LiquidColumns::surface(const double *x, bool boundary) const {
+  if (top.empty()) return zsurf;
+  // a column whose liquid reaches ZSURF to within half a spacing is ZSURF's (a layer keeps
+  // its given surface exactly); a lower one ends at its own top
+  auto column = [&](std::size_t b) {
+    const double t = top[b];
+    if (t < -1e299) return -1e300;
+    return t + half >= zsurf - half ? zsurf : t + half;
+  };
+  if (!boundary) return column(bin(x));
+  int b[2];
+  for (int d = 0; d < 2; d++) b[d] = std::min(n[d] - 1, std::max(0, static_cast<int>((x[d] - lo[d]) / cell)));
+  double best = -1e300;
+  for (int dj = -reach; dj <= reach; dj++)
+    for (int di = -reach; di <= reach; di++) {
+      int k[2] = {b[0] + di, b[1] + dj};
+      bool inside = true;
+      for (int d = 0; d < 2; d++) {
+        if (k[d] >= 0 && k[d] < n[d]) continue;
+        if (periodic[d]) k[d] = (k[d] % n[d] + n[d]) % n[d];
+        else inside = false;
+      }
+      if (inside) best = std::fmax(best, column(static_cast<std::size_t>(k[1]) * n[0] + k[0]));
+    }
+  return best > -1e299 ? best : x[2];  // dry: no liquid within reach, zero depth
+}
+
 void FixSphdemFluid::apply_hydrostatic() {
   const int nlocal = atom->nlocal;
   double **x = atom->x;
@@ -432,9 +503,10 @@ void FixSphdemFluid::apply_hydrostatic() {
            "atom is at z = %g), so the column would start without pressure: give the height of the liquid's "
            "top (in box units)", hydro_zsurf_, zmin);
   }
+  const LiquidColumns columns = liquid_columns();
   for (int i = 0; i < nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
-    const double depth = hydro_zsurf_ - x[i][2];
+    const double depth = columns.surface(x[i], !mobile_liquid(atom->mask[i])) - x[i][2];
     const double rh = eos_.hydrostatic_density(hydro_g_, depth > 0.0 ? depth : 0.0);
     const double volume = atom->rmass[i] / eos_.rho0;
     if (!hydro_suspended_) rho[i] = eps[i] * rh;

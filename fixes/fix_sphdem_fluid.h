@@ -119,6 +119,16 @@ class FixSphdemFluid : public Fix {
   void apply_hydrostatic();
   std::vector<double> suspended_overburden(double zlo, double bin);
   void check_time_step(bool at_setup);
+  // the free surface above each place for init hydrostatic (see liquid_columns())
+  struct LiquidColumns {
+    double zsurf = 0.0, cell = 0.0, half = 0.0, lo[2] = {0, 0};
+    int n[2] = {0, 0}, reach = 0;
+    bool periodic[2] = {false, false};
+    std::vector<double> top;  // per column, the highest liquid atom (-1e300: none)
+    std::size_t bin(const double *x) const;
+    double surface(const double *x, bool boundary) const;
+  };
+  LiquidColumns liquid_columns() const;
   void report_derived() const;
   fluids::sph::StepLimits step_limits(double &hmin, double &vsig, double &amax);
   void refresh_output(int n);

@@ -57,3 +57,59 @@ def test_standing_gravity_wave_has_the_linear_frequency(tmp_path):
     H = round(4.5e-3 / 1.3333333e-4) * 1.3333333e-4
     expected = np.sqrt(9.81 * k * np.tanh(k * H))
     assert abs(omega / expected - 1) < 0.01, (omega, expected, cross)
+
+
+DAM_SCRIPT = """atom_style   granular
+atom_modify  map array
+communicate  single vel yes
+boundary     f p f
+newton       off
+units        si
+region       box block 0 0.02 0 0.002 -0.0006 0.012 units box
+create_box   3 box
+lattice      sc 0.0002 origin 0.5 0.5 0.5
+region       water block 0 0.006 INF INF 0 0.006 units box
+region       floor block INF INF INF INF -0.0006 0 units box
+create_atoms 2 region water
+create_atoms 3 region floor
+group        fluid type 2
+group        floor type 3
+group        sph type 2 3
+set          group sph diameter 0.0002
+set          group sph mass 8e-9
+fix          m1 all property/global youngsModulus peratomtype 1e7 1e7 1e7
+fix          m2 all property/global poissonsRatio peratomtype 0.3 0.3 0.3
+fix          m3 all property/global coefficientRestitution peratomtypepair 3 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5
+fix          m4 all property/global coefficientFriction peratomtypepair 3 0.3 0.3 0.3 0.3 0.3 0.3 0.3 0.3 0.3
+pair_style   sphdem viscosity laminar
+pair_coeff   * *
+neighbor     0.00005 bin
+fix          fl sph sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 init hydrostatic 0.006 9.81 boundary floor
+fix          grav all gravity 9.81 vector 0 0 -1
+fix          move fluid nve
+timestep     1e-5
+run          0
+write_dump   all custom p.dump id type x y z f_fl[2] modify sort id format "%d %d %.17g %.17g %.17g %.17g"
+"""
+
+
+def test_hydrostatic_start_of_a_column_beside_a_dry_floor(tmp_path):
+    """init hydrostatic for a liquid that does not span the box: a 6 mm column of water over
+    the left 6 mm of a 20 mm floor of boundary particles. The liquid and the floor under it
+    carry the pressure of their depth below the column's surface; the floor beyond the
+    kernel's reach of the column is dry, at zero pressure (it had the 6 mm column's ~60 Pa)."""
+    import numpy as np
+    from common import run_liggghts
+    script = DAM_SCRIPT
+    (tmp_path / "in.dam").write_text(script)
+    run_liggghts(tmp_path / "in.dam", workdir=tmp_path, timeout=120)
+    a = np.loadtxt(tmp_path / "p.dump", skiprows=9)  # id type x y z P
+    floor, water = a[a[:, 1] == 3], a[a[:, 1] == 2]
+    dry = floor[floor[:, 2] > 0.006 + 0.0012]  # beyond 2h = 0.6 mm plus a column of the bins
+    assert len(dry) > 1000 and np.all(dry[:, 5] == 0.0)
+    # under the column and in it: rho0 g depth <= P <= rho(P) g depth (Tait: rho/rho0 - 1 ~
+    # P/(gamma B), B = rho0 c0^2/gamma = 1285.7 Pa): the relative excess lies in [0, P/(gamma B)]
+    for part in (floor[floor[:, 2] < 0.005], water):
+        depth = 0.006 - part[:, 4]
+        excess = part[:, 5] / (1000 * 9.81 * depth) - 1
+        assert np.all(excess >= -1e-12) and np.all(excess <= part[:, 5] / (7 * 1285.714) + 1e-12), excess.max()

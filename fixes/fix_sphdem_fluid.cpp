@@ -564,7 +564,7 @@ void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {
     since_density_step_ = 0.0;
   }
   double hworst = 0.0;
-  int bad = -1;
+  int bad = -1, iworst = -1;
   for (int i = 0; i < nlocal; i++) {
     if (!(mask[i] & groupbit)) continue;
     if (advance) {
@@ -585,7 +585,7 @@ void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {
     if ((!tension_ || (mask[i] & boundary_groupbit_)) && rho[i] < eps[i] * eos_.rho0) rho[i] = eps[i] * eos_.rho0;
     if (!(rho[i] > 0.0) || !std::isfinite(rho[i])) { bad = i; break; }
     hsml[i] = smoothing_length(rmass[i], rho[i]);
-    hworst = std::fmax(hworst, hsml[i]);
+    if (hsml[i] > hworst) { hworst = hsml[i]; iworst = i; }
     // Omega = 1 - (dh/drho) sum_b m_b dW_ab/dh, with dh/drho = -h/(3 rho).
     omega[i] = omega_sum ? 1.0 + hsml[i] / (3.0 * rho[i]) * omega_sum[i] : 1.0;
     if (omega[i] < 0.1) omega[i] = 0.1;  // isolated particles: keep the correction bounded
@@ -605,10 +605,12 @@ void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {
   if (hworst > hmax_ * (1.0 + 1e-12)) {
     char msg[512];
     snprintf(msg, sizeof(msg),
-             "Fix sphdem/fluid (id %s): smoothing length %g at step " BIGINT_FORMAT
-             " exceeds hmax %g that the pair cutoff covers (the fluid expanded or porosity fell): "
-             "set a larger 'hmax'",
-             id, hworst, update->ntimestep, hmax_);
+             "Fix sphdem/fluid (id %s): smoothing length %g of atom %d at step " BIGINT_FORMAT
+             " (x = %g %g %g, porosity %g, density %g) exceeds hmax %g that the pair cutoff covers: h = hfactor (m/rho)^(1/3) grows "
+             "where the fluid expands or grains lower the porosity (rho ~ eps rho0); set 'hmax' to at least %g "
+             "(1.1 x this h; liquid entering a bed of porosity eps needs ~1.1 h0 eps^(-1/3))",
+             id, hworst, atom->tag[iworst], update->ntimestep, atom->x[iworst][0], atom->x[iworst][1],
+             atom->x[iworst][2], eps[iworst], rho[iworst], hmax_, 1.1 * hworst);
     FluidsBundle::error_one(lmp, FLERR, msg);
   }
 }

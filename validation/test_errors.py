@@ -110,6 +110,9 @@ CASES = [
     ("inlet past a closed side", dict(extra="fix          in fluid sphdem/inlet fl center 0.001 0.001 0.0025 "
                                             "axis 1 0 0 radius 8e-4 rate 1 ml/min spacing 2e-4 type 2"),
      ["Fix sphdem/inlet (id in)", "radius 0.0008", "beyond the box", "in z"]),
+    # h = 1.5 (m/rho)^(1/3) = 3e-4 m at rho0 near the surface: above the given hmax at the first step
+    ("smoothing length above hmax", dict(fluid=DEFAULTS_FLUID + " hmax 2.9e-4"),
+     ["Fix sphdem/fluid (id fl)", "exceeds hmax 0.00029", "set 'hmax' to at least"]),
 ]
 
 # a few of them on two ranks: every rank stops with the same message, nothing hangs

@@ -36,6 +36,8 @@ QUICK = [
     ("LB grains", "ladd-settling", [], "settling velocity in a closed tube against Stokes with the wall correction"),
     ("SPH-DEM", "sps", ["--coupling", "one-way", "--resolution", "2"], "grain velocity over [t_d, 10 t_d], max rel."),
     ("SPH-DEM", "sps", ["--coupling", "one-way", "--resolution", "3"], "grain velocity over [t_d, 10 t_d], max rel."),
+    ("SPH-DEM", "sph-shear-wave", [], "periodic shear wave's decay rate against nu k^2 (max over 24, 32 per wavelength)"),
+    ("SPH-DEM", "sph-poiseuille", [], "Poiseuille profile against the parabola between the fitted no-slip planes"),
 ]
 LONG = [
     ("SPH-DEM", "sps", ["--coupling", "two-way", "--resolution", "3", "--hc", "5"], "two-way, h_c = 5 d"),

@@ -10,6 +10,7 @@
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
     validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
+    validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
@@ -27,6 +28,7 @@ import rti  # noqa: E402
 import ladd  # noqa: E402
 import lb  # noqa: E402
 import sps  # noqa: E402
+import viscosity  # noqa: E402
 
 
 def demo_report(res):
@@ -67,8 +69,9 @@ def summary(res):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES)
-                    + sorted(poppy_seed.CASES) + sorted(rti.CASES))
-    ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling: the full sets (slow)")
+                    + sorted(poppy_seed.CASES) + sorted(rti.CASES)
+                    + sorted(viscosity.CASES))
+    ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
     ap.add_argument("--drag", default="stokes", choices=["stokes", "difelice"])
     ap.add_argument("--resolution", type=float, default=2.0, help="h/d")
@@ -101,6 +104,7 @@ def main():
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
                             (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
+                            (viscosity, lambda c: {"full": args.full}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

@@ -47,7 +47,7 @@ void PairSphdem::allocate() {
   FluidsBundle::allocate_type_tables(this, atom, memory);
 }
 
-// pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | artificial ALPHA]
+// pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | stress | artificial ALPHA]
 //                   [pressure sum|difference]
 void PairSphdem::settings(int narg, char **arg) {
   for (int iarg = 0; iarg < narg;) {
@@ -58,16 +58,19 @@ void PairSphdem::settings(int narg, char **arg) {
       else fail("unknown kernel '%s' (use wendland or cubicspline)", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(arg[iarg], "viscosity")) {
-      if (iarg + 1 >= narg) fail("keyword 'viscosity' needs laminar or artificial ALPHA");
+      if (iarg + 1 >= narg) fail("keyword 'viscosity' needs laminar, stress or artificial ALPHA");
       if (!strcmp(arg[iarg + 1], "laminar")) {
         viscosity_ = Viscosity::Laminar;
+        iarg += 2;
+      } else if (!strcmp(arg[iarg + 1], "stress")) {
+        viscosity_ = Viscosity::Stress;
         iarg += 2;
       } else if (!strcmp(arg[iarg + 1], "artificial")) {
         if (iarg + 2 >= narg) fail("'viscosity artificial' needs the coefficient ALPHA");
         alpha_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).positive(iarg + 2, "viscosity artificial");
         viscosity_ = Viscosity::Artificial;
         iarg += 3;
-      } else fail("unknown viscosity '%s' (use laminar or artificial ALPHA)", arg[iarg + 1]);
+      } else fail("unknown viscosity '%s' (use laminar, stress or artificial ALPHA)", arg[iarg + 1]);
     } else if (!strcmp(arg[iarg], "pressure")) {
       if (iarg + 1 >= narg) fail("keyword 'pressure' needs sum or difference");
       if (!strcmp(arg[iarg + 1], "sum")) pressure_ = PressureForm::Sum;
@@ -79,12 +82,14 @@ void PairSphdem::settings(int narg, char **arg) {
 }
 
 template <class Kernel> PairSphdem::LoopFn PairSphdem::select_force_loop() const {
-  const bool laminar = viscosity_ == Viscosity::Laminar;
-  if (pressure_ == PressureForm::Sum)
-    return laminar ? &PairSphdem::force_loop<Kernel, Viscosity::Laminar, PressureForm::Sum>
-                   : &PairSphdem::force_loop<Kernel, Viscosity::Artificial, PressureForm::Sum>;
-  return laminar ? &PairSphdem::force_loop<Kernel, Viscosity::Laminar, PressureForm::Difference>
-                 : &PairSphdem::force_loop<Kernel, Viscosity::Artificial, PressureForm::Difference>;
+  if (pressure_ == PressureForm::Sum) {
+    if (viscosity_ == Viscosity::Laminar) return &PairSphdem::force_loop<Kernel, Viscosity::Laminar, PressureForm::Sum>;
+    if (viscosity_ == Viscosity::Stress) return &PairSphdem::force_loop<Kernel, Viscosity::Stress, PressureForm::Sum>;
+    return &PairSphdem::force_loop<Kernel, Viscosity::Artificial, PressureForm::Sum>;
+  }
+  if (viscosity_ == Viscosity::Laminar) return &PairSphdem::force_loop<Kernel, Viscosity::Laminar, PressureForm::Difference>;
+  if (viscosity_ == Viscosity::Stress) return &PairSphdem::force_loop<Kernel, Viscosity::Stress, PressureForm::Difference>;
+  return &PairSphdem::force_loop<Kernel, Viscosity::Artificial, PressureForm::Difference>;
 }
 
 // pair_coeff I J: no per-type values; the fluid's properties belong to fix sphdem/fluid.
@@ -437,6 +442,14 @@ template <class Kernel, PairSphdem::Viscosity V, PairSphdem::PressureForm PF> vo
       // Morris et al. (1997): 2 mu/(rho_a rho_b) (x_ab.grad W)/(r^2 + 0.01 h^2) u_ab
       const double hbar = 0.5 * (a.h + b.h);
       qv = mu2 / (a.rho * b.rho) * fbar * rsq / (rsq + 0.01 * hbar * hbar);
+    } else if (V == Viscosity::Stress) {
+      // The full viscous stress's dissipation (Monaghan & Gingold 1983, Espanol & Revenga 2003):
+      // 2 (d + 2) mu/(rho_a rho_b) (u_ab.x_ab)/(r^2 + 0.01 h^2) grad W-bar, along x_ab, which is
+      // nu (lap u + 2 grad div u) in full kernels and dissipates 2 mu e:e (+ mu (div u)^2), so a
+      // free surface is stress-free for potential flow (docs/theory.md); enters like a pressure.
+      const double hbar = 0.5 * (a.h + b.h);
+      const double udotx = ux * dx + uy * dy + uz * dz;
+      s -= 5.0 * mu2 / (a.rho * b.rho) * fbar * udotx / (rsq + 0.01 * hbar * hbar);
     } else {
       // Monaghan (1992, 1997): Pi_ab = -alpha v_sig w_ab / (2 rho_ab), w_ab = u_ab.x_ab/r < 0,
       // v_sig = c_a + c_b - 2 w_ab; enters like a pressure term.

@@ -1,6 +1,6 @@
 /* pair_style sphdem: fluid-fluid SPH of the SPH-DEM method (Robinson, Ramaioli &
    Luding 2014): continuity equation and momentum equation with variable-h (Omega)
-   terms, laminar (Morris 1997) or artificial (Monaghan 1992) viscosity, and the pressure
+   terms, laminar (Morris 1997), stress (Monaghan & Gingold 1983) or artificial (Monaghan 1992) viscosity, and the pressure
    gradient in the symmetric sum form or the corrected difference form (full kernels; see
    core/sph/pressure_gradient.h). The per-atom state is held by fix sphdem/fluid; the
    kernel, viscosity and pressure forms are chosen by keyword and resolved once, in
@@ -34,7 +34,7 @@ class PairSphdem : public Pair {
   void init_style();
   double init_one(int, int);
 
-  enum class Viscosity { Laminar, Artificial };
+  enum class Viscosity { Laminar, Stress, Artificial };
   enum class PressureForm { Sum, Difference };
 
   // Fluid-boundary pairs, in our own list (half-list semantics: the first atom is local,

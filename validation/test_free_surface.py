@@ -1,5 +1,6 @@
 """Free surface of SPH water (issue: SPH-DEM part 2, boundaries): a resting pool stays at rest."""
 import numpy as np
+import pytest
 
 from common import SCRIPTS, run_liggghts
 
@@ -44,7 +45,14 @@ def test_standing_gravity_wave_has_the_linear_frequency(tmp_path):
     zero crossings of the mode's amplitude is 2 pi / sqrt(g k tanh(kH)) (Lamb, section 227)
     within 1%. What the model adds to the linear theory: the weak compressibility,
     (omega/(c k))^2 = 0.3% at c = 1.5 m/s, and the amplitude, (k a)^2 = 0.2% at a =
-    V/omega = 24 um; the rest is the discretisation at k h = 0.31. Measured: -0.005%."""
+    V/omega = 24 um; the rest is the discretisation at k h = 0.31. Measured: -0.005%.
+
+    The same run's damping (the amplitude's rate, fitted with the frequency as a damped cosine):
+    the Morris viscosity dissipates mu |grad u|^2, half of the stress-free surface's 2 mu e:e for
+    this potential flow, so it damps at nu k^2 = 2.20 /s, not Lamb's 3.98 /s (2 nu k^2 = 4.39 less
+    the surface's vorticity layer; docs/validation.md). Measured 2.05 /s over 70 ms (2.13 over
+    100 ms, the fit window's spread): within 10% of nu k^2."""
+    import viscosity
     wd, proc, _ = run_liggghts(SCRIPTS / "free_surface" / "in.wave", {"tend": 0.07}, workdir=tmp_path)
     data = np.loadtxt(wd / "wave_amplitude.dat", comments="#")
     t, w = data[:, 0], data[:, 1]
@@ -57,6 +65,25 @@ def test_standing_gravity_wave_has_the_linear_frequency(tmp_path):
     H = round(4.5e-3 / 1.3333333e-4) * 1.3333333e-4
     expected = np.sqrt(9.81 * k * np.tanh(k * H))
     assert abs(omega / expected - 1) < 0.01, (omega, expected, cross)
+    gamma, _ = viscosity.fit_damped_cosine(t, w)
+    nu = 8.9e-4 / 1000
+    assert abs(gamma / (nu * k * k) - 1) < 0.1, gamma
+
+
+@pytest.mark.validation
+def test_standing_gravity_wave_damps_at_lambs_rate_with_the_stress_viscosity(tmp_path):
+    """in.wave with `viscosity stress` (the viscous stress's own dissipation, 2 mu e:e), 100 ms:
+    the amplitude damps at the exact linear rate of deep water (Lamb, sec. 349; the no-slip
+    floor at k H = 7.1 adds 2e-5 /s) and oscillates at its frequency. Measured 3.90 /s against
+    3.98 (-1.8%; 3.84 over 70 ms, the fit window's spread) and omega within 0.003%. Tolerance
+    5% on the rate (the window's spread and margin), 0.5% on omega. 2.5 min on one core."""
+    import viscosity
+    wd, _, _ = run_liggghts(SCRIPTS / "free_surface" / "in.wave", {"tend": 0.1, "visc": "stress"}, workdir=tmp_path)
+    data = np.loadtxt(wd / "wave_amplitude.dat", comments="#")
+    gamma, omega = viscosity.fit_damped_cosine(data[:, 0], data[:, 1])
+    g_exact, om_exact = viscosity.lamb_deep_water_root(8.9e-7, 2 * np.pi / 4e-3)
+    assert abs(gamma / g_exact - 1) < 0.05, (gamma, g_exact)
+    assert abs(omega / om_exact - 1) < 0.005, (omega, om_exact)
 
 
 DAM_SCRIPT = """atom_style   granular

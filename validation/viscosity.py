@@ -148,3 +148,40 @@ def poiseuille_case(ranks=1, full=False, visc="laminar"):
 
 
 CASES = {"sph-shear-wave": shear_wave_case, "sph-poiseuille": poiseuille_case}
+
+
+def lamb_deep_water_root(nu, k, g=9.81):
+    """The exact linear free-surface wave of a viscous liquid in deep water (Lamb 1932, sec. 349):
+    n = -gamma + i omega, the root of (n + 2 nu k^2)^2 + g k = 4 nu^2 k^3 m, m = sqrt(k^2 + n/nu),
+    near the inviscid i sqrt(g k). To leading order gamma = 2 nu k^2 (the amplitude's rate); the
+    next term, -sqrt(2) nu^(3/2) k^3 / sqrt(omega), is the surface's vorticity layer. Returns
+    (gamma, omega)."""
+    n = complex(-2 * nu * k * k, math.sqrt(g * k))
+    f = lambda n: (n + 2 * nu * k * k) ** 2 + g * k - 4 * nu * nu * k ** 3 * np.sqrt(k * k + n / nu)
+    for _ in range(50):  # secant-free Newton with a numerical derivative
+        d = 1e-7 * abs(n)
+        n = n - f(n) * d / (f(n + d) - f(n))
+    return -n.real, n.imag
+
+
+def fit_damped_cosine(t, w):
+    """Least-squares fit of w = exp(-gamma t) (a cos(omega t) + b sin(omega t)): (gamma, omega).
+    Linear in a, b; gamma and omega by a grid about the zero crossings' omega, then halving."""
+    t, w = np.asarray(t), np.asarray(w)
+    cross = [t[i] - w[i] * (t[i + 1] - t[i]) / (w[i + 1] - w[i]) for i in range(len(w) - 1) if w[i] * w[i + 1] < 0]
+    om0 = math.pi / np.diff(cross).mean() if len(cross) > 1 else 2 * math.pi / (t[-1] - t[0])
+
+    def resid(g, om):
+        a = np.stack([np.exp(-g * t) * np.cos(om * t), np.exp(-g * t) * np.sin(om * t)], 1)
+        c = np.linalg.lstsq(a, w, rcond=None)[0]
+        return float(np.sum((a @ c - w) ** 2))
+
+    best = min((resid(g, om), g, om) for g in np.linspace(-5, 20, 101) for om in np.linspace(0.9 * om0, 1.1 * om0, 41))
+    _, g, om = best
+    dg, dom = 0.25, 0.005 * om0
+    for _ in range(80):
+        cand = min((resid(g + a * dg, om + b * dom), g + a * dg, om + b * dom) for a in (-1, 0, 1) for b in (-1, 0, 1))
+        if (cand[1], cand[2]) == (g, om):
+            dg, dom = dg / 2, dom / 2
+        g, om = cand[1], cand[2]
+    return g, om

@@ -167,3 +167,29 @@ TEST(VtkImage, ParallelHeaderListsPiecesAndFields) {
   std::remove(path.c_str());
   EXPECT_FALSE(io::write_pvti("/nonexistent-dir/x.pvti", whole, origin, 1.0, pieces, files, fields));
 }
+
+#include "core/sph/eos.h"
+
+// The hydrostatic start for any Tait exponent: dP/d(depth) = rho(P) g, checked by
+// integrating it numerically (RK4) for gamma 7, 3, 1.5 and the isothermal gamma = 1 (whose
+// closed form is the exponential: the power form degenerates there).
+TEST(Eos, HydrostaticDensityForEveryGammaIntegratesDpDz) {
+  for (double gamma : {7.0, 3.0, 1.5, 1.0}) {
+    sph::TaitEos eos;
+    eos.rho0 = 1000.0;
+    eos.gamma = gamma;
+    eos.B = sph::TaitEos::B_from_sound_speed(eos.rho0, 2.0, gamma);  // c0 = 2 m/s: a strong effect
+    const double g = 9.81, depth = 0.05;
+    double p = 0.0, z = 0.0;
+    const int n = 2000;
+    const double dz = depth / n;
+    auto rate = [&](double pp) { return eos.density_at_pressure(pp, 1.0) * g; };
+    for (int k = 0; k < n; k++, z += dz) {
+      const double k1 = rate(p), k2 = rate(p + 0.5 * dz * k1), k3 = rate(p + 0.5 * dz * k2), k4 = rate(p + dz * k3);
+      p += dz / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4);
+    }
+    const double rho = eos.hydrostatic_density(g, depth);
+    EXPECT_NEAR(rho / eos.density_at_pressure(p, 1.0), 1.0, 1e-12) << "gamma " << gamma;
+    EXPECT_GT(rho / eos.rho0 - 1.0, 0.09) << "gamma " << gamma;  // c0 = 2 m/s, 5 cm: about 10%
+  }
+}

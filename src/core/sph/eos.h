@@ -35,8 +35,11 @@ struct TaitEos {
   }
   // Hydrostatic equilibrium under gravity g at a depth below the free surface (P = 0):
   // dP/dz = -rho g with rho(P) from this EOS integrates in closed form to
-  //   (rho/rho0)^(gamma-1) = 1 + (gamma-1) rho0 g depth / (gamma B)   (eps = 1).
+  //   (rho/rho0)^(gamma-1) = 1 + (gamma-1) rho0 g depth / (gamma B)   (eps = 1),
+  // and for gamma = 1 (P = B (rho/rho0 - 1), isothermal) to rho = rho0 exp(rho0 g depth / B),
+  // its limit (the power form would give rho0 at every depth: pow(1, inf)).
   inline double hydrostatic_density(double g, double depth) const {
+    if (gamma == 1.0) return rho0 * std::exp(rho0 * g * depth / B);
     const double base = 1.0 + (gamma - 1.0) * rho0 * g * depth / (gamma * B);
     return rho0 * std::pow(base, 1.0 / (gamma - 1.0));
   }

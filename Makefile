@@ -48,10 +48,15 @@ test-unit: build
 test-scripts: build $(if $(filter test test-unit,$(MAKECMDGOALS)),test-unit)
 	$(PYTHON) -m pytest -q $(PYTEST_JOBS) validation
 
-# Long validation runs (resolution sweep, all couplings): see docs/validation.md.
+# Long validation runs (resolution sweep, all couplings): see docs/validation.md, which says
+# what each piece checks and how long it takes. Every command exits non-zero when its claims
+# fail, and make stops there.
 validate: build
 	$(PYTHON) -m pytest -q $(PYTEST_JOBS) -m validation validation
 	$(PYTHON) validation/sweep_sps.py
+	$(PYTHON) validation/run.py poppy-seed-sweep --workdir $(BUILD)/validate/poppy-seed-sweep
+	$(PYTHON) validation/run.py cpb-slab
+	$(PYTHON) validation/run.py lb-sedimentation --full --ranks $(JOBS)
 
 # Speed against error: the quick cases (LONG=1: the long ones too) into report/report.md
 # (error against wall time per method and resolution, stamped with machine, date, commit).

@@ -5,6 +5,7 @@
     validation/run.py sps [--coupling one-way|two-way] [--drag stokes|difelice]
                           [--resolution H_OVER_D] [--ranks N] [--hc HC_OVER_D] [--demo]
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
+    validation/run.py lb-sedimentation [--full] [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -26,6 +27,7 @@ import poppy_seed  # noqa: E402
 import rti  # noqa: E402
 import ladd  # noqa: E402
 import lb  # noqa: E402
+import lb_sedimentation  # noqa: E402
 import sps  # noqa: E402
 
 
@@ -66,9 +68,9 @@ def summary(res):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES)
+    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES) + sorted(cpb.CASES)
                     + sorted(poppy_seed.CASES) + sorted(rti.CASES))
-    ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling: the full sets (slow)")
+    ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
     ap.add_argument("--drag", default="stokes", choices=["stokes", "difelice"])
     ap.add_argument("--resolution", type=float, default=2.0, help="h/d")
@@ -101,6 +103,7 @@ def main():
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
                             (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
+                            (lb_sedimentation, lambda c: {"full": args.full}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

@@ -218,6 +218,7 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
     part_atom_.push_back(i);
   }
   const int near_halo = ladd_.mark(lat, parts_) ? 1 : 0;
+  if (!implicit_ && !warned_wall_) warn_explicit_at_walls();
 
   // the fluid at a grain's surface moves with it: a grain faster than the lattice's
   // Mach bound is stopped here, before the fluid around it degrades
@@ -236,6 +237,32 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
   int any = 0;
   MPI_Allreduce(&near_halo, &any, 1, MPI_INT, MPI_MAX, world);
   return any != 0;
+}
+
+// Explicit coupling of a grain resting against a lattice wall grows unstable whatever its
+// density (measured: R = 4 dx on the floor, rho_p/rho_f 2 to 16, TRT tau 0.8; the growth
+// sits in the one-node film between grain and wall and needs the moving-boundary term;
+// implicit yes is stable there): say so once, on the rank that sees it, when a local
+// grain comes within a spacing of one.
+void FixLbmCoupleLadd::warn_explicit_at_walls() {
+  const double dx = fluid_->dx();
+  for (int i = 0; i < atom->nlocal; i++) {
+    if (!(atom->mask[i] & groupbit)) continue;
+    for (int d = 0; d < 3; d++) {
+      if (domain->periodicity[d]) continue;
+      const double gap = std::fmin(atom->x[i][d] - domain->boxlo[d], domain->boxhi[d] - atom->x[i][d]) - atom->radius[i];
+      if (gap >= dx) continue;
+      warned_wall_ = true;
+      char msg[600];
+      snprintf(msg, sizeof(msg),
+               "Fix lbm/couple/ladd (id %s): grain %ld is within %.3g dx of the wall in %c at step " BIGINT_FORMAT
+               ": grains resting against walls (or each other) grow unstable with explicit coupling (measured at density "
+               "ratios 2 to 16); use implicit yes (fixes that add forces to the grains before fix lbm/fluid)",
+               id, static_cast<long>(atom->tag[i]), gap / dx, "xyz"[d], update->ntimestep);
+      error->warning(FLERR, msg);
+      return;
+    }
+  }
 }
 
 // The fastest grain, where it is and whether it touches or nearly touches another (the
@@ -262,12 +289,14 @@ void FixLbmCoupleLadd::grain_mach_error(double speed, int fastest) {
   MPI_Bcast(&here, 6, MPI_DOUBLE, first < comm->nprocs ? first : 0, world);
   const double mach = speed * std::sqrt(3.0);
   const bool lubricated = force->pair_match("lbm/lubricate", 0) != nullptr;
-  char near[400] = "";
+  char near[600] = "";
   if (here.gap < 1.0)
     snprintf(near, sizeof(near),
-             "; it %s grain %ld (gap %.3g dx): %scheck the DEM time step against the contact (fix check/timestep/gran)",
+             "; it %s grain %ld (gap %.3g dx): %s%scheck the DEM time step against the contact (fix check/timestep/gran)",
              here.gap < 0.0 ? "overlaps" : "nearly touches", static_cast<long>(here.other), here.gap,
-             lubricated ? "" : "add pair_style lbm/lubricate for gaps below 1 dx, and ");
+             implicit_ ? "" : "explicit coupling of grains in contact grows unstable (measured at density ratios 2 to 16): use "
+                              "implicit yes; ",
+             lubricated ? "" : "add pair_style lbm/lubricate for gaps below 1 dx; ");
   fail("grain %ld at x = (%g,%g,%g) moves at Mach %.3g (lattice speed |U| + |Omega| R = %.3g) at step " BIGINT_FORMAT
        ", above machmax %g of fix lbm/fluid %s%s; otherwise lower its speed, or the time step (u dt/dx)",
        static_cast<long>(here.tag), here.x[0], here.x[1], here.x[2], mach, speed, update->ntimestep,

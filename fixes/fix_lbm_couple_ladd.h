@@ -53,6 +53,7 @@ class FixLbmCoupleLadd : public Fix {
   // lattice velocity of the grain covering storage node s (local node i, j, k) in the last
   // mapping, for output; zero if none
   void node_velocity(std::size_t s, int i, int j, int k, double u[3]) const;
+  bool is_implicit() const { return implicit_; }
   // the covering the lattice's restart keeps (src/core/lb/ladd.h)
   long covering_id(std::size_t s) const { return ladd_.covering_id(s); }
   void restore_covering(fluids::lb::Lattice &lat, const std::vector<double> &ids) { ladd_.restore_covering(lat, ids); }
@@ -71,6 +72,7 @@ class FixLbmCoupleLadd : public Fix {
   void implicit_velocities(const fluids::lb::Lattice &lat);
   void check_implicit_order();
   void check_grains();
+  void warn_explicit_at_walls();
   [[noreturn]] void grain_mach_error(double speed, int fastest);
   double largest_radius();
 
@@ -86,6 +88,7 @@ class FixLbmCoupleLadd : public Fix {
   double mass_change_ = 0.0;     // fluid mass created by (un)covering, accumulated (script units)
   bool have_forces_ = false;
   bigint checked_natoms_ = -1;     // atom count at the last check_grains()
+  bool warned_wall_ = false;       // the explicit-coupling warning at a wall, once
   double warned_radius_ = 1e300;   // smallest radius warned about (below 4 dx), once each
   double ghost_radius_ = 0.0;      // largest grain radius the ghost cutoff was sized for
 

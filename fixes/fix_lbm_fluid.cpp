@@ -458,11 +458,16 @@ void FixLbmFluid::mach_error(double mach, double speed, long fastest, bool at_se
            static_cast<int>(there.node[1]), static_cast<int>(there.node[2]), there.x[0], there.x[1], there.x[2]);
   if (there.tag >= 0.0)
     fail("Mach number %.3g exceeds machmax %g at step " BIGINT_FORMAT "%s (lattice speed %.3g), next to grain %ld "
-         "of fix lbm/couple/ladd: the fluid there moves with the grain. If grains touch or nearly touch "
+         "of fix lbm/couple/ladd: the fluid there moves with the grain. %sIf grains touch or nearly touch "
          "(gaps below 1 dx), add pair_style lbm/lubricate; check the DEM time step against the contacts "
          "(fix check/timestep/gran); or lower the grains' lattice speed (u dt/dx: a smaller time step or "
          "'every')%s",
-         mach, mach_max_, update->ntimestep, where, speed, static_cast<long>(there.tag), at_setup ? " (initial state)" : "");
+         mach, mach_max_, update->ntimestep, where, speed, static_cast<long>(there.tag),
+         particles_ && !particles_->is_implicit()
+             ? "Grains resting against a wall or each other go unstable with explicit coupling (measured at density "
+               "ratios 2 to 16; the film between them): use implicit yes in fix lbm/couple/ladd. "
+             : "",
+         at_setup ? " (initial state)" : "");
   fail("Mach number %.3g exceeds machmax %g at step " BIGINT_FORMAT "%s (lattice speed %.3g): lower the force or "
        "wall speed, or the time step (u dt/dx), or raise machmax%s",
        mach, mach_max_, update->ntimestep, where, speed, at_setup ? " (initial state)" : "");

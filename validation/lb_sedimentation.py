@@ -2,7 +2,8 @@
 (input_scripts/lb_sedimentation/in.sedimentation; fix lbm/fluid + lbm/couple/ladd + gran).
 
 lb-sedimentation  passes when: no grain is lost and every number stays finite; the fluid's
-                  mass is conserved (closed box, walls all round: to 1e-10); the grains end
+                  mass and the mass covering took out of it stay the box's (closed box:
+                  within 0.5%, the moving bounce-back's mass source); the grains end
                   at rest in a bed on the floor: the lowest grain on it (centre within 10% of R
                   of z = R), the highest below the top of a bed of the grains' volume at a
                   packing fraction of 0.45 (looser than any random packing, 0.55-0.64: a bed,
@@ -46,14 +47,16 @@ def run(ranks=1, full=False, workdir=None):
     R, nu = v["R"], (v["tau"] - 0.5) / 3
     u_t = 2 * (v["rhop"] - 1) * v["g"] * R * R / (9 * nu)
     bed_top = n * 4 / 3 * math.pi * R ** 3 / (PACKING_MIN * v["nx"] * v["ny"])
-    # the fluid's mass (fluid nodes only) against the box less the grains' volume: covering and
-    # uncovering move it by the staircase of the grains (measured 0.01%)
-    fluid_volume = v["nx"] * v["ny"] * v["nz"] - n * 4 / 3 * math.pi * R ** 3
-    mass_drift = float(np.abs(mass[1:] / fluid_volume - 1).max())
+    # the fluid's mass plus what covering took out of it (f_cpl[7] counts the mass that covering
+    # removed and uncovering gave back) against the box's: the bookkeeping itself is exact,
+    # the drift is the moving bounce-back's O(u) mass source at the grains' surfaces while
+    # they fall and slide (measured 0.22% over the quick run's settling; 0.5% allowed)
+    covered = rows[:, col("cpl[7]")]
+    mass_drift = float(np.abs((mass[1:] - covered[1:]) / (v["nx"] * v["ny"] * v["nz"]) - 1).max())
     checks = {
         "finite": bool(np.all(np.isfinite(rows)) and np.all(np.isfinite(g))),
         "grains_kept": bool(np.all(atoms == atoms[0]) and n == atoms[0]),
-        "mass_conserved": mass_drift < 2e-3,
+        "mass_conserved": mass_drift < 5e-3,
         "on_the_floor": bool(abs(z.min() - R) < 0.1 * R),
         "in_a_bed": bool(z.max() < bed_top + R),
         "at_rest": bool(speed.max() < 0.05 * u_t),

@@ -201,3 +201,55 @@ def test_progress_line_reports_time_rate_and_time_left(tmp_path):
         assert 0 < step <= 20000 and pct == round(100 * step / 20000)
         assert abs(t - step * 1e-5) < 1e-12  # the DEM step is 10 us
         assert float(m.group(4)) > 0
+
+
+ON_FLOOR = """
+units        lj
+atom_style   granular
+atom_modify  map array sort 0 0
+communicate  single vel yes
+boundary     p p f
+newton       off
+region       box block 0 20 0 20 0 24 units box
+create_box   1 box
+create_atoms 1 single 10.3 9.8 4.5 units box
+set          group all diameter 8 density 2
+fix          m1 all property/global youngsModulus peratomtype 5.0
+fix          m2 all property/global poissonsRatio peratomtype 0.3
+fix          m3 all property/global coefficientRestitution peratomtypepair 1 0.5
+fix          m4 all property/global coefficientFriction peratomtypepair 1 0.5
+pair_style   gran model hertz tangential history
+pair_coeff   * *
+neighbor     1.0 bin
+neigh_modify delay 0
+fix          zlo all wall/gran model hertz tangential history primitive type 1 zplane 0
+fix          zhi all wall/gran model hertz tangential history primitive type 1 zplane 24
+timestep     1.0
+fix          grav all gravity 1.5e-4 vector 0 0 -1
+fix          lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt
+fix          cpl all lbm/couple/ladd lb implicit {implicit}
+fix          move all nve/sphere
+thermo_style custom step time f_lb[5]
+thermo_modify format float %.10g
+thermo       500
+run          4000
+"""
+
+
+def test_grain_resting_on_a_wall_needs_the_implicit_update(tmp_path):
+    """An R = 4 grain (rho_p/rho_f = 2, above explicit coupling's isolated-grain limit 0.65)
+    settling onto the floor and resting there: with explicit coupling the fluid in the one-node
+    film under it grows ~1.4x per 100 steps (a grain at rest in fluid that is not) until the
+    Mach guard stops the run at step 2400; the coupling warns when the grain comes within a
+    spacing of the wall and the guard names the cure. With implicit yes the same grain rests
+    and the fluid stays below 1e-3 (measured 2.2e-4, the settling's residue)."""
+    (tmp_path / "in.exp").write_text(ON_FLOOR.format(implicit="no"))
+    _, proc, _ = run_liggghts(tmp_path / "in.exp", workdir=tmp_path, check=False, timeout=120)
+    assert any(l.startswith("WARNING: Fix lbm/couple/ladd (id cpl): grain 1 is within") and "use implicit yes" in l
+               for l in proc.stdout.splitlines()), proc.stdout[-1500:]
+    line = error_line(proc.stdout)
+    assert line is not None and "next to grain 1" in line and "use implicit yes" in line, proc.stdout[-1500:]
+    (tmp_path / "in.imp").write_text(ON_FLOOR.format(implicit="yes"))
+    _, proc, _ = run_liggghts(tmp_path / "in.imp", workdir=tmp_path, timeout=120)
+    _, rows = thermo_rows(proc.stdout)
+    assert len(rows) == 9 and max(r[2] for r in rows[2:]) < 1e-3, rows

@@ -62,46 +62,64 @@ void HaloExchange::copy_local(Lattice &lat, bool next, int d, int from_layer, in
   }
 }
 
+// The two passes of dimension d: to the right (fill my left halo, pulled by c_d = +1
+// populations), then to the left (fill my right halo, c_d = -1). For each, `local` copies
+// within this rank (one rank along a periodic d) and `remote` packs, sends, receives and
+// unpacks, with count values per plane.
+template <class Local, class Pack, class Unpack>
+static void exchange_dimension(const Lattice &lat, const ProcessGrid &grid, int d, std::size_t count,
+                               std::vector<double> &send, std::vector<double> &recv, Local local, Pack pack,
+                               Unpack unpack) {
+  if (send.size() < count) {
+    send.resize(count);
+    recv.resize(count);
+  }
+  const int n = lat.n(d);
+  for (int pass = 0; pass < 2; pass++) {
+    const bool send_ok = pass == 0 ? grid.has_right[d] : grid.has_left[d];
+    const bool recv_ok = pass == 0 ? grid.has_left[d] : grid.has_right[d];
+    const int to = pass == 0 ? grid.right[d] : grid.left[d];
+    const int from = pass == 0 ? grid.left[d] : grid.right[d];
+    const int send_layer = pass == 0 ? n - 1 : 0;
+    const int recv_layer = pass == 0 ? -1 : n;
+    if (!send_ok && !recv_ok) continue;
+    if (to == grid.me && from == grid.me) {
+      if (send_ok && recv_ok) local(pass, send_layer, recv_layer);
+      continue;
+    }
+    if (send_ok) pack(pass, send_layer, send.data());
+    MPI_Sendrecv(send.data(), send_ok ? static_cast<int>(count) : 0, MPI_DOUBLE, send_ok ? to : MPI_PROC_NULL,
+                 100 + 2 * d + pass, recv.data(), recv_ok ? static_cast<int>(count) : 0, MPI_DOUBLE,
+                 recv_ok ? from : MPI_PROC_NULL, 100 + 2 * d + pass, grid.comm, MPI_STATUS_IGNORE);
+    if (recv_ok) unpack(pass, recv_layer, recv.data());
+  }
+}
+
+// values per plane normal to d: the owned (or, for dimensions done, halo-wide) cross-section
+static std::size_t plane_size(const Lattice &lat, int d) {
+  int lo[3], hi[3];
+  plane_ranges(lat, d, lo, hi);
+  std::size_t size = 1;
+  for (int e = 0; e < 3; e++)
+    if (e != d) size *= static_cast<std::size_t>(hi[e] - lo[e]);
+  return size;
+}
+
 void HaloExchange::exchange(Lattice &lat, bool next, const ProcessGrid &grid, bool all_populations) {
   for (int d = 0; d < 3; d++) {
-    int lo[3], hi[3];
-    plane_ranges(lat, d, lo, hi);
-    std::size_t plane = all_populations ? Q : 5;  // populations with c_d = +1 (or -1), or all
-    for (int e = 0; e < 3; e++)
-      if (e != d) plane *= static_cast<std::size_t>(hi[e] - lo[e]);
-    if (send_.size() < plane) {
-      send_.resize(plane);
-      recv_.resize(plane);
-    }
-    const int n = lat.n(d);
-    // two passes: to the right (fill my left halo, pulled by c_d = +1 populations),
-    // then to the left (fill my right halo, c_d = -1)
-    for (int pass = 0; pass < 2; pass++) {
-      const int sign = all_populations ? 0 : (pass == 0 ? 1 : -1);
-      const bool send_ok = pass == 0 ? grid.has_right[d] : grid.has_left[d];
-      const bool recv_ok = pass == 0 ? grid.has_left[d] : grid.has_right[d];
-      const int to = pass == 0 ? grid.right[d] : grid.left[d];
-      const int from = pass == 0 ? grid.left[d] : grid.right[d];
-      const int send_layer = pass == 0 ? n - 1 : 0;
-      const int recv_layer = pass == 0 ? -1 : n;
-      if (!send_ok && !recv_ok) continue;
-      if (to == grid.me && from == grid.me) {
-        if (send_ok && recv_ok) copy_local(lat, next, d, send_layer, recv_layer, sign);
-        continue;
-      }
-      if (send_ok) pack(lat, next, d, send_layer, sign, send_.data());
-      MPI_Sendrecv(send_.data(), send_ok ? static_cast<int>(plane) : 0, MPI_DOUBLE,
-                   send_ok ? to : MPI_PROC_NULL, 100 + 2 * d + pass,
-                   recv_.data(), recv_ok ? static_cast<int>(plane) : 0, MPI_DOUBLE,
-                   recv_ok ? from : MPI_PROC_NULL, 100 + 2 * d + pass, grid.comm, MPI_STATUS_IGNORE);
-      if (recv_ok) unpack(lat, next, d, recv_layer, sign, recv_.data());
-    }
+    // populations with c_d = +1 (or -1), or all
+    const std::size_t plane = (all_populations ? Q : 5) * plane_size(lat, d);
+    auto sign = [&](int pass) { return all_populations ? 0 : (pass == 0 ? 1 : -1); };
+    exchange_dimension(
+        lat, grid, d, plane, send_, recv_,
+        [&](int pass, int from, int to) { copy_local(lat, next, d, from, to, sign(pass)); },
+        [&](int pass, int layer, double *buf) { pack(lat, next, d, layer, sign(pass), buf); },
+        [&](int pass, int layer, const double *buf) { unpack(lat, next, d, layer, sign(pass), buf); });
   }
 }
 
 void HaloExchange::exchange_field(const Lattice &lat, std::vector<double> &field, const ProcessGrid &grid) {
-  // one plane of the field, owned ranges in the dimensions still to come and the halo
-  // in those done (as transfer_plane)
+  // one plane of the field, in the ranges of transfer_plane
   auto plane = [&](int d, int layer, double *buf, bool pack) {
     int lo[3], hi[3];
     plane_ranges(lat, d, lo, hi);
@@ -115,41 +133,16 @@ void HaloExchange::exchange_field(const Lattice &lat, std::vector<double> &field
           if (pack) buf[m] = v;
           else v = buf[m];
         }
-    return m;
   };
-  for (int d = 0; d < 3; d++) {
-    int lo[3], hi[3];
-    plane_ranges(lat, d, lo, hi);
-    std::size_t size = 1;
-    for (int e = 0; e < 3; e++)
-      if (e != d) size *= static_cast<std::size_t>(hi[e] - lo[e]);
-    if (send_.size() < size) {
-      send_.resize(size);
-      recv_.resize(size);
-    }
-    const int n = lat.n(d);
-    for (int pass = 0; pass < 2; pass++) {
-      const bool send_ok = pass == 0 ? grid.has_right[d] : grid.has_left[d];
-      const bool recv_ok = pass == 0 ? grid.has_left[d] : grid.has_right[d];
-      const int to = pass == 0 ? grid.right[d] : grid.left[d];
-      const int from = pass == 0 ? grid.left[d] : grid.right[d];
-      const int send_layer = pass == 0 ? n - 1 : 0;
-      const int recv_layer = pass == 0 ? -1 : n;
-      if (!send_ok && !recv_ok) continue;
-      if (to == grid.me && from == grid.me) {
-        if (send_ok && recv_ok) {
-          plane(d, send_layer, send_.data(), true);
-          plane(d, recv_layer, send_.data(), false);
-        }
-        continue;
-      }
-      if (send_ok) plane(d, send_layer, send_.data(), true);
-      MPI_Sendrecv(send_.data(), send_ok ? static_cast<int>(size) : 0, MPI_DOUBLE, send_ok ? to : MPI_PROC_NULL,
-                   120 + 2 * d + pass, recv_.data(), recv_ok ? static_cast<int>(size) : 0, MPI_DOUBLE,
-                   recv_ok ? from : MPI_PROC_NULL, 120 + 2 * d + pass, grid.comm, MPI_STATUS_IGNORE);
-      if (recv_ok) plane(d, recv_layer, recv_.data(), false);
-    }
-  }
+  for (int d = 0; d < 3; d++)
+    exchange_dimension(
+        lat, grid, d, plane_size(lat, d), send_, recv_,
+        [&](int, int from, int to) {
+          plane(d, from, send_.data(), true);
+          plane(d, to, send_.data(), false);
+        },
+        [&](int, int layer, double *buf) { plane(d, layer, buf, true); },
+        [&](int, int layer, const double *buf) { plane(d, layer, const_cast<double *>(buf), false); });
 }
 
 }  // namespace fluids::lb

@@ -7,22 +7,34 @@ from common import SCRIPTS, error_line, run_liggghts, thermo_rows
 
 SCRIPTS_SI = SCRIPTS / "lb_ladd/in.settling_si"
 
-INSERTED = """
-units        lj
+# the parts every grain script here shares: a granular box of lattice units with LIGGGHTS's
+# Hertz contacts (modulus E), filled into the templates below by grain_script()
+HEAD = """units        lj
 atom_style   granular
 atom_modify  map array sort 0 0
 communicate  single vel yes
-boundary     p p f
+boundary     {}
 newton       off
-region       box block 0 16 0 16 0 24 units box
-create_box   1 box
-fix          m1 all property/global youngsModulus peratomtype 5.0
+"""
+GRAN = """fix          m1 all property/global youngsModulus peratomtype {}
 fix          m2 all property/global poissonsRatio peratomtype 0.3
 fix          m3 all property/global coefficientRestitution peratomtypepair 1 0.5
 fix          m4 all property/global coefficientFriction peratomtypepair 1 0.5
 pair_style   gran model hertz tangential history
 pair_coeff   * *
-neighbor     0.5 bin
+"""
+SHARED = {"head_ppf": HEAD.format("p p f"), "head_ppp": HEAD.format("p p p"), "gran_soft": GRAN.format("5.0"),
+          "gran_stiff": GRAN.format("5e4")}
+
+
+def grain_script(template, **values):
+    return template.format(**SHARED, **values)
+
+
+INSERTED = """
+{head_ppf}region       box block 0 16 0 16 0 24 units box
+create_box   1 box
+{gran_soft}neighbor     0.5 bin
 neigh_modify delay 0
 timestep     1.0
 fix          pts all particletemplate/sphere 15485863 atom_type 1 density constant {rhop} radius constant {R}
@@ -40,7 +52,7 @@ run          20
 
 
 def inserted_run(tmp_path, R, rhop, implicit="no", ranks=1):
-    (tmp_path / "in.ins").write_text(INSERTED.format(R=R, rhop=rhop, implicit=implicit))
+    (tmp_path / "in.ins").write_text(grain_script(INSERTED, R=R, rhop=rhop, implicit=implicit))
     _, proc, _ = run_liggghts(tmp_path / "in.ins", workdir=tmp_path, ranks=ranks, check=False, timeout=120)
     return proc
 
@@ -76,24 +88,12 @@ def test_small_grain_that_arrives_is_warned_about_once(tmp_path):
 
 
 PAIR = """
-units        lj
-atom_style   granular
-atom_modify  map array sort 0 0
-communicate  single vel yes
-boundary     p p p
-newton       off
-region       box block 0 24 0 16 0 16 units box
+{head_ppp}region       box block 0 24 0 16 0 16 units box
 create_box   1 box
 create_atoms 1 single 7.3 8.1 7.9 units box
 create_atoms 1 single 16.6 {y2} {z2} units box
 set          group all diameter 8 density 3
-fix          m1 all property/global youngsModulus peratomtype 5e4
-fix          m2 all property/global poissonsRatio peratomtype 0.3
-fix          m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix          m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style   gran model hertz tangential history
-pair_coeff   * *
-neighbor     0.5 bin
+{gran_stiff}neighbor     0.5 bin
 neigh_modify delay 0
 timestep     1.0
 group        a id 1
@@ -115,7 +115,7 @@ def test_grains_pressed_together_are_stopped_at_the_grains_with_the_cause(tmp_pa
     the grain, naming it, the grain it touched and the remedies (the DEM step, lubrication),
     instead of the lattice guard's advice about forces and wall speeds."""
     motion = ("fix pa a addforce 1 0 0\nfix pb b addforce -1 0 0\nfix move all nve/sphere")
-    (tmp_path / "in.pair").write_text(PAIR.format(y2=8.1, z2=7.9, motion=motion, steps=300))
+    (tmp_path / "in.pair").write_text(grain_script(PAIR, y2=8.1, z2=7.9, motion=motion, steps=300))
     _, proc, _ = run_liggghts(tmp_path / "in.pair", workdir=tmp_path, check=False, timeout=120)
     line = error_line(proc.stdout)
     assert line is not None, proc.stdout[-1500:]
@@ -132,7 +132,7 @@ def test_grains_driven_through_contact_keep_the_fluid_calm(tmp_path):
     their dynamics (a pressed pair is an unstable equilibrium that buckles sideways; an
     unresolved contact rebounds), not from the lattice at small gaps."""
     motion = "fix ma a move linear 0.002 0 0\nfix mb b move linear -0.002 0 0"
-    (tmp_path / "in.pair").write_text(PAIR.format(y2=7.7, z2=8.25, motion=motion, steps=500))
+    (tmp_path / "in.pair").write_text(grain_script(PAIR, y2=7.7, z2=8.25, motion=motion, steps=500))
     _, proc, _ = run_liggghts(tmp_path / "in.pair", workdir=tmp_path, timeout=120)
     _, rows = thermo_rows(proc.stdout)  # step, time, gap, largest fluid speed
     assert min(r[2] for r in rows) < -0.6
@@ -204,23 +204,11 @@ def test_progress_line_reports_time_rate_and_time_left(tmp_path):
 
 
 ON_FLOOR = """
-units        lj
-atom_style   granular
-atom_modify  map array sort 0 0
-communicate  single vel yes
-boundary     p p f
-newton       off
-region       box block 0 20 0 20 0 24 units box
+{head_ppf}region       box block 0 20 0 20 0 24 units box
 create_box   1 box
 create_atoms 1 single 10.3 9.8 4.5 units box
 set          group all diameter 8 density 2
-fix          m1 all property/global youngsModulus peratomtype 5.0
-fix          m2 all property/global poissonsRatio peratomtype 0.3
-fix          m3 all property/global coefficientRestitution peratomtypepair 1 0.5
-fix          m4 all property/global coefficientFriction peratomtypepair 1 0.5
-pair_style   gran model hertz tangential history
-pair_coeff   * *
-neighbor     1.0 bin
+{gran_soft}neighbor     1.0 bin
 neigh_modify delay 0
 fix          zlo all wall/gran model hertz tangential history primitive type 1 zplane 0
 fix          zhi all wall/gran model hertz tangential history primitive type 1 zplane 24
@@ -243,13 +231,13 @@ def test_grain_resting_on_a_wall_needs_the_implicit_update(tmp_path):
     Mach guard stops the run at step 2400; the coupling warns when the grain comes within a
     spacing of the wall and the guard names the cure. With implicit yes the same grain rests
     and the fluid stays below 1e-3 (measured 2.2e-4, the settling's residue)."""
-    (tmp_path / "in.exp").write_text(ON_FLOOR.format(implicit="no"))
+    (tmp_path / "in.exp").write_text(grain_script(ON_FLOOR, implicit="no"))
     _, proc, _ = run_liggghts(tmp_path / "in.exp", workdir=tmp_path, check=False, timeout=120)
     assert any(l.startswith("WARNING: Fix lbm/couple/ladd (id cpl): grain 1 is within") and "use implicit yes" in l
                for l in proc.stdout.splitlines()), proc.stdout[-1500:]
     line = error_line(proc.stdout)
     assert line is not None and "next to grain 1" in line and "use implicit yes" in line, proc.stdout[-1500:]
-    (tmp_path / "in.imp").write_text(ON_FLOOR.format(implicit="yes"))
+    (tmp_path / "in.imp").write_text(grain_script(ON_FLOOR, implicit="yes"))
     _, proc, _ = run_liggghts(tmp_path / "in.imp", workdir=tmp_path, timeout=120)
     _, rows = thermo_rows(proc.stdout)
     assert len(rows) == 9 and max(r[2] for r in rows[2:]) < 1e-3, rows

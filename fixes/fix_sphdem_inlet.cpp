@@ -245,16 +245,22 @@ double FixSphdemInlet::compute_vector(int n) {
 
 double FixSphdemInlet::compute_scalar() { return fed_volume_; }
 
-// the columns' progress, so that a restarted run feeds on the same lattice
+// the columns' progress and the liquid each carries towards its next particle, so that a
+// restarted run feeds the same particles with the same masses on the same lattice. The
+// column count is stored negated to mark this layout (travel, volume per column); a file
+// with it positive holds the travel alone.
 void FixSphdemInlet::write_restart(FILE *fp) {
   if (comm->me != 0) return;
   const auto &cols = columns_.columns();
-  const int n = 3 + static_cast<int>(cols.size());
+  const int n = 3 + 2 * static_cast<int>(cols.size());
   std::vector<double> buf;
   buf.push_back(fed_);
   buf.push_back(fed_volume_);
-  buf.push_back(static_cast<double>(cols.size()));
-  for (const auto &c : cols) buf.push_back(c.travel);
+  buf.push_back(-static_cast<double>(cols.size()));
+  for (const auto &c : cols) {
+    buf.push_back(c.travel);
+    buf.push_back(c.volume);
+  }
   int size = n * static_cast<int>(sizeof(double));
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(buf.data(), sizeof(double), n, fp);
@@ -263,13 +269,16 @@ void FixSphdemInlet::write_restart(FILE *fp) {
 void FixSphdemInlet::restart(char *buf) {
   const double *list = reinterpret_cast<double *>(buf);
   auto &cols = columns_.columns();
-  if (static_cast<std::size_t>(list[2]) != cols.size())
+  const bool with_volume = list[2] < 0.0;
+  const auto stored = static_cast<std::size_t>(std::fabs(list[2]));
+  if (stored != cols.size())
     fail("the restart file's inlet has %d columns, this one %d: keep center, axis, radius and spacing",
-         static_cast<int>(list[2]), static_cast<int>(cols.size()));
+         static_cast<int>(stored), static_cast<int>(cols.size()));
   fed_ = list[0];
   fed_volume_ = list[1];
   for (std::size_t c = 0; c < cols.size(); c++) {
-    cols[c].travel = list[3 + c];
+    cols[c].travel = list[3 + (with_volume ? 2 * c : c)];
+    if (with_volume) cols[c].volume = list[4 + 2 * c];
     cols[c].due = false;
   }
 }

@@ -12,9 +12,21 @@ TUTORIALS = Path("/usr/share/doc/liggghts/examples/LIGGGHTS/Tutorials_public")
 def test_help_lists_bundle_styles(tmp_path):
     import subprocess
     out = subprocess.run([str(DRIVER), "-h"], capture_output=True, text=True, cwd=tmp_path, timeout=60).stdout
-    for style in ("sphdem/fluid", "sphdem/couple", "sphdem"):
-        assert style in out
-    assert "Command line options" in out  # LIGGGHTS's own help follows
+    # the bundle's block (before LIGGGHTS's banner) lists each style on its own line under
+    # its kind: compare whole names per section, so that "sphdem" (the pair style) is not
+    # found inside "sphdem/fluid"
+    head, sep, rest = out.partition("LIGGGHTS (Version")
+    assert sep and "Fluid styles of this bundle" in head, out[:2000]
+    sections, current = {}, None
+    for line in head.splitlines():
+        if line.startswith("* "):
+            current = sections.setdefault(line[2:].rstrip(":"), [])
+        elif line.strip() and current is not None:
+            current.append(line.strip())
+    assert sections == {"Fix styles": ["lbm/couple/ladd", "lbm/fluid", "sphdem/couple", "sphdem/fluid",
+                                       "sphdem/inlet", "sphdem/outlet"],
+                        "Pair styles": ["lbm/lubricate", "sphdem"]}, head
+    assert "Command line options" in rest  # LIGGGHTS's own help follows
 
 
 @pytest.mark.parametrize("ranks", [1, 2])

@@ -53,11 +53,15 @@ def test_600_ml_min_jet_runs_stably(tmp_path):
 
 
 def test_two_ranks_feed_the_same_particles(tmp_path):
-    """The orifice straddles the rank boundary: the same particles, to 1e-10."""
+    """The orifice straddles the rank boundary: the same particles, positions (m) and
+    velocities (m/s) to 1e-12, read from in.jet's final dump at full precision (%.17g; its
+    default 6 digits could not tell 1e-8 apart). Measured 4.9e-14 (velocities, of 6.7e-3:
+    the sums' order on 2 ranks), 4e-17 (positions)."""
     _, a = jet(tmp_path / "np1")
     _, b = jet(tmp_path / "np2", ranks=2)
     assert a.shape == b.shape
-    assert np.abs(a - b).max() < 1e-10
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])  # the same ids
+    assert np.abs(a - b).max() < 1e-12, np.abs(a - b).max(axis=0)
 
 
 BAD = """

@@ -46,6 +46,7 @@ fix          fl sph sphdem/fluid rho0 1000 mu 1e-6 soundspeed 10 boundary wall h
 fix          cpl grain sphdem/couple fl coupling two-way drag stokes hc 0.0012
 fix          move fluid nve
 dump         d sph custom 2000 d.*.txt id type z f_fl[1] f_fl[4]
+dump_modify  d format "%d %d %.17g %.17g %.17g"   # full precision: s is checked to 1e-9
 timestep     2e-6
 run          2000
 """
@@ -67,8 +68,10 @@ def test_lone_particle_and_walls_keep_the_liquid_density_in_pores(tmp_path):
     kind, z, rho, eps = d[:, 1], d[:, 2], d[:, 3], d[:, 4]
     s = rho / (1000.0 * eps)
     fluid, wet_walls = kind == 2, (kind == 3) & (eps < 0.9)
-    assert 0.0059 < z[fluid][0] < 0.0061       # 1 m/s for 4 ms from 2 mm, drag negligible (mu 1e-6)
+    # 1 m/s for 4 ms from 2 mm: 6 mm, less the drag (mu 1e-6) in the block, measured 2.1e-8 m
+    assert abs(z[fluid][0] - 0.006) < 1e-6, z[fluid]
     assert eps[fluid][0] < 0.8, eps[fluid]      # inside the block
-    assert abs(s[fluid][0] - 1.0) < 1e-9, s[fluid]
+    # round-off: measured 8.9e-16 (fluid) and 0 (walls), read at full precision (dump_modify)
+    assert abs(s[fluid][0] - 1.0) < 1e-12, s[fluid]
     assert wet_walls.sum() > 0
-    assert np.all(np.abs(s[wet_walls] - 1.0) < 1e-9), s[wet_walls]
+    assert np.all(np.abs(s[wet_walls] - 1.0) < 1e-12), s[wet_walls]

@@ -62,13 +62,23 @@ def channel_error(kind, nz, tau, collision, ranks=1):
     return float(np.sqrt(np.sum((u - exact) ** 2) / np.sum(exact ** 2))), wall
 
 
+# TRT with Lambda = 3/16 puts the halfway bounce-back wall exactly where the parabola needs it
+# (docs/theory.md: the wall error O((tau - 1/2)^2) of BGK vanishes), so Poiseuille flow is exact
+# but for round-off and what is left of the start-up transient: measured L2 errors 1.2e-13,
+# 1.1e-13, 3.9e-14 at (nz, tau) = (8, 0.6), (16, 0.8), (32, 1.7). 1e-12 (a margin of 8).
+POISEUILLE_TRT_TOLERANCE = 1e-12
+# Couette (a linear profile) is exact for all three operators: measured 2.3e-15 (BGK, nz 8),
+# 5.5e-13 (TRT, 16), 2.0e-13 (regularized, 32). 5e-12 (a margin of 9).
+COUETTE_TOLERANCE = 5e-12
+
+
 def poiseuille(ranks=1):
     res = [channel_error("poiseuille", nz, 0.8, "bgk", ranks) for nz in (8, 16, 32)]
     errs = [e for e, _ in res]
     order = float(-np.polyfit(np.log([8, 16, 32]), np.log(errs), 1)[0])
     trt = [channel_error("poiseuille", nz, tau, "trt", ranks)[0] for nz, tau in ((8, 0.6), (16, 0.8), (32, 1.7))]
-    passed = bool(1.8 <= order <= 2.2 and max(trt) < 1e-9)
-    return {"case": "lb-poiseuille", "passed": passed, "error": max(trt), "tolerance": 1e-9,
+    passed = bool(1.8 <= order <= 2.2 and max(trt) < POISEUILLE_TRT_TOLERANCE)
+    return {"case": "lb-poiseuille", "passed": passed, "error": max(trt), "tolerance": POISEUILLE_TRT_TOLERANCE,
             "wall_s": round(sum(w for _, w in res), 2), "ranks": ranks, "resolution": [8, 16, 32],
             "bgk_l2_errors": errs, "bgk_order": order, "bgk_order_band": [1.8, 2.2], "trt_errors": trt}
 
@@ -76,7 +86,7 @@ def poiseuille(ranks=1):
 def couette(ranks=1):
     out = [channel_error("couette", nz, tau, c, ranks) for nz, tau, c in ((8, 0.8, "bgk"), (16, 0.6, "trt"), (32, 1.2, "regularized"))]
     err = max(e for e, _ in out)
-    return {"case": "lb-couette", "passed": bool(err < 1e-9), "error": err, "tolerance": 1e-9,
+    return {"case": "lb-couette", "passed": bool(err < COUETTE_TOLERANCE), "error": err, "tolerance": COUETTE_TOLERANCE,
             "wall_s": round(sum(w for _, w in out), 2), "ranks": ranks, "resolution": [8, 16, 32],
             "errors_bgk_trt_regularized": [e for e, _ in out]}
 

@@ -8,9 +8,10 @@ from common import SCRIPTS, error_line, run_liggghts
 
 @pytest.mark.parametrize("case", sorted(lb.CASES))
 def test_lb_case(case):
-    # tolerances (issue: LB part 1): BGK Poiseuille fitted order 1.8-2.2 and TRT with
-    # Lambda = 3/16 exact (< 1e-9); Couette linear profile < 1e-9; Taylor-Green viscosity
-    # within 1% at 32 nodes per wavelength and converging; mass conserved to 1e-12.
+    # tolerances (issue: LB part 1; origins beside them in lb.py): BGK Poiseuille fitted order
+    # 1.8-2.2 and TRT with Lambda = 3/16 exact (< 1e-12, measured 1.2e-13); Couette linear
+    # profile < 5e-12 (measured 5.5e-13); Taylor-Green viscosity within 1% at 32 nodes per
+    # wavelength and converging; mass conserved to 1e-12.
     res = lb.CASES[case]()
     assert res["passed"], res
 

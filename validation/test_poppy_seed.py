@@ -29,12 +29,17 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
     above it cannot stop it, so liquid reaches two diameters above the bed on the axis
     (measured: 12.3 mm over a 2.6 mm bed top; 9 mm with the slower lattice feed before Dec 17).
     Snapshots come as text dumps with PNG side views and as VTK. (Not yet a jet by
-    classify(): in 6 ms it has lifted 5 of 619 seeds, under 1%.)"""
+    classify(): in 6 ms it has lifted 5 of 619 seeds, under 1%.) The jet lifts the seeds in its
+    path: those whose centres lie over the orifice widened by a seed radius, a share
+    ((R_in + d/2)/R_cell)^2 = 0.83% of a bed a few layers thick, 5.2 seeds; at least one and at
+    most twice that (a count of 5 spreads by about 2.2 from one packing to another)."""
     res = poppy_seed.run(Q=100.0, mgrain=0.5, tinject=0.006, tsettle=0.1, ndump=2, workdir=tmp_path)
     # the feed rounds to whole layers of the orifice's 4 columns: within one layer of Q t
     assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
     assert res["jet_height"] > res["bed_top"] + 2 * 1.1e-3, res
-    assert 0.0 <= res["lifted_fraction"] <= 1.0
+    footprint = res["seeds"] * ((0.5e-3 + 0.55e-3) / poppy_seed.R_CELL) ** 2  # in.cell's Rin, seed d/2
+    lifted = round(res["lifted_fraction"] * res["seeds"])
+    assert 1 <= lifted <= 2 * footprint, (lifted, footprint, res)
     assert len(res["pictures"]) == 2 and all((tmp_path / p).exists() for p in res["pictures"])
     vtk = sorted(tmp_path.glob("cell.dat_[0-9]*.vtk"))
     assert len(vtk) == 2 and "POINTS" in vtk[0].read_text(errors="replace")

@@ -29,7 +29,20 @@ from common import SCRIPTS, fit_growth, run_liggghts
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
 NU = MU / RHO_F
 T_D = sps.T_D
-TOLERANCE = 0.05  # issue: within 5% of the Di Felice solution at h/d = 2 (the paper's accuracy)
+# Tolerances, from the measurements (docs/validation.md, "Constant-porosity block"):
+# - the homogeneous periodic block (eps < 1): the coupling meets its own drag law, so what is
+#   left is the discrete porosity's departure from the lattice's (~1e-7) and the approach to
+#   terminal velocity within the averaging window. Measured over 5-15 t_d (nrun 15):
+#   +2e-7 (eps 0.62, 0.68), +3e-4 (0.78), +3e-5 (0.89), +2e-4 (0.95), +5e-9 (h/d 6); over
+#   5-7 t_d (nrun 7, the quick test at eps 0.62): +3.2e-4. 1e-3 holds them with a margin of 3
+#   and fails a 0.1% error of the drag, the porosity or the mixture's pressure gradient.
+# - the single grain (eps = 1, h_c = 5 d): its reaction drags the liquid it feels, making it
+#   fast by ~3% (3 d/h_c)^3 = 0.65% (docs/validation.md, "Single-particle sedimentation"); measured +0.60%. 1%.
+# - the slab in a closed column (cpb-slab): the paper's 5% (its faces are biased, +9.7% at
+#   eps 0.68, +2.8% at 0.89: reported, not tested).
+BLOCK_TOLERANCE = 1e-3
+SINGLE_GRAIN_TOLERANCE = 0.01
+SLAB_TOLERANCE = 0.05  # cpb-slab: the paper's accuracy at h/d = 2
 EPS_SET = (0.6, 0.7, 0.8, 0.9, 0.95, 1.0)
 
 
@@ -67,15 +80,15 @@ def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15, substeps=1):
     t, us = data[:, 0] / T_D, data[:, 3]
     window = t >= 5
     u = float(us[window].mean())
-    return result("cpb", u, eps, eps_block, hd, ranks, wall, block_velocity=float(data[window, 1].mean()),
-                  fluid_velocity=float(data[window, 2].mean()))
+    return result("cpb", u, eps, eps_block, hd, ranks, wall, BLOCK_TOLERANCE,
+                  block_velocity=float(data[window, 1].mean()), fluid_velocity=float(data[window, 2].mean()))
 
 
-def result(case, u, eps_asked, eps, hd, ranks, wall, **extra):
+def result(case, u, eps_asked, eps, hd, ranks, wall, tolerance, **extra):
     """The JSON line of one block: its terminal velocity against the Di Felice solution."""
     exact = terminal_velocity(eps)
     err = u / exact - 1
-    return {"case": case, "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
+    return {"case": case, "passed": bool(abs(err) <= tolerance), "error": abs(err), "tolerance": tolerance,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
             "eps_asked": eps_asked, "eps": eps, "terminal_velocity": u, "terminal_velocity_expected": exact,
             "signed_error": err, **extra}
@@ -96,23 +109,23 @@ def slab(eps, hd=2.0, ranks=1, workdir=None, nramp=12, nmeasure=12):
     data = np.loadtxt(wd / "cpb_velocity.dat", comments="#")
     t, v = data[:, 0] / T_D, -data[:, 1]
     window = t >= nramp + 2
-    return result("cpb-slab", float(v[window].mean()), eps, eps_block, hd, ranks, wall)
+    return result("cpb-slab", float(v[window].mean()), eps, eps_block, hd, ranks, wall, SLAB_TOLERANCE)
 
 
 def single_grain(hd, ranks, workdir):
     """eps = 1: one grain, Di Felice drag, coupling width 5 d (docs/validation.md: an
     isolated grain needs it in two-way coupling); its velocity at 10 t_d is terminal."""
     res = sps.run("two-way", "difelice", hd, ranks, workdir=workdir, hcfactor=max(1.0, 5.0 / hd))
-    return result("cpb", res["v_end"], 1.0, 1.0, hd, ranks, res["wall_s"])
+    return result("cpb", res["v_end"], 1.0, 1.0, hd, ranks, res["wall_s"], SINGLE_GRAIN_TOLERANCE)
 
 
 def summary(case, rows, hd, ranks):
     """One JSON line for several porosities: passes when every one is within the tolerance."""
     return {"case": case, "passed": all(r["passed"] for r in rows), "error": max(r["error"] for r in rows),
-            "tolerance": TOLERANCE, "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,
+            "tolerance": max(r["tolerance"] for r in rows), "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,
             "wall_s": round(sum(r["wall_s"] for r in rows), 2),
             "rows": [{k: r[k] for k in ("eps", "terminal_velocity", "terminal_velocity_expected", "signed_error",
-                                        "wall_s")} for r in rows]}
+                                        "tolerance", "wall_s")} for r in rows]}
 
 
 def sweep(hd=2.0, ranks=1, eps_set=EPS_SET):

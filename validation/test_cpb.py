@@ -17,13 +17,20 @@ def test_reference_solution_matches_the_published_table():
 
 
 def test_dense_block_settles_at_the_di_felice_velocity():
-    # within 5% (issue, h/d = 2) of the Di Felice solution at eps = 0.6 (nominal 0.585 on the
-    # lattice that tiles the cube); the homogeneous periodic block has no faces, and measured
-    # the slip agrees to about 1e-6
+    # within cpb.BLOCK_TOLERANCE (1e-3, its origin beside it) of the Di Felice solution at
+    # eps = 0.6 (0.618 on the lattice that tiles the cube); the homogeneous periodic block has
+    # no faces. Measured over 5-7 t_d: +3.2e-4 (still approaching terminal; 2e-7 over 5-15 t_d)
     res = cpb.run(0.6, hd=2.0, nrun=7)
     assert res["passed"], res
-    # total momentum is zero: the fluid goes up as the block goes down
-    assert res["block_velocity"] < 0 < res["fluid_velocity"]
+    # total momentum is zero: the fluid goes up as the block goes down, (1 - eps) rho_p v_p +
+    # eps rho_f u_f = 0 per unit volume (the container's force balances the weights exactly).
+    # Measured 2e-8 of either term: the fluid's mass is eps rho_f L^3 to the discrete porosity's
+    # ~1e-7. 1e-6.
+    eps = res["eps"]
+    grains = (1 - eps) * cpb.RHO_P * res["block_velocity"]
+    fluid = eps * cpb.RHO_F * res["fluid_velocity"]
+    assert grains < 0 < fluid, res
+    assert abs(grains + fluid) <= 1e-6 * fluid, (grains, fluid)
 
 
 @pytest.mark.validation

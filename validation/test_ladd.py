@@ -7,14 +7,15 @@ from common import SCRIPTS, error_line, error_of, run_liggghts
 
 
 def test_drag_on_periodic_arrays():
-    # within 3% of Sangani & Acrivos with R_h = R + 0.0631 (TRT), c = 0.07-0.16, R = 4-8
+    # Sangani & Acrivos with R_h = R + 0.0631 (TRT), c = 0.07-0.16, R = 4-8, each case within
+    # its own tolerance (ladd.DRAG_CASES_QUICK: measured +0.04%, -0.26%, +1.78%, plus 0.25 points)
     res = ladd.drag_array()
     assert res["passed"], res
 
 
 def test_torque_on_rotating_sphere():
-    # 8 pi mu R_h^3 Omega/(1 - c) within 3% (issue); measured 0.13% (R = 4; the full set,
-    # test_drag_and_torque_full_sets: 0.4% at R = 6)
+    # 8 pi mu R_h^3 Omega/(1 - c) within 0.4% (ladd.TORQUE_CASES_QUICK): measured +0.13% at
+    # R = 4 (the full set, test_drag_and_torque_full_sets: -0.38% at R = 6, +1.49% at R = 8)
     res = ladd.torque()
     assert res["passed"], res
 
@@ -27,9 +28,9 @@ def test_drag_and_torque_full_sets():
 
 @pytest.mark.parametrize("rhop,implicit", [(2.0, False), (0.5, True)])
 def test_settling_in_a_closed_tube(rhop, implicit):
-    # within 3% (issue) of Stokes drag with the tube's wall correction (Bohlin), the tube
-    # radius from its own Poiseuille flow; the quick tube (Rc 16, lambda = 0.25): measured
-    # +0.23% for both, Re = 0.04
+    # within 0.5% (ladd.TUBE_QUICK) of Stokes drag with the tube's wall correction (Bohlin),
+    # the tube radius from its own Poiseuille flow; the quick tube (Rc 16, lambda = 0.25):
+    # measured +0.23% for both, Re = 0.04
     res = ladd.settling_tube(rhop=rhop, implicit=implicit, full=False)
     assert res["passed"], res
     assert res["travel"] > 2  # it moved: nodes were covered and uncovered all along
@@ -38,26 +39,27 @@ def test_settling_in_a_closed_tube(rhop, implicit):
 @pytest.mark.validation
 @pytest.mark.parametrize("rhop,implicit", [(2.0, False), (0.5, True)])
 def test_settling_in_the_full_closed_tube(rhop, implicit):
-    # the same at Rc 24, lambda = 0.17: measured +0.17% for both, Re = 0.025
+    # the same at Rc 24, lambda = 0.17 (ladd.TUBE_FULL, 0.45%): measured +0.17% for both, Re = 0.025
     res = ladd.settling_tube(rhop=rhop, implicit=implicit)
     assert res["passed"], res
     assert res["travel"] > 2
 
 
 def test_settling_sphere_reaches_the_periodic_box_terminal_velocity():
-    # within 3% (issue) of the slip that the periodic box's drag correction predicts;
-    # measured 0.2% at R = 5, L = 32 with the grain covering and uncovering nodes throughout
+    # within 0.5% (ladd.SETTLING_TOLERANCE) of the slip that the periodic box's drag
+    # correction predicts; measured +0.21% at R = 5, L = 32 with the grain covering and
+    # uncovering nodes throughout
     res = ladd.settling()
     assert res["passed"], res
     assert res["terminal_velocity"] < 0
 
 
-@pytest.mark.parametrize("rhop", [0.5, 0.1])
-def test_light_grain_settles_with_the_implicit_update(rhop):
+@pytest.mark.parametrize("rhop,tolerance", [(0.5, 0.005), (0.1, 0.01)])
+def test_light_grain_settles_with_the_implicit_update(rhop, tolerance):
     # Below the explicit limit 2.6 dx/R (0.65 at R = 4) the implicit velocity update keeps
-    # the grain stable; the terminal slip is held to the same 3% (issue) as a heavy grain.
-    # Measured at R = 4, L = 24: +0.2% (0.5), -0.7% (0.1); explicit at 0.5 gives -62%.
-    res = ladd.settling(R=4, L=24, rhop=rhop, implicit=True)
+    # the grain stable. Measured at R = 4, L = 24: +0.21% (0.5), -0.73% (0.1); tolerances
+    # the measured error plus 0.25 points (as in ladd.py); explicit at 0.5 gives -62%.
+    res = ladd.settling(R=4, L=24, rhop=rhop, implicit=True, tolerance=tolerance)
     assert res["passed"], res
 
 
@@ -160,7 +162,7 @@ fix lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt
 fix cpl all lbm/couple/ladd lb implicit {implicit}
 compute zc all reduce ave z
 compute vz all reduce ave vz
-thermo_style custom step f_lb[1] f_lb[5] c_zc c_vz
+thermo_style custom step f_lb[1] f_lb[5] c_zc c_vz f_lb[4]
 thermo_modify format float %.12g
 thermo 50
 run {steps}
@@ -183,21 +185,51 @@ def hard_run(tmp_path, ranks=1, **kw):
 import re  # noqa: E402
 
 
-@pytest.mark.parametrize("rhop,implicit", [(0.5, "yes"), (0.8, "no"), (1.0, "no"), (10.0, "no"), (10.0, "yes")])
-def test_heavy_and_light_grains(tmp_path, rhop, implicit):
-    """rho_p/rho_f from 0.5 (R = 4: below the explicit-coupling limit 2.6 dx/R = 0.65, so
-    implicit) to 10, between walls: finite, and the grain moves the way its buoyancy says."""
-    gred = 2e-4 * (1 - 1 / rhop)  # weight less buoyancy, per unit grain mass
-    proc, rows = hard_run(tmp_path, rhop=rhop, gred=gred, steps=400, implicit=implicit)
+def pushed_grain(tmp_path, rhop, implicit):
+    """One grain (R = 4) at mid-height between walls, pushed down by a force per unit volume f
+    (its buoyant weight, 2e-4 (rho_p - rho_f) g-units; the neutral grain, which has none, by the
+    force of the rho_p = 2 grain): (f, vz at step 400)."""
+    f = 2e-4 * (rhop - 1) if rhop != 1 else 2e-4
+    proc, rows = hard_run(tmp_path, rhop=rhop, gred=f / rhop, steps=400, implicit=implicit)
     assert proc.returncode == 0 and rows is not None, proc.stdout[-1500:]
     assert np.all(np.isfinite(rows))
-    vz = rows[-1, 4]
-    if rhop > 1:
-        assert vz < 0
-    elif rhop < 1:
-        assert vz > 0
+    return f, rows[-1, 4]
+
+
+@pytest.fixture(scope="module")
+def reference_mobility(tmp_path_factory):
+    """-vz/f of the rho_p = 2 grain (explicit) at step 400."""
+    f, vz = pushed_grain(tmp_path_factory.mktemp("mobility"), 2.0, "no")
+    return -vz / f
+
+
+@pytest.mark.parametrize("rhop,implicit", [(0.5, "yes"), (0.8, "no"), (1.0, "no"), (10.0, "no"), (10.0, "yes")])
+def test_heavy_and_light_grains(tmp_path, rhop, implicit, reference_mobility):
+    """rho_p/rho_f from 0.5 (R = 4: below the explicit-coupling limit 2.6 dx/R = 0.65, so
+    implicit) to 10, between walls, each pushed by a force per unit volume f (pushed_grain).
+    Stokes flow is linear in the force, so once a grain's inertia has relaxed it moves at the
+    same mobility -vz/f whatever its density. Its relaxation time (rho_p + 1/2) 2 R^2/(9 nu)
+    is 36-89 steps for rho_p <= 2, so at step 400 the light and neutral grains move at the
+    rho_p = 2 grain's mobility (18.2 in lattice units), within 3% (measured +2.0% at 0.5,
+    +0.3% at 0.8: the lighter grains' shorter memory of the start). The rho_p = 10 grain
+    (373 steps) is still accelerating: without added mass and history force at
+    1 - exp(-400/373) = 0.66 of it, with them between that and 1 (measured 0.81, explicit and
+    implicit alike)."""
+    f, vz = pushed_grain(tmp_path, rhop, implicit)
+    ratio = -vz / f / reference_mobility
+    if rhop <= 2:
+        assert abs(ratio - 1) < 0.03, (ratio, vz, reference_mobility)
     else:
-        assert abs(vz) < 1e-12
+        assert 0.66 < ratio < 0.95, (ratio, vz, reference_mobility)
+
+
+def test_heavy_grain_moves_alike_explicit_and_implicit(tmp_path):
+    """rho_p/rho_f = 10, where both updates are stable: the implicit one solves the same
+    equation of motion, so the velocities at step 400 agree to 0.5% (measured 0.22%: the
+    implicit update's O(dt) difference in the coupling)."""
+    _, a = pushed_grain(tmp_path / "explicit", 10.0, "no")
+    _, b = pushed_grain(tmp_path / "implicit", 10.0, "yes")
+    assert abs(b / a - 1) < 0.005, (a, b)
 
 
 def test_too_light_grain_is_refused(tmp_path):
@@ -229,19 +261,43 @@ def run_liggghts_text(tmp_path, text, ranks=1):
 
 
 def test_grains_touching_walls_and_each_other(tmp_path):
-    """Two touching grains resting on the floor: contacts, walls and the lattice together."""
+    """Two touching grains (R = 4, rho_p 2) resting on the floor: contacts, walls and the
+    lattice together. Each rests on the floor with the Hertz overlap of its buoyant weight
+    m g', delta = (3 m g'/(4 E* sqrt(R)))^(2/3), E* = E/(2 (1 - nu^2)): 0.0377 dx, to 1%
+    (measured 6e-5 at step 400; the damped contact oscillation still moves it by 0.1% between
+    outputs), so neither the background pressure (which once pushed grains into the floor with
+    ~100 times their weight) nor the lattice adds a force at rest. Side by side they stay in
+    touch: the centres 2R apart to 0.02 dx (measured 2R + 0.009: nudged apart on landing)."""
     atoms = "create_atoms 1 single 8 12 4 units box\ncreate_atoms 1 single 16 12 4 units box"
-    proc, rows = hard_run(tmp_path, atoms=atoms, steps=400)
+    walls = WALLS + ('\ndump d all custom 400 grains.dump id x y z\n'
+                     'dump_modify d sort id format "%d %.17g %.17g %.17g"')
+    proc, rows = hard_run(tmp_path, atoms=atoms, steps=400, walls=walls)
     assert proc.returncode == 0 and np.all(np.isfinite(rows)), proc.stdout[-1500:]
-    assert abs(rows[-1, 3] - 4.0) < 0.05  # still on the floor
+    R, rhop, gred, E, nu = 4.0, 2.0, 1e-4, 5.0, 0.3  # hard_run's defaults, the HARD materials
+    weight = rhop * 4 / 3 * np.pi * R ** 3 * gred
+    hertz = (3 * weight / (4 * E / (2 * (1 - nu * nu)) * np.sqrt(R))) ** (2 / 3)
+    lines = (tmp_path / "grains.dump").read_text().splitlines()  # steps 0 and 400: the last
+    xyz = np.array([[float(v) for v in l.split()[1:]] for l in lines[-2:]])
+    assert np.all(np.abs((R - xyz[:, 2]) / hertz - 1) < 0.01), (R - xyz[:, 2], hertz)
+    assert abs(np.linalg.norm(xyz[1] - xyz[0]) - 2 * R) < 0.02, xyz
 
 
 def test_dense_packing(tmp_path):
-    """Solid fraction 0.44 (cubic packing, gaps of 0.5 dx), periodic: runs without NaN."""
+    """Solid fraction 0.44 (cubic packing of 64 grains, gaps of 0.5 dx), periodic, the grains
+    under gravity g' = 1e-4 and nothing holding the fluid: the only external force is the
+    grains' weight, so fluid plus grain momentum grows as N m g' t, through the gaps' strong
+    coupling and the covering and uncovering of nodes. Within half of one step's impulse
+    N m g' (the fluid's and the grains' momenta are sampled at different points of the step;
+    measured at most 0.23 of it, at steps 50-150: 0.4% to 0.1% of the total)."""
     atoms = ("lattice sc $(1/8.5^3) origin 0.5 0.5 0.5\nregion all block 0 34 0 34 0 34 units box\n"
              "create_atoms 1 region all")
     proc, rows = hard_run(tmp_path, boundary="p p p", L=34, H=34, atoms=atoms, walls="", gred=1e-4, steps=150)
     assert proc.returncode == 0 and rows is not None and np.all(np.isfinite(rows)), proc.stdout[-1500:]
+    n, m, g = 4 ** 3, 2.0 * 4 / 3 * np.pi * 4.0 ** 3, 1e-4  # hard_run's defaults: R = 4, rho_p 2
+    steps, vz, pfluid = rows[:, 0], rows[:, 4], rows[:, 5]
+    assert len(steps) == 4 and np.all(pfluid[1:] < 0), rows  # the falling grains drag the fluid
+    total = pfluid + n * m * vz
+    assert np.all(np.abs(total + n * m * g * steps) <= 0.5 * n * m * g), (total, -n * m * g * steps)
 
 
 def test_touching_grains_across_a_processor_boundary(tmp_path):

@@ -33,14 +33,16 @@ import sps
 from common import SCRIPTS, fit_growth, run_liggghts, thermo_rows
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
-# Tolerance from the numbers: the measured rate is 39.1-39.7 /s against 39.3 (Krieger) over
-# fit windows from 22 ms to 50-60 ms and with or without `tension no` (+-1.5%; with the
-# published reaction, fix sphdem/couple `reaction mean`; 39.0 with the default local one, 39.9
-# with it and the start in equilibrium, `suspended yes`), and the
-# suspension's viscosity is a model: with water's instead of Krieger's the root is 40.4 /s
-# (+2.7%). 5% holds both. (A diffuse interface of the coupling's width, k h_c ~ 0.3, could
-# lower n by up to 15% (Duff, Harlow & Hirt 1962); the measurement shows no such loss.)
-TOLERANCE = 0.05
+# Tolerance from the numbers: in.rti as it stands (the default local reaction, the start in
+# equilibrium, `suspended yes`) measures n = 39.86 /s against 39.32 (Krieger), +1.4% (318 s on a
+# shared core). The fit window moves the rate by +-0.75% (39.1-39.7 /s over windows from 22 ms
+# to 50-60 ms, with or without `tension no`, measured with the published reaction, fix
+# sphdem/couple `reaction mean`, 39.5 /s over the default window; the start without
+# equilibrium, `suspended no`, gives 39.0). 2.5% holds the measured +1.4% with that spread and
+# a margin of 0.35 points, and still tells Krieger's viscosity from water's (40.4 /s, +2.7%).
+# (A diffuse interface of the coupling's width, k h_c ~ 0.3, could lower n by up to 15% (Duff,
+# Harlow & Hirt 1962); the measurement shows no such loss.)
+TOLERANCE = 0.025
 PHI_MAX = 0.63  # random close packing in the Krieger law
 
 
@@ -143,8 +145,9 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, **extra_var
 # Tolerance for rti-fluid: measured 44.6-44.9 /s from 40 or 50 ms to 80 ms against 43.5 /s
 # (+2.5-3.1%); the weak compressibility, (n / (c k))^2 ~ 4e-4, and the amplitude, k A < 0.02,
 # are far below that, so this is the discretisation at k h = 0.31 (the standing wave of
-# in.wave, at the same resolution, is within 0.2%). 5%.
-FLUID_TOLERANCE = 0.05
+# in.wave, at the same resolution, is within 0.2%). 4%: the largest measured, +3.1%, with a
+# margin of 0.9 points (above the fit window's 0.7-point spread).
+FLUID_TOLERANCE = 0.04
 
 
 def run_fluid(ranks=1, workdir=None, extra=0.315, tend=0.08, **extra_vars):

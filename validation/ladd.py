@@ -25,12 +25,14 @@ def k_sangani_acrivos(c):
     return 1.0 / (1 - 1.7601 * c ** (1 / 3) + c - 1.5593 * c ** 2 + 3.9799 * c ** (8 / 3) - 3.0734 * c ** (10 / 3))
 
 
-def drag_run(L, R, tau, collision="trt", ranks=1):
-    """Steady drag on the sphere: returns (F, U_superficial, fluid mass, wall seconds)."""
+def drag_run(L, R, tau, collision="trt", ranks=1, g=1e-6):
+    """Steady drag on the sphere under the body force g (in.drag_array's default 1e-6):
+    returns (F, U_superficial, fluid mass, wall seconds)."""
     nu = (tau - 0.5) / 3
     nsteps = int(round(1.5 * L * L / nu))  # slowest mode decays by exp(-1.5 (2 pi)^2) ~ 1e-26
     _, proc, wall = run_liggghts(SCRIPTS / "lb_ladd/in.drag_array",
-                                 {"L": L, "R": R, "tau": tau, "collision": collision, "nsteps": nsteps}, ranks=ranks)
+                                 {"L": L, "R": R, "tau": tau, "collision": collision, "nsteps": nsteps, "g": g},
+                                 ranks=ranks)
     rows = [m.group(2).split() for line in proc.stdout.splitlines() if (m := THERMO6.match(line))]
     mass, momentum, fx = (float(v) for v in rows[-1][:3])
     return fx, momentum / L ** 3, mass, wall
@@ -141,7 +143,7 @@ def lubrication(ranks=1, R=6, L=48, speed=2e-3, tau=1.0):
 DRAG_CASES_QUICK = ((4, 16, 1.0, 0.003),    # measured +0.04%
                     (6, 18, 1.0, 0.0055),   # -0.26%
                     (8, 24, 1.5, 0.0205))   # +1.78%
-DRAG_CASES_FULL = DRAG_CASES_QUICK + ((4, 64, 1.0, 0.003),    # not measured yet: as L = 40
+DRAG_CASES_FULL = DRAG_CASES_QUICK + ((4, 64, 1.0, 0.0045),   # +0.17% (at the body force below)
                                       (4, 40, 1.0, 0.003),    # +0.05%
                                       (6, 30, 0.8, 0.0055),   # -0.30%
                                       (8, 32, 1.0, 0.0135),   # +1.07%
@@ -150,6 +152,10 @@ DRAG_CASES_FULL = DRAG_CASES_QUICK + ((4, 64, 1.0, 0.003),    # not measured yet
                                       # the densest array here and the largest error
                                       (6, 17, 1.0, 0.033))    # -3.03%
 DRAG_TOLERANCE = max(t for *_, t in DRAG_CASES_FULL)  # the loosest row: the full set's bound
+# Stokes flow: the body force 1e-6 drives U ~ g L^3/(6 pi mu R_h K), so the Reynolds number
+# 2 R_h U/nu grows as L^3; it is 0.005 or less in the quick cases and 0.18 at L = 40, but 0.81
+# at L = 64, where the measured K is +1.10% (inertia). L = 64 runs at g (40/64)^3, Re 0.18.
+DRAG_BODY_FORCE = {(4, 64): 1e-6 * (40 / 64) ** 3}
 
 
 def drag_array(ranks=1, full=False, collision="trt"):
@@ -157,7 +163,7 @@ def drag_array(ranks=1, full=False, collision="trt"):
     is a fit, so BGK is held to the loosest row's)."""
     rows, wall = [], 0.0
     for R, L, tau, tol in (DRAG_CASES_FULL if full else DRAG_CASES_QUICK):
-        F, U, _, w = drag_run(L, R, tau, collision, ranks)
+        F, U, _, w = drag_run(L, R, tau, collision, ranks, g=DRAG_BODY_FORCE.get((R, L), 1e-6))
         rh = R + delta(tau, collision)
         c = 4 / 3 * math.pi * rh ** 3 / L ** 3
         K, Ke = drag_coefficient(L, F, U, tau, rh), k_sangani_acrivos(c)

@@ -9,11 +9,9 @@ from common import SCRIPTS, run_liggghts
 
 JET = (SCRIPTS / "inlet" / "in.jet").read_text()
 DX = 2.0e-4
-DUMP = 'write_dump   water custom jet_final.dump id x y z vx vy vz modify sort id format "%d' + " %.17g" * 6 + '"\n'
 
 
 def jet_run(tmp_path, text, variables=None, name="in.j"):
-    text = text.replace("write_dump   water custom jet_final.dump id x y z vx vy vz\n", DUMP)
     tmp_path.mkdir(parents=True, exist_ok=True)
     (tmp_path / name).write_text(text)
     wd, proc, _ = run_liggghts(tmp_path / name, variables or {}, workdir=tmp_path, timeout=600)
@@ -21,7 +19,7 @@ def jet_run(tmp_path, text, variables=None, name="in.j"):
     lines = (wd / "jet_final.dump").read_text().splitlines()
     n = int(lines[3])
     atoms = np.array([[float(v) for v in l.split()] for l in lines[9:9 + n]]).reshape(-1, 7)
-    return vol, atoms, proc
+    return vol, atoms[np.argsort(atoms[:, 0])], proc  # in.jet writes them at full precision
 
 
 def test_rate_in_m3_per_s_feeds_as_ml_per_min(tmp_path):

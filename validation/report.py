@@ -85,7 +85,12 @@ def label(r):
     res = r.get("resolution")
     if isinstance(res, list):
         res = "/".join(str(x) for x in res)
-    extra = " ".join(a for a in r.get("args", []) if not a.startswith("--") and a != str(r.get("resolution")))
+    def is_resolution(a):
+        try:
+            return float(a) == float(r.get("resolution"))
+        except (TypeError, ValueError):
+            return False
+    extra = " ".join(a for a in r.get("args", []) if not a.startswith("--") and not is_resolution(a))
     return f"{r['case']}" + (f" {extra}" if extra else "") + (f" @ {res}" if res is not None else "")
 
 

@@ -218,7 +218,6 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
     part_atom_.push_back(i);
   }
   const int near_halo = ladd_.mark(lat, parts_) ? 1 : 0;
-  if (!implicit_ && !warned_wall_) warn_explicit_at_walls();
 
   // the fluid at a grain's surface moves with it: a grain faster than the lattice's
   // Mach bound is stopped here, before the fluid around it degrades
@@ -227,6 +226,7 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
   for (std::size_t k = 0; k < parts_.size(); k++) {
     const lb::LbParticle &p = parts_[k];
     if (part_atom_[k] >= atom->nlocal) continue;  // its owner reports it
+    if (!implicit_ && !warned_wall_) warn_explicit_at_wall(part_atom_[k]);
     const double v = std::sqrt(p.v[0] * p.v[0] + p.v[1] * p.v[1] + p.v[2] * p.v[2]);
     const double w = std::sqrt(p.omega[0] * p.omega[0] + p.omega[1] * p.omega[1] + p.omega[2] * p.omega[2]);
     if (v + w * p.r > umax) { umax = v + w * p.r; fastest = static_cast<int>(k); }
@@ -243,25 +243,22 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
 // density (measured: R = 4 dx on the floor, rho_p/rho_f 2 to 16, TRT tau 0.8; the growth
 // sits in the one-node film between grain and wall and needs the moving-boundary term;
 // implicit yes is stable there): say so once, on the rank that sees it, when a local
-// grain comes within a spacing of one.
-void FixLbmCoupleLadd::warn_explicit_at_walls() {
+// grain (checked in map_particles' pass over them) comes within a spacing of one.
+void FixLbmCoupleLadd::warn_explicit_at_wall(int i) {
   const double dx = fluid_->dx();
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    for (int d = 0; d < 3; d++) {
-      if (domain->periodicity[d]) continue;
-      const double gap = std::fmin(atom->x[i][d] - domain->boxlo[d], domain->boxhi[d] - atom->x[i][d]) - atom->radius[i];
-      if (gap >= dx) continue;
-      warned_wall_ = true;
-      char msg[600];
-      snprintf(msg, sizeof(msg),
-               "Fix lbm/couple/ladd (id %s): grain %ld is within %.3g dx of the wall in %c at step " BIGINT_FORMAT
-               ": grains resting against walls (or each other) grow unstable with explicit coupling (measured at density "
-               "ratios 2 to 16); use implicit yes (fixes that add forces to the grains before fix lbm/fluid)",
-               id, static_cast<long>(atom->tag[i]), gap / dx, "xyz"[d], update->ntimestep);
-      error->warning(FLERR, msg);
-      return;
-    }
+  for (int d = 0; d < 3; d++) {
+    if (domain->periodicity[d]) continue;
+    const double gap = std::fmin(atom->x[i][d] - domain->boxlo[d], domain->boxhi[d] - atom->x[i][d]) - atom->radius[i];
+    if (gap >= dx) continue;
+    warned_wall_ = true;
+    char msg[600];
+    snprintf(msg, sizeof(msg),
+             "Fix lbm/couple/ladd (id %s): grain %ld is within %.3g dx of the wall in %c at step " BIGINT_FORMAT
+             ": grains resting against walls (or each other) grow unstable with explicit coupling (measured at density "
+             "ratios 2 to 16); use implicit yes (fixes that add forces to the grains before fix lbm/fluid)",
+             id, static_cast<long>(atom->tag[i]), gap / dx, "xyz"[d], update->ntimestep);
+    error->warning(FLERR, msg);
+    return;
   }
 }
 

@@ -72,7 +72,7 @@ class FixLbmCoupleLadd : public Fix {
   void implicit_velocities(const fluids::lb::Lattice &lat);
   void check_implicit_order();
   void check_grains();
-  void warn_explicit_at_walls();
+  void warn_explicit_at_wall(int i);
   [[noreturn]] void grain_mach_error(double speed, int fastest);
   double largest_radius();
 

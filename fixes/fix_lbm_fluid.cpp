@@ -432,27 +432,26 @@ void FixLbmFluid::guard(bool at_setup) {
 // lubrication, the DEM step), not the lattice's. Collective; `fastest` is the local node
 // index on the rank(s) holding the fastest node, -1 elsewhere.
 void FixLbmFluid::mach_error(double mach, double speed, long fastest, bool at_setup) {
-  struct { double x[3]; double tag; double node[3]; } here = {{0, 0, 0}, -1.0, {0, 0, 0}}, there;
+  struct { double x[3]; double tag; double node[3]; } there = {{0, 0, 0}, -1.0, {0, 0, 0}};
   int holder = fastest >= 0 ? comm->me : comm->nprocs, first = 0;
   MPI_Allreduce(&holder, &first, 1, MPI_INT, MPI_MIN, world);
   if (comm->me == first) {
     const int g[3] = {static_cast<int>(fastest % n_[0]), static_cast<int>((fastest / n_[0]) % n_[1]),
                       static_cast<int>(fastest / (static_cast<long>(n_[0]) * n_[1]))};
     for (int d = 0; d < 3; d++) {
-      here.x[d] = domain->boxlo[d] + (lo_[d] + g[d] + 0.5) * dx_;
-      here.node[d] = lo_[d] + g[d];
+      there.x[d] = domain->boxlo[d] + (lo_[d] + g[d] + 0.5) * dx_;
+      there.node[d] = lo_[d] + g[d];
     }
     const std::size_t s = lat_.index(g[0], g[1], g[2]);
     for (int q = 1; q < lb::Q && particles_; q++) {
       const std::size_t nb = s + lat_.offset(q);
       if (lat_.solid[nb] == lb::LaddCoupling::kParticle) {
-        here.tag = static_cast<double>(particles_->covering_id(nb));
+        there.tag = static_cast<double>(particles_->covering_id(nb));
         break;
       }
     }
   }
-  MPI_Bcast(&here, 7, MPI_DOUBLE, first < comm->nprocs ? first : 0, world);
-  there = here;
+  MPI_Bcast(&there, 7, MPI_DOUBLE, first < comm->nprocs ? first : 0, world);
   char where[200];
   snprintf(where, sizeof(where), " at node (%d,%d,%d), x = (%g,%g,%g)", static_cast<int>(there.node[0]),
            static_cast<int>(there.node[1]), static_cast<int>(there.node[2]), there.x[0], there.x[1], there.x[2]);

@@ -404,16 +404,6 @@ void FixSphdemFluid::setup_pre_force(int) {
   density_step_due_ = false;
 }
 
-// Hydrostatic equilibrium for the EOS: each atom keeps its volume V = m/rho0 (the
-// lattice it was created on), gets the superficial density eps rho_h(depth) and the
-// mass eps rho_h V, so that the discrete density gradient of the lattice matches the
-// EOS (docs/theory.md, "Hydrostatic start").
-// With `suspended yes` the liquid also carries the buoyant weight of the coupled grains above
-// it (a suspension, whose grains the liquid holds up by drag; a bed resting on the floor
-// is carried by its contacts instead): that weight, binned in z and spread over the box's
-// cross-section, adds to the pressure, so the column starts in equilibrium. Without it the
-// grains load the liquid within their relaxation time (~1.6 ms for 100 um sand in water)
-// and the column rings acoustically at about the load's pressure over rho c.
 // The free surface above each place, for a liquid of any shape: the box's cross-section in
 // columns of the liquid's spacing, each with the top of its liquid (the highest liquid atom
 // plus half a spacing), capped at ZSURF. A liquid atom's surface is its own column's; a
@@ -452,9 +442,13 @@ FixSphdemFluid::LiquidColumns FixSphdemFluid::liquid_columns() const {
   return c;
 }
 
+void FixSphdemFluid::LiquidColumns::cell_of(const double *x, int b[2]) const {
+  for (int d = 0; d < 2; d++) b[d] = std::min(n[d] - 1, std::max(0, static_cast<int>((x[d] - lo[d]) / cell)));
+}
+
 std::size_t FixSphdemFluid::LiquidColumns::bin(const double *x) const {
   int b[2];
-  for (int d = 0; d < 2; d++) b[d] = std::min(n[d] - 1, std::max(0, static_cast<int>((x[d] - lo[d]) / cell)));
+  cell_of(x, b);
   return static_cast<std::size_t>(b[1]) * n[0] + b[0];
 }
 
@@ -469,7 +463,7 @@ double FixSphdemFluid::LiquidColumns::surface(const double *x, bool boundary) co
   };
   if (!boundary) return column(bin(x));
   int b[2];
-  for (int d = 0; d < 2; d++) b[d] = std::min(n[d] - 1, std::max(0, static_cast<int>((x[d] - lo[d]) / cell)));
+  cell_of(x, b);
   double best = -1e300;
   for (int dj = -reach; dj <= reach; dj++)
     for (int di = -reach; di <= reach; di++) {
@@ -485,6 +479,17 @@ double FixSphdemFluid::LiquidColumns::surface(const double *x, bool boundary) co
   return best > -1e299 ? best : x[2];  // dry: no liquid within reach, zero depth
 }
 
+
+// Hydrostatic equilibrium for the EOS: each atom keeps its volume V = m/rho0 (the
+// lattice it was created on), gets the superficial density eps rho_h(depth) and the
+// mass eps rho_h V, so that the discrete density gradient of the lattice matches the
+// EOS (docs/theory.md, "Hydrostatic start").
+// With `suspended yes` the liquid also carries the buoyant weight of the coupled grains above
+// it (a suspension, whose grains the liquid holds up by drag; a bed resting on the floor
+// is carried by its contacts instead): that weight, binned in z and spread over the box's
+// cross-section, adds to the pressure, so the column starts in equilibrium. Without it the
+// grains load the liquid within their relaxation time (~1.6 ms for 100 um sand in water)
+// and the column rings acoustically at about the load's pressure over rho c.
 void FixSphdemFluid::apply_hydrostatic() {
   const int nlocal = atom->nlocal;
   double **x = atom->x;

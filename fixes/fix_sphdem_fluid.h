@@ -125,6 +125,7 @@ class FixSphdemFluid : public Fix {
     int n[2] = {0, 0}, reach = 0;
     bool periodic[2] = {false, false};
     std::vector<double> top;  // per column, the highest liquid atom (-1e300: none)
+    void cell_of(const double *x, int b[2]) const;
     std::size_t bin(const double *x) const;
     double surface(const double *x, bool boundary) const;
   };

@@ -72,6 +72,9 @@ void FixLbmCoupleLadd::init() {
   fluid_ = static_cast<FixLbmFluid *>(FluidsBundle::partner_fix(
       modify, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)), fluid_id_, "lbm/fluid", this,
       "the lattice step computes the forces it applies"));
+  if (fluid_->components() > 1)
+    fail("fix lbm/fluid %s has %d fluid components: resolved grains in Shan-Chen components are not supported by "
+         "this version (one fluid only)", fluid_id_, fluid_->components());
   if (!fluid_->attach_particles(this))
     fail("fix lbm/fluid %s already has fix lbm/couple/ladd %s: couple every grain through one fix (its group "
          "may hold them all)", fluid_id_, fluid_->particles()->id);
@@ -87,7 +90,7 @@ void FixLbmCoupleLadd::init() {
 
 // Every check that depends on the grains, over every grain of the group this rank holds:
 // at init and again whenever the atom count changes (grains inserted during the run meet
-// the same checks as those present at setup; map_particles() watches atom->natoms).
+// the same checks as those present at setup; map_grains() watches atom->natoms).
 void FixLbmCoupleLadd::check_grains() {
   checked_natoms_ = atom->natoms;
   const double dx = fluid_->dx();
@@ -194,7 +197,7 @@ double FixLbmCoupleLadd::largest_radius() {
 }
 
 // Lattice particles from the grains (local and ghost) whose spheres reach this block.
-bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
+bool FixLbmCoupleLadd::map_grains(lb::Lattice &lat) {
   if (atom->natoms != checked_natoms_) check_grains();
   parts_.clear();
   part_atom_.clear();
@@ -243,7 +246,7 @@ bool FixLbmCoupleLadd::map_particles(lb::Lattice &lat) {
 // density (measured: R = 4 dx on the floor, rho_p/rho_f 2 to 16, TRT tau 0.8; the growth
 // sits in the one-node film between grain and wall and needs the moving-boundary term;
 // implicit yes is stable there): say so once, on the rank that sees it, when a local
-// grain (checked in map_particles' pass over them) comes within a spacing of one.
+// grain (checked in map_grains' pass over them) comes within a spacing of one.
 void FixLbmCoupleLadd::warn_explicit_at_wall(int i) {
   const double dx = fluid_->dx();
   for (int d = 0; d < 3; d++) {
@@ -312,9 +315,9 @@ void FixLbmCoupleLadd::node_velocity(std::size_t s, int i, int j, int k, double 
 }
 
 // (un)covering momentum counts towards this step's exchange
-void FixLbmCoupleLadd::refill_nodes(lb::Lattice &lat) { ladd_.exchange(lat, parts_, ex_); }
+void FixLbmCoupleLadd::refill_grains(lb::Lattice &lat) { ladd_.exchange(lat, parts_, ex_); }
 
-void FixLbmCoupleLadd::bounce(lb::Lattice &lat) {
+void FixLbmCoupleLadd::bounce_grains(lb::Lattice &lat) {
   if (implicit_) implicit_velocities(lat);
   ladd_.bounce(lat, parts_, ex_);
   // hand this LB step's exchange to the atoms (ghost contributions are summed to the

@@ -18,12 +18,13 @@ FixStyle(lbm/couple/ladd,FixLbmCoupleLadd)
 
 #include "fix.h"
 #include "core/lb/ladd.h"
+#include "core/lb/model.h"
 
 namespace LAMMPS_NS {
 
 class FixLbmFluid;
 
-class FixLbmCoupleLadd : public Fix {
+class FixLbmCoupleLadd : public Fix, public fluids::lb::GrainHooks {
  public:
   FixLbmCoupleLadd(class LAMMPS *, int, char **);
   ~FixLbmCoupleLadd();
@@ -43,12 +44,13 @@ class FixLbmCoupleLadd : public Fix {
   void unpack_comm(int, int, double *);
   double memory_usage();
 
-  // Called by fix lbm/fluid inside each LB step (src/core/lb/ladd.h, steps 1 and 3),
-  // and once after the LB steps of a DEM step.
-  // returns whether any rank needs a full halo exchange before refill_nodes()
-  bool map_particles(fluids::lb::Lattice &lat);
-  void refill_nodes(fluids::lb::Lattice &lat);
-  void bounce(fluids::lb::Lattice &lat);
+  // Called by the lattice's model inside each LB step (src/core/lb/model.h, GrainHooks;
+  // src/core/lb/ladd.h, steps 1 and 3), and by fix lbm/fluid once after the LB steps of a
+  // DEM step. map_grains() returns whether any rank needs a full halo exchange before
+  // refill_grains().
+  bool map_grains(fluids::lb::Lattice &lat) override;
+  void refill_grains(fluids::lb::Lattice &lat) override;
+  void bounce_grains(fluids::lb::Lattice &lat) override;
   void finish_lb_steps(int nsub);
   // lattice velocity of the grain covering storage node s (local node i, j, k) in the last
   // mapping, for output; zero if none

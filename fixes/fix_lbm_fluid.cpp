@@ -30,12 +30,16 @@ const char *const kFaceNames[6] = {"xlo", "xhi", "ylo", "yhi", "zlo", "zhi"};
 // populations followed by the covering grain's tag per node
 constexpr double kMagicHeader = 19.0311;
 constexpr double kMagicHeaderCovering = 19.0312;
+// and (now written) a header of five numbers, the fifth the component count, followed by
+// every component's populations, then the covering
+constexpr double kMagicHeaderComponents = 19.0313;
 }  // namespace
 
 FixLbmFluid::FixLbmFluid(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
   parse(narg, arg);
   vector_flag = 1;
-  size_vector = 6;
+  // mass, momentum (3), fastest speed, Mach; then, with components, each one's mass
+  size_vector = 6 + (components_.size() > 1 ? static_cast<int>(components_.size()) : 0);
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
@@ -95,22 +99,68 @@ void FixLbmFluid::parse(int narg, char **arg) {
       iarg += 5;
     }
     else if (!strcmp(key, "solid")) { solid_regions_.push_back(region_id(iarg + 1, key)); iarg += 2; }
+    else if (!strcmp(key, "component")) {
+      // component NAME [nu NU] [rho RHO]
+      if (iarg + 1 >= narg) fail("keyword 'component' needs a NAME");
+      lb::ComponentSpec c;
+      c.name = arg[iarg + 1];
+      c.nu = c.rho = -1.0;  // the fix's nu and rho unless given
+      for (const lb::ComponentSpec &o : components_)
+        if (o.name == c.name) fail("keyword 'component': component '%s' is defined twice", c.name.c_str());
+      iarg += 2;
+      while (iarg < narg && (!strcmp(arg[iarg], "nu") || !strcmp(arg[iarg], "rho"))) {
+        if (!strcmp(arg[iarg], "nu")) c.nu = positive(iarg + 1, "component nu");
+        else c.rho = positive(iarg + 1, "component rho");
+        iarg += 2;
+      }
+      components_.push_back(c);
+    }
+    else if (!strcmp(key, "shanchen")) {
+      // shanchen A B G: the interaction strength between components A and B (lattice units)
+      if (iarg + 3 >= narg) fail("keyword 'shanchen' needs A B G (two component names and the strength)");
+      couplings_.push_back({arg[iarg + 1], arg[iarg + 2], number(iarg + 3, key)});
+      iarg += 4;
+    }
+    else if (!strcmp(key, "psi")) {
+      if (iarg + 1 >= narg) fail("keyword 'psi' needs exponential or density");
+      if (!strcmp(arg[iarg + 1], "exponential")) psi_kind_ = lb::PsiKind::Exponential;
+      else if (!strcmp(arg[iarg + 1], "density")) psi_kind_ = lb::PsiKind::Density;
+      else fail("keyword 'psi': unknown form '%s' (use exponential or density)", arg[iarg + 1]);
+      iarg += 2;
+    }
     else if (!strcmp(key, "init")) {
       if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "region")) {
+        // init region REGION rho R vel ux uy uz (one fluid), or
+        // init region REGION component NAME rho R [component NAME rho R ...] [vel ux uy uz]
         RegionInit ri;
         ri.region = region_id(iarg + 2, "init region");
-        if (iarg + 8 >= narg + 0 && iarg + 8 > narg) fail("'init region' needs REGION rho R vel ux uy uz");
-        if (strcmp(arg[iarg + 3], "rho") || strcmp(arg[iarg + 5], "vel"))
-          fail("'init region' needs REGION rho R vel ux uy uz");
-        ri.rho = positive(iarg + 4, "init region rho");
-        for (int d = 0; d < 3; d++) ri.u[d] = number(iarg + 6 + d, "init region vel");
+        for (int d = 0; d < 3; d++) ri.u[d] = 0.0;
+        iarg += 3;
+        if (iarg + 5 < narg && !strcmp(arg[iarg], "rho") && !strcmp(arg[iarg + 2], "vel")) {
+          ri.named.push_back({"", positive(iarg + 1, "init region rho")});
+          for (int d = 0; d < 3; d++) ri.u[d] = number(iarg + 3 + d, "init region vel");
+          iarg += 6;
+        } else {
+          while (iarg + 3 < narg && !strcmp(arg[iarg], "component")) {
+            if (strcmp(arg[iarg + 2], "rho"))
+              fail("'init region %s component %s' needs rho R", domain->regions[ri.region]->id, arg[iarg + 1]);
+            ri.named.push_back({arg[iarg + 1], positive(iarg + 3, "init region component rho")});
+            iarg += 4;
+          }
+          if (ri.named.empty())
+            fail("'init region' needs REGION rho R vel ux uy uz, or REGION component NAME rho R ... [vel ux uy uz]");
+          if (iarg < narg && !strcmp(arg[iarg], "vel")) {
+            for (int d = 0; d < 3; d++) ri.u[d] = number(iarg + 1 + d, "init region vel");
+            iarg += 4;
+          }
+        }
         inits_.push_back(ri);
-        iarg += 9;
       } else if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "taylor-green")) {
         tg_amplitude_ = number(iarg + 2, "init taylor-green");
         tg_ = true;
         iarg += 3;
-      } else fail("keyword 'init' takes 'region REGION rho R vel ux uy uz' or 'taylor-green U'");
+      } else fail("keyword 'init' takes 'region REGION rho R vel ux uy uz', 'region REGION component NAME rho R ...' "
+                  "or 'taylor-green U'");
     }
     else if (!strcmp(key, "vtk")) {
       vtk_every_ = whole(iarg + 1, key);
@@ -131,6 +181,54 @@ void FixLbmFluid::parse(int narg, char **arg) {
   if (dx_ < 0) fail("keyword 'dx' is required (lattice spacing)");
   if (nu_ < 0) fail("keyword 'nu' is required (kinematic viscosity)");
   if (rho_ref_ < 0) fail("keyword 'rho' is required (fluid density)");
+  // components: what each leaves unset is the fix's own nu and rho
+  if (components_.size() == 1)
+    fail("keyword 'component': one component '%s' is the plain fluid; give two or more components, or none",
+         components_[0].name.c_str());
+  for (lb::ComponentSpec &c : components_) {
+    if (c.nu < 0) c.nu = nu_;
+    if (c.rho < 0) c.rho = rho_ref_;
+  }
+  if (components_.empty()) {
+    if (!couplings_.empty()) fail("keyword 'shanchen' needs components (keyword 'component NAME ...', two or more)");
+    components_.push_back({"", nu_, rho_ref_});
+  }
+  for (const Coupling &g : couplings_)
+    for (const std::string *n : {&g.a, &g.b})
+      if (component_index(n->c_str()) < 0)
+        fail("keyword 'shanchen %s %s %g': unknown component '%s' (components:%s)", g.a.c_str(), g.b.c_str(), g.g,
+             n->c_str(), [&] {
+               static std::string names;
+               names.clear();
+               for (const lb::ComponentSpec &c : components_) names += " " + c.name;
+               return names.c_str();
+             }());
+  for (RegionInit &ri : inits_) {
+    ri.rho.assign(components_.size(), -1.0);
+    for (const auto &nv : ri.named) {
+      if (nv.first.empty()) {
+        if (components_.size() > 1)
+          fail("'init region %s rho %g': the fluid has components; give each one's density "
+               "(init region %s component NAME rho R ...)",
+               domain->regions[ri.region]->id, nv.second, domain->regions[ri.region]->id);
+        ri.rho[0] = nv.second;
+        continue;
+      }
+      const int c = component_index(nv.first.c_str());
+      if (c < 0 || components_.size() == 1)
+        fail("'init region %s component %s': unknown component '%s'%s", domain->regions[ri.region]->id,
+             nv.first.c_str(), nv.first.c_str(),
+             components_.size() == 1 ? " (the fluid has no components: use init region REGION rho R vel ux uy uz)"
+                                     : "");
+      ri.rho[c] = nv.second;
+    }
+  }
+}
+
+int FixLbmFluid::component_index(const char *name) const {
+  for (std::size_t c = 0; c < components_.size(); c++)
+    if (components_[c].name == name) return static_cast<int>(c);
+  return -1;
 }
 
 int FixLbmFluid::setmask() { return POST_FORCE; }
@@ -178,27 +276,39 @@ void FixLbmFluid::init() {
     if (populated_ && n != N_[d]) fail("the box changed size after the lattice was set up; lbm/fluid needs a fixed box");
     N_[d] = n;
   }
-  tau_ = 0.5 + 3.0 * nu_ * dt_lb_ / (dx_ * dx_);
+  lb::LbConfig config;
+  config.units.dx = dx_;
+  config.units.dt = dt_lb_;
+  config.units.rho = rho_ref_;
+  config.collision = kind_;
+  config.magic = magic_;
+  config.components = components_;
+  for (int d = 0; d < 3; d++) config.accel[d] = accel_[d];
+  const int nc = static_cast<int>(components_.size());
+  config.interaction.components = nc;
+  config.interaction.psi_kind = psi_kind_;
+  config.interaction.G.assign(static_cast<std::size_t>(nc) * nc, 0.0);
+  for (const Coupling &g : couplings_) {
+    const int a = component_index(g.a.c_str()), b = component_index(g.b.c_str());
+    config.interaction.G[a * nc + b] = config.interaction.G[b * nc + a] = g.g;
+  }
+  const char *kind_name =
+      kind_ == lb::CollisionKind::Bgk ? "bgk" : (kind_ == lb::CollisionKind::Trt ? "trt" : "regularized");
   const double tau_min = kind_ == lb::CollisionKind::Bgk ? 0.51 : 0.5005;
-  if (tau_ < tau_min)
-    fail("tau = %.6g is too close to 1/2 for collision %s (tau = 1/2 + 3 nu dt/dx^2 = 1/2 + 3 * %g * %g / %g^2); "
-         "raise nu, the time step (or 'every'), or refine less (larger dx)%s",
-         tau_, kind_ == lb::CollisionKind::Bgk ? "bgk" : (kind_ == lb::CollisionKind::Trt ? "trt" : "regularized"),
-         nu_, dt_lb_, dx_, kind_ == lb::CollisionKind::Bgk ? ", or use collision trt or regularized" : "");
-  params_.omega = 1.0 / tau_;
-  params_.omega_minus = 1.0 / (0.5 + magic_ / (tau_ - 0.5));
-  bool forced = false;
-  for (int d = 0; d < 3; d++) {
-    params_.accel[d] = accel_[d] * dt_lb_ * dt_lb_ / dx_;
-    if (accel_[d] != 0.0) forced = true;
+  for (const lb::ComponentSpec &c : components_) {
+    const double tau = config.units.tau(c.nu);
+    char which[160] = "";
+    if (nc > 1) snprintf(which, sizeof(which), " of component %s", c.name.c_str());
+    if (tau < tau_min)
+      fail("tau%s = %.6g is too close to 1/2 for collision %s (tau = 1/2 + 3 nu dt/dx^2 = 1/2 + 3 * %g * %g / %g^2); "
+           "raise nu, the time step (or 'every'), or refine less (larger dx)%s",
+           which, tau, kind_name, c.nu, dt_lb_, dx_,
+           kind_ == lb::CollisionKind::Bgk ? ", or use collision trt or regularized" : "");
   }
-  switch (kind_) {
-    case lb::CollisionKind::Bgk: step_fn_ = forced ? &lb::stream_collide<lb::Bgk, true> : &lb::stream_collide<lb::Bgk, false>; break;
-    case lb::CollisionKind::Trt: step_fn_ = forced ? &lb::stream_collide<lb::Trt, true> : &lb::stream_collide<lb::Trt, false>; break;
-    case lb::CollisionKind::Regularized:
-      step_fn_ = forced ? &lb::stream_collide<lb::Regularized, true> : &lb::stream_collide<lb::Regularized, false>;
-      break;
-  }
+  if (populated_ && nc != model_.components())
+    fail("the number of components changed after the lattice was set up (%d, now %d)", model_.components(), nc);
+  model_.configure(config);
+  tau_ = model_.tau(0);
   // Prescribed speeds are known before the run: check their Mach number now.
   for (int f = 0; f < 6; f++) {
     if (!wall_moving_[f]) continue;
@@ -228,11 +338,12 @@ void FixLbmFluid::init() {
         fail("a subdomain holds no lattice node in %c (%d nodes over %d processors): use fewer processors or a "
              "smaller dx (processors keyword, or processors * 1 1 style layouts)", "xyz"[d], N_[d], comm->procgrid[d]);
     }
-    lat_.resize(n_[0], n_[1], n_[2]);
+    model_.resize(n_[0], n_[1], n_[2], grid_);
     build_geometry();
     if (!restart_side_file_.empty()) read_restart_side_file();
     else initialise_populations();
-    halo_.exchange(lat_, false, grid_);
+    model_.halo().exchange(lat_, false, grid_);
+    model_.prepare_fields();
     populated_ = true;
   }
 }
@@ -273,26 +384,31 @@ void FixLbmFluid::build_geometry() {
   for (int f = 0; f < 6; f++)
     if (wall_moving_[f] && domain->periodicity[f / 2])
       fail("wall_velocity %s: the box is periodic in %c, so there is no wall there", kFaceNames[f], "xyz"[f / 2]);
-  links_ = lb::find_boundary_links(lat_, any_moving ? &wall_velocity_ : nullptr);
+  model_.set_geometry(any_moving ? &wall_velocity_ : nullptr);
 }
 
 void FixLbmFluid::initialise_populations() {
   const double vscale = dt_lb_ / dx_;
   const double kx = 2.0 * M_PI / N_[0], ky = 2.0 * M_PI / N_[1];
+  std::vector<double> rho(lat_.components());
   for (int k = 0; k < n_[2]; k++)
     for (int j = 0; j < n_[1]; j++)
       for (int i = 0; i < n_[0]; i++) {
         const std::size_t s = lat_.index(i, j, k);
+        const int nc = lat_.components();
         if (lat_.solid[s]) {
-          for (int q = 0; q < lb::Q; q++) lat_.f(q)[s] = 0.0;
+          for (int c = 0; c < nc; c++)
+            for (int q = 0; q < lb::Q; q++) lat_.f(q, c)[s] = 0.0;
           continue;
         }
-        double rho = 1.0, u[3] = {0, 0, 0};
+        double u[3] = {0, 0, 0};
+        for (int c = 0; c < nc; c++) rho[c] = components_[c].rho / rho_ref_;
         const double x[3] = {domain->boxlo[0] + (lo_[0] + i + 0.5) * dx_, domain->boxlo[1] + (lo_[1] + j + 0.5) * dx_,
                              domain->boxlo[2] + (lo_[2] + k + 0.5) * dx_};
         for (const RegionInit &ri : inits_)
           if (domain->regions[ri.region]->match(x[0], x[1], x[2])) {
-            rho = ri.rho / rho_ref_;
+            for (int c = 0; c < nc; c++)
+              if (ri.rho[c] >= 0.0) rho[c] = ri.rho[c] / rho_ref_;
             for (int d = 0; d < 3; d++) u[d] = ri.u[d] * vscale;
           }
         if (tg_) {
@@ -302,16 +418,17 @@ void FixLbmFluid::initialise_populations() {
           u[0] = -a * std::cos(kx * gx) * std::sin(ky * gy);
           u[1] = a * std::sin(kx * gx) * std::cos(ky * gy);
           u[2] = 0.0;
-          rho = 1.0 - 0.75 * a * a * (std::cos(2 * kx * gx) + std::cos(2 * ky * gy));
+          rho[0] = 1.0 - 0.75 * a * a * (std::cos(2 * kx * gx) + std::cos(2 * ky * gy));
         }
         // The stored populations are post-collision values, whose momentum includes the
-        // half force of the step (node_moments subtracts it again).
-        for (int d = 0; d < 3; d++) u[d] += 0.5 * params_.accel[d];
+        // half force of the step (the moments subtract it again).
+        for (int d = 0; d < 3; d++) u[d] += 0.5 * model_.accel()[d];
         const double usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-        for (int q = 0; q < lb::Q; q++) {
-          const double cu = lb::kC[q][0] * u[0] + lb::kC[q][1] * u[1] + lb::kC[q][2] * u[2];
-          lat_.f(q)[s] = lb::feq(q, rho, cu, usq);
-        }
+        for (int c = 0; c < nc; c++)
+          for (int q = 0; q < lb::Q; q++) {
+            const double cu = lb::kC[q][0] * u[0] + lb::kC[q][1] * u[1] + lb::kC[q][2] * u[2];
+            lat_.f(q, c)[s] = lb::feq(q, rho[c], cu, usq);
+          }
       }
 }
 
@@ -335,10 +452,32 @@ void FixLbmFluid::setup(int) {
              "sound speed %g, machmax %g stops fluid or grain speeds above %g\n",
              id, N_[0], N_[1], N_[2], dx_, dt_lb_, every_, substeps_, tau_,
              kind_ == lb::CollisionKind::Bgk ? "bgk" : (kind_ == lb::CollisionKind::Trt ? "trt" : "regularized"),
-             (tau_ - 0.5) / 3.0, params_.accel[0], params_.accel[1], params_.accel[2], c_lattice,
+             (tau_ - 0.5) / 3.0, model_.accel()[0], model_.accel()[1], model_.accel()[2], c_lattice,
              c_lattice * std::sqrt(lb::kCs2), mach_max_, mach_max_ * c_lattice * std::sqrt(lb::kCs2));
     if (screen) fputs(msg, screen);
     if (logfile) fputs(msg, logfile);
+    const int nc = model_.components();
+    if (nc > 1) {
+      // the components on the lattice: tau, starting density, and the interaction
+      std::string line = "Fix lbm/fluid (id " + std::string(id) + "): " + std::to_string(nc) +
+                         " components, Shan-Chen psi " +
+                         (psi_kind_ == lb::PsiKind::Exponential ? "1 - exp(-rho)" : "rho") + " (lattice densities):";
+      for (int c = 0; c < nc; c++) {
+        snprintf(msg, sizeof(msg), " %s tau %.6g rho %.4g;", components_[c].name.c_str(), model_.tau(c),
+                 components_[c].rho / rho_ref_);
+        line += msg;
+      }
+      line += " G";
+      for (int a = 0; a < nc; a++)
+        for (int b = a; b < nc; b++) {
+          snprintf(msg, sizeof(msg), " %s-%s %g", components_[a].name.c_str(), components_[b].name.c_str(),
+                   model_.config().interaction.g(a, b));
+          line += msg;
+        }
+      line += "\n";
+      if (screen) fputs(line.c_str(), screen);
+      if (logfile) fputs(line.c_str(), logfile);
+    }
   }
   if (!particles_) {
     for (std::size_t s = 0; s < lat_.size(); s++) {
@@ -350,28 +489,11 @@ void FixLbmFluid::setup(int) {
   guard(true);
 }
 
-// One LB step. With particles, they are mapped first; if a node they uncover has a halo
-// neighbour, the halo is exchanged (all 19 populations) before the refill, so that its
-// neighbour densities are current whichever rank holds them (decomposition
-// independence). The halo is then exchanged as every step, so that neighbours pull
-// refilled values, and the static walls and the moving particles fill the solid slots
-// that fluid nodes will pull.
+// One LB step, in the order the model keeps (src/core/lb/model.h): the grains' covering
+// first (through the coupling's hooks), then the halo, the walls' and the grains'
+// bounce-back, the interaction's fields with several components, stream and collide.
 void FixLbmFluid::lb_step() {
-  const double t0 = MPI_Wtime();
-  if (particles_) {
-    if (particles_->map_particles(lat_)) halo_.exchange(lat_, false, grid_, true);
-    particles_->refill_nodes(lat_);
-  }
-  const double t1 = MPI_Wtime();
-  halo_.exchange(lat_, false, grid_);
-  lb::bounce_back(lat_, links_);
-  const double t2 = MPI_Wtime();
-  if (particles_) particles_->bounce(lat_);
-  const double t3 = MPI_Wtime();
-  grain_seconds_ += (t1 - t0) + (t3 - t2);
-  step_fn_(lat_, params_);
-  lat_.swap();
-  lb_seconds_ += MPI_Wtime() - t0;
+  model_.step(particles_);
   lb_steps_++;
 }
 
@@ -388,19 +510,33 @@ void FixLbmFluid::post_force(int) {
   if (vtk_every_ && step % vtk_every_ == 0) write_vtk();
 }
 
-// NaN anywhere or Mach above the bound stops the run, saying where and what to change.
+// NaN anywhere, a negative component density or Mach above the bound stops the run,
+// saying where and what to change.
 void FixLbmFluid::guard(bool at_setup) {
   double umax = 0.0;
   long bad = -1, fastest = -1;
+  int negative = -1;  // the component whose density went negative at node `bad`
+  const int nc = lat_.components();
+  std::vector<double> rc(nc);
+  double rc_bad = 0.0;
   for (int k = 0; k < n_[2] && bad < 0; k++)
     for (int j = 0; j < n_[1] && bad < 0; j++)
       for (int i = 0; i < n_[0]; i++) {
         const std::size_t s = lat_.index(i, j, k);
         if (lat_.solid[s]) continue;
         double rho, u[3];
-        lb::node_moments(lat_, s, params_, rho, u);
+        model_.moments(s, rc.data(), rho, u);
         const double speed2 = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
         if (!std::isfinite(rho) || !std::isfinite(speed2) || !(rho > 0.0)) {
+          bad = (static_cast<long>(k) * n_[1] + j) * n_[0] + i;
+          break;
+        }
+        for (int c = 0; c < nc && nc > 1 && negative < 0; c++)
+          if (rc[c] < 0.0) {
+            negative = c;
+            rc_bad = rc[c];
+          }
+        if (negative >= 0) {
           bad = (static_cast<long>(k) * n_[1] + j) * n_[0] + i;
           break;
         }
@@ -412,13 +548,22 @@ void FixLbmFluid::guard(bool at_setup) {
   if (bad >= 0) {
     const int i = static_cast<int>(bad % n_[0]), j = static_cast<int>((bad / n_[0]) % n_[1]),
               k = static_cast<int>(bad / (static_cast<long>(n_[0]) * n_[1]));
-    char msg[512];
-    snprintf(msg, sizeof(msg),
-             "Fix lbm/fluid (id %s): density or velocity is not finite at node (%d,%d,%d), x = (%g,%g,%g), step " BIGINT_FORMAT
-             ": the fluid went unstable; lower the Mach number (force, wall speed or dt) or raise tau (nu dt/dx^2)%s",
-             id, lo_[0] + i, lo_[1] + j, lo_[2] + k, domain->boxlo[0] + (lo_[0] + i + 0.5) * dx_,
-             domain->boxlo[1] + (lo_[1] + j + 0.5) * dx_, domain->boxlo[2] + (lo_[2] + k + 0.5) * dx_, update->ntimestep,
-             kind_ == lb::CollisionKind::Regularized ? "" : ", or use collision regularized (the most robust here)");
+    char where[256], msg[1024];
+    snprintf(where, sizeof(where), "at node (%d,%d,%d), x = (%g,%g,%g), step " BIGINT_FORMAT, lo_[0] + i, lo_[1] + j,
+             lo_[2] + k, domain->boxlo[0] + (lo_[0] + i + 0.5) * dx_, domain->boxlo[1] + (lo_[1] + j + 0.5) * dx_,
+             domain->boxlo[2] + (lo_[2] + k + 0.5) * dx_, update->ntimestep);
+    if (negative >= 0)
+      snprintf(msg, sizeof(msg),
+               "Fix lbm/fluid (id %s): the density of component %s went negative (%.3g in lattice units) %s: the "
+               "Shan-Chen interaction is stronger than the lattice holds; lower the shanchen strengths (the minority "
+               "phase empties below zero), raise the component's tau, or start nearer the coexisting densities",
+               id, components_[negative].name.c_str(), rc_bad, where);
+    else
+      snprintf(msg, sizeof(msg),
+               "Fix lbm/fluid (id %s): density or velocity is not finite %s: the fluid went unstable; lower the Mach "
+               "number (force, wall speed or dt) or raise tau (nu dt/dx^2)%s%s",
+               id, where, kind_ == lb::CollisionKind::Regularized ? "" : ", or use collision regularized (the most robust here)",
+               nc > 1 ? ", or lower the shanchen strengths" : "");
     FluidsBundle::error_one(lmp, FLERR, msg);
   }
   double umax_all = 0.0;
@@ -472,28 +617,33 @@ void FixLbmFluid::mach_error(double mach, double speed, long fastest, bool at_se
        mach, mach_max_, update->ntimestep, where, speed, at_setup ? " (initial state)" : "");
 }
 
-// mass, momentum (3), maximum speed, maximum Mach number, in script units
+// mass, momentum (3), maximum speed, maximum Mach number, then each component's mass, in
+// script units
 double FixLbmFluid::compute_vector(int n) {
-  double loc[5] = {0, 0, 0, 0, 0};
+  const int nc = lat_.components();
+  std::vector<double> loc(5 + nc, 0.0), rc(nc);
   for (int k = 0; k < n_[2]; k++)
     for (int j = 0; j < n_[1]; j++)
       for (int i = 0; i < n_[0]; i++) {
         const std::size_t s = lat_.index(i, j, k);
         if (lat_.solid[s]) continue;
         double rho, u[3];
-        lb::node_moments(lat_, s, params_, rho, u);
+        model_.moments(s, rc.data(), rho, u);
         loc[0] += rho;
         for (int d = 0; d < 3; d++) loc[1 + d] += rho * u[d];
         loc[4] = std::fmax(loc[4], std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
+        for (int c = 0; c < nc; c++) loc[5 + c] += rc[c];
       }
-  double sum[4], umax;
-  MPI_Allreduce(loc, sum, 4, MPI_DOUBLE, MPI_SUM, world);
+  std::vector<double> sum(5 + nc);
+  double umax;
+  MPI_Allreduce(loc.data(), sum.data(), 5 + nc, MPI_DOUBLE, MPI_SUM, world);
   MPI_Allreduce(&loc[4], &umax, 1, MPI_DOUBLE, MPI_MAX, world);
   const double mass_unit = rho_ref_ * dx_ * dx_ * dx_, vel_unit = dx_ / dt_lb_;
   if (n == 0) return sum[0] * mass_unit;
   if (n <= 3) return sum[n] * mass_unit * vel_unit;
   if (n == 4) return umax * vel_unit;
-  return umax / std::sqrt(lb::kCs2);
+  if (n == 5) return umax / std::sqrt(lb::kCs2);
+  return sum[5 + (n - 6)] * mass_unit;
 }
 
 void FixLbmFluid::write_vtk() {
@@ -501,23 +651,43 @@ void FixLbmFluid::write_vtk() {
   // Solid nodes carry the reference density (so that they do not stretch a colour map of
   // the fluid's) and the velocity of what fills them (a grain's rigid motion at the node,
   // zero in walls and obstacles); the field "solid" tells them apart: 0 fluid, 1 wall or
-  // obstacle, 2 grain.
-  io::VtkField rho{"density", 1, {}}, vel{"velocity", 3, {}}, solid{"solid", 1, {}};
+  // obstacle, 2 grain. With components: each one's density ("density_NAME", zero in
+  // solids) and the order parameter (rho_first - rho_others) / rho (zero in solids), -1..1,
+  // whose zero is the interface.
+  io::VtkField rho{"density", 1, {}}, vel{"velocity", 3, {}}, solid{"solid", 1, {}}, order{"order", 1, {}};
+  const int nc = lat_.components();
+  std::vector<io::VtkField> parts(nc > 1 ? nc : 0);
+  for (int c = 0; c < static_cast<int>(parts.size()); c++) parts[c] = {"density_" + components_[c].name, 1, {}};
   rho.values.reserve(lat_.owned());
   vel.values.reserve(3 * lat_.owned());
   solid.values.reserve(lat_.owned());
   const double vel_unit = dx_ / dt_lb_;
+  std::vector<double> rc(nc);
   for (int k = 0; k < n_[2]; k++)
     for (int j = 0; j < n_[1]; j++)
       for (int i = 0; i < n_[0]; i++) {
         const std::size_t s = lat_.index(i, j, k);
         double r = 1.0, u[3] = {0, 0, 0};
-        if (!lat_.solid[s]) lb::node_moments(lat_, s, params_, r, u);
+        for (int c = 0; c < nc; c++) rc[c] = 0.0;
+        if (!lat_.solid[s]) model_.moments(s, rc.data(), r, u);
         else if (lat_.solid[s] == lb::LaddCoupling::kParticle && particles_) particles_->node_velocity(s, i, j, k, u);
         rho.values.push_back(r * rho_ref_);
         for (int d = 0; d < 3; d++) vel.values.push_back(u[d] * vel_unit);
         solid.values.push_back(lat_.solid[s]);
+        if (nc > 1) {
+          double others = 0.0;
+          for (int c = 0; c < nc; c++) {
+            parts[c].values.push_back(rc[c] * rho_ref_);
+            if (c > 0) others += rc[c];
+          }
+          order.values.push_back(lat_.solid[s] ? 0.0 : (rc[0] - others) / r);
+        }
       }
+  std::vector<io::VtkField> fields = {rho, vel, solid};
+  if (nc > 1) {
+    for (io::VtkField &p : parts) fields.push_back(p);
+    fields.push_back(order);
+  }
   io::VtkExtent mine;
   for (int d = 0; d < 3; d++) {
     mine.lo[d] = lo_[d];
@@ -525,7 +695,7 @@ void FixLbmFluid::write_vtk() {
   }
   char name[512];
   snprintf(name, sizeof(name), "%s_" BIGINT_FORMAT "_p%d.vti", vtk_prefix_.c_str(), update->ntimestep, comm->me);
-  if (!io::write_vti(name, mine, domain->boxlo, dx_, {rho, vel, solid})) {
+  if (!io::write_vti(name, mine, domain->boxlo, dx_, fields)) {
     char msg[600];
     snprintf(msg, sizeof(msg), "Fix lbm/fluid (id %s): cannot write VTK file %s", id, name);
     FluidsBundle::error_one(lmp, FLERR, msg);
@@ -550,22 +720,22 @@ void FixLbmFluid::write_vtk() {
     }
     io::VtkExtent whole{{0, 0, 0}, {N_[0], N_[1], N_[2]}};
     snprintf(name, sizeof(name), "%s_" BIGINT_FORMAT ".pvti", vtk_prefix_.c_str(), update->ntimestep);
-    io::write_pvti(name, whole, domain->boxlo, dx_, pieces, files, {rho, vel, solid});
+    io::write_pvti(name, whole, domain->boxlo, dx_, pieces, files, fields);
   }
 }
 
 void FixLbmFluid::post_run() {
   if (lb_steps_ % guard_every_ != 0) guard(false);  // the last steps were not checked yet
   double t = 0.0, tg = 0.0;
-  MPI_Allreduce(&lb_seconds_, &t, 1, MPI_DOUBLE, MPI_MAX, world);
-  MPI_Allreduce(&grain_seconds_, &tg, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&model_.step_seconds, &t, 1, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(&model_.grain_seconds, &tg, 1, MPI_DOUBLE, MPI_MAX, world);
   if (comm->me == 0 && lb_steps_ > 0 && t > 0.0) {
     const double nodes = static_cast<double>(N_[0]) * N_[1] * N_[2];
     char msg[640];
     int n = snprintf(msg, sizeof(msg),
                      "Fix lbm/fluid (id %s): %lld LB steps on %d x %d x %d nodes, %.2f MLUPS (%.3f s), %.0f bytes per node\n",
                      id, static_cast<long long>(lb_steps_), N_[0], N_[1], N_[2], nodes * lb_steps_ / t * 1e-6, t,
-                     static_cast<double>(lat_.bytes()) / lat_.size());
+                     static_cast<double>(model_.bytes()) / lat_.size());
     // the grains' share, measured in the same steps: robust to a busy machine
     if (particles_ && n > 0 && n < static_cast<int>(sizeof(msg)) && t > tg)
       snprintf(msg + n, sizeof(msg) - n,
@@ -575,8 +745,8 @@ void FixLbmFluid::post_run() {
     if (logfile) fputs(msg, logfile);
   }
   lb_steps_ = 0;
-  lb_seconds_ = 0.0;
-  grain_seconds_ = 0.0;
+  model_.step_seconds = 0.0;
+  model_.grain_seconds = 0.0;
 }
 
 // --- restart: the lattice goes to a side file (MPI-IO, decomposition independent);
@@ -617,38 +787,42 @@ void FixLbmFluid::write_restart_file(char *file) {
     error->all(FLERR, msg);
   }
   MPI_File_set_size(fh, 0);
-  const double header[4] = {kMagicHeaderCovering, static_cast<double>(N_[0]), static_cast<double>(N_[1]),
-                            static_cast<double>(N_[2])};
-  if (comm->me == 0) MPI_File_write_at(fh, 0, header, 4, MPI_DOUBLE, MPI_STATUS_IGNORE);
-  transfer_side_file(fh, true, true);
+  const double header[5] = {kMagicHeaderComponents, static_cast<double>(N_[0]), static_cast<double>(N_[1]),
+                            static_cast<double>(N_[2]), static_cast<double>(lat_.components())};
+  if (comm->me == 0) MPI_File_write_at(fh, 0, header, 5, MPI_DOUBLE, MPI_STATUS_IGNORE);
+  transfer_side_file(fh, true, true, 5);
   MPI_File_close(&fh);
 }
 
-// Side-file body: for each q the global N2 x N1 x N0 array of populations, then (with
-// `covering`) one more of the tag of the grain covering each node (-1: none), each rank
-// reading or writing its own block through a subarray view (any decomposition).
-void FixLbmFluid::transfer_side_file(MPI_File fh, bool write, bool covering) {
+// Side-file body, after a header of `header` numbers: for each component and each q the
+// global N2 x N1 x N0 array of populations, then (with `covering`) one more of the tag of
+// the grain covering each node (-1: none), each rank reading or writing its own block
+// through a subarray view (any decomposition).
+void FixLbmFluid::transfer_side_file(MPI_File fh, bool write, bool covering, int header) {
   int sizes[3] = {N_[2], N_[1], N_[0]}, subs[3] = {n_[2], n_[1], n_[0]}, starts[3] = {lo_[2], lo_[1], lo_[0]};
   MPI_Datatype block;
   MPI_Type_create_subarray(3, sizes, subs, starts, MPI_ORDER_C, MPI_DOUBLE, &block);
   MPI_Type_commit(&block);
   std::vector<double> buf(lat_.owned());
   const MPI_Offset per_q = static_cast<MPI_Offset>(N_[0]) * N_[1] * N_[2] * sizeof(double);
+  const int nc = lat_.components();
+  for (int c = 0; c < nc; c++)
   for (int q = 0; q < lb::Q; q++) {
-    MPI_File_set_view(fh, 4 * sizeof(double) + q * per_q, MPI_DOUBLE, block, "native", MPI_INFO_NULL);
+    MPI_File_set_view(fh, header * sizeof(double) + (c * lb::Q + q) * per_q, MPI_DOUBLE, block, "native",
+                      MPI_INFO_NULL);
     if (!write) MPI_File_read_all(fh, buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, MPI_STATUS_IGNORE);
     std::size_t m = 0;
     for (int k = 0; k < n_[2]; k++)
       for (int j = 0; j < n_[1]; j++)
         for (int i = 0; i < n_[0]; i++, m++) {
-          double &f = lat_.f(q)[lat_.index(i, j, k)];
+          double &f = lat_.f(q, c)[lat_.index(i, j, k)];
           if (write) buf[m] = f;
           else f = buf[m];
         }
     if (write) MPI_File_write_all(fh, buf.data(), static_cast<int>(buf.size()), MPI_DOUBLE, MPI_STATUS_IGNORE);
   }
   if (covering) {
-    MPI_File_set_view(fh, 4 * sizeof(double) + lb::Q * per_q, MPI_DOUBLE, block, "native", MPI_INFO_NULL);
+    MPI_File_set_view(fh, header * sizeof(double) + nc * lb::Q * per_q, MPI_DOUBLE, block, "native", MPI_INFO_NULL);
     if (write) {
       std::size_t m = 0;
       for (int k = 0; k < n_[2]; k++)
@@ -674,7 +848,7 @@ void FixLbmFluid::transfer_side_file(MPI_File fh, bool write, bool covering) {
       } else {
         // the refill of a node uncovered next step reads its neighbours' covering, halo too;
         // until then the covered nodes are particle nodes (the guard and VTK skip them)
-        halo_.exchange_field(lat_, restart_covering_, grid_);
+        model_.halo().exchange_field(lat_, restart_covering_, grid_);
         for (std::size_t s = 0; s < lat_.size(); s++)
           if (restart_covering_[s] >= 0.0 && lat_.solid[s] != 1) lat_.solid[s] = lb::LaddCoupling::kParticle;
       }
@@ -688,16 +862,22 @@ void FixLbmFluid::read_restart_side_file() {
   if (MPI_File_open(world, restart_side_file_.c_str(), MPI_MODE_RDONLY, MPI_INFO_NULL, &fh) != MPI_SUCCESS)
     fail("cannot open the lattice restart file %s (written beside the restart file by write_restart)",
          restart_side_file_.c_str());
-  double header[4];
+  double header[5] = {0, 0, 0, 0, 1};
   MPI_File_read_at_all(fh, 0, header, 4, MPI_DOUBLE, MPI_STATUS_IGNORE);
-  if (header[0] != kMagicHeader && header[0] != kMagicHeaderCovering)
+  if (header[0] != kMagicHeader && header[0] != kMagicHeaderCovering && header[0] != kMagicHeaderComponents)
     fail("%s is not a lattice restart file", restart_side_file_.c_str());
+  const bool with_components = header[0] == kMagicHeaderComponents;
+  if (with_components) MPI_File_read_at_all(fh, 4 * sizeof(double), header + 4, 1, MPI_DOUBLE, MPI_STATUS_IGNORE);
   for (int d = 0; d < 3; d++)
     if (static_cast<int>(header[1 + d]) != N_[d])
       fail("lattice restart file %s holds %d nodes in %c, this run has %d", restart_side_file_.c_str(),
            static_cast<int>(header[1 + d]), "xyz"[d], N_[d]);
-  transfer_side_file(fh, false, header[0] == kMagicHeaderCovering);
+  if (static_cast<int>(header[4]) != lat_.components())
+    fail("lattice restart file %s holds %d fluid component(s), this fix defines %d: declare the same components "
+         "(keyword 'component') as the run that wrote it",
+         restart_side_file_.c_str(), static_cast<int>(header[4]), lat_.components());
+  transfer_side_file(fh, false, header[0] != kMagicHeader, with_components ? 5 : 4);
   MPI_File_close(&fh);
 }
 
-double FixLbmFluid::memory_usage() { return static_cast<double>(lat_.bytes()); }
+double FixLbmFluid::memory_usage() { return static_cast<double>(model_.bytes()); }

@@ -1,7 +1,9 @@
 /* fix lbm/fluid: a D3Q19 lattice Boltzmann fluid spanning the LIGGGHTS box, decomposed
-   exactly like LIGGGHTS's subdomains. This adapter parses the script, maps the box,
-   boundaries and regions onto the lattice, converts units and drives the host-free core
-   (src/core/lb); output, restart and the stability guard live here too. */
+   exactly like LIGGGHTS's subdomains: one fluid, or several components coupled by the
+   Shan-Chen interaction. This adapter parses the script, maps the box, boundaries and
+   regions onto the lattice and hands them to the host-free model (src/core/lb/model.h),
+   which owns the units, components, geometry and the order of a step; output, restart
+   files and the stability guard's errors live here. */
 #ifdef FIX_CLASS
 
 FixStyle(lbm/fluid,FixLbmFluid)
@@ -18,7 +20,7 @@ FixStyle(lbm/fluid,FixLbmFluid)
 #include "core/lb/collision.h"
 #include "core/lb/halo.h"
 #include "core/lb/lattice.h"
-#include "core/lb/stream_collide.h"
+#include "core/lb/model.h"
 #include "progress.h"
 
 namespace LAMMPS_NS {
@@ -40,7 +42,8 @@ class FixLbmFluid : public Fix {
   double memory_usage();
 
   // for fix lbm/couple/ladd: units and this rank's block
-  const fluids::lb::Lattice &lattice() const { return lat_; }
+  const fluids::lb::Lattice &lattice() const { return model_.lattice(); }
+  int components() const { return static_cast<int>(components_.size()); }
   // one coupling per lattice (its group may hold every grain); false if another is attached
   bool attach_particles(class FixLbmCoupleLadd *c) {
     if (particles_ && particles_ != c) return false;
@@ -64,16 +67,25 @@ class FixLbmFluid : public Fix {
   }
 
  private:
-  struct RegionInit { int region; double rho, u[3]; };
+  // an init region: the densities it sets, by component name ("" for the one fluid), and
+  // the velocity (script units); rho holds them per component index once parsed (negative:
+  // that component keeps the density it fills the box with)
+  struct RegionInit {
+    int region;
+    std::vector<std::pair<std::string, double>> named;
+    std::vector<double> rho;
+    double u[3];
+  };
   void parse(int narg, char **arg);
   void build_geometry();
   void initialise_populations();
   void lb_step();
   void guard(bool at_setup);
+  int component_index(const char *name) const;
   [[noreturn]] void mach_error(double mach, double speed, long fastest, bool at_setup);
   void write_vtk();
   void read_restart_side_file();
-  void transfer_side_file(MPI_File fh, bool write, bool covering);
+  void transfer_side_file(MPI_File fh, bool write, bool covering, int header);
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
   int node_owner_range(int d, int &lo, int &hi) const;
 
@@ -84,6 +96,12 @@ class FixLbmFluid : public Fix {
   fluids::lb::CollisionKind kind_ = fluids::lb::CollisionKind::Bgk;
   double magic_ = 3.0 / 16.0;
   double accel_[3] = {0, 0, 0};
+  // components (empty: one fluid of nu_ and rho_ref_), their Shan-Chen couplings by name
+  // index, and psi
+  std::vector<fluids::lb::ComponentSpec> components_;
+  struct Coupling { std::string a, b; double g; };
+  std::vector<Coupling> couplings_;
+  fluids::lb::PsiKind psi_kind_ = fluids::lb::PsiKind::Exponential;
   double wall_u_[6][3] = {};   // xlo xhi ylo yhi zlo zhi
   bool wall_moving_[6] = {};
   std::vector<int> solid_regions_;
@@ -99,21 +117,15 @@ class FixLbmFluid : public Fix {
   // derived
   double dt_lb_ = 0.0, tau_ = 1.0;
   int N_[3] = {0, 0, 0}, lo_[3] = {0, 0, 0}, n_[3] = {0, 0, 0};
-  fluids::lb::Lattice lat_;
-  fluids::lb::CollisionParams params_;
+  fluids::lb::LbModel model_;
+  fluids::lb::Lattice &lat_ = model_.lattice();  // the model's block (geometry, populations)
   fluids::lb::ProcessGrid grid_;
-  fluids::lb::HaloExchange halo_;
-  std::vector<fluids::lb::BoundaryLink> links_;
   std::vector<double> wall_velocity_;  // per storage node (lattice units), for moving walls
-  using StepFn = void (*)(fluids::lb::Lattice &, const fluids::lb::CollisionParams &);
-  StepFn step_fn_ = nullptr;
   bool populated_ = false;
   std::string restart_side_file_;
   std::vector<double> restart_covering_;  // grain tag per storage node from a restart, until setup
   class FixLbmCoupleLadd *particles_ = nullptr;
   bigint lb_steps_ = 0;
-  double lb_seconds_ = 0.0;
-  double grain_seconds_ = 0.0;  // of lb_seconds_: mapping, refill, particle bounce-back
 };
 
 }  // namespace LAMMPS_NS

@@ -77,7 +77,7 @@ template <class Op> void check_row_kernel_matches_node_operator() {
   p.accel[0] = 1e-5;
   p.accel[2] = -3e-6;
   Lattice ref = lat;
-  stream_collide<Op, true>(lat, p);
+  stream_collide<Op, ConstantForce>(lat, p);
   for (int k = 0; k < 2; k++)
     for (int j = 0; j < 3; j++)
       for (int i = 0; i < 7; i++) {

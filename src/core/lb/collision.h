@@ -54,6 +54,37 @@ struct Bgk {
 
 // Two-relaxation-time (Ginzburg): even parts relax with omega (viscosity), odd parts
 // with omega_minus; the Guo source is split the same way.
+// One direction pair (q, qbar = q + 1) of the two-relaxation-time update with the Guo
+// source split into even and odd parts: the one place where that update is written, used
+// by Trt::collide (node by node: the unit tests' reference) and by the fused row kernels of
+// stream_collide.cpp and shan_chen.cpp. eq_sum and src_sum gather the even parts, from
+// which the rest population is closed (exact mass sums, see Bgk).
+template <bool Forced>
+__attribute__((always_inline)) inline void trt_pair(int q, double rho, double ux, double uy, double uz, double usq,
+                                                    double Fx, double Fy, double Fz, double uF, double wp, double wm,
+                                                    double sp, double sm, double fq, double fb, double &out_q,
+                                                    double &out_b, double &eq_sum, double &src_sum) {
+  const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2], w = kW[q];
+  const double cu = cx * ux + cy * uy + cz * uz;
+  const double eq_even = w * rho * (1.0 + 4.5 * cu * cu - 1.5 * usq);
+  const double eq_odd = w * rho * 3.0 * cu;
+  double s_even = 0.0, s_odd = 0.0;
+  if (Forced) {
+    const double cF = cx * Fx + cy * Fy + cz * Fz;
+    s_even = w * (9.0 * cu * cF - 3.0 * uF);
+    s_odd = w * 3.0 * cF;
+  }
+  const double fe = 0.5 * (fq + fb), fo = 0.5 * (fq - fb);
+  const double de = -wp * (fe - eq_even) + sp * s_even;
+  const double dodd = -wm * (fo - eq_odd) + sm * s_odd;
+  out_q = fq + de + dodd;
+  out_b = fb + de - dodd;
+  eq_sum += 2.0 * eq_even;
+  src_sum += 2.0 * s_even;
+}
+
+// Two-relaxation-time (Ginzburg): even parts relax with omega (viscosity), odd parts
+// with omega_minus; the Guo source is split the same way.
 struct Trt {
   static constexpr const char *name = "trt";
   static inline void collide(double *f, double rho, const double *u, const double *F, const CollisionParams &p) {
@@ -63,22 +94,9 @@ struct Trt {
     const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
     double eq_sum = 0.0, src_sum = 0.0;  // even parts only: odd parts cancel in pairs
     #pragma GCC unroll 9
-    for (int q = 1; q < Q; q += 2) {
-      const int b = q + 1;  // opposite of q in this ordering
-      const double cu = kC[q][0] * u[0] + kC[q][1] * u[1] + kC[q][2] * u[2];
-      const double cF = kC[q][0] * F[0] + kC[q][1] * F[1] + kC[q][2] * F[2];
-      const double eq_even = kW[q] * rho * (1.0 + 4.5 * cu * cu - 1.5 * usq);
-      const double eq_odd = kW[q] * rho * 3.0 * cu;
-      const double s_even = kW[q] * (9.0 * cu * cF - 3.0 * uF);
-      const double s_odd = kW[q] * 3.0 * cF;
-      const double fe = 0.5 * (f[q] + f[b]), fo = 0.5 * (f[q] - f[b]);
-      const double de = -wp * (fe - eq_even) + sp * s_even;
-      const double dodd = -wm * (fo - eq_odd) + sm * s_odd;
-      f[q] += de + dodd;
-      f[b] += de - dodd;
-      eq_sum += 2.0 * eq_even;
-      src_sum += 2.0 * s_even;
-    }
+    for (int q = 1; q < Q; q += 2)
+      trt_pair<true>(q, rho, u[0], u[1], u[2], usq, F[0], F[1], F[2], uF, wp, wm, sp, sm, f[q], f[q + 1], f[q],
+                     f[q + 1], eq_sum, src_sum);
     f[0] += wp * ((rho - eq_sum) - f[0]) - sp * src_sum;  // see Bgk: exact mass sums
   }
 };

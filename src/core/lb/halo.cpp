@@ -6,11 +6,18 @@ namespace fluids::lb {
 
 namespace {
 // Range of the other two dimensions of a plane normal to d: owned nodes for dimensions
-// exchanged later, halo included for those exchanged earlier.
-void plane_ranges(const Lattice &lat, int d, int lo[3], int hi[3]) {
+// exchanged later, halo included for those exchanged earlier. With `walls`, the halo
+// layers of later dimensions that lie at a wall face are included too (a field that the
+// rank computes there itself, such as the virtual density of wall nodes): neighbours along
+// d share those faces, since the process grid is Cartesian.
+void plane_ranges(const Lattice &lat, int d, int lo[3], int hi[3], const ProcessGrid *walls = nullptr) {
   for (int e = 0; e < 3; e++) {
     lo[e] = e < d ? -1 : 0;
     hi[e] = e < d ? lat.n(e) + 1 : lat.n(e);
+    if (walls && e > d) {
+      if (!walls->has_left[e]) lo[e] = -1;
+      if (!walls->has_right[e]) hi[e] = lat.n(e) + 1;
+    }
   }
 }
 }  // namespace
@@ -24,9 +31,10 @@ static void transfer_plane(Lattice &lat, bool next, int d, int layer, int sign, 
   lo[d] = layer;
   hi[d] = layer + 1;
   std::size_t m = 0;
+  for (int c = 0; c < lat.components(); c++)
   for (int q = 0; q < Q; q++) {
     if (sign != 0 && kC[q][d] != sign) continue;
-    double *f = next ? lat.f_next(q) : lat.f(q);
+    double *f = next ? lat.f_next(q, c) : lat.f(q, c);
     for (int k = lo[2]; k < hi[2]; k++)
       for (int j = lo[1]; j < hi[1]; j++)
         for (int i = lo[0]; i < hi[0]; i++, m++) {
@@ -51,9 +59,10 @@ void HaloExchange::copy_local(Lattice &lat, bool next, int d, int from_layer, in
   const std::ptrdiff_t shift = static_cast<std::ptrdiff_t>(to_layer - from_layer) * lat.stride(d);
   lo[d] = from_layer;
   hi[d] = from_layer + 1;
+  for (int c = 0; c < lat.components(); c++)
   for (int q = 0; q < Q; q++) {
     if (sign != 0 && kC[q][d] != sign) continue;
-    double *f = next ? lat.f_next(q) : lat.f(q);
+    double *f = next ? lat.f_next(q, c) : lat.f(q, c);
     for (int k = lo[2]; k < hi[2]; k++)
       for (int j = lo[1]; j < hi[1]; j++) {
         const std::size_t row = lat.index(lo[0], j, k);
@@ -96,9 +105,9 @@ static void exchange_dimension(const Lattice &lat, const ProcessGrid &grid, int 
 }
 
 // values per plane normal to d: the owned (or, for dimensions done, halo-wide) cross-section
-static std::size_t plane_size(const Lattice &lat, int d) {
+static std::size_t plane_size(const Lattice &lat, int d, const ProcessGrid *walls = nullptr) {
   int lo[3], hi[3];
-  plane_ranges(lat, d, lo, hi);
+  plane_ranges(lat, d, lo, hi, walls);
   std::size_t size = 1;
   for (int e = 0; e < 3; e++)
     if (e != d) size *= static_cast<std::size_t>(hi[e] - lo[e]);
@@ -107,8 +116,8 @@ static std::size_t plane_size(const Lattice &lat, int d) {
 
 void HaloExchange::exchange(Lattice &lat, bool next, const ProcessGrid &grid, bool all_populations) {
   for (int d = 0; d < 3; d++) {
-    // populations with c_d = +1 (or -1), or all
-    const std::size_t plane = (all_populations ? Q : 5) * plane_size(lat, d);
+    // populations with c_d = +1 (or -1), or all, of every component
+    const std::size_t plane = lat.components() * (all_populations ? Q : 5) * plane_size(lat, d);
     auto sign = [&](int pass) { return all_populations ? 0 : (pass == 0 ? 1 : -1); };
     exchange_dimension(
         lat, grid, d, plane, send_, recv_,
@@ -118,11 +127,13 @@ void HaloExchange::exchange(Lattice &lat, bool next, const ProcessGrid &grid, bo
   }
 }
 
-void HaloExchange::exchange_field(const Lattice &lat, std::vector<double> &field, const ProcessGrid &grid) {
+void HaloExchange::exchange_field(const Lattice &lat, std::vector<double> &field, const ProcessGrid &grid,
+                                  bool wall_layers) {
+  const ProcessGrid *walls = wall_layers ? &grid : nullptr;
   // one plane of the field, in the ranges of transfer_plane
   auto plane = [&](int d, int layer, double *buf, bool pack) {
     int lo[3], hi[3];
-    plane_ranges(lat, d, lo, hi);
+    plane_ranges(lat, d, lo, hi, walls);
     lo[d] = layer;
     hi[d] = layer + 1;
     std::size_t m = 0;
@@ -136,7 +147,7 @@ void HaloExchange::exchange_field(const Lattice &lat, std::vector<double> &field
   };
   for (int d = 0; d < 3; d++)
     exchange_dimension(
-        lat, grid, d, plane_size(lat, d), send_, recv_,
+        lat, grid, d, plane_size(lat, d, walls), send_, recv_,
         [&](int, int from, int to) {
           plane(d, from, send_.data(), true);
           plane(d, to, send_.data(), false);

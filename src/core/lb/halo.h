@@ -24,13 +24,18 @@ struct ProcessGrid {
 
 class HaloExchange {
  public:
-  // Exchange the halo of the populations that the next step will pull (f_next before swap).
+  // Exchange the halo of the populations that the next step will pull (f_next before swap),
+  // every component's in one message per face.
   // all_populations: send all 19, so that moments of halo nodes are valid too (needed when
   // particles refill uncovered nodes from their neighbours' densities).
   void exchange(Lattice &lat, bool next, const ProcessGrid &grid, bool all_populations = false);
   // Exchange the halo of a scalar field with one value per storage node of lat (edges and
   // corners included, as for the populations); halo nodes at a wall face keep their value.
-  void exchange_field(const Lattice &lat, std::vector<double> &field, const ProcessGrid &grid);
+  // wall_layers: the halo layers at wall faces travel with the planes of the other
+  // dimensions, so that a value each rank computes in its wall layer reaches the
+  // neighbours' halo corners (the virtual density of walls read by D3Q19's edge links).
+  void exchange_field(const Lattice &lat, std::vector<double> &field, const ProcessGrid &grid,
+                      bool wall_layers = false);
 
  private:
   // Only the 5 populations that cross the face towards the receiver are sent (those

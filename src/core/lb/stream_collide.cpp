@@ -25,16 +25,18 @@ std::vector<BoundaryLink> find_boundary_links(const Lattice &lat, const std::vec
 }
 
 void bounce_back(Lattice &lat, const std::vector<BoundaryLink> &links) {
-  for (const BoundaryLink &l : links) {
-    double value = lat.f(l.q)[l.src];
-    if (l.uw_dot_c != 0.0) {
-      double rho = 0.0;
-      #pragma GCC unroll 19
-      for (int q = 0; q < Q; q++) rho += lat.f(q)[l.src];
-      value -= 6.0 * kW[l.q] * rho * l.uw_dot_c;
+  // every component reflects on the same links, a moving wall's term with its own density
+  for (int c = 0; c < lat.components(); c++)
+    for (const BoundaryLink &l : links) {
+      double value = lat.f(l.q, c)[l.src];
+      if (l.uw_dot_c != 0.0) {
+        double rho = 0.0;
+        #pragma GCC unroll 19
+        for (int q = 0; q < Q; q++) rho += lat.f(q, c)[l.src];
+        value -= 6.0 * kW[l.q] * rho * l.uw_dot_c;
+      }
+      lat.f(kOpposite[l.q], c)[l.dst] = value;
     }
-    lat.f(kOpposite[l.q])[l.dst] = value;
-  }
 }
 
 namespace {
@@ -125,27 +127,9 @@ inline void trt_row(PairList<P...>, const double *const *src, double *const *dst
     const double uF = ux * Fx + uy * Fy + uz * Fz;
     double eq_sum = 0.0, src_sum = 0.0;
     double out[Q];
-    auto pair = [&](int q) {
-      const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2], w = kW[q];
-      const double cu = cx * ux + cy * uy + cz * uz;
-      const double eq_even = w * rho * (1.0 + 4.5 * cu * cu - 1.5 * usq);
-      const double eq_odd = w * rho * 3.0 * cu;
-      double s_even = 0.0, s_odd = 0.0;
-      if (Forced) {
-        const double cF = cx * Fx + cy * Fy + cz * Fz;
-        s_even = w * (9.0 * cu * cF - 3.0 * uF);
-        s_odd = w * 3.0 * cF;
-      }
-      const double fq = fv[q], fb = fv[q + 1];
-      const double fe = 0.5 * (fq + fb), fo = 0.5 * (fq - fb);
-      const double de = -wp * (fe - eq_even) + sp * s_even;
-      const double dodd = -wm * (fo - eq_odd) + sm * s_odd;
-      out[q] = fq + de + dodd;
-      out[q + 1] = fb + de - dodd;
-      eq_sum += 2.0 * eq_even;
-      src_sum += 2.0 * s_even;
-    };
-    (pair(P), ...);
+    (trt_pair<Forced>(P, rho, ux, uy, uz, usq, Fx, Fy, Fz, uF, wp, wm, sp, sm, fv[P], fv[P + 1], out[P], out[P + 1],
+                      eq_sum, src_sum),
+     ...);
     d0[i] = f0 + wp * ((rho - eq_sum) - f0) - sp * src_sum;  // exact mass sums (collision.h)
     d1[i] = out[1]; d2[i] = out[2]; d3[i] = out[3]; d4[i] = out[4]; d5[i] = out[5]; d6[i] = out[6];
     d7[i] = out[7]; d8[i] = out[8]; d9[i] = out[9]; d10[i] = out[10]; d11[i] = out[11]; d12[i] = out[12];
@@ -182,7 +166,8 @@ template <bool Forced> struct RowKernel<Regularized, Forced> {
 
 }  // namespace
 
-template <class Op, bool Forced> void stream_collide(Lattice &lat, const CollisionParams &p) {
+template <class Op, class Force> void stream_collide(Lattice &lat, const CollisionParams &p) {
+  constexpr bool Forced = Force::kActive;
   const int nx = lat.nx();
   std::ptrdiff_t off[Q];
   for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
@@ -221,11 +206,11 @@ void node_moments(const Lattice &lat, std::size_t idx, const CollisionParams &p,
   for (int d = 0; d < 3; d++) u[d] = (j[d] - 0.5 * rho * p.accel[d]) / rho;
 }
 
-template void stream_collide<Bgk, false>(Lattice &, const CollisionParams &);
-template void stream_collide<Bgk, true>(Lattice &, const CollisionParams &);
-template void stream_collide<Trt, false>(Lattice &, const CollisionParams &);
-template void stream_collide<Trt, true>(Lattice &, const CollisionParams &);
-template void stream_collide<Regularized, false>(Lattice &, const CollisionParams &);
-template void stream_collide<Regularized, true>(Lattice &, const CollisionParams &);
+template void stream_collide<Bgk, NoForce>(Lattice &, const CollisionParams &);
+template void stream_collide<Bgk, ConstantForce>(Lattice &, const CollisionParams &);
+template void stream_collide<Trt, NoForce>(Lattice &, const CollisionParams &);
+template void stream_collide<Trt, ConstantForce>(Lattice &, const CollisionParams &);
+template void stream_collide<Regularized, NoForce>(Lattice &, const CollisionParams &);
+template void stream_collide<Regularized, ConstantForce>(Lattice &, const CollisionParams &);
 
 }  // namespace fluids::lb

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "core/lb/collision.h"
+#include "core/lb/forcing.h"
 #include "core/lb/lattice.h"
 
 namespace fluids::lb {
@@ -31,7 +32,9 @@ std::vector<BoundaryLink> find_boundary_links(const Lattice &lat,
 
 void bounce_back(Lattice &lat, const std::vector<BoundaryLink> &links);
 
-template <class Op, bool Forced> void stream_collide(Lattice &lat, const CollisionParams &p);
+// One fused pull stream-collide step of component 0 (a single-fluid lattice), with the
+// forcing sub-model Force: NoForce or ConstantForce (forcing.h).
+template <class Op, class Force> void stream_collide(Lattice &lat, const CollisionParams &p);
 
 // Moments of one owned node from the current populations (physical velocity, half-force
 // corrected): rho, u[3].

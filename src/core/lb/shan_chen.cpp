@@ -1,0 +1,304 @@
+#include "core/lb/shan_chen.h"
+
+#include <cstdint>
+#include <type_traits>
+
+namespace fluids::lb {
+
+SurfaceNodes find_surface_nodes(const Lattice &lat, const bool has_wall_left[3], const bool has_wall_right[3]) {
+  SurfaceNodes out;
+  auto inside = [&](int v, int d) { return v >= -1 && v <= lat.n(d); };
+  for (int k = -1; k <= lat.nz(); k++)
+    for (int j = -1; j <= lat.ny(); j++)
+      for (int i = -1; i <= lat.nx(); i++) {
+        const int g[3] = {i, j, k};
+        bool mine = true;  // owned, or in the halo layer of a wall face
+        for (int d = 0; d < 3; d++)
+          if ((g[d] < 0 && !has_wall_left[d]) || (g[d] >= lat.n(d) && !has_wall_right[d])) mine = false;
+        const std::size_t s = lat.index(i, j, k);
+        if (!mine || !lat.solid[s]) continue;
+        const std::size_t first = out.neighbour.size();
+        for (int q = 1; q < Q; q++) {
+          const int a = i + kC[q][0], b = j + kC[q][1], c = k + kC[q][2];
+          if (!inside(a, 0) || !inside(b, 1) || !inside(c, 2)) continue;
+          const std::size_t nb = lat.index(a, b, c);
+          if (!lat.solid[nb]) out.neighbour.push_back(nb);
+        }
+        if (out.neighbour.size() == first) continue;
+        out.node.push_back(s);
+        out.first.push_back(first);
+      }
+  out.first.push_back(out.neighbour.size());
+  return out;
+}
+
+void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) {
+  const int nx = lat.nx();
+  std::ptrdiff_t off[Q];
+  for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
+  for (int c = 0; c < lat.components(); c++) {
+    double *__restrict rho = fields.rho[c].data();
+    double *__restrict psi = fields.psi[c].data();
+    for (int k = 0; k < lat.nz(); k++)
+      for (int j = 0; j < lat.ny(); j++) {
+        const std::size_t base = lat.index(0, j, k);
+        const std::uint8_t *solid = lat.solid.data() + base;
+        double *r = rho + base;
+        for (int i = 0; i < nx; i++) r[i] = 0.0;
+        for (int q = 0; q < Q; q++) {
+          const double *__restrict src = lat.f(q, c) + base - off[q];
+#pragma omp simd
+          for (int i = 0; i < nx; i++) r[i] += src[i];
+        }
+        for (int i = 0; i < nx; i++) {
+          if (solid[i]) r[i] = 0.0;
+          psi[base + i] = sc.psi(r[i]);
+        }
+      }
+  }
+}
+
+void virtual_densities(const SurfaceNodes &surface, const ShanChen &sc, ComponentFields &fields) {
+  for (std::size_t c = 0; c < fields.rho.size(); c++) {
+    std::vector<double> &rho = fields.rho[c];
+    for (std::size_t m = 0; m < surface.node.size(); m++) {
+      double sum = 0.0;
+      for (std::size_t n = surface.first[m]; n < surface.first[m + 1]; n++) sum += rho[surface.neighbour[n]];
+      const double mean = sum / static_cast<double>(surface.first[m + 1] - surface.first[m]);
+      rho[surface.node[m]] = mean;
+      fields.psi[c][surface.node[m]] = sc.psi(mean);
+    }
+  }
+}
+
+void shan_chen_force(const Lattice &lat, std::size_t s, int c, const ShanChen &sc, const ComponentFields &fields,
+                     double *F) {
+  F[0] = F[1] = F[2] = 0.0;
+  for (int b = 0; b < sc.components; b++) {
+    const double g = sc.g(c, b);
+    if (g == 0.0) continue;
+    double S[3] = {0, 0, 0};
+    for (int q = 1; q < Q; q++) {
+      const double v = kW[q] * fields.psi[b][s + lat.offset(q)];
+      for (int d = 0; d < 3; d++) S[d] += v * kC[q][d];
+    }
+    for (int d = 0; d < 3; d++) F[d] -= g * S[d];
+  }
+  for (int d = 0; d < 3; d++) F[d] *= fields.psi[c][s];
+}
+
+void component_moments(const Lattice &lat, std::size_t s, const std::vector<CollisionParams> &params,
+                       const ShanChen &sc, const ComponentFields &fields, double *rho, double *u) {
+  double total = 0.0, j[3] = {0, 0, 0};
+  for (int c = 0; c < lat.components(); c++) {
+    double r = 0.0;
+    for (int q = 0; q < Q; q++) {
+      const double fq = lat.f(q, c)[s];
+      r += fq;
+      for (int d = 0; d < 3; d++) j[d] += kC[q][d] * fq;
+    }
+    rho[c] = r;
+    total += r;
+    double F[3];
+    shan_chen_force(lat, s, c, sc, fields, F);
+    // post-collision populations carry j + F of the step: take half of it out again
+    for (int d = 0; d < 3; d++) j[d] -= 0.5 * (F[d] + r * params[c].accel[d]);
+  }
+  for (int d = 0; d < 3; d++) u[d] = j[d] / total;
+}
+
+namespace {
+
+// Row buffers of the staged kernel: per component its moments and force, and the
+// common velocity; sized once, kept in L1/L2 for one x-row.
+struct ComponentRows {
+  int n = 0, components = 0;
+  std::vector<double> rho, jx, jy, jz, fx, fy, fz;  // component c's row at c * n
+  std::vector<double> ux, uy, uz, wsum, sx, sy, sz;
+  void size(int nx, int nc) {
+    if (nx <= n && nc <= components) return;
+    n = nx;
+    components = nc;
+    for (auto *v : {&rho, &jx, &jy, &jz, &fx, &fy, &fz}) v->assign(static_cast<std::size_t>(nx) * nc, 0.0);
+    for (auto *v : {&ux, &uy, &uz, &wsum, &sx, &sy, &sz}) v->assign(nx, 0.0);
+  }
+};
+
+template <int... P> struct PairList {};
+using Pairs = PairList<1, 3, 5, 7, 9, 11, 13, 15, 17>;
+
+// The TRT (and BGK: wm = wp) update of one row of one component around given moments:
+// the same trt_pair as the single-component row kernel, with rho, u and F read per node.
+template <int... P>
+void trt_row_given(PairList<P...>, const double *const *src, double *const *dst, int n, double wp, double wm,
+                   const double *rho_, const double *ux_, const double *uy_, const double *uz_, const double *fx_,
+                   const double *fy_, const double *fz_) {
+  const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
+  for (int i = 0; i < n; i++) {
+    double fv[Q];
+    for (int q = 0; q < Q; q++) fv[q] = src[q][i];
+    const double rho = rho_[i], ux = ux_[i], uy = uy_[i], uz = uz_[i], Fx = fx_[i], Fy = fy_[i], Fz = fz_[i];
+    const double usq = ux * ux + uy * uy + uz * uz;
+    const double uF = ux * Fx + uy * Fy + uz * Fz;
+    double eq_sum = 0.0, src_sum = 0.0;
+    double out[Q];
+    (trt_pair<true>(P, rho, ux, uy, uz, usq, Fx, Fy, Fz, uF, wp, wm, sp, sm, fv[P], fv[P + 1], out[P], out[P + 1],
+                    eq_sum, src_sum),
+     ...);
+    out[0] = fv[0] + wp * ((rho - eq_sum) - fv[0]) - sp * src_sum;
+    for (int q = 0; q < Q; q++) dst[q][i] = out[q];
+  }
+}
+
+// The rate at which a component's momentum relaxes towards rho_c u under operator Op: the
+// weight that makes the common velocity conserve the total momentum (shan_chen.h). BGK
+// relaxes it with omega, TRT with its odd rate; the regularized operator rebuilds the
+// first-order part from the force alone, as if the rate were 1.
+template <class Op> double momentum_rate(const CollisionParams &p) { return p.omega; }
+template <> double momentum_rate<Trt>(const CollisionParams &p) { return p.omega_minus; }
+template <> double momentum_rate<Regularized>(const CollisionParams &) { return 1.0; }
+
+template <class Op> struct ComponentRowCollide {
+  static void run(const double *const *src, double *const *dst, int n, const CollisionParams &p, const double *rho,
+                  const double *ux, const double *uy, const double *uz, const double *fx, const double *fy,
+                  const double *fz) {
+    trt_row_given(Pairs{}, src, dst, n, p.omega, std::is_same<Op, Bgk>::value ? p.omega : p.omega_minus, rho, ux,
+                  uy, uz, fx, fy, fz);
+  }
+};
+template <> struct ComponentRowCollide<Regularized> {
+  static void run(const double *const *src, double *const *dst, int n, const CollisionParams &p, const double *rho,
+                  const double *ux, const double *uy, const double *uz, const double *fx, const double *fy,
+                  const double *fz) {
+    for (int i = 0; i < n; i++) {
+      double f[Q];
+      for (int q = 0; q < Q; q++) f[q] = src[q][i];
+      const double u[3] = {ux[i], uy[i], uz[i]}, F[3] = {fx[i], fy[i], fz[i]};
+      Regularized::collide(f, rho[i], u, F, p);
+      for (int q = 0; q < Q; q++) dst[q][i] = f[q];
+    }
+  }
+};
+
+}  // namespace
+
+template <class Op>
+void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> &params, const ShanChen &sc,
+                               const ComponentFields &fields) {
+  const int nx = lat.nx(), nc = lat.components();
+  std::ptrdiff_t off[Q];
+  for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
+  static thread_local ComponentRows w;
+  w.size(nx, nc);
+  const double ax = params[0].accel[0], ay = params[0].accel[1], az = params[0].accel[2];
+  for (int k = 0; k < lat.nz(); k++)
+    for (int j = 0; j < lat.ny(); j++) {
+      const std::size_t base = lat.index(0, j, k);
+      // 1. each component's pulled moments
+      for (int c = 0; c < nc; c++) {
+        double *__restrict rho = &w.rho[c * nx], *__restrict jx = &w.jx[c * nx], *__restrict jy = &w.jy[c * nx],
+                           *__restrict jz = &w.jz[c * nx];
+        for (int i = 0; i < nx; i++) rho[i] = jx[i] = jy[i] = jz[i] = 0.0;
+        for (int q = 0; q < Q; q++) {
+          const double *__restrict s = lat.f(q, c) + base - off[q];
+          const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2];
+#pragma omp simd
+          for (int i = 0; i < nx; i++) {
+            const double v = s[i];
+            rho[i] += v;
+            jx[i] += cx * v;
+            jy[i] += cy * v;
+            jz[i] += cz * v;
+          }
+        }
+      }
+      // 2. forces: F_c = -psi_c sum_b G_cb S_b + rho_c a, S_b = sum_i w_i psi_b(x + c_i) c_i
+      for (int c = 0; c < nc; c++) {
+        double *fx = &w.fx[c * nx], *fy = &w.fy[c * nx], *fz = &w.fz[c * nx];
+        const double *rho = &w.rho[c * nx];
+        for (int i = 0; i < nx; i++) {
+          fx[i] = rho[i] * ax;
+          fy[i] = rho[i] * ay;
+          fz[i] = rho[i] * az;
+        }
+      }
+      for (int b = 0; b < nc; b++) {
+        bool used = false;
+        for (int c = 0; c < nc; c++) used = used || sc.g(c, b) != 0.0;
+        if (!used) continue;
+        double *__restrict Sx = w.sx.data(), *__restrict Sy = w.sy.data(), *__restrict Sz = w.sz.data();
+        for (int i = 0; i < nx; i++) Sx[i] = Sy[i] = Sz[i] = 0.0;
+        const double *psi_b = fields.psi[b].data() + base;
+        for (int q = 1; q < Q; q++) {
+          const double *__restrict p = psi_b + off[q];
+          const double wx = kW[q] * kC[q][0], wy = kW[q] * kC[q][1], wz = kW[q] * kC[q][2];
+#pragma omp simd
+          for (int i = 0; i < nx; i++) {
+            Sx[i] += wx * p[i];
+            Sy[i] += wy * p[i];
+            Sz[i] += wz * p[i];
+          }
+        }
+        for (int c = 0; c < nc; c++) {
+          const double g = sc.g(c, b);
+          if (g == 0.0) continue;
+          const double *__restrict psi_c = fields.psi[c].data() + base;
+          double *__restrict fx = &w.fx[c * nx], *__restrict fy = &w.fy[c * nx], *__restrict fz = &w.fz[c * nx];
+#pragma omp simd
+          for (int i = 0; i < nx; i++) {
+            const double a = -g * psi_c[i];
+            fx[i] += a * Sx[i];
+            fy[i] += a * Sy[i];
+            fz[i] += a * Sz[i];
+          }
+        }
+      }
+      // 3. the common velocity, weighted by the momentum relaxation rates (conserving)
+      double *__restrict ux = w.ux.data(), *__restrict uy = w.uy.data(), *__restrict uz = w.uz.data(),
+                         *__restrict ws = w.wsum.data();
+      for (int i = 0; i < nx; i++) ux[i] = uy[i] = uz[i] = ws[i] = 0.0;
+      for (int c = 0; c < nc; c++) {
+        const double om = momentum_rate<Op>(params[c]);
+        const double *rho = &w.rho[c * nx], *jx = &w.jx[c * nx], *jy = &w.jy[c * nx], *jz = &w.jz[c * nx];
+        const double *fx = &w.fx[c * nx], *fy = &w.fy[c * nx], *fz = &w.fz[c * nx];
+#pragma omp simd
+        for (int i = 0; i < nx; i++) {
+          ux[i] += om * (jx[i] + 0.5 * fx[i]);
+          uy[i] += om * (jy[i] + 0.5 * fy[i]);
+          uz[i] += om * (jz[i] + 0.5 * fz[i]);
+          ws[i] += om * rho[i];
+        }
+      }
+      const std::uint8_t *solid = lat.solid.data() + base;
+      for (int i = 0; i < nx; i++) {
+        // solid nodes pull meaningless values (their output is zeroed below): keep them finite
+        const double inv = solid[i] || !(ws[i] > 0.0) ? 0.0 : 1.0 / ws[i];
+        ux[i] *= inv;
+        uy[i] *= inv;
+        uz[i] *= inv;
+      }
+      // 4. each component's collision
+      for (int c = 0; c < nc; c++) {
+        const double *src[Q];
+        double *dst[Q];
+        for (int q = 0; q < Q; q++) {
+          src[q] = lat.f(q, c) + base - off[q];
+          dst[q] = lat.f_next(q, c) + base;
+        }
+        ComponentRowCollide<Op>::run(src, dst, nx, params[c], &w.rho[c * nx], ux, uy, uz, &w.fx[c * nx],
+                                     &w.fy[c * nx], &w.fz[c * nx]);
+        for (int i = 0; i < nx; i++)
+          if (solid[i])
+            for (int q = 0; q < Q; q++) dst[q][i] = 0.0;
+      }
+    }
+}
+
+template void stream_collide_components<Bgk>(Lattice &, const std::vector<CollisionParams> &, const ShanChen &,
+                                             const ComponentFields &);
+template void stream_collide_components<Trt>(Lattice &, const std::vector<CollisionParams> &, const ShanChen &,
+                                             const ComponentFields &);
+template void stream_collide_components<Regularized>(Lattice &, const std::vector<CollisionParams> &,
+                                                     const ShanChen &, const ComponentFields &);
+
+}  // namespace fluids::lb

@@ -1,0 +1,219 @@
+// Unit tests of the lattice with several components: storage, halo of every component,
+// the wall layers of a field exchange, and the Shan-Chen step (forces, conservation, the
+// staged row kernel against a node-by-node reference built from collision.h).
+#include <gtest/gtest.h>
+#include <mpi.h>
+
+#include <cmath>
+#include <random>
+#include <type_traits>
+
+#include "core/lb/collision.h"
+#include "core/lb/halo.h"
+#include "core/lb/lattice.h"
+#include "core/lb/model.h"
+#include "core/lb/shan_chen.h"
+
+using namespace fluids::lb;
+
+namespace {
+ProcessGrid single_rank(bool periodic[3]) {
+  ProcessGrid g;
+  g.comm = MPI_COMM_SELF;
+  for (int d = 0; d < 3; d++) g.has_left[d] = g.has_right[d] = periodic[d];
+  return g;
+}
+ShanChen two_components(double G) {
+  ShanChen sc;
+  sc.components = 2;
+  sc.G = {0.0, G, G, 0.0};
+  return sc;
+}
+}  // namespace
+
+TEST(Components, EachOwnsItsPopulationsAndTheHaloCarriesAll) {
+  Lattice lat(4, 3, 2, 3);
+  ASSERT_EQ(lat.components(), 3);
+  for (int c = 0; c < 3; c++)
+    for (int q = 0; q < Q; q++)
+      for (int k = 0; k < 2; k++)
+        for (int j = 0; j < 3; j++)
+          for (int i = 0; i < 4; i++) lat.f(q, c)[lat.index(i, j, k)] = 10000 * c + 100 * q + 10 * j + i;
+  EXPECT_NE(lat.f(0, 0), lat.f(0, 1));
+  bool periodic[3] = {true, true, true};
+  HaloExchange halo;
+  halo.exchange(lat, false, single_rank(periodic), true);
+  for (int c = 0; c < 3; c++)
+    for (int q = 0; q < Q; q++) EXPECT_EQ(lat.f(q, c)[lat.index(-1, 2, 0)], lat.f(q, c)[lat.index(3, 2, 0)]);
+  // swap() swaps every component
+  const double *before = lat.f(5, 2);
+  lat.swap();
+  EXPECT_NE(lat.f(5, 2), before);
+  EXPECT_EQ(lat.f_next(5, 2), before);
+}
+
+// A value computed in a wall layer (the virtual density of a wall) reaches the corner of
+// the halo that a D3Q19 edge link reads: here the local periodic copy along x carries the
+// z-wall layer.
+TEST(Components, FieldExchangeCarriesWallLayers) {
+  Lattice lat(4, 3, 2);
+  bool walls_in_z[3] = {true, true, false};
+  const ProcessGrid grid = single_rank(walls_in_z);
+  std::vector<double> field(lat.size(), -1.0);
+  for (int j = 0; j < 3; j++)
+    for (int i = 0; i < 4; i++) field[lat.index(i, j, -1)] = 10 * j + i;  // the zlo wall layer
+  std::vector<double> plain = field;
+  HaloExchange halo;
+  halo.exchange_field(lat, plain, grid);
+  EXPECT_EQ(plain[lat.index(-1, 1, -1)], -1.0);  // not carried without wall layers
+  halo.exchange_field(lat, field, grid, true);
+  EXPECT_EQ(field[lat.index(-1, 1, -1)], 10 * 1 + 3);  // periodic image of (3, 1, -1)
+  EXPECT_EQ(field[lat.index(4, 2, -1)], 10 * 2 + 0);
+  EXPECT_EQ(field[lat.index(-1, -1, -1)], 10 * 2 + 3);
+}
+
+// Uniform mixtures feel no interaction; around a perturbation the force is the discrete
+// gradient form, and over a periodic box the forces sum to zero (Newton's third law of
+// the pair sum), so the total momentum is conserved.
+TEST(ShanChen, ForceVanishesInUniformFieldsAndSumsToZero) {
+  Lattice lat(6, 5, 4, 2);
+  const ShanChen sc = two_components(3.6);
+  ComponentFields fields;
+  fields.resize(2, lat.size());
+  for (std::size_t s = 0; s < lat.size(); s++) {
+    fields.psi[0][s] = sc.psi(0.7);
+    fields.psi[1][s] = sc.psi(0.1);
+  }
+  double F[3];
+  shan_chen_force(lat, lat.index(2, 2, 2), 0, sc, fields, F);
+  for (int d = 0; d < 3; d++) EXPECT_NEAR(F[d], 0.0, 1e-16);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> U(0.05, 1.0);
+  for (int c = 0; c < 2; c++)
+    for (int k = 0; k < 4; k++)
+      for (int j = 0; j < 5; j++)
+        for (int i = 0; i < 6; i++) fields.psi[c][lat.index(i, j, k)] = sc.psi(U(rng));
+  bool periodic[3] = {true, true, true};
+  HaloExchange halo;
+  for (auto &p : fields.psi) halo.exchange_field(lat, p, single_rank(periodic));
+  double total[3] = {0, 0, 0}, scale = 0.0;
+  for (int c = 0; c < 2; c++)
+    for (int k = 0; k < 4; k++)
+      for (int j = 0; j < 5; j++)
+        for (int i = 0; i < 6; i++) {
+          shan_chen_force(lat, lat.index(i, j, k), c, sc, fields, F);
+          for (int d = 0; d < 3; d++) {
+            total[d] += F[d];
+            scale += std::fabs(F[d]);
+          }
+        }
+  ASSERT_GT(scale, 1.0);
+  for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(total[d]), 1e-14 * scale);  // round-off of the sum
+}
+
+// The staged multi-component kernel equals, node by node, the operators of collision.h
+// applied with the common velocity sum_c w_c (j_c + F_c/2) / sum_c w_c rho_c and the
+// force F_c = shan_chen_force + rho_c a; w_c is the operator's momentum rate.
+template <class Op> double momentum_weight(const CollisionParams &p) {
+  if (std::is_same<Op, Trt>::value) return p.omega_minus;
+  if (std::is_same<Op, Regularized>::value) return 1.0;
+  return p.omega;
+}
+template <class Op> void check_components_kernel(double tau_a, double tau_b) {
+  Lattice lat(7, 4, 3, 2);
+  std::mt19937 rng(17);
+  std::uniform_real_distribution<double> U(-0.1, 0.1);
+  const double base[2] = {0.8, 0.15};
+  for (int c = 0; c < 2; c++)
+    for (int q = 0; q < Q; q++)
+      for (std::size_t s = 0; s < lat.size(); s++) lat.f(q, c)[s] = kW[q] * base[c] * (1.0 + U(rng));
+  const ShanChen sc = two_components(3.0);
+  std::vector<CollisionParams> p(2);
+  const double taus[2] = {tau_a, tau_b};
+  for (int c = 0; c < 2; c++) {
+    p[c].omega = 1.0 / taus[c];
+    p[c].omega_minus = 1.0 / (0.5 + (3.0 / 16) / (taus[c] - 0.5));
+    p[c].accel[0] = 2e-5;
+    p[c].accel[2] = -1e-5;
+  }
+  bool periodic[3] = {true, true, true};
+  const ProcessGrid grid = single_rank(periodic);
+  HaloExchange halo;
+  halo.exchange(lat, false, grid, true);
+  ComponentFields fields;
+  fields.resize(2, lat.size());
+  pulled_densities(lat, sc, fields);
+  for (auto &v : fields.psi) halo.exchange_field(lat, v, grid, true);
+  Lattice ref = lat;
+  stream_collide_components<Op>(lat, p, sc, fields);
+  for (int k = 0; k < 3; k++)
+    for (int j = 0; j < 4; j++)
+      for (int i = 0; i < 7; i++) {
+        const std::size_t x = ref.index(i, j, k);
+        double f[2][Q], rho[2] = {0, 0}, jm[2][3] = {}, F[2][3], wu[3] = {0, 0, 0}, wr = 0.0;
+        for (int c = 0; c < 2; c++) {
+          for (int q = 0; q < Q; q++) {
+            f[c][q] = ref.f(q, c)[x - ref.offset(q)];
+            rho[c] += f[c][q];
+            for (int d = 0; d < 3; d++) jm[c][d] += kC[q][d] * f[c][q];
+          }
+          EXPECT_NEAR(fields.rho[c][x], rho[c], 1e-15);
+          shan_chen_force(ref, x, c, sc, fields, F[c]);
+          for (int d = 0; d < 3; d++) {
+            F[c][d] += rho[c] * p[c].accel[d];
+            wu[d] += momentum_weight<Op>(p[c]) * (jm[c][d] + 0.5 * F[c][d]);
+          }
+          wr += momentum_weight<Op>(p[c]) * rho[c];
+        }
+        const double u[3] = {wu[0] / wr, wu[1] / wr, wu[2] / wr};
+        double momentum_gain[3] = {0, 0, 0};
+        for (int c = 0; c < 2; c++) {
+          Op::collide(f[c], rho[c], u, F[c], p[c]);
+          double mass = 0.0;
+          for (int q = 0; q < Q; q++) {
+            EXPECT_NEAR(lat.f_next(q, c)[x], f[c][q], 1e-15) << Op::name << " c=" << c << " q=" << q;
+            mass += lat.f_next(q, c)[x];
+            for (int d = 0; d < 3; d++) momentum_gain[d] += kC[q][d] * lat.f_next(q, c)[x];
+          }
+          for (int d = 0; d < 3; d++) momentum_gain[d] -= jm[c][d] + F[c][d];
+          // each component's mass, per node: the round-off of a 19-term sum of O(1) values
+          EXPECT_NEAR(mass, rho[c], 1e-15) << Op::name << " c=" << c;
+        }
+        // the collision adds exactly the forces to the total momentum, whatever the taus
+        for (int d = 0; d < 3; d++) EXPECT_NEAR(momentum_gain[d], 0.0, 2e-16) << Op::name << " d=" << d;
+      }
+}
+
+TEST(ShanChen, StagedKernelMatchesNodeOperators) {
+  check_components_kernel<Bgk>(1.0, 1.0);
+  check_components_kernel<Bgk>(0.8, 1.3);
+  check_components_kernel<Trt>(0.7, 1.1);
+  check_components_kernel<Regularized>(0.9, 0.9);
+  check_components_kernel<Regularized>(0.7, 1.4);
+}
+
+// Wall nodes next to fluid get the mean density of their fluid neighbours (a neutral wall),
+// counted in storage; deep solid nodes keep zero.
+TEST(ShanChen, VirtualDensityOfWallsIsTheMeanOfFluidNeighbours) {
+  Lattice lat(4, 4, 4, 2);
+  for (int k = -1; k <= 4; k++)
+    for (int j = -1; j <= 4; j++)
+      for (int i = -1; i <= 4; i++)
+        if (k < 0 || k >= 4) lat.solid[lat.index(i, j, k)] = 1;  // walls in z (halo layers)
+  const bool left[3] = {false, false, true}, right[3] = {false, false, true};
+  const SurfaceNodes surface = find_surface_nodes(lat, left, right);
+  // both wall layers, owned columns: the halo columns come from the neighbour (or the
+  // periodic image) through the field exchange with wall layers
+  EXPECT_EQ(surface.node.size(), 2u * 4 * 4);
+  const ShanChen sc = two_components(3.6);
+  ComponentFields fields;
+  fields.resize(2, lat.size());
+  for (int k = 0; k < 4; k++)
+    for (int j = -1; j <= 4; j++)
+      for (int i = -1; i <= 4; i++) fields.rho[0][lat.index(i, j, k)] = 0.1 * (i + 2) + 0.01 * (j + 2);
+  virtual_densities(surface, sc, fields);
+  // (1, 2, -1) sees (1,2,0), (0,2,0), (2,2,0), (1,1,0), (1,3,0): five fluid neighbours
+  const double expect = (0.34 + 0.24 + 0.44 + 0.33 + 0.35) / 5.0;
+  EXPECT_NEAR(fields.rho[0][lat.index(1, 2, -1)], expect, 1e-15);
+  EXPECT_NEAR(fields.psi[0][lat.index(1, 2, -1)], 1.0 - std::exp(-expect), 1e-15);
+}

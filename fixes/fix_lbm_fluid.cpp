@@ -141,8 +141,8 @@ void FixLbmFluid::parse(int narg, char **arg) {
           for (int d = 0; d < 3; d++) ri.u[d] = number(iarg + 3 + d, "init region vel");
           iarg += 6;
         } else {
-          while (iarg + 3 < narg && !strcmp(arg[iarg], "component")) {
-            if (strcmp(arg[iarg + 2], "rho"))
+          while (iarg < narg && !strcmp(arg[iarg], "component")) {
+            if (iarg + 3 >= narg || strcmp(arg[iarg + 2], "rho"))
               fail("'init region %s component %s' needs rho R", domain->regions[ri.region]->id, arg[iarg + 1]);
             ri.named.push_back({arg[iarg + 1], positive(iarg + 3, "init region component rho")});
             iarg += 4;
@@ -340,10 +340,12 @@ void FixLbmFluid::init() {
     }
     model_.resize(n_[0], n_[1], n_[2], grid_);
     build_geometry();
-    if (!restart_side_file_.empty()) read_restart_side_file();
+    const bool restarted = !restart_side_file_.empty();
+    if (restarted) read_restart_side_file();
     else initialise_populations();
     model_.halo().exchange(lat_, false, grid_);
     model_.prepare_fields();
+    if (!restarted) model_.add_half_interaction_force();
     populated_ = true;
   }
 }
@@ -552,12 +554,19 @@ void FixLbmFluid::guard(bool at_setup) {
     snprintf(where, sizeof(where), "at node (%d,%d,%d), x = (%g,%g,%g), step " BIGINT_FORMAT, lo_[0] + i, lo_[1] + j,
              lo_[2] + k, domain->boxlo[0] + (lo_[0] + i + 0.5) * dx_, domain->boxlo[1] + (lo_[1] + j + 0.5) * dx_,
              domain->boxlo[2] + (lo_[2] + k + 0.5) * dx_, update->ntimestep);
+    std::string strengths;
+    for (const Coupling &g : couplings_) {
+      char one[160];
+      snprintf(one, sizeof(one), "%sshanchen %s %s %g", strengths.empty() ? "" : ", ", g.a.c_str(), g.b.c_str(), g.g);
+      strengths += one;
+    }
     if (negative >= 0)
       snprintf(msg, sizeof(msg),
                "Fix lbm/fluid (id %s): the density of component %s went negative (%.3g in lattice units) %s: the "
-               "Shan-Chen interaction is stronger than the lattice holds; lower the shanchen strengths (the minority "
-               "phase empties below zero), raise the component's tau, or start nearer the coexisting densities",
-               id, components_[negative].name.c_str(), rc_bad, where);
+               "Shan-Chen interaction is stronger than the lattice holds (%s); lower the strengths (with psi "
+               "exponential and densities near 1, G above about 7.5 empties the minority phase below zero), raise "
+               "the component's tau, or start nearer the coexisting densities",
+               id, components_[negative].name.c_str(), rc_bad, where, strengths.c_str());
     else
       snprintf(msg, sizeof(msg),
                "Fix lbm/fluid (id %s): density or velocity is not finite %s: the fluid went unstable; lower the Mach "

@@ -12,6 +12,7 @@
     validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
+    validation/run.py sc-laplace [--full] | sc-mass [--ranks N]
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
@@ -26,6 +27,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import cpb  # noqa: E402
 import poppy_seed  # noqa: E402
 import rti  # noqa: E402
+import shanchen  # noqa: E402
 import ladd  # noqa: E402
 import lb  # noqa: E402
 import lb_sedimentation  # noqa: E402
@@ -71,7 +73,8 @@ def summary(res):
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
-                    + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES))
+                    + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
+                    + sorted(shanchen.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
@@ -108,6 +111,7 @@ def main():
                             (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
                             (viscosity, lambda c: {"full": args.full}),
                             (lb_sedimentation, lambda c: {"full": args.full}),
+                            (shanchen, lambda c: {"full": args.full} if c == "sc-laplace" else {}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

@@ -126,6 +126,31 @@ void LbModel::prepare_fields() {
   for (auto &p : fields_.psi) halo_.exchange_field(lat_, p, grid_, true);
 }
 
+void LbModel::add_half_interaction_force() {
+  if (!multicomponent()) return;
+  for (int k = 0; k < lat_.nz(); k++)
+    for (int j = 0; j < lat_.ny(); j++)
+      for (int i = 0; i < lat_.nx(); i++) {
+        const std::size_t s = lat_.index(i, j, k);
+        if (lat_.solid[s]) continue;
+        for (int c = 0; c < lat_.components(); c++) {
+          double rho = 0.0, w[3] = {0, 0, 0}, F[3];
+          for (int q = 0; q < Q; q++) {
+            const double f = lat_.f(q, c)[s];
+            rho += f;
+            for (int d = 0; d < 3; d++) w[d] += kC[q][d] * f;
+          }
+          if (!(rho > 0.0)) continue;
+          shan_chen_force(lat_, s, c, config_.interaction, fields_, F);
+          for (int d = 0; d < 3; d++) w[d] = (w[d] + 0.5 * F[d]) / rho;
+          const double usq = w[0] * w[0] + w[1] * w[1] + w[2] * w[2];
+          for (int q = 0; q < Q; q++)
+            lat_.f(q, c)[s] = feq(q, rho, kC[q][0] * w[0] + kC[q][1] * w[1] + kC[q][2] * w[2], usq);
+        }
+      }
+  halo_.exchange(lat_, false, grid_);
+}
+
 void LbModel::moments(std::size_t s, double *rho_c, double &rho, double *u) const {
   if (!multicomponent()) {
     node_moments(lat_, s, params_[0], rho, u);

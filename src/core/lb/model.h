@@ -89,6 +89,11 @@ class LbModel {
   // The interaction's fields of the present state (after the populations were set or read
   // back), so that moments() of that state is complete; a no-op with one component.
   void prepare_fields();
+  // A state set up at equilibrium (f_eq of each component's density and velocity, the
+  // body force's half already in the velocity) gets the half of the interaction force that
+  // post-collision populations carry, so that its fluid velocity is the one set up; then
+  // the halo is exchanged. After prepare_fields(); a no-op with one component.
+  void add_half_interaction_force();
 
   // Moments of owned fluid node s: each component's density into rho_c (components()
   // values), the total density and the fluid velocity (lattice units).

@@ -127,16 +127,77 @@ struct ComponentRows {
 template <int... P> struct PairList {};
 using Pairs = PairList<1, 3, 5, 7, 9, 11, 13, 15, 17>;
 
+// The row loops below name every direction's row by its own restrict pointer and load the
+// 19 values of a node into scalars, as the single-component kernel does, so that the
+// compiler vectorises across the nodes of the row.
+#define FLUIDS_SRC_PTRS                                                                                         \
+  const double *__restrict s0 = src[0], *__restrict s1 = src[1], *__restrict s2 = src[2], *__restrict s3 = src[3], \
+                            *__restrict s4 = src[4], *__restrict s5 = src[5], *__restrict s6 = src[6],           \
+                            *__restrict s7 = src[7], *__restrict s8 = src[8], *__restrict s9 = src[9],           \
+                            *__restrict s10 = src[10], *__restrict s11 = src[11], *__restrict s12 = src[12],     \
+                            *__restrict s13 = src[13], *__restrict s14 = src[14], *__restrict s15 = src[15],     \
+                            *__restrict s16 = src[16], *__restrict s17 = src[17], *__restrict s18 = src[18];
+#define FLUIDS_LOAD_NODE                                                                                       \
+  const double fv[Q] = {s0[i],  s1[i],  s2[i],  s3[i],  s4[i],  s5[i],  s6[i],  s7[i],  s8[i], s9[i],           \
+                        s10[i], s11[i], s12[i], s13[i], s14[i], s15[i], s16[i], s17[i], s18[i]};
+
+// Density and momentum of one component's pulled row.
+template <int... P>
+void moments_row(PairList<P...>, const double *const *src, int n, double *__restrict rho, double *__restrict jx,
+                 double *__restrict jy, double *__restrict jz) {
+  FLUIDS_SRC_PTRS
+#pragma omp simd
+  for (int i = 0; i < n; i++) {
+    FLUIDS_LOAD_NODE
+    rho[i] = fv[0] + ((fv[P] + fv[P + 1]) + ...);
+    jx[i] = ((kC[P][0] * (fv[P] - fv[P + 1])) + ...);
+    jy[i] = ((kC[P][1] * (fv[P] - fv[P + 1])) + ...);
+    jz[i] = ((kC[P][2] * (fv[P] - fv[P + 1])) + ...);
+  }
+}
+
+// S = sum_i w_i psi(x + c_i) c_i along a row; psi points at the row's first node.
+template <int... P>
+void psi_gradient_row(PairList<P...>, const double *psi, const std::ptrdiff_t *off, int n, double *__restrict sx,
+                      double *__restrict sy, double *__restrict sz) {
+  const double *__restrict p0 = psi;
+  const double *pv[Q];
+  for (int q = 0; q < Q; q++) pv[q] = psi + off[q];
+  const double *__restrict p1 = pv[1], *__restrict p2 = pv[2], *__restrict p3 = pv[3], *__restrict p4 = pv[4],
+                             *__restrict p5 = pv[5], *__restrict p6 = pv[6], *__restrict p7 = pv[7],
+                             *__restrict p8 = pv[8], *__restrict p9 = pv[9], *__restrict p10 = pv[10],
+                             *__restrict p11 = pv[11], *__restrict p12 = pv[12], *__restrict p13 = pv[13],
+                             *__restrict p14 = pv[14], *__restrict p15 = pv[15], *__restrict p16 = pv[16],
+                             *__restrict p17 = pv[17], *__restrict p18 = pv[18];
+  (void)p0;
+#pragma omp simd
+  for (int i = 0; i < n; i++) {
+    const double v[Q] = {0.0,    p1[i],  p2[i],  p3[i],  p4[i],  p5[i],  p6[i],  p7[i],  p8[i], p9[i],
+                         p10[i], p11[i], p12[i], p13[i], p14[i], p15[i], p16[i], p17[i], p18[i]};
+    sx[i] = ((kW[P] * kC[P][0] * (v[P] - v[P + 1])) + ...);
+    sy[i] = ((kW[P] * kC[P][1] * (v[P] - v[P + 1])) + ...);
+    sz[i] = ((kW[P] * kC[P][2] * (v[P] - v[P + 1])) + ...);
+  }
+}
+
 // The TRT (and BGK: wm = wp) update of one row of one component around given moments:
 // the same trt_pair as the single-component row kernel, with rho, u and F read per node.
 template <int... P>
 void trt_row_given(PairList<P...>, const double *const *src, double *const *dst, int n, double wp, double wm,
-                   const double *rho_, const double *ux_, const double *uy_, const double *uz_, const double *fx_,
-                   const double *fy_, const double *fz_) {
+                   const double *__restrict rho_, const double *__restrict ux_, const double *__restrict uy_,
+                   const double *__restrict uz_, const double *__restrict fx_, const double *__restrict fy_,
+                   const double *__restrict fz_) {
   const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
+  FLUIDS_SRC_PTRS
+  double *__restrict d0 = dst[0], *__restrict d1 = dst[1], *__restrict d2 = dst[2], *__restrict d3 = dst[3],
+                     *__restrict d4 = dst[4], *__restrict d5 = dst[5], *__restrict d6 = dst[6], *__restrict d7 = dst[7],
+                     *__restrict d8 = dst[8], *__restrict d9 = dst[9], *__restrict d10 = dst[10],
+                     *__restrict d11 = dst[11], *__restrict d12 = dst[12], *__restrict d13 = dst[13],
+                     *__restrict d14 = dst[14], *__restrict d15 = dst[15], *__restrict d16 = dst[16],
+                     *__restrict d17 = dst[17], *__restrict d18 = dst[18];
+#pragma omp simd
   for (int i = 0; i < n; i++) {
-    double fv[Q];
-    for (int q = 0; q < Q; q++) fv[q] = src[q][i];
+    FLUIDS_LOAD_NODE
     const double rho = rho_[i], ux = ux_[i], uy = uy_[i], uz = uz_[i], Fx = fx_[i], Fy = fy_[i], Fz = fz_[i];
     const double usq = ux * ux + uy * uy + uz * uz;
     const double uF = ux * Fx + uy * Fy + uz * Fz;
@@ -145,10 +206,14 @@ void trt_row_given(PairList<P...>, const double *const *src, double *const *dst,
     (trt_pair<true>(P, rho, ux, uy, uz, usq, Fx, Fy, Fz, uF, wp, wm, sp, sm, fv[P], fv[P + 1], out[P], out[P + 1],
                     eq_sum, src_sum),
      ...);
-    out[0] = fv[0] + wp * ((rho - eq_sum) - fv[0]) - sp * src_sum;
-    for (int q = 0; q < Q; q++) dst[q][i] = out[q];
+    d0[i] = fv[0] + wp * ((rho - eq_sum) - fv[0]) - sp * src_sum;
+    d1[i] = out[1]; d2[i] = out[2]; d3[i] = out[3]; d4[i] = out[4]; d5[i] = out[5]; d6[i] = out[6];
+    d7[i] = out[7]; d8[i] = out[8]; d9[i] = out[9]; d10[i] = out[10]; d11[i] = out[11]; d12[i] = out[12];
+    d13[i] = out[13]; d14[i] = out[14]; d15[i] = out[15]; d16[i] = out[16]; d17[i] = out[17]; d18[i] = out[18];
   }
 }
+#undef FLUIDS_SRC_PTRS
+#undef FLUIDS_LOAD_NODE
 
 // The rate at which a component's momentum relaxes towards rho_c u under operator Op: the
 // weight that makes the common velocity conserve the total momentum (shan_chen.h). BGK
@@ -196,21 +261,9 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
       const std::size_t base = lat.index(0, j, k);
       // 1. each component's pulled moments
       for (int c = 0; c < nc; c++) {
-        double *__restrict rho = &w.rho[c * nx], *__restrict jx = &w.jx[c * nx], *__restrict jy = &w.jy[c * nx],
-                           *__restrict jz = &w.jz[c * nx];
-        for (int i = 0; i < nx; i++) rho[i] = jx[i] = jy[i] = jz[i] = 0.0;
-        for (int q = 0; q < Q; q++) {
-          const double *__restrict s = lat.f(q, c) + base - off[q];
-          const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2];
-#pragma omp simd
-          for (int i = 0; i < nx; i++) {
-            const double v = s[i];
-            rho[i] += v;
-            jx[i] += cx * v;
-            jy[i] += cy * v;
-            jz[i] += cz * v;
-          }
-        }
+        const double *src[Q];
+        for (int q = 0; q < Q; q++) src[q] = lat.f(q, c) + base - off[q];
+        moments_row(Pairs{}, src, nx, &w.rho[c * nx], &w.jx[c * nx], &w.jy[c * nx], &w.jz[c * nx]);
       }
       // 2. forces: F_c = -psi_c sum_b G_cb S_b + rho_c a, S_b = sum_i w_i psi_b(x + c_i) c_i
       for (int c = 0; c < nc; c++) {
@@ -227,18 +280,7 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
         for (int c = 0; c < nc; c++) used = used || sc.g(c, b) != 0.0;
         if (!used) continue;
         double *__restrict Sx = w.sx.data(), *__restrict Sy = w.sy.data(), *__restrict Sz = w.sz.data();
-        for (int i = 0; i < nx; i++) Sx[i] = Sy[i] = Sz[i] = 0.0;
-        const double *psi_b = fields.psi[b].data() + base;
-        for (int q = 1; q < Q; q++) {
-          const double *__restrict p = psi_b + off[q];
-          const double wx = kW[q] * kC[q][0], wy = kW[q] * kC[q][1], wz = kW[q] * kC[q][2];
-#pragma omp simd
-          for (int i = 0; i < nx; i++) {
-            Sx[i] += wx * p[i];
-            Sy[i] += wy * p[i];
-            Sz[i] += wz * p[i];
-          }
-        }
+        psi_gradient_row(Pairs{}, fields.psi[b].data() + base, off, nx, Sx, Sy, Sz);
         for (int c = 0; c < nc; c++) {
           const double g = sc.g(c, b);
           if (g == 0.0) continue;

@@ -31,6 +31,24 @@ FixLbmCoupleLadd::FixLbmCoupleLadd(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
       else if (!strcmp(arg[a + 1], "no")) implicit_ = false;
       else fail("keyword implicit: '%s' is not yes or no", arg[a + 1]);
       a++;
+    } else if (!strcmp(arg[a], "wetting")) {
+      // wetting NAME DRHO [type T]
+      const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
+      if (a + 2 >= narg) fail("keyword 'wetting' needs a component NAME and a shift DRHO");
+      Wetting w{arg[a + 1], args.number(a + 2, "wetting"), -1};
+      if (w.shift < 0.0)
+        fail("keyword 'wetting %s %g': the shift is added to a component's virtual density and must not be "
+             "negative; to wet the grains less by %s, shift another component by %g",
+             arg[a + 1], w.shift, arg[a + 1], -w.shift);
+      a += 2;
+      if (a + 2 < narg && !strcmp(arg[a + 1], "type")) {
+        w.type = args.whole(a + 2, "wetting type");
+        if (w.type > atom->ntypes)
+          fail("keyword 'wetting %s %g type %d': there are %d atom types", w.component.c_str(), w.shift, w.type,
+               atom->ntypes);
+        a += 2;
+      }
+      wetting_.push_back(w);
     } else {
       fail("unknown keyword '%s'", arg[a]);
     }
@@ -40,7 +58,14 @@ FixLbmCoupleLadd::FixLbmCoupleLadd(LAMMPS *lmp, int narg, char **arg) : Fix(lmp,
   if (!atom->radius_flag || !atom->omega_flag || !atom->torque_flag || !atom->rmass_flag)
     fail("needs spheres with angular velocity and torque: use atom_style granular (or sphere)");
   vector_flag = 1;
+  // with several fluid components, one more entry each (thermo checks the size when the
+  // script names it: the lattice fix, defined before this one, tells the count now)
   size_vector = 7;
+  const int ifluid = modify->find_fix(arg[3]);
+  if (ifluid >= 0 && !strcmp(modify->fix[ifluid]->style, "lbm/fluid")) {
+    const int nc = static_cast<FixLbmFluid *>(modify->fix[ifluid])->components();
+    if (nc > 1) size_vector += nc;
+  }
   global_freq = 1;
   extvector = 0;
   peratom_flag = 1;
@@ -72,9 +97,26 @@ void FixLbmCoupleLadd::init() {
   fluid_ = static_cast<FixLbmFluid *>(FluidsBundle::partner_fix(
       modify, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)), fluid_id_, "lbm/fluid", this,
       "the lattice step computes the forces it applies"));
-  if (fluid_->components() > 1)
-    fail("fix lbm/fluid %s has %d fluid components: resolved grains in Shan-Chen components are not supported by "
-         "this version (one fluid only)", fluid_id_, fluid_->components());
+  // several components: each one's reference density, and the wetting table per atom type
+  const int nc = fluid_->components();
+  if (!wetting_.empty() && nc < 2)
+    fail("keyword 'wetting' needs a fluid of several components (fix lbm/fluid %s has one)", fluid_id_);
+  std::vector<double> rho_ref(nc, 1.0);
+  if (nc > 1)
+    for (int c = 0; c < nc; c++) rho_ref[c] = fluid_->component_density(c);
+  std::vector<std::vector<double>> table(nc > 1 ? atom->ntypes + 1 : 0, std::vector<double>(nc, 0.0));
+  for (const Wetting &w : wetting_) {
+    const int c = fluid_->component_index(w.component.c_str());
+    if (c < 0) fail("keyword 'wetting %s %g': fix lbm/fluid %s has no component '%s'", w.component.c_str(), w.shift,
+                    fluid_id_, w.component.c_str());
+    for (int t = 1; t <= atom->ntypes; t++)
+      if (w.type < 0 || w.type == t) table[t][c] = w.shift;
+  }
+  ladd_.set_components(rho_ref, table);
+  component_mass_change_.resize(nc > 1 ? nc : 0, 0.0);
+  if (size_vector != 7 + (nc > 1 ? nc : 0))
+    fail("fix lbm/fluid %s now has %d components, %d when this fix was defined: define it again", fluid_id_, nc,
+         size_vector - 7);
   if (!fluid_->attach_particles(this))
     fail("fix lbm/fluid %s already has fix lbm/couple/ladd %s: couple every grain through one fix (its group "
          "may hold them all)", fluid_id_, fluid_->particles()->id);
@@ -210,6 +252,7 @@ bool FixLbmCoupleLadd::map_grains(lb::Lattice &lat) {
     bool reaches = true;
     p.r = atom->radius[i] / dx;
     p.id = atom->tag[i];
+    p.type = atom->type[i];
     for (int d = 0; d < 3; d++) {
       p.x[d] = (x[i][d] - domain->boxlo[d]) / dx - 0.5 - fluid_->node_lo(d);
       p.v[d] = v[i][d] * dt / dx;
@@ -339,6 +382,31 @@ void FixLbmCoupleLadd::bounce_grains(lb::Lattice &lat) {
     }
   }
   mass_change_ += ex_.mass_change * rho * dx * dx * dx;
+  for (std::size_t c = 0; c < component_mass_change_.size() && c < ex_.component_mass_change.size(); c++)
+    component_mass_change_[c] += ex_.component_mass_change[c] * rho * dx * dx * dx;
+}
+
+// the Shan-Chen interaction: the virtual fluid on the grains' surface nodes, then the force
+// on them (the fluid's reaction), held like the momentum exchange (same units and averaging)
+void FixLbmCoupleLadd::grain_virtual_fluid(const lb::Lattice &lat, const lb::ShanChen &sc,
+                                           lb::ComponentFields &fields) {
+  ladd_.virtual_fluid(lat, parts_, sc, fields);
+}
+
+void FixLbmCoupleLadd::grain_interaction(const lb::Lattice &lat, const lb::ShanChen &sc,
+                                         const lb::ComponentFields &fields) {
+  interaction_.force.assign(3 * parts_.size(), 0.0);
+  interaction_.torque.assign(3 * parts_.size(), 0.0);
+  ladd_.interaction_force(lat, parts_, sc, fields, interaction_);
+  const double dx = fluid_->dx(), dt = fluid_->dt_lb(), rho = fluid_->rho_ref();
+  const double fscale = rho * dx * dx * dx * dx / (dt * dt), tscale = fscale * dx;
+  for (std::size_t k = 0; k < parts_.size(); k++) {
+    const int i = part_atom_[k];
+    for (int d = 0; d < 3; d++) {
+      hforce_[i][d] += interaction_.force[3 * k + d] * fscale;
+      hforce_[i][3 + d] += interaction_.torque[3 * k + d] * tscale;
+    }
+  }
 }
 
 // After the LB steps of this DEM step: average over substeps, return ghost parts to
@@ -394,6 +462,19 @@ void FixLbmCoupleLadd::implicit_velocities(const lb::Lattice &lat) {
   for (int i = 0; i < nall; i++)
     for (int c = 0; c < lb::kLinkSums; c++) link_[i][c] = 0.0;
   ladd_.link_sums(lat, parts_, sums_);
+  if (lat.components() > 1) {
+    // the Shan-Chen force on the grains acts over the coming interval too: the update
+    // counts it among the other forces, from the fields as the last step left them (this
+    // step's exist only after the bounce)
+    interaction_.force.assign(3 * parts_.size(), 0.0);
+    interaction_.torque.assign(3 * parts_.size(), 0.0);
+    ladd_.interaction_force_estimate(lat, parts_, fluid_->interaction(), fluid_->interaction_fields(), interaction_);
+    for (std::size_t k = 0; k < parts_.size(); k++)
+      for (int d = 0; d < 3; d++) {
+        sums_[lb::kLinkSums * k + d] += interaction_.force[3 * k + d];
+        sums_[lb::kLinkSums * k + 3 + d] += interaction_.torque[3 * k + d];
+      }
+  }
   for (std::size_t k = 0; k < parts_.size(); k++)
     for (int c = 0; c < lb::kLinkSums; c++) link_[part_atom_[k]][c] += sums_[lb::kLinkSums * k + c];
   comm_mode_ = CommMode::kLinkSums;
@@ -454,10 +535,12 @@ void FixLbmCoupleLadd::setup(int) {
 void FixLbmCoupleLadd::post_force(int) { add_forces(); }
 
 // total hydrodynamic force (3), torque (3), fluid mass created by (un)covering
+// total force (3) and torque (3) on the group; the fluid mass (un)covering created; with
+// several components, that mass per component
 double FixLbmCoupleLadd::compute_vector(int n) {
   if (n < 6) return total_[n];
   double all = 0.0;
-  MPI_Allreduce(&mass_change_, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  MPI_Allreduce(n == 6 ? &mass_change_ : &component_mass_change_[n - 7], &all, 1, MPI_DOUBLE, MPI_SUM, world);
   return all;
 }
 
@@ -537,18 +620,35 @@ void FixLbmCoupleLadd::unpack_restart(int nlocal, int nth) {
 int FixLbmCoupleLadd::size_restart(int) { return 7; }
 int FixLbmCoupleLadd::maxsize_restart() { return 7; }
 
-void FixLbmCoupleLadd::write_restart(FILE *fp) {
-  double all = 0.0;
-  MPI_Allreduce(&mass_change_, &all, 1, MPI_DOUBLE, MPI_SUM, world);
-  if (comm->me != 0) return;
-  const int size = sizeof(double);
-  fwrite(&size, sizeof(int), 1, fp);
-  fwrite(&all, sizeof(double), 1, fp);
+// Global restart: the fluid mass (un)covering created, in total and per component, after a
+// marker (files written before components hold the total alone)
+namespace {
+constexpr double kRestartComponents = 31.0913;
 }
 
-// the total lives on rank 0 from here on (compute_vector sums over ranks)
+void FixLbmCoupleLadd::write_restart(FILE *fp) {
+  std::vector<double> mine(1 + component_mass_change_.size()), all(mine.size());
+  mine[0] = mass_change_;
+  for (std::size_t c = 0; c < component_mass_change_.size(); c++) mine[1 + c] = component_mass_change_[c];
+  MPI_Allreduce(mine.data(), all.data(), static_cast<int>(mine.size()), MPI_DOUBLE, MPI_SUM, world);
+  if (comm->me != 0) return;
+  std::vector<double> buf = {kRestartComponents, static_cast<double>(component_mass_change_.size())};
+  buf.insert(buf.end(), all.begin(), all.end());
+  const int size = static_cast<int>(buf.size() * sizeof(double));
+  fwrite(&size, sizeof(int), 1, fp);
+  fwrite(buf.data(), sizeof(double), buf.size(), fp);
+}
+
+// the totals live on rank 0 from here on (compute_vector sums over ranks); init() sizes
+// the per-component ones to the lattice's components
 void FixLbmCoupleLadd::restart(char *buf) {
-  mass_change_ = comm->me == 0 ? *reinterpret_cast<double *>(buf) : 0.0;
+  const double *b = reinterpret_cast<double *>(buf);
+  const bool marked = b[0] == kRestartComponents;
+  const double total = marked ? b[2] : b[0];
+  mass_change_ = comm->me == 0 ? total : 0.0;
+  component_mass_change_.clear();
+  if (marked)
+    for (int c = 0; c < static_cast<int>(b[1]); c++) component_mass_change_.push_back(comm->me == 0 ? b[3 + c] : 0.0);
 }
 
 double FixLbmCoupleLadd::memory_usage() {

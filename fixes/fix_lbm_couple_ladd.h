@@ -51,6 +51,10 @@ class FixLbmCoupleLadd : public Fix, public fluids::lb::GrainHooks {
   bool map_grains(fluids::lb::Lattice &lat) override;
   void refill_grains(fluids::lb::Lattice &lat) override;
   void bounce_grains(fluids::lb::Lattice &lat) override;
+  void grain_virtual_fluid(const fluids::lb::Lattice &lat, const fluids::lb::ShanChen &sc,
+                           fluids::lb::ComponentFields &fields) override;
+  void grain_interaction(const fluids::lb::Lattice &lat, const fluids::lb::ShanChen &sc,
+                         const fluids::lb::ComponentFields &fields) override;
   void finish_lb_steps(int nsub);
   // lattice velocity of the grain covering storage node s (local node i, j, k) in the last
   // mapping, for output; zero if none
@@ -88,6 +92,12 @@ class FixLbmCoupleLadd : public Fix, public fluids::lb::GrainHooks {
   int nmax_ = 0;
   double total_[6] = {0, 0, 0, 0, 0, 0};
   double mass_change_ = 0.0;     // fluid mass created by (un)covering, accumulated (script units)
+  std::vector<double> component_mass_change_;  // the same per component, with several
+  // keyword wetting NAME DRHO [type T]: the shift of component NAME's virtual density on the
+  // grains (of type T, or all types; lattice units), resolved at init into the table
+  struct Wetting { std::string component; double shift; int type; };
+  std::vector<Wetting> wetting_;
+  fluids::lb::ParticleExchange interaction_;
   bool have_forces_ = false;
   bigint checked_natoms_ = -1;     // atom count at the last check_grains()
   bool warned_wall_ = false;       // the explicit-coupling warning at a wall, once

@@ -44,6 +44,14 @@ class FixLbmFluid : public Fix {
   // for fix lbm/couple/ladd: units and this rank's block
   const fluids::lb::Lattice &lattice() const { return model_.lattice(); }
   int components() const { return static_cast<int>(components_.size()); }
+  // component c's name and the density it fills the box with (lattice units); the index of
+  // a component by name (-1: none)
+  const std::string &component_name(int c) const { return components_[c].name; }
+  double component_density(int c) const { return components_[c].rho / rho_ref_; }
+  int component_index(const char *name) const;
+  // the interaction and its per-node fields as the last LB step left them
+  const fluids::lb::ShanChen &interaction() const { return model_.config().interaction; }
+  const fluids::lb::ComponentFields &interaction_fields() const { return model_.fields(); }
   // one coupling per lattice (its group may hold every grain); false if another is attached
   bool attach_particles(class FixLbmCoupleLadd *c) {
     if (particles_ && particles_ != c) return false;
@@ -81,7 +89,6 @@ class FixLbmFluid : public Fix {
   void initialise_populations();
   void lb_step();
   void guard(bool at_setup);
-  int component_index(const char *name) const;
   [[noreturn]] void mach_error(double mach, double speed, long fastest, bool at_setup);
   void write_vtk();
   void read_restart_side_file();

@@ -29,6 +29,12 @@ inline void boundary_velocity(const LbParticle &p, const double *at, double *u) 
 inline bool owned(const Lattice &lat, int i, int j, int k) {
   return i >= 0 && j >= 0 && k >= 0 && i < lat.nx() && j < lat.ny() && k < lat.nz();
 }
+// density of component c at storage node s, from its populations
+inline double node_density(const Lattice &lat, std::size_t s, int c) {
+  double rho = 0.0;
+  for (int q = 0; q < Q; q++) rho += lat.f(q, c)[s];
+  return rho;
+}
 }  // namespace
 
 bool LaddCoupling::mark(Lattice &lat, const std::vector<LbParticle> &particles) {
@@ -100,16 +106,24 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
     i = static_cast<int>(t % sx) - 1;
     return i >= 0 && j >= 0 && k >= 0 && i < lat.nx() && j < lat.ny() && k < lat.nz();
   };
+  const int nc = lat.components();
+  ex.component_mass_change.assign(nc, 0.0);
+  std::vector<double> rho_c(nc);
   for (std::size_t s : covered_) {  // covered now, fluid before
     int i, j, k;
     if (prev_id_[s] >= 0 || !owned_ijk(s, i, j, k)) continue;
     const int now = owner_[s];
-    double rho = 0.0, m[3] = {0, 0, 0};
-    for (int q = 0; q < Q; q++) {
-      const double f = lat.f(q)[s];
-      rho += f;
-      for (int d = 0; d < 3; d++) m[d] += kC[q][d] * f;
-      lat.f(q)[s] = 0.0;
+    double m[3] = {0, 0, 0};
+    for (int c = 0; c < nc; c++) {
+      double rho = 0.0;
+      for (int q = 0; q < Q; q++) {
+        const double f = lat.f(q, c)[s];
+        rho += f;
+        for (int d = 0; d < 3; d++) m[d] += kC[q][d] * f;
+        lat.f(q, c)[s] = 0.0;
+      }
+      ex.mass_change -= rho;
+      ex.component_mass_change[c] -= rho;
     }
     for (int d = 0; d < 3; d++) ex.force[3 * now + d] += m[d];
     const LbParticle &P = particles[now];
@@ -117,25 +131,26 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
     ex.torque[3 * now + 0] += r[1] * m[2] - r[2] * m[1];
     ex.torque[3 * now + 1] += r[2] * m[0] - r[0] * m[2];
     ex.torque[3 * now + 2] += r[0] * m[1] - r[1] * m[0];
-    ex.mass_change -= rho;
   }
   for (std::size_t s : covered_prev_) {  // fluid now, covered before
     int i, j, k;
     if (owner_[s] >= 0 || lat.solid[s] != 0 || !owned_ijk(s, i, j, k)) continue;
     const long before = prev_id_[s];
-    // refill with f_eq at the mean density of the fluid neighbours and the local surface
-    // velocity of the particle that left; it gives that momentum
-    double rho_sum = 0.0;
+    // refill with f_eq at the mean density of the fluid neighbours (each component its
+    // own) and the local surface velocity of the particle that left; it gives that momentum
     int count = 0;
+    for (int c = 0; c < nc; c++) rho_c[c] = 0.0;
     for (int q = 1; q < Q; q++) {
       const std::size_t nb = s + lat.offset(q);
       if (lat.solid[nb] || prev_id_[nb] >= 0) continue;
-      double rho = 0.0;
-      for (int qq = 0; qq < Q; qq++) rho += lat.f(qq)[nb];
-      rho_sum += rho;
+      for (int c = 0; c < nc; c++) {
+        double rho = 0.0;
+        for (int qq = 0; qq < Q; qq++) rho += lat.f(qq, c)[nb];
+        rho_c[c] += rho;
+      }
       count++;
     }
-    const double rho = count ? rho_sum / count : 1.0;
+    for (int c = 0; c < nc; c++) rho_c[c] = count ? rho_c[c] / count : rho_ref_[c < static_cast<int>(rho_ref_.size()) ? c : 0];
     // of the copies with that id (periodic images), the one nearest to the node
     int p = -1;
     double best = 1e300;
@@ -150,8 +165,13 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
     const double at[3] = {static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)};
     if (p >= 0) boundary_velocity(particles[p], at, u);
     const double usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
-    for (int q = 0; q < Q; q++)
-      lat.f(q)[s] = feq(q, rho, kC[q][0] * u[0] + kC[q][1] * u[1] + kC[q][2] * u[2], usq);
+    double rho = 0.0;
+    for (int c = 0; c < nc; c++) {
+      for (int q = 0; q < Q; q++)
+        lat.f(q, c)[s] = feq(q, rho_c[c], kC[q][0] * u[0] + kC[q][1] * u[1] + kC[q][2] * u[2], usq);
+      rho += rho_c[c];
+      ex.component_mass_change[c] += rho_c[c];
+    }
     if (p >= 0) {
       const LbParticle &P = particles[p];
       const double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
@@ -235,11 +255,16 @@ void LaddCoupling::link_sums(const Lattice &lat, const std::vector<LbParticle> &
       const double cx = kC[l.q][0], cy = kC[l.q][1], cz = kC[l.q][2];
       const double *r = l.r;
       const double g[6] = {cx, cy, cz, r[1] * cz - r[2] * cy, r[2] * cx - r[0] * cz, r[0] * cy - r[1] * cx};
-      const double a = 2.0 * (lat.f(l.q)[l.x] - kW[l.q]), w6 = 6.0 * kW[l.q];
-      for (int d = 0; d < 6; d++) out[d] += a * g[d];
-      double *z = out + 6;
-      for (int d = 0; d < 6; d++)
-        for (int e = d; e < 6; e++) *z++ += w6 * g[d] * g[e];
+      // per component: the pressure of its reference density out of G0, its local density
+      // in Z (one component: rho_ref = rho = 1)
+      for (int c = 0; c < lat.components(); c++) {
+        const double rho = lat.components() == 1 ? 1.0 : node_density(lat, l.x, c);
+        const double a = 2.0 * (lat.f(l.q, c)[l.x] - kW[l.q] * rho_ref_[c]), w6 = 6.0 * kW[l.q] * rho;
+        for (int d = 0; d < 6; d++) out[d] += a * g[d];
+        double *z = out + 6;
+        for (int d = 0; d < 6; d++)
+          for (int e = d; e < 6; e++) *z++ += w6 * g[d] * g[e];
+      }
     }
   }
 }
@@ -279,6 +304,10 @@ void implicit_velocity(const double *sums, double mass, double inertia, double t
 }
 
 void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles, ParticleExchange &ex) const {
+  if (lat.components() > 1) {
+    bounce_components(lat, particles, ex);
+    return;
+  }
   for (std::size_t p = 0; p < particles.size(); p++) {
     const LbParticle &P = particles[p];
     collect_links(lat, P, p, links_);
@@ -321,6 +350,128 @@ void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles
       ex.torque[3 * p + d] += T[d];
     }
   }
+}
+
+// bounce() with several components: every component reflects on the links, the moving
+// surface's term with its local density at the fluid node, the reference pressure of its
+// reference density taken out of the exchanged momentum.
+void LaddCoupling::bounce_components(Lattice &lat, const std::vector<LbParticle> &particles,
+                                     ParticleExchange &ex) const {
+  const int nc = lat.components();
+  for (std::size_t p = 0; p < particles.size(); p++) {
+    const LbParticle &P = particles[p];
+    collect_links(lat, P, p, links_);
+    double F[3] = {0, 0, 0}, T[3] = {0, 0, 0};
+    for (const Link &l : links_) {
+      const int q = l.q;
+      const double cx = kC[q][0], cy = kC[q][1], cz = kC[q][2];
+      double ub[3];
+      surface_velocity(P, l.r, ub);
+      const double cu = cx * ub[0] + cy * ub[1] + cz * ub[2];
+      double dF = 0.0;
+      for (int c = 0; c < nc; c++) {
+        const double corr = 6.0 * kW[q] * node_density(lat, l.x, c) * cu;
+        const double fi = lat.f(q, c)[l.x];
+        lat.f(kOpposite[q], c)[l.s] = fi - corr;
+        dF += 2.0 * (fi - kW[q] * rho_ref_[c]) - corr;
+        // the fluid node gets back corr less than it sent: with densities that differ
+        // around the grain these terms do not cancel over its surface, so they are counted
+        ex.component_mass_change[c] -= corr;
+        ex.mass_change -= corr;
+      }
+      const double f[3] = {dF * cx, dF * cy, dF * cz};
+      for (int d = 0; d < 3; d++) F[d] += f[d];
+      T[0] += l.r[1] * f[2] - l.r[2] * f[1];
+      T[1] += l.r[2] * f[0] - l.r[0] * f[2];
+      T[2] += l.r[0] * f[1] - l.r[1] * f[0];
+    }
+    for (int d = 0; d < 3; d++) {
+      ex.force[3 * p + d] += F[d];
+      ex.torque[3 * p + d] += T[d];
+    }
+  }
+}
+
+void LaddCoupling::wetted_nodes(const Lattice &lat, std::size_t particles,
+                                std::vector<std::pair<std::size_t, int>> &out) const {
+  out.clear();
+  const int sx = lat.stride(1), sxy = lat.stride(2);
+  for (std::size_t p = 0; p < particles && p < nodes_of_.size(); p++)
+    for (std::size_t s : nodes_of_[p]) {
+      const long t = static_cast<long>(s);
+      const int k = static_cast<int>(t / sxy) - 1, j = static_cast<int>((t % sxy) / sx) - 1,
+                i = static_cast<int>(t % sx) - 1;
+      if (!owned(lat, i, j, k)) continue;  // a halo node: its owner's value comes with the psi exchange
+      for (int q = 1; q < Q; q++)
+        if (!lat.solid[s + lat.offset(q)]) {
+          out.emplace_back(s, static_cast<int>(p));
+          break;
+        }
+    }
+}
+
+void LaddCoupling::virtual_fluid(const Lattice &lat, const std::vector<LbParticle> &particles, const ShanChen &sc,
+                                 ComponentFields &fields) const {
+  wetted_nodes(lat, particles.size(), wetted_);
+  const int nc = lat.components();
+  std::vector<double> sum(nc);
+  for (const auto &w : wetted_) {
+    const std::size_t s = w.first;
+    const LbParticle &P = particles[w.second];
+    const std::vector<double> *shift =
+        P.type >= 0 && P.type < static_cast<int>(wetting_.size()) ? &wetting_[P.type] : nullptr;
+    int count = 0;
+    for (int c = 0; c < nc; c++) sum[c] = 0.0;
+    for (int q = 1; q < Q; q++) {
+      const std::size_t nb = s + lat.offset(q);
+      if (lat.solid[nb]) continue;
+      for (int c = 0; c < nc; c++) sum[c] += fields.rho[c][nb];
+      count++;
+    }
+    for (int c = 0; c < nc; c++) {
+      const double v = sum[c] / count + (shift && c < static_cast<int>(shift->size()) ? (*shift)[c] : 0.0);
+      fields.rho[c][s] = v;
+      fields.psi[c][s] = sc.psi(v);
+    }
+  }
+}
+
+void LaddCoupling::add_interaction(const Lattice &lat, const std::vector<LbParticle> &particles, const ShanChen &sc,
+                                   const ComponentFields &fields,
+                                   const std::vector<std::pair<std::size_t, int>> &nodes, ParticleExchange &ex) const {
+  const int sx = lat.stride(1), sxy = lat.stride(2);
+  for (const auto &w : nodes) {
+    const std::size_t s = w.first;
+    const int p = w.second;
+    double F[3] = {0, 0, 0};
+    for (int c = 0; c < lat.components(); c++) {
+      double Fc[3];
+      shan_chen_force(lat, s, c, sc, fields, Fc);
+      for (int d = 0; d < 3; d++) F[d] += Fc[d];
+    }
+    const long t = static_cast<long>(s);
+    const int k = static_cast<int>(t / sxy) - 1, j = static_cast<int>((t % sxy) / sx) - 1,
+              i = static_cast<int>(t % sx) - 1;
+    const LbParticle &P = particles[p];
+    const double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
+    for (int d = 0; d < 3; d++) ex.force[3 * p + d] += F[d];
+    ex.torque[3 * p + 0] += r[1] * F[2] - r[2] * F[1];
+    ex.torque[3 * p + 1] += r[2] * F[0] - r[0] * F[2];
+    ex.torque[3 * p + 2] += r[0] * F[1] - r[1] * F[0];
+  }
+}
+
+void LaddCoupling::interaction_force(const Lattice &lat, const std::vector<LbParticle> &particles,
+                                     const ShanChen &sc, const ComponentFields &fields, ParticleExchange &ex) const {
+  add_interaction(lat, particles, sc, fields, wetted_, ex);
+}
+
+void LaddCoupling::interaction_force_estimate(const Lattice &lat, const std::vector<LbParticle> &particles,
+                                              const ShanChen &sc, const ComponentFields &fields,
+                                              ParticleExchange &ex) const {
+  std::vector<std::pair<std::size_t, int>> nodes;
+  wetted_nodes(lat, particles.size(), nodes);
+  add_interaction(lat, particles, sc, fields, nodes, ex);
 }
 
 }  // namespace fluids::lb

@@ -14,6 +14,17 @@
       (the reference pressure taken out: the w_i terms cancel on closed surfaces and keep
       the background pressure off incompletely wetted grains) and the torque (x_b - X) x dF.
 
+   With several components each reflects on the same links with its own populations: the
+   moving-surface term takes the component's local density rho_c(x) instead of rho0 = 1,
+   and the reference pressure taken out is that of its reference density rho_ref,c
+   (set_components). Covering hands over every component's momentum; uncovering refills
+   each from the mean of its own density at the fluid neighbours (ParticleExchange keeps
+   each component's mass change). For the Shan-Chen interaction the owned covered nodes
+   next to fluid hold a virtual fluid (Jansen & Harting 2011): per component the mean
+   density of the fluid neighbours plus a wetting shift per grain type (virtual_fluid);
+   the interaction force on those nodes is the fluid's reaction on the grain
+   (interaction_force), added to its force and torque.
+
    The exchange is linear in the grain's velocity Y = (U, Omega): G = G0 - Z Y, with
    G0 = sum (2 f_i - 2 w_i) g_i, Z = sum 6 w_i g_i g_i^T, g_i = (c_i, (x_b - X) x c_i).
    link_sums() returns G0 and Z before bounce(), for the implicit velocity update of
@@ -26,6 +37,7 @@
 #include <vector>
 
 #include "core/lb/lattice.h"
+#include "core/lb/shan_chen.h"
 
 namespace fluids::lb {
 
@@ -35,6 +47,7 @@ struct LbParticle {
   double omega[3];  // angular velocity, lattice units
   double r;         // radius, lattice units
   long id;          // identity across steps (the atom tag): periodic images share it
+  int type = 0;     // wetting class (the atom type): row of LaddCoupling's wetting table
 };
 
 // Momentum and angular momentum given to each particle this step (lattice units).
@@ -42,6 +55,10 @@ struct ParticleExchange {
   std::vector<double> force;   // 3 per particle
   std::vector<double> torque;  // 3 per particle
   double mass_change = 0.0;    // fluid mass created (+) or removed (-) by (un)covering
+  // the same per component (its sum is mass_change); with several components it counts
+  // the moving surfaces' terms too (bounce(): local densities, which do not cancel over a
+  // closed surface as rho0 = 1 does with one component)
+  std::vector<double> component_mass_change;
 };
 
 // Per particle, 6 + 21 numbers: G0 (force, torque) and the upper triangle of Z, row by row.
@@ -67,6 +84,28 @@ class LaddCoupling {
  public:
   // Solid flag value of particle nodes in Lattice::solid (static solids are 1).
   static constexpr std::uint8_t kParticle = 2;
+
+  // Several components: each one's reference density (lattice units) and the wetting
+  // shifts, wetting[type][c] added to component c's virtual density on grains of that type
+  // (types beyond the table: no shift). One component needs neither (rho_ref = 1).
+  void set_components(const std::vector<double> &rho_ref, const std::vector<std::vector<double>> &wetting) {
+    rho_ref_ = rho_ref;
+    wetting_ = wetting;
+  }
+  // Virtual fluid on this block's owned covered nodes next to fluid, into fields (after the
+  // rho_c halo exchange, before the psi_c one): the mean density of each component at the
+  // node's fluid neighbours, plus the grain's wetting shift.
+  void virtual_fluid(const Lattice &lat, const std::vector<LbParticle> &particles, const ShanChen &sc,
+                     ComponentFields &fields) const;
+  // The Shan-Chen force on those nodes (after the psi_c exchange): each particle's share of
+  // the interaction, into ex.force and ex.torque (added).
+  void interaction_force(const Lattice &lat, const std::vector<LbParticle> &particles, const ShanChen &sc,
+                         const ComponentFields &fields, ParticleExchange &ex) const;
+  // The same force on this step's covered nodes next to fluid, from the fields as the last
+  // step left them: what the implicit velocity update counts among the grains' other forces
+  // before this step's fields exist (into ex.force and ex.torque, added).
+  void interaction_force_estimate(const Lattice &lat, const std::vector<LbParticle> &particles, const ShanChen &sc,
+                                  const ComponentFields &fields, ParticleExchange &ex) const;
 
   // map() = mark() + exchange(): mark() flags the covered nodes (owned and halo) and says
   // whether an uncovered owned node has a halo neighbour, whose density the refill in
@@ -110,6 +149,12 @@ class LaddCoupling {
     double r[3];
   };
   void collect_links(const Lattice &lat, const LbParticle &P, std::size_t p, std::vector<Link> &links) const;
+  void bounce_components(Lattice &lat, const std::vector<LbParticle> &particles, ParticleExchange &ex) const;
+  // owned covered nodes with at least one fluid neighbour, with their particle
+  void wetted_nodes(const Lattice &lat, std::size_t particles, std::vector<std::pair<std::size_t, int>> &out) const;
+  void add_interaction(const Lattice &lat, const std::vector<LbParticle> &particles, const ShanChen &sc,
+                       const ComponentFields &fields, const std::vector<std::pair<std::size_t, int>> &nodes,
+                       ParticleExchange &ex) const;
   struct SurfaceNode {
     std::size_t s;
     int i, j, k;
@@ -117,6 +162,10 @@ class LaddCoupling {
   };
   mutable std::vector<Link> links_;  // scratch: one particle's links at a time
   mutable std::vector<SurfaceNode> surface_;
+  std::vector<double> rho_ref_{1.0};
+  std::vector<std::vector<double>> wetting_;
+  // owned covered nodes holding a virtual fluid this step, with their particle
+  mutable std::vector<std::pair<std::size_t, int>> wetted_;
 };
 
 }  // namespace fluids::lb

@@ -70,14 +70,21 @@ void LbModel::set_geometry(const std::vector<double> *wall_velocity) {
   any_surface_ = any != 0;
 }
 
-// Stages 1 and 2 of the interaction (shan_chen.h), with their halo exchanges.
-void LbModel::interaction_fields() {
+// Stages 1 and 2 of the interaction (shan_chen.h), with their halo exchanges; the grains'
+// virtual fluid is theirs to fill (GrainHooks), and their share of the force follows.
+void LbModel::interaction_fields(GrainHooks *grains) {
   pulled_densities(lat_, config_.interaction, fields_);
-  if (any_surface_) {
+  if (any_surface_ || grains) {
     for (auto &r : fields_.rho) halo_.exchange_field(lat_, r, grid_);
     virtual_densities(surface_, config_.interaction, fields_);
+    if (grains) grains->grain_virtual_fluid(lat_, config_.interaction, fields_);
   }
   for (auto &p : fields_.psi) halo_.exchange_field(lat_, p, grid_, true);
+  if (grains) {
+    const double t0 = MPI_Wtime();
+    grains->grain_interaction(lat_, config_.interaction, fields_);
+    grain_seconds += MPI_Wtime() - t0;
+  }
 }
 
 void LbModel::step(GrainHooks *grains) {
@@ -94,7 +101,7 @@ void LbModel::step(GrainHooks *grains) {
   const double t3 = MPI_Wtime();
   grain_seconds += (t1 - t0) + (t3 - t2);
   if (multi_step_) {
-    interaction_fields();
+    interaction_fields(grains);
     multi_step_(lat_, params_, config_.interaction, fields_);
   } else {
     single_step_(lat_, params_[0]);

@@ -57,6 +57,10 @@ class GrainHooks {
   virtual bool map_grains(Lattice &lat) = 0;
   virtual void refill_grains(Lattice &lat) = 0;
   virtual void bounce_grains(Lattice &lat) = 0;
+  // with several components: the grains' virtual fluid (after the rho_c halo exchange,
+  // before the psi_c one), and the interaction's force on the grains (after it)
+  virtual void grain_virtual_fluid(const Lattice &, const ShanChen &, ComponentFields &) {}
+  virtual void grain_interaction(const Lattice &, const ShanChen &, const ComponentFields &) {}
 };
 
 class LbModel {
@@ -109,7 +113,7 @@ class LbModel {
   std::size_t bytes() const;
 
  private:
-  void interaction_fields();
+  void interaction_fields(GrainHooks *grains);
   LbConfig config_;
   Lattice lat_;
   ProcessGrid grid_;

@@ -17,6 +17,12 @@
   the bound that the split and the two time-step limits allow).
 - SPH pressure forms: pair sphdem's `pressure difference` (corrected difference form) against
   its default sum form on the same periodic box (what the RTI scenes pay for it).
+- Shan-Chen components (`--only sc`): two components against one on the same periodic box
+  (input_scripts/bench/in.sc_box; MLUPS count node updates of all components), against
+  lbmpy's two-component Shan-Chen step built from its generated kernels
+  (validation/lbmpy_shanchen.py, same box, G, tau and psi, one thread), and the share of the
+  step that 28 resolved grains at the droplet's interface take with wetting, beside the same
+  grains in one fluid.
 
 Medians of several alternating runs: this machine is shared and noisy."""
 import argparse
@@ -199,6 +205,49 @@ def cell_dt(Q, substeps):
     return min(dt_fluid / substeps, dt_dem)
 
 
+def sc_mlups(n, steps, comps, grains=0):
+    _, proc, _ = run_liggghts(SCRIPTS / "bench" / "in.sc_box", {"n": n, "steps": steps, "comps": comps,
+                                                               "grains": grains}, timeout=1800)
+    m = MLUPS.search(proc.stdout)
+    share = GRAIN_SHARE.search(proc.stdout)
+    return float(m.group(1)), float(m.group(2)), float(share.group(1)) if share else None
+
+
+def sc_bench(repeat, n=64, steps=50):
+    one, two, peer, shares1, shares2 = [], [], [], [], []
+    peer_error = None
+    for _ in range(repeat):
+        one.append(sc_mlups(n, steps, 1)[0])
+        m2, bytes2, _ = sc_mlups(n, steps, 2)
+        two.append(m2)
+        try:
+            import lbmpy_shanchen
+            peer.append(lbmpy_shanchen.kernel_mlups(n=n, steps=steps, repeat=1)["mlups"])
+        except Exception as e:  # lbmpy missing or failing: report ours alone
+            peer_error = str(e)[:200]
+        shares1.append(sc_mlups(n, steps, 1, grains=1)[2])
+        shares2.append(sc_mlups(n, steps, 2, grains=1)[2])
+    m1, m2 = statistics.median(one), statistics.median(two)
+    print(json.dumps({"bench": "sc_two_vs_one_component", "unit": "MLUPS", "nodes": f"{n}^3", "ours": m2,
+                      "peer": m1, "ratio": round(m2 / m1, 3), "goal": 0.45, "bytes_per_node": bytes2,
+                      "our_style": "lbm/fluid, 2 components, shanchen G 6, BGK",
+                      "peer_style": "lbm/fluid, one component, BGK (fused kernel)", "runs": repeat,
+                      "ours_all": two, "peer_all": one}), flush=True)
+    if peer:
+        mp = statistics.median(peer)
+        print(json.dumps({"bench": "sc_two_components_vs_lbmpy", "unit": "MLUPS", "nodes": f"{n}^3", "ours": m2,
+                          "peer": mp, "ratio": round(m2 / mp, 3), "goal": 1.0, "threads": 1,
+                          "peer_style": "lbmpy 2.0 Shan-Chen two components (validation/lbmpy_shanchen.py)",
+                          "runs": repeat, "ours_all": two, "peer_all": peer}), flush=True)
+    else:
+        print(json.dumps({"bench": "sc_two_components_vs_lbmpy", "error": peer_error}), flush=True)
+    print(json.dumps({"bench": "sc_grain_share_with_wetting", "unit": "% of the fluid step", "grains": 28,
+                      "ours": statistics.median(shares2), "peer": statistics.median(shares1),
+                      "ratio": round(statistics.median(shares2) / statistics.median(shares1), 3),
+                      "our_style": "2 components, wetting A 0.1", "peer_style": "the same grains in one fluid",
+                      "runs": repeat, "ours_all": shares2, "peer_all": shares1}), flush=True)
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--n", type=int, default=30, help="particles per box side")
@@ -206,7 +255,7 @@ def main():
     ap.add_argument("--repeat", type=int, default=3)
     ap.add_argument("--lb-n", type=int, default=128, help="lattice nodes per box side")
     ap.add_argument("--lb-steps", type=int, default=50)
-    ap.add_argument("--only", choices=["sph", "lb", "ladd", "cell"], default=None)
+    ap.add_argument("--only", choices=["sph", "lb", "ladd", "cell", "sc"], default=None)
     args = ap.parse_args()
     if args.only in (None, "lb"):
         lb_bench(args.lb_n, args.lb_steps, args.repeat)
@@ -214,7 +263,9 @@ def main():
         ladd_overhead(args.repeat)
     if args.only in (None, "cell"):
         cell_bench(args.repeat)
-    if args.only in ("lb", "ladd", "cell"):
+    if args.only in (None, "sc"):
+        sc_bench(args.repeat)
+    if args.only in ("lb", "ladd", "cell", "sc"):
         return
     common = {"n": args.n, "steps": args.steps}
     bench = SCRIPTS / "bench"

@@ -12,7 +12,7 @@
     validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
-    validation/run.py sc-laplace [--full] | sc-mass [--ranks N]
+    validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
@@ -111,7 +111,7 @@ def main():
                             (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
                             (viscosity, lambda c: {"full": args.full}),
                             (lb_sedimentation, lambda c: {"full": args.full}),
-                            (shanchen, lambda c: {"full": args.full} if c == "sc-laplace" else {}),
+                            (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

@@ -7,7 +7,15 @@ sc-laplace  static droplets of several radii for several G: the pressure jump ag
             (Laplace, dp = 2 sigma / R), a linear fit and its residual, sigma(G) next to the
             flat interface's, and the largest spurious velocity around the droplets.
 sc-mass     each component's mass over 10^4 steps with walls, a moving wall, an obstacle
-            and a body force: conserved to round-off.
+            and a body force, and again with two driven grains (one wetted, crossing the
+            droplet's interface): lattice mass less the coupling's bookkeeping conserved to
+            round-off.
+sc-contact-angle  a grain at a flat interface for several wetting shifts: the contact
+            angle from its rest height, cos theta_A = -h / R (h above the interface, A below);
+            90 degrees at zero shift, and the map shift -> theta.
+sc-adsorption  a neutrally wetting grain released above the interface is captured and
+            stays; its trapping energy pi R^2 sigma (1 - |cos theta|)^2 against the work a
+            shear at Ca = 0.1 on a droplet of R_d = 20 does on it over one radius.
 
 Pressure of the two-component fluid (docs/theory.md): p = c_s^2 (rho_A + rho_B) +
 c_s^2 G psi_A psi_B, psi = 1 - exp(-rho). The flat interface's tension, from the lattice
@@ -120,15 +128,111 @@ THERMO = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\
 MASS_TOLERANCE = 1e-12  # relative: round-off of the mass sums over 10^4 steps (lb-mass's bound)
 
 
-def mass(ranks=1):
-    wd, proc, wall = run_liggghts(SCRIPTS / "lb_shanchen/in.mass", ranks=ranks)
+def mass_drift(script, ranks=1):
+    """Largest relative change of the two columns after step and the next two (each
+    component's mass, or that less the coupling's bookkeeping) over the run."""
+    wd, proc, wall = run_liggghts(SCRIPTS / script, ranks=ranks)
     rows = [[float(v) for v in m.groups()] for line in proc.stdout.splitlines() if (m := THERMO.match(line))]
     a = [r[3] for r in rows]
     b = [r[4] for r in rows]
     drift = max(max(abs(v / a[0] - 1) for v in a), max(abs(v / b[0] - 1) for v in b))
-    return {"case": "sc-mass", "passed": bool(drift < MASS_TOLERANCE), "error": drift, "tolerance": MASS_TOLERANCE,
-            "wall_s": round(wall, 2), "ranks": ranks, "resolution": [16, 12, 20], "steps": int(rows[-1][0]),
-            "samples": len(rows)}
+    return drift, wall, int(rows[-1][0]), len(rows)
 
 
-CASES = {"sc-laplace": laplace, "sc-mass": mass}
+def mass(ranks=1):
+    lattice, w1, steps, n = mass_drift("lb_shanchen/in.mass", ranks)
+    grains, w2, _, _ = mass_drift("lb_shanchen/in.mass_grains", ranks)
+    worst = max(lattice, grains)
+    return {"case": "sc-mass", "passed": bool(worst < MASS_TOLERANCE), "error": worst, "tolerance": MASS_TOLERANCE,
+            "wall_s": round(w1 + w2, 2), "ranks": ranks, "resolution": [16, 12, 20], "steps": steps,
+            "samples": n, "drift_lattice": lattice, "drift_with_grains": grains}
+
+
+GRAIN = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+")
+
+
+def interface_height(f, near):
+    """Height where the order parameter crosses zero on the column farthest from the grain
+    (x = y = 0), the crossing nearest to `near`."""
+    order = f["order"][:, 0, 0]
+    z = np.arange(order.size) + 0.5
+    best = None
+    for k in range(order.size - 1):
+        if order[k] * order[k + 1] < 0:
+            zc = z[k] + order[k] / (order[k] - order[k + 1])
+            if best is None or abs(zc - near) < abs(best - near):
+                best = zc
+    return best
+
+
+def grain_at_interface(shift=0.0, comp="A", R=6, H=48, nsteps=6000, ranks=1, **extra):
+    """Rest height of the grain against the interface; theta_A from cos theta_A = -h / R."""
+    variables = dict({"shift": shift, "comp": comp, "R": R, "H": H, "nsteps": nsteps}, **extra)
+    variables.setdefault("z0", 0.5 * H)
+    wd, proc, wall = run_liggghts(SCRIPTS / "lb_shanchen/in.contact_angle", variables, ranks=ranks)
+    rows = [(int(m.group(1)), float(m.group(2)), float(m.group(3)))
+            for line in proc.stdout.splitlines() if (m := GRAIN.match(line))]
+    f = last_pvti(wd, "angle")
+    zi = interface_height(f, 0.5 * H)
+    zg, vz = rows[-1][1], rows[-1][2]
+    h = zg - zi
+    return {"shift": shift, "component": comp, "z_grain": zg, "z_interface": zi, "h": h,
+            "theta_A": math.degrees(math.acos(max(-1.0, min(1.0, -h / R)))), "v_final": vz,
+            "z_history": [(s, z) for s, z, _ in rows], "wall_s": wall}
+
+
+ANGLE_QUICK = (("A", 0.0), ("A", 0.2), ("B", 0.2))
+ANGLE_FULL = (("A", 0.0), ("A", 0.05), ("A", 0.1), ("A", 0.2), ("A", 0.3), ("B", 0.1), ("B", 0.2), ("B", 0.3))
+# the quick set (make test) in a smaller box and fewer steps; the full one (make validate)
+# in the scene's own 32 x 32 x 48
+ANGLE_BOX_QUICK = {"L": 24, "H": 40, "nsteps": 4000}
+ANGLE_BOX_FULL = {"L": 32, "H": 48, "nsteps": 8000}
+NEUTRAL_TOLERANCE = 3.0   # degrees: 90 at zero shift (the issue's bound)
+MIRROR_TOLERANCE = 3.0    # degrees: shifting B by s mirrors shifting A by s (theta -> 180 - theta)
+
+
+def contact_angle(ranks=1, full=False):
+    # each grain starts 1.5 spacings above the interface, so that even the neutral one has
+    # to find its height (started at the interface it would stay there by symmetry)
+    box = ANGLE_BOX_FULL if full else ANGLE_BOX_QUICK
+    runs = [grain_at_interface(s, c, ranks=ranks, z0=0.5 * box["H"] + 1.5, **box)
+            for c, s in (ANGLE_FULL if full else ANGLE_QUICK)]
+    by = {(r["component"], r["shift"]): r for r in runs}
+    neutral = abs(by[("A", 0.0)]["theta_A"] - 90.0)
+    mirror = max(abs(by[("A", s)]["theta_A"] + by[("B", s)]["theta_A"] - 180.0)
+                 for c, s in by if c == "B" and ("A", s) in by)
+    a_shifts = sorted(s for c, s in by if c == "A")
+    monotone = all(by[("A", a)]["theta_A"] > by[("A", b)]["theta_A"] for a, b in zip(a_shifts, a_shifts[1:]))
+    passed = neutral < NEUTRAL_TOLERANCE and mirror < MIRROR_TOLERANCE and monotone
+    return {"case": "sc-contact-angle", "passed": bool(passed), "error": neutral, "tolerance": NEUTRAL_TOLERANCE,
+            "wall_s": round(sum(r["wall_s"] for r in runs), 2), "ranks": ranks, "resolution": 6, "box": box,
+            "mirror_error": mirror, "monotone": monotone,
+            "map": [{"component": r["component"], "shift": r["shift"], "theta_A": round(r["theta_A"], 2),
+                     "h": round(r["h"], 3), "v_final": r["v_final"]} for r in runs]}
+
+
+# Trapping against shear: E = pi R^2 sigma (1 - |cos theta|)^2 (the energy to pull a grain
+# out of a flat interface; Pieranski 1980); the work of the shear on it over one radius,
+# W ~ 6 pi mu (gdot R) R, with gdot from Ca = mu gdot R_d / sigma = 0.1 and R_d = 20.
+CAPTURE_TOLERANCE = 0.25  # of R: the captured grain rests this close to its neutral height
+
+
+def adsorption(ranks=1, G=6.0, R=6, nsteps=6000, L=24, H=40):
+    start = 0.5 * H + R + 2  # a gap of 2 spacings above the interface
+    r = grain_at_interface(0.0, "A", R=R, H=H, L=L, nsteps=nsteps, ranks=ranks, z0=start, G=G)
+    sigma = flat(G, ranks=ranks)["sigma"]
+    mu = 1.0 / 6.0  # rho nu, lattice units (in.contact_angle: nu = 1/6, rho ~ 1)
+    Ca, Rd = 0.1, 20.0
+    gdot = Ca * sigma / (mu * Rd)
+    trap = math.pi * R * R * sigma * (1 - abs(math.cos(math.radians(r["theta_A"])))) ** 2
+    work = 6 * math.pi * mu * gdot * R * R
+    captured = abs(r["h"]) < CAPTURE_TOLERANCE * R
+    stays = abs(r["v_final"]) < 1e-3
+    return {"case": "sc-adsorption", "passed": bool(captured and stays), "error": abs(r["h"]) / R,
+            "tolerance": CAPTURE_TOLERANCE, "wall_s": round(r["wall_s"], 2), "ranks": ranks, "resolution": R,
+            "start_gap": 2.0, "h_final": r["h"], "theta_A": r["theta_A"], "sigma": sigma,
+            "trap_energy": trap, "shear_work": work, "trap_over_shear": trap / work,
+            "z_history": r["z_history"][::2]}
+
+
+CASES = {"sc-laplace": laplace, "sc-mass": mass, "sc-contact-angle": contact_angle, "sc-adsorption": adsorption}

@@ -82,6 +82,25 @@ def test_restart_with_components_continues_bitwise(tmp_path, ranks_first, ranks_
         assert np.array_equal(full[name], cont[name]), name
 
 
+@pytest.mark.xdist_group("sc-contact-angle")
+def test_contact_angle_from_the_wetting_shift():
+    # a grain started 1.5 dx above the interface: 90 degrees at zero shift within 3 (the
+    # issue's bound; measured 92.4 in the 32 x 48 box, from the start still drifting by
+    # 1e-5 per step), a shift on B mirroring the same shift on A within 3 degrees (measured
+    # 1.3), and theta falling with A's shift (A 0.2: 64 degrees)
+    res = shanchen.contact_angle()
+    assert res["passed"], res
+
+
+@pytest.mark.xdist_group("sc-adsorption")
+def test_neutral_grain_is_captured_by_the_interface():
+    # released 2 dx above the interface, it rests at the interface (|h| < R/4) and stays
+    # (|v| < 1e-3); its trapping energy outweighs a Ca = 0.1 shear's work on it (ratio > 1)
+    res = shanchen.adsorption()
+    assert res["passed"], res
+    assert res["trap_over_shear"] > 1.0, res
+
+
 def test_too_strong_interaction_is_stopped_with_the_place(tmp_path):
     # G = 9 drives the minority density below zero within 100 steps (measured at step 100)
     _, proc, _ = run_liggghts(SCRIPTS / "lb_shanchen/in.flat", {"G": 9.0, "nsteps": 1000}, workdir=tmp_path,
@@ -131,18 +150,26 @@ BAD_CASES = [
     ("unknown psi", TWO + " psi cubic", 1, ["'psi'", "'cubic'", "exponential or density"]),
     ("tau of one component near 1/2", "component A nu 0.0001 component B", 1,
      ["tau of component A = 0.5003", "too close to 1/2", "bgk"]),
-    ("grains in components", TWO + " collision trt", 1, ["lbm/couple/ladd", "2 fluid components"]),
+    ("wetting without components", "collision trt", 1, ["Fix lbm/couple/ladd (id cpl)", "'wetting'",
+                                                         "several components"], "wetting A 0.1"),
+    ("wetting an unknown component", TWO, 1, ["Fix lbm/couple/ladd (id cpl)", "'wetting C 0.1'", "no component 'C'"],
+     "wetting C 0.1"),
+    ("negative wetting shift", TWO, 1, ["Fix lbm/couple/ladd (id cpl)", "'wetting A -0.1'", "must not be negative",
+                                        "another component"], "wetting A -0.1"),
+    ("wetting of a type that does not exist", TWO, 1, ["Fix lbm/couple/ladd (id cpl)", "type 3", "1 atom types"],
+     "wetting A 0.1 type 3"),
     ("unknown component in shanchen (2 ranks)", TWO + " shanchen A C 5", 2, ["unknown component 'C'"]),
     ("tau of one component near 1/2 (2 ranks)", "component A nu 0.0001 component B", 2, ["tau of component A"]),
 ]
 
 
-@pytest.mark.parametrize("what,args,ranks,words", BAD_CASES, ids=[c[0] for c in BAD_CASES])
-def test_component_bad_input(tmp_path, what, args, ranks, words):
+@pytest.mark.parametrize("what,args,ranks,words,coupling", [c if len(c) == 5 else c + ("",) for c in BAD_CASES],
+                         ids=[c[0] for c in BAD_CASES])
+def test_component_bad_input(tmp_path, what, args, ranks, words, coupling):
     text = BAD.format(pre="", args=args, post="")
-    if what == "grains in components":
+    if coupling:  # a grain coupling's keywords: atoms with radii, the coupling after the lattice
         text = text.replace("atomic", "granular\natom_modify map array").replace("mass         1 1.0\n", "").replace(
-            "run          10", "fix cpl all lbm/couple/ladd lb\nrun 10")
+            "run          10", f"fix cpl all lbm/couple/ladd lb {coupling}\nrun 10")
     (tmp_path / "in.bad").write_text(text)
     _, proc, _ = run_liggghts(tmp_path / "in.bad", workdir=tmp_path, ranks=ranks, check=False, timeout=60)
     out = proc.stdout + proc.stderr

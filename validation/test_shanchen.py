@@ -52,6 +52,24 @@ def test_components_are_bitwise_equal_on_1_2_4_ranks(tmp_path, ranks):
         assert np.array_equal(ref[name], other[name]), name
 
 
+def grains_scene(tmp_path, ranks, steps=300):
+    tmp_path.mkdir(parents=True, exist_ok=True)
+    wd, _, _ = run_liggghts(SCRIPTS / "lb_shanchen/in.mass_grains", {"nsteps": steps, "vtkevery": steps},
+                            ranks=ranks, workdir=tmp_path)
+    return lb.last_pvti(wd, "mass")
+
+
+@pytest.mark.parametrize("ranks", [2, 4])
+def test_components_with_wetting_grains_are_bitwise_equal_on_1_2_4_ranks(tmp_path, ranks):
+    """Two grains driven through the scene (one wetted by A, crossing the droplet): their
+    covering, virtual fluid and bounce-back give the same fields bit for bit on any rank count
+    (their motion is prescribed, so the grains' summed forces do not feed back)."""
+    ref = grains_scene(tmp_path / "np1", 1)
+    other = grains_scene(tmp_path / f"np{ranks}", ranks)
+    for name in ("density_A", "density_B", "velocity", "solid"):
+        assert np.array_equal(ref[name], other[name]), name
+
+
 RESTART = """
 units        lj
 atom_style   atomic
@@ -99,6 +117,52 @@ def test_neutral_grain_is_captured_by_the_interface():
     res = shanchen.adsorption()
     assert res["passed"], res
     assert res["trap_over_shear"] > 1.0, res
+
+
+GRAINS_HEAD = """
+units        lj
+atom_style   granular
+atom_modify  map array sort 0 0
+communicate  single vel yes
+boundary     p p f
+newton       off
+region       box block 0 16 0 12 0 20 units box
+create_box   2 box
+create_atoms 1 single 3.0 0.5 10.0 units box
+create_atoms 2 single 10.0 6.0 15.0 units box
+set          group all diameter 5 density 3.0
+"""
+GRAINS_STYLES = """
+region       ball sphere 8 6 10 2.5 units box
+region       drop sphere 4 6 12 3.5 units box
+neighbor     1.0 bin
+timestep     1.0
+fix          drive all move linear 0.01 0 0
+fix          lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt force 1e-5 0 0 &
+             component A rho 0.05 component B rho 1.0 nu 0.15 shanchen A B 5.0 &
+             init region drop component A rho 1.0 component B rho 0.05 &
+             wall_velocity zhi 0.02 0 0 solid ball vtk 400 {prefix}
+fix          cpl all lbm/couple/ladd lb wetting A 0.1 type 2
+thermo_style custom step f_cpl[8] f_cpl[9]
+thermo_modify format float %.17g
+thermo       100
+"""
+
+
+def test_restart_with_components_and_wetting_grains_continues_bitwise(tmp_path):
+    """400 steps equal 200 + write_restart + read_restart + the styles again + 200, with the
+    grains' covering, wetting and per-component mass bookkeeping (f_cpl[8], f_cpl[9])."""
+    (tmp_path / "in.full").write_text(GRAINS_HEAD + GRAINS_STYLES.format(prefix="full")
+                                      + "run 200\nwrite_restart sc.restart\nrun 200\n")
+    (tmp_path / "in.cont").write_text("read_restart sc.restart\natom_modify sort 0 0\ncommunicate single vel yes\nnewton off\n"
+                                      + GRAINS_STYLES.format(prefix="cont") + "run 200\n")
+    _, full_proc, _ = run_liggghts(tmp_path / "in.full", workdir=tmp_path)
+    _, cont_proc, _ = run_liggghts(tmp_path / "in.cont", workdir=tmp_path)
+    full, cont = lb.last_pvti(tmp_path, "full"), lb.last_pvti(tmp_path, "cont")
+    for name in ("density_A", "density_B", "velocity", "solid"):
+        assert np.array_equal(full[name], cont[name]), name
+    last = lambda out: [l.split() for l in out.splitlines() if l.strip().startswith("400 ")][-1]
+    assert last(full_proc.stdout) == last(cont_proc.stdout)
 
 
 def test_too_strong_interaction_is_stopped_with_the_place(tmp_path):

@@ -57,6 +57,8 @@ validate: build
 	$(PYTHON) validation/run.py poppy-seed-sweep --workdir $(BUILD)/validate/poppy-seed-sweep
 	$(PYTHON) validation/run.py cpb-slab
 	$(PYTHON) validation/run.py lb-sedimentation --full --ranks $(JOBS)
+	$(PYTHON) validation/run.py sc-laplace --full --ranks $(JOBS)
+	$(PYTHON) validation/run.py sc-contact-angle --full --ranks $(JOBS)
 
 # Speed against error: the quick cases (LONG=1: the long ones too) into report/report.md
 # (error against wall time per method and resolution, stamped with machine, date, commit).

@@ -89,7 +89,8 @@ def main():
     ap.add_argument("--tinject", type=float, default=None,
                     help="poppy-seed: injection time, s (default 0.5; the sweep: poppy_seed.SWEEP_SPANS)")
     ap.add_argument("--workdir", default=None, help="poppy-seed-sweep: a folder for the runs")
-    ap.add_argument("--plot", default=None, help="poppy-seed-sweep: a PNG of levels and lifted fraction")
+    ap.add_argument("--plot", default=None, help="poppy-seed-sweep: a PNG of levels and lifted fraction; "
+                    "sc-laplace: a PNG of dp against 1/R")
     ap.add_argument("--jobs", type=int, default=None,
                     help="poppy-seed-sweep: runs side by side (default: the cores over --ranks)")
     ap.add_argument("--dx", type=float, default=None,
@@ -115,6 +116,8 @@ def main():
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))
+            if args.case == "sc-laplace" and args.plot:
+                shanchen.plot_laplace(res, args.plot)
             print(json.dumps(summary(res)))
             return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution

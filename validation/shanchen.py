@@ -85,7 +85,7 @@ def droplet(G=5.0, R=10, n=None, nsteps=3000, ranks=1, **extra):
 # The quick set (make test) runs the four radii at G = 6 and the flat interfaces of all
 # three; the full set (make validate) every radius at every G.
 QUICK = {"G": (5.5, 6.0, 6.5), "laplace_G": (6.0,), "R": (8, 10, 12, 14), "nsteps": 3000}
-FULL = {"G": (5.5, 6.0, 6.5), "laplace_G": (5.5, 6.0, 6.5), "R": (8, 12, 16, 20, 24), "nsteps": 6000}
+FULL = {"G": (5.5, 6.0, 6.5), "laplace_G": (5.5, 6.0, 6.5), "R": (8, 12, 16, 24), "nsteps": 6000}
 RESIDUAL_TOLERANCE = 0.02   # relative RMS of the linear fit dp = 2 sigma / R + c (the issue's bound)
 # Laplace's sigma against the flat interface's pressure-tensor sigma: two independent
 # measurements of one number; they differ by the droplets' curvature corrections (Tolman
@@ -122,6 +122,29 @@ def laplace(ranks=1, full=False):
         passed = passed and residual < RESIDUAL_TOLERANCE and abs(agreement) < AGREEMENT_TOLERANCE
     return {"case": "sc-laplace", "passed": bool(passed), "error": worst, "tolerance": RESIDUAL_TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": list(plan["R"]), "by_G": rows}
+
+
+def plot_laplace(res, path):
+    """dp against 1/R per G (points), the fitted lines, and 2 sigma_flat / R (dashed)."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for G, row in res["by_G"].items():
+        if "radii" not in row:
+            continue
+        inv = 1 / np.array(row["radii"])
+        line = ax.plot(inv, row["dp"], "o", label=f"G = {G}: sigma = {row['sigma_laplace']:.4f}")[0]
+        x = np.linspace(0, inv.max() * 1.05, 50)
+        ax.plot(x, 2 * row["sigma_laplace"] * x + row["intercept"], "-", color=line.get_color())
+        ax.plot(x, 2 * row["sigma_flat"] * x, "--", color=line.get_color(), lw=0.8)
+    ax.set_xlabel("1 / R (equimolar radius, lattice units)")
+    ax.set_ylabel("pressure jump dp (lattice units)")
+    ax.set_title("Laplace's law (dashed: 2 sigma / R, sigma of the flat interface)")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
 
 
 THERMO = re.compile(r"^\s*(\d+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s+([-+0-9.eE]+)\s*$")

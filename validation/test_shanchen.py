@@ -102,18 +102,19 @@ def test_restart_with_components_continues_bitwise(tmp_path, ranks_first, ranks_
 
 @pytest.mark.xdist_group("sc-contact-angle")
 def test_contact_angle_from_the_wetting_shift():
-    # a grain started 1.5 dx above the interface: 90 degrees at zero shift within 3 (the
-    # issue's bound; measured 92.4 in the 32 x 48 box, from the start still drifting by
-    # 1e-5 per step), a shift on B mirroring the same shift on A within 3 degrees (measured
-    # 1.3), and theta falling with A's shift (A 0.2: 64 degrees)
+    # a grain started 1.5 dx above the interface (24 x 24 x 40 nodes, 4000 steps): 90 degrees
+    # at zero shift within 3 (the bound; measured 91.4, the grain still settling at
+    # 7e-5 per step), a shift on B mirroring the same shift on A within 3 degrees (measured
+    # 2.6), and theta falling with A's shift (A 0.2: 60.7 degrees)
     res = shanchen.contact_angle()
     assert res["passed"], res
 
 
 @pytest.mark.xdist_group("sc-adsorption")
 def test_neutral_grain_is_captured_by_the_interface():
-    # released 2 dx above the interface, it rests at the interface (|h| < R/4) and stays
-    # (|v| < 1e-3); its trapping energy outweighs a Ca = 0.1 shear's work on it (ratio > 1)
+    # released 2 dx above the interface, it rests at the interface (|h| < R/4; measured
+    # 0.03 R) and stays (|v| < 1e-3); its trapping energy outweighs a Ca = 0.1 shear's work
+    # on it (ratio > 1; measured 32)
     res = shanchen.adsorption()
     assert res["passed"], res
     assert res["trap_over_shear"] > 1.0, res

@@ -2,6 +2,7 @@
 
 #include <cstdint>
 #include <type_traits>
+#include <utility>
 
 namespace fluids::lb {
 
@@ -32,30 +33,39 @@ SurfaceNodes find_surface_nodes(const Lattice &lat, const bool has_wall_left[3],
   return out;
 }
 
+namespace {
+// One row of stage 1 for one component: the density each node pulls, summed in registers
+// over q = 0..18 in that order (node i's value along q is src[q][i]), 0 at solid nodes, and
+// its psi.
+template <int... Qs>
+void pull_row(std::integer_sequence<int, Qs...>, const double *const *src, int n, const std::uint8_t *solid,
+              const ShanChen &sc, double *rho, double *psi) {
+#pragma omp simd
+  for (int i = 0; i < n; i++) {
+    double r = 0.0;
+    ((r += src[Qs][i]), ...);
+    rho[i] = r;
+  }
+  for (int i = 0; i < n; i++) {
+    if (solid[i]) rho[i] = 0.0;
+    psi[i] = sc.psi(rho[i]);
+  }
+}
+}  // namespace
+
 void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) {
   const int nx = lat.nx();
   std::ptrdiff_t off[Q];
   for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
-  for (int c = 0; c < lat.components(); c++) {
-    double *__restrict rho = fields.rho[c].data();
-    double *__restrict psi = fields.psi[c].data();
+  for (int c = 0; c < lat.components(); c++)
     for (int k = 0; k < lat.nz(); k++)
       for (int j = 0; j < lat.ny(); j++) {
         const std::size_t base = lat.index(0, j, k);
-        const std::uint8_t *solid = lat.solid.data() + base;
-        double *r = rho + base;
-        for (int i = 0; i < nx; i++) r[i] = 0.0;
-        for (int q = 0; q < Q; q++) {
-          const double *__restrict src = lat.f(q, c) + base - off[q];
-#pragma omp simd
-          for (int i = 0; i < nx; i++) r[i] += src[i];
-        }
-        for (int i = 0; i < nx; i++) {
-          if (solid[i]) r[i] = 0.0;
-          psi[base + i] = sc.psi(r[i]);
-        }
+        const double *src[Q];
+        for (int q = 0; q < Q; q++) src[q] = lat.f(q, c) + base - off[q];
+        pull_row(std::make_integer_sequence<int, Q>{}, src, nx, lat.solid.data() + base, sc,
+                 fields.rho[c].data() + base, fields.psi[c].data() + base);
       }
-  }
 }
 
 void virtual_densities(const SurfaceNodes &surface, const ShanChen &sc, ComponentFields &fields) {
@@ -312,12 +322,15 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
         }
       }
       const std::uint8_t *solid = lat.solid.data() + base;
+#pragma omp simd
       for (int i = 0; i < nx; i++) {
-        // solid nodes pull meaningless values (their output is zeroed below): keep them finite
-        const double inv = solid[i] || !(ws[i] > 0.0) ? 0.0 : 1.0 / ws[i];
-        ux[i] *= inv;
-        uy[i] *= inv;
-        uz[i] *= inv;
+        // solid nodes pull meaningless values (their output is zeroed below): keep them
+        // finite; the division is done for all, so that the loop vectorises
+        const double inv = 1.0 / ws[i];
+        const double scale = solid[i] || !(ws[i] > 0.0) ? 0.0 : inv;
+        ux[i] *= scale;
+        uy[i] *= scale;
+        uz[i] *= scale;
       }
       // 4. each component's collision
       for (int c = 0; c < nc; c++) {

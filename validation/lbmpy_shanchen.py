@@ -191,9 +191,10 @@ def _run_report(sc, out, steps, tol, probe=None, every=1000):
                wall_s=round(time.perf_counter() - t0, 2), total_momentum=mom,
                mass_rel_drift=[abs(m - m0) / m0 for m, m0 in zip(mass, mass0)])
     if probe:
-        out["probe_last3"], d1, d2 = hist[-3:], hist[-1] - hist[-2], hist[-2] - hist[-3]
-        geometric = converged or abs(d1) < abs(d2)
-        out["probe_aitken"] = hist[-1] - (0 if converged else d1 * d1 / (d1 - d2)) if geometric else None
+        out["probe_last3"], out["probe_aitken"] = hist[-3:], hist[-1] if converged else None
+        if len(hist) >= 3 and not converged:
+            d1, d2 = hist[-1] - hist[-2], hist[-2] - hist[-3]
+            out["probe_aitken"] = hist[-1] - d1 * d1 / (d1 - d2) if abs(d1) < abs(d2) else None
 
 
 def flat_interface(G, tau_a=1.0, tau_b=1.0, psi="exp", n=None, rho_major=1.0, rho_minor=0.05,
@@ -245,9 +246,9 @@ def droplet(G, R, tau_a=1.0, tau_b=1.0, psi="exp", n=None, rho_major=1.0, rho_mi
 
 
 def laplace(G, radii=(8, 12, 16, 20), steps=6000, coexist=True, **kw):
-    """Droplets at several radii; fit Delta p = 2 sigma / R_equimolar through 0 and with an
-    intercept. coexist: start droplets from the flat-interface bulk densities (a droplet whose
-    surroundings must dissolve more A than it holds disappears, e.g. psi='exp' near G = 4)."""
+    """Droplets at several radii; fit Delta p = 2 sigma / R_equimolar through 0, with an intercept
+    and with a 2 b / R^2 term. coexist: start from the flat-interface bulk densities (a droplet
+    whose surroundings must dissolve more A than it holds disappears, e.g. psi='exp' near G = 4)."""
     flat = None
     if coexist:
         flat = flat_interface(G, **{k: kw[k] for k in ("tau_a", "tau_b", "psi", "threads") if k in kw})
@@ -258,10 +259,12 @@ def laplace(G, radii=(8, 12, 16, 20), steps=6000, coexist=True, **kw):
     def fit(dp):
         sigma0 = float(x @ dp / (x @ x))
         slope, icpt = np.polyfit(x, dp, 1)
+        b, sig_t = np.polyfit(x / 2, dp / x, 1)      # Delta p R/2 = sigma + b/R (Tolman-like)
         rel_rms = lambda f: float(np.sqrt(np.mean((dp - f) ** 2)) / np.mean(np.abs(dp)))
         return {"sigma_through_origin": sigma0, "residual_through_origin": rel_rms(sigma0 * x),
                 "sigma_with_intercept": float(slope), "intercept": float(icpt),
-                "residual_with_intercept": rel_rms(slope * x + icpt)}
+                "residual_with_intercept": rel_rms(slope * x + icpt), "sigma_1_over_R2": float(sig_t),
+                "b_1_over_R2": float(b), "residual_1_over_R2": rel_rms(x * (sig_t + b * x / 2))}
     out = {"model": "laplace", "G": G, **fit(np.array([d["delta_p"] for d in runs]))}
     if all(d.get("probe_aitken") for d in runs):   # same fit to the extrapolated Delta p
         out["extrapolated"] = fit(np.array([d["probe_aitken"] for d in runs]))

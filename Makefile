@@ -52,6 +52,7 @@ test-scripts: build $(if $(filter test test-unit,$(MAKECMDGOALS)),test-unit)
 # what each piece checks and how long it takes. Every command exits non-zero when its claims
 # fail, and make stops there.
 validate: build
+	@$(PYTHON) -c "import lbmpy" 2>/dev/null || $(PYTHON) -m pip install -q -r requirements-bench.txt
 	$(PYTHON) -m pytest -q $(PYTEST_JOBS) -m validation validation
 	$(PYTHON) validation/sweep_sps.py
 	$(PYTHON) validation/run.py poppy-seed-sweep --workdir $(BUILD)/validate/poppy-seed-sweep
@@ -59,6 +60,7 @@ validate: build
 	$(PYTHON) validation/run.py lb-sedimentation --full --ranks $(JOBS)
 	$(PYTHON) validation/run.py sc-laplace --full --ranks $(JOBS)
 	$(PYTHON) validation/run.py sc-contact-angle --full --ranks $(JOBS)
+	$(PYTHON) validation/run.py sc-crosscheck
 
 # Speed against error: the quick cases (LONG=1: the long ones too) into report/report.md
 # (error against wall time per method and resolution, stamped with machine, date, commit).

@@ -222,7 +222,8 @@ def sc_bench(repeat, n=64, steps=50):
         two.append(m2)
         try:
             import lbmpy_shanchen
-            peer.append(lbmpy_shanchen.kernel_mlups(n=n, steps=steps, repeat=1)["mlups"])
+            peer.append(lbmpy_shanchen.kernel_mlups(n=n, steps=steps, repeat=1, G=6.0,
+                                                    reference=False)["mlups_two_component"])
         except Exception as e:  # lbmpy missing or failing: report ours alone
             peer_error = str(e)[:200]
         shares1.append(sc_mlups(n, steps, 1, grains=1)[2])

@@ -24,6 +24,7 @@ sigma = -(G/9) sum_z (psi_A(z+1) - psi_A(z)) (psi_B(z+1) - psi_B(z)) per interfa
 """
 import math
 import re
+import time
 
 import numpy as np
 
@@ -33,14 +34,15 @@ from lb import last_pvti
 CS2 = 1.0 / 3.0
 
 
-def psi(rho):
-    return 1.0 - np.exp(-rho)
+def psi(rho, kind="exponential"):
+    """fix lbm/fluid's psi: 1 - exp(-rho) (psi exponential) or rho (psi density)."""
+    return 1.0 - np.exp(-rho) if kind == "exponential" else rho
 
 
-def pressure(fields, G):
+def pressure(fields, G, kind="exponential"):
     """Bulk pressure of the two-component fluid at every node (lattice units)."""
     a, b = fields["density_A"], fields["density_B"]
-    return CS2 * (a + b) + CS2 * G * psi(a) * psi(b)
+    return CS2 * (a + b) + CS2 * G * psi(a, kind) * psi(b, kind)
 
 
 def flat(G=5.0, n=64, nsteps=6000, ranks=1, **extra):
@@ -49,7 +51,8 @@ def flat(G=5.0, n=64, nsteps=6000, ranks=1, **extra):
                                   ranks=ranks)
     f = last_pvti(wd, "flat")
     a, b = f["density_A"][:, 0, 0], f["density_B"][:, 0, 0]
-    pa, pb = psi(a), psi(b)
+    kind = extra.get("psi", "exponential")
+    pa, pb = psi(a, kind), psi(b, kind)
     # two interfaces in the period: the sum over it is twice one interface's tension
     sigma = -(G / 9.0) * float(np.sum((np.roll(pa, -1) - pa) * (np.roll(pb, -1) - pb))) / 2.0
     centre, edge = n // 2, 0
@@ -67,14 +70,16 @@ def droplet(G=5.0, R=10, n=None, nsteps=3000, ranks=1, **extra):
     f = last_pvti(wd, "droplet")
     z, y, x = np.meshgrid(*(np.arange(n) + 0.5,) * 3, indexing="ij")
     r = np.sqrt((x - n / 2) ** 2 + (y - n / 2) ** 2 + (z - n / 2) ** 2)
-    p = pressure(f, G)
+    p = pressure(f, G, extra.get("psi", "exponential"))
     inside, outside = r < 0.5 * R, r > R + 6
     a = f["density_A"]
     a_in, a_out = float(a[inside].mean()), float(a[outside].mean())
     volume = float(np.sum((a - a_out) / (a_in - a_out)))
     radius = (3 * volume / (4 * math.pi)) ** (1 / 3)
     speed = np.linalg.norm(f["velocity"], axis=-1)
+    c = n // 2  # the node nearest the centre, and the corner: the lbmpy peer's definition
     return {"G": G, "R0": R, "n": n, "R": radius, "dp": float(p[inside].mean() - p[outside].mean()),
+            "dp_centre_corner": float(p[c, c, c] - p[0, 0, 0]),
             "u_max": float(speed.max()), "rho_A_in": a_in, "rho_A_out": a_out, "wall_s": wall,
             "nsteps": nsteps}
 
@@ -258,4 +263,43 @@ def adsorption(ranks=1, G=6.0, R=6, nsteps=6000, L=24, H=40):
             "z_history": r["z_history"][::2]}
 
 
-CASES = {"sc-laplace": laplace, "sc-mass": mass, "sc-contact-angle": contact_angle, "sc-adsorption": adsorption}
+# The same runs with lbmpy (validation/lbmpy_shanchen.py: the model of docs/theory.md built
+# from lbmpy's generated kernels): the converged bulk densities, the flat interface's tension
+# and a droplet's pressure jump must agree within 1%.
+CROSSCHECK_TOLERANCE = 0.01
+CROSSCHECK_FLAT = (("exponential", 6.0, 6000), ("exponential", 4.5, 60000), ("density", 3.6, 12000))
+CROSSCHECK_DROPLET = (6.0, 10, 3000)
+
+
+def crosscheck(ranks=1):
+    import lbmpy_shanchen
+    rows, worst, wall = [], 0.0, 0.0
+    for psi_kind, G, steps in CROSSCHECK_FLAT:
+        ours = flat(G, nsteps=steps, ranks=ranks, psi=psi_kind)
+        t0 = time.perf_counter()
+        peer = lbmpy_shanchen.flat_interface(G, psi="exp" if psi_kind == "exponential" else "linear", n=64,
+                                             steps=steps, tol=0.0)
+        wall += ours["wall_s"] + time.perf_counter() - t0
+        diffs = {"rho_major": ours["rho_A_major"] / peer["rho_A_in_A_rich"] - 1,
+                 "rho_minor": ours["rho_B_minor"] / peer["rho_B_in_A_rich"] - 1,
+                 "sigma": ours["sigma"] / peer["sigma_mech"] - 1}
+        worst = max(worst, max(abs(v) for v in diffs.values()))
+        rows.append({"psi": psi_kind, "G": G, "steps": steps, "ours": [ours["rho_A_major"], ours["rho_B_minor"],
+                     ours["sigma"]], "lbmpy": [float(peer["rho_A_in_A_rich"]), float(peer["rho_B_in_A_rich"]),
+                     float(peer["sigma_mech"])], "relative": diffs})
+    G, R, steps = CROSSCHECK_DROPLET
+    ours = droplet(G, R, nsteps=steps, ranks=ranks)
+    t0 = time.perf_counter()
+    peer = lbmpy_shanchen.droplet(G, R, n=ours["n"], steps=steps, tol=0.0)
+    wall += ours["wall_s"] + time.perf_counter() - t0
+    d = {"dp": ours["dp_centre_corner"] / float(peer["delta_p"]) - 1, "R": ours["R"] / float(peer["R_equimolar"]) - 1}
+    worst = max(worst, max(abs(v) for v in d.values()))
+    rows.append({"droplet": {"G": G, "R0": R, "n": ours["n"], "steps": steps,
+                             "ours": [ours["dp_centre_corner"], ours["R"]],
+                             "lbmpy": [float(peer["delta_p"]), float(peer["R_equimolar"])], "relative": d}})
+    return {"case": "sc-crosscheck", "passed": bool(worst < CROSSCHECK_TOLERANCE), "error": worst,
+            "tolerance": CROSSCHECK_TOLERANCE, "wall_s": round(wall, 2), "ranks": ranks, "resolution": 64,
+            "runs": rows}
+
+
+CASES = {"sc-crosscheck": crosscheck, "sc-laplace": laplace, "sc-mass": mass, "sc-contact-angle": contact_angle, "sc-adsorption": adsorption}

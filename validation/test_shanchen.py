@@ -20,6 +20,18 @@ def test_laplace_law():
     assert sig[0] < sig[1] < sig[2], sig
 
 
+@pytest.mark.validation
+def test_crosscheck_with_lbmpy():
+    # the same flat interfaces (psi exponential at G = 6 and 4.5, psi density at 3.6) and a
+    # droplet (G = 6, R = 10) run with lbmpy's kernels (validation/lbmpy_shanchen.py): bulk
+    # densities, sigma and the droplet's pressure jump and radius within 1% (the issue's
+    # bound; measured: 7e-7 at G = 6 after 6000 steps, 1e-11 at 4.5 after 60000, the droplet's
+    # dp 1.6e-5 and R 2.1e-4, what is left of the two codes' different first steps)
+    pytest.importorskip("lbmpy", reason="make validate installs requirements-bench.txt")
+    res = shanchen.crosscheck()
+    assert res["passed"], res
+
+
 def test_flat_interface_is_symmetric_and_segregated():
     # two components with equal tau and mirrored starting densities: the coexisting phases
     # mirror each other (bitwise: the arithmetic is symmetric), and at G = 6 the minority

@@ -192,6 +192,9 @@ void psi_gradient_row(PairList<P...>, const double *psi, const std::ptrdiff_t *o
 
 // The TRT (and BGK: wm = wp) update of one row of one component around given moments:
 // the same trt_pair as the single-component row kernel, with rho, u and F read per node.
+// The node body repeats trt_row's (stream_collide.cpp) instead of sharing a function with
+// it: as one shared always-inline function the single-component kernel ran at 20 instead
+// of 33 MLUPS (128^3, measured 2026-12-20).
 template <int... P>
 void trt_row_given(PairList<P...>, const double *const *src, double *const *dst, int n, double wp, double wm,
                    const double *__restrict rho_, const double *__restrict ux_, const double *__restrict uy_,

@@ -41,6 +41,46 @@ def test_flat_interface_is_symmetric_and_segregated():
     assert r["rho_B_minor"] / r["rho_A_major"] < 0.04, r
 
 
+THREE = """
+units        lj
+atom_style   atomic
+atom_modify  sort 0 0
+boundary     p p f
+region       box block 0 4 0 4 0 48 units box
+create_box   1 box
+mass         1 1.0
+timestep     1.0
+region       low block INF INF INF INF INF 16 units box
+region       mid block INF INF INF INF 16 32 units box
+region       top block INF INF INF INF 32 INF units box
+fix          lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt component A rho 0.04 component B rho 0.04 &
+             component C rho 0.04 shanchen A B 6 shanchen B C 6 shanchen A C 6 &
+             init region low component A rho 1.05 init region mid component B rho 1.05 &
+             init region top component C rho 1.05 wall_velocity zhi 0.01 0 0 vtk 3000 three
+thermo_style custom step f_lb[7] f_lb[8] f_lb[9]
+thermo_modify format float %.17g
+thermo       500
+run          3000
+"""
+
+
+def test_three_components_separate_and_keep_their_masses(tmp_path):
+    # three layers, every pair at G = 6, walls below and above (the top one moving): each
+    # layer stays its component's (majority over 10x the others there; measured 30x), and
+    # each component's mass is constant to round-off (1e-12 relative; lb-mass's bound)
+    (tmp_path / "in.three").write_text(THREE)
+    wd, proc, _ = run_liggghts(tmp_path / "in.three", workdir=tmp_path)
+    rows = [[float(v) for v in l.split()[1:]] for l in proc.stdout.splitlines()
+            if l.strip() and l.split()[0].isdigit() and len(l.split()) == 4]
+    for c in range(3):
+        assert max(abs(r[c] / rows[0][c] - 1) for r in rows) < 1e-12, rows
+    f = lb.last_pvti(wd, "three")
+    for name, z in (("A", 8), ("B", 24), ("C", 40)):
+        others = [o for o in "ABC" if o != name]
+        mine = f[f"density_{name}"][z, 0, 0]
+        assert all(mine > 10 * f[f"density_{o}"][z, 0, 0] for o in others), (name, mine)
+
+
 def test_each_component_mass_is_conserved():
     res = shanchen.mass()
     assert res["passed"], res

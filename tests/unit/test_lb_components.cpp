@@ -119,18 +119,16 @@ template <class Op> double momentum_weight(const CollisionParams &p) {
   if (std::is_same<Op, Regularized>::value) return 1.0;
   return p.omega;
 }
-template <class Op> void check_components_kernel(double tau_a, double tau_b) {
-  Lattice lat(7, 4, 3, 2);
+template <class Op> void check_components_kernel(const std::vector<double> &taus, const ShanChen &sc) {
+  const int nc = static_cast<int>(taus.size());
+  Lattice lat(7, 4, 3, nc);
   std::mt19937 rng(17);
   std::uniform_real_distribution<double> U(-0.1, 0.1);
-  const double base[2] = {0.8, 0.15};
-  for (int c = 0; c < 2; c++)
+  for (int c = 0; c < nc; c++)
     for (int q = 0; q < Q; q++)
-      for (std::size_t s = 0; s < lat.size(); s++) lat.f(q, c)[s] = kW[q] * base[c] * (1.0 + U(rng));
-  const ShanChen sc = two_components(3.0);
-  std::vector<CollisionParams> p(2);
-  const double taus[2] = {tau_a, tau_b};
-  for (int c = 0; c < 2; c++) {
+      for (std::size_t s = 0; s < lat.size(); s++) lat.f(q, c)[s] = kW[q] * (c == 0 ? 0.8 : 0.15 * c) * (1.0 + U(rng));
+  std::vector<CollisionParams> p(nc);
+  for (int c = 0; c < nc; c++) {
     p[c].omega = 1.0 / taus[c];
     p[c].omega_minus = 1.0 / (0.5 + (3.0 / 16) / (taus[c] - 0.5));
     p[c].accel[0] = 2e-5;
@@ -141,24 +139,29 @@ template <class Op> void check_components_kernel(double tau_a, double tau_b) {
   HaloExchange halo;
   halo.exchange(lat, false, grid, true);
   ComponentFields fields;
-  fields.resize(2, lat.size());
+  fields.resize(nc, lat.size());
   pulled_densities(lat, sc, fields);
   for (auto &v : fields.psi) halo.exchange_field(lat, v, grid, true);
   Lattice ref = lat;
   stream_collide_components<Op>(lat, p, sc, fields);
+  std::vector<std::vector<double>> f(nc, std::vector<double>(Q)), jm(nc, std::vector<double>(3)),
+      F(nc, std::vector<double>(3));
+  std::vector<double> rho(nc);
   for (int k = 0; k < 3; k++)
     for (int j = 0; j < 4; j++)
       for (int i = 0; i < 7; i++) {
         const std::size_t x = ref.index(i, j, k);
-        double f[2][Q], rho[2] = {0, 0}, jm[2][3] = {}, F[2][3], wu[3] = {0, 0, 0}, wr = 0.0;
-        for (int c = 0; c < 2; c++) {
+        double wu[3] = {0, 0, 0}, wr = 0.0;
+        for (int c = 0; c < nc; c++) {
+          rho[c] = 0.0;
+          for (int d = 0; d < 3; d++) jm[c][d] = 0.0;
           for (int q = 0; q < Q; q++) {
             f[c][q] = ref.f(q, c)[x - ref.offset(q)];
             rho[c] += f[c][q];
             for (int d = 0; d < 3; d++) jm[c][d] += kC[q][d] * f[c][q];
           }
           EXPECT_NEAR(fields.rho[c][x], rho[c], 1e-15);
-          shan_chen_force(ref, x, c, sc, fields, F[c]);
+          shan_chen_force(ref, x, c, sc, fields, F[c].data());
           for (int d = 0; d < 3; d++) {
             F[c][d] += rho[c] * p[c].accel[d];
             wu[d] += momentum_weight<Op>(p[c]) * (jm[c][d] + 0.5 * F[c][d]);
@@ -167,8 +170,8 @@ template <class Op> void check_components_kernel(double tau_a, double tau_b) {
         }
         const double u[3] = {wu[0] / wr, wu[1] / wr, wu[2] / wr};
         double momentum_gain[3] = {0, 0, 0};
-        for (int c = 0; c < 2; c++) {
-          Op::collide(f[c], rho[c], u, F[c], p[c]);
+        for (int c = 0; c < nc; c++) {
+          Op::collide(f[c].data(), rho[c], u, F[c].data(), p[c]);
           double mass = 0.0;
           for (int q = 0; q < Q; q++) {
             EXPECT_NEAR(lat.f_next(q, c)[x], f[c][q], 1e-15) << Op::name << " c=" << c << " q=" << q;
@@ -180,16 +183,68 @@ template <class Op> void check_components_kernel(double tau_a, double tau_b) {
           EXPECT_NEAR(mass, rho[c], 1e-15) << Op::name << " c=" << c;
         }
         // the collision adds exactly the forces to the total momentum, whatever the taus
-        for (int d = 0; d < 3; d++) EXPECT_NEAR(momentum_gain[d], 0.0, 2e-16) << Op::name << " d=" << d;
+        for (int d = 0; d < 3; d++) EXPECT_NEAR(momentum_gain[d], 0.0, 2e-16 * nc) << Op::name << " d=" << d;
       }
 }
 
 TEST(ShanChen, StagedKernelMatchesNodeOperators) {
-  check_components_kernel<Bgk>(1.0, 1.0);
-  check_components_kernel<Bgk>(0.8, 1.3);
-  check_components_kernel<Trt>(0.7, 1.1);
-  check_components_kernel<Regularized>(0.9, 0.9);
-  check_components_kernel<Regularized>(0.7, 1.4);
+  const ShanChen two = two_components(3.0);
+  check_components_kernel<Bgk>({1.0, 1.0}, two);
+  check_components_kernel<Bgk>({0.8, 1.3}, two);
+  check_components_kernel<Trt>({0.7, 1.1}, two);
+  check_components_kernel<Regularized>({0.9, 0.9}, two);
+  check_components_kernel<Regularized>({0.7, 1.4}, two);
+  // three components, every pair interacting and A with itself (a symmetric G with a
+  // diagonal entry)
+  ShanChen three;
+  three.components = 3;
+  three.G = {-0.5, 2.0, 3.0, 2.0, 0.0, 1.5, 3.0, 1.5, 0.0};
+  check_components_kernel<Bgk>({0.9, 1.0, 1.2}, three);
+  check_components_kernel<Trt>({0.7, 0.9, 1.3}, three);
+}
+
+// With three components and a self-interaction the force at a node is the formula's, and
+// the forces over a periodic box still sum to zero.
+TEST(ShanChen, ThreeComponentsWithSelfInteraction) {
+  Lattice lat(5, 4, 6, 3);
+  ShanChen sc;
+  sc.components = 3;
+  sc.G = {-0.5, 2.0, 3.0, 2.0, 0.0, 1.5, 3.0, 1.5, 0.0};
+  ComponentFields fields;
+  fields.resize(3, lat.size());
+  std::mt19937 rng(9);
+  std::uniform_real_distribution<double> U(0.05, 1.0);
+  for (int c = 0; c < 3; c++)
+    for (int k = 0; k < 6; k++)
+      for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 5; i++) fields.psi[c][lat.index(i, j, k)] = sc.psi(U(rng));
+  bool periodic[3] = {true, true, true};
+  HaloExchange halo;
+  for (auto &p : fields.psi) halo.exchange_field(lat, p, single_rank(periodic));
+  const std::size_t x = lat.index(2, 1, 3);
+  for (int c = 0; c < 3; c++) {
+    double F[3], expect[3] = {0, 0, 0};
+    shan_chen_force(lat, x, c, sc, fields, F);
+    for (int b = 0; b < 3; b++)
+      for (int q = 1; q < Q; q++)
+        for (int d = 0; d < 3; d++)
+          expect[d] -= fields.psi[c][x] * sc.g(c, b) * kW[q] * fields.psi[b][x + lat.offset(q)] * kC[q][d];
+    for (int d = 0; d < 3; d++) EXPECT_NEAR(F[d], expect[d], 1e-15) << "c=" << c << " d=" << d;
+  }
+  double total[3] = {0, 0, 0}, scale = 0.0;
+  for (int c = 0; c < 3; c++)
+    for (int k = 0; k < 6; k++)
+      for (int j = 0; j < 4; j++)
+        for (int i = 0; i < 5; i++) {
+          double F[3];
+          shan_chen_force(lat, lat.index(i, j, k), c, sc, fields, F);
+          for (int d = 0; d < 3; d++) {
+            total[d] += F[d];
+            scale += std::fabs(F[d]);
+          }
+        }
+  ASSERT_GT(scale, 1.0);
+  for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(total[d]), 1e-14 * scale);
 }
 
 // Wall nodes next to fluid get the mean density of their fluid neighbours (a neutral wall),

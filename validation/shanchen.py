@@ -89,13 +89,18 @@ def droplet(G=5.0, R=10, n=None, nsteps=3000, ranks=1, **extra):
 # about 7.5 the minority density is driven below zero (the guard stops G = 8 at step 100).
 # The quick set (make test) runs the four radii at G = 6 and the flat interfaces of all
 # three; the full set (make validate) every radius at every G.
+# At G = 5.5 (minority 6.7%) an R = 8 droplet keeps dissolving into the other phase
+# (measured: R 8 -> 6.6 after 6000 steps and still shrinking), so droplets are run at 6 and 6.5.
 QUICK = {"G": (5.5, 6.0, 6.5), "laplace_G": (6.0,), "R": (8, 10, 12, 14), "nsteps": 3000}
-FULL = {"G": (5.5, 6.0, 6.5), "laplace_G": (5.5, 6.0, 6.5), "R": (8, 12, 16, 24), "nsteps": 6000}
+FULL = {"G": (5.5, 6.0, 6.5), "laplace_G": (6.0, 6.5), "R": (8, 12, 16, 24), "nsteps": 6000}
 RESIDUAL_TOLERANCE = 0.02   # relative RMS of the linear fit dp = 2 sigma / R + c (the issue's bound)
 # Laplace's sigma against the flat interface's pressure-tensor sigma: two independent
-# measurements of one number; they differ by the droplets' curvature corrections (Tolman
-# length over R) and their finite relaxation. Measured at G = 6: -1.4% (R 8 to 14, fit with
-# an intercept; the fit residual 0.33%).
+# measurements of one number; they differ by the droplets' curvature corrections (a Tolman
+# length over R) and their finite relaxation. Over R = 8 to 14 (quick) the linear fit with an
+# intercept is compared: measured -1.4% at G = 6 (its residual 0.33%). Over R = 8 to 24
+# (full) the fit dp = 2 sigma / R + b / R^2 that carries the curvature correction: measured
+# +0.01% at G = 6 and -1.7% at 6.5 (the linear fit's slope there, +2.3%, takes up part of
+# the 1/R^2 term).
 AGREEMENT_TOLERANCE = 0.02
 
 
@@ -116,8 +121,11 @@ def laplace(ranks=1, full=False):
         slope, intercept = np.polyfit(inv, dp, 1)
         residual = float(np.sqrt(np.mean((dp - (slope * inv + intercept)) ** 2)) / np.mean(np.abs(dp)))
         sigma = slope / 2
-        agreement = float(sigma / fl["sigma"] - 1)
+        curved = np.linalg.lstsq(np.vstack([inv, inv * inv]).T, dp, rcond=None)[0]
+        sigma_curved = float(curved[0] / 2)
+        agreement = float((sigma_curved if full else sigma) / fl["sigma"] - 1)
         rows[str(G)].update({"sigma_laplace": float(sigma), "intercept": float(intercept), "residual": residual,
+                             "sigma_laplace_curved": sigma_curved,
                              "sigma_laplace_over_flat_minus_1": agreement,
                              "u_spurious_max": max(d["u_max"] for d in drops),
                              "radii": [round(d["R"], 3) for d in drops], "dp": [float(v) for v in dp],

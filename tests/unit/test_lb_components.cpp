@@ -29,6 +29,23 @@ ShanChen two_components(double G) {
   sc.G = {0.0, G, G, 0.0};
   return sc;
 }
+// Sum over the owned nodes of every component's Shan-Chen force, and the sum of the
+// magnitudes (the scale round-off is judged against).
+void total_force(const Lattice &lat, const ShanChen &sc, const ComponentFields &fields, double total[3],
+                 double &scale) {
+  total[0] = total[1] = total[2] = scale = 0.0;
+  for (int c = 0; c < sc.components; c++)
+    for (int k = 0; k < lat.nz(); k++)
+      for (int j = 0; j < lat.ny(); j++)
+        for (int i = 0; i < lat.nx(); i++) {
+          double F[3];
+          shan_chen_force(lat, lat.index(i, j, k), c, sc, fields, F);
+          for (int d = 0; d < 3; d++) {
+            total[d] += F[d];
+            scale += std::fabs(F[d]);
+          }
+        }
+}
 }  // namespace
 
 TEST(Components, EachOwnsItsPopulationsAndTheHaloCarriesAll) {
@@ -96,17 +113,8 @@ TEST(ShanChen, ForceVanishesInUniformFieldsAndSumsToZero) {
   bool periodic[3] = {true, true, true};
   HaloExchange halo;
   for (auto &p : fields.psi) halo.exchange_field(lat, p, single_rank(periodic));
-  double total[3] = {0, 0, 0}, scale = 0.0;
-  for (int c = 0; c < 2; c++)
-    for (int k = 0; k < 4; k++)
-      for (int j = 0; j < 5; j++)
-        for (int i = 0; i < 6; i++) {
-          shan_chen_force(lat, lat.index(i, j, k), c, sc, fields, F);
-          for (int d = 0; d < 3; d++) {
-            total[d] += F[d];
-            scale += std::fabs(F[d]);
-          }
-        }
+  double total[3], scale;
+  total_force(lat, sc, fields, total, scale);
   ASSERT_GT(scale, 1.0);
   for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(total[d]), 1e-14 * scale);  // round-off of the sum
 }
@@ -231,18 +239,8 @@ TEST(ShanChen, ThreeComponentsWithSelfInteraction) {
           expect[d] -= fields.psi[c][x] * sc.g(c, b) * kW[q] * fields.psi[b][x + lat.offset(q)] * kC[q][d];
     for (int d = 0; d < 3; d++) EXPECT_NEAR(F[d], expect[d], 1e-15) << "c=" << c << " d=" << d;
   }
-  double total[3] = {0, 0, 0}, scale = 0.0;
-  for (int c = 0; c < 3; c++)
-    for (int k = 0; k < 6; k++)
-      for (int j = 0; j < 4; j++)
-        for (int i = 0; i < 5; i++) {
-          double F[3];
-          shan_chen_force(lat, lat.index(i, j, k), c, sc, fields, F);
-          for (int d = 0; d < 3; d++) {
-            total[d] += F[d];
-            scale += std::fabs(F[d]);
-          }
-        }
+  double total[3], scale;
+  total_force(lat, sc, fields, total, scale);
   ASSERT_GT(scale, 1.0);
   for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(total[d]), 1e-14 * scale);
 }

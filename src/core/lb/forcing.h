@@ -3,9 +3,10 @@
    - NoForce: no body force (the populations' own momentum only);
    - ConstantForce: a uniform body acceleration a, force density F = rho a
      (CollisionParams::accel);
-   - FieldForce: a force density given per node (the Shan-Chen interaction of several
-     components, plus rho a when a body acceleration is set), computed by the staged
-     multi-component step (shan_chen.h) before its collision.
+   - a force density per node: the Shan-Chen interaction of several components, plus rho a
+     when a body acceleration is set, which the staged multi-component step
+     (shan_chen.h) computes before its collision; LbModel::configure picks it whenever
+     there are several components.
    Each applies the force with Guo et al. (2002): the source term of collision.h (guo(),
    trt_pair()) and the half-force shift of the velocity, u = (sum f c + F/2) / rho. */
 #ifndef FLUIDS_CORE_LB_FORCING_H
@@ -21,13 +22,6 @@ struct ConstantForce {
   static constexpr bool kActive = true;
   static constexpr const char *name = "constant";
 };
-struct FieldForce {
-  static constexpr bool kActive = true;
-  static constexpr const char *name = "field";
-};
-
-enum class ForceKind { None, Constant, Field };
-
 }  // namespace fluids::lb
 
 #endif

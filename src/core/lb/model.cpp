@@ -41,12 +41,6 @@ void LbModel::configure(const LbConfig &config) {
   }
 }
 
-void LbModel::set_accel(const double *a) {
-  for (int d = 0; d < 3; d++) config_.accel[d] = a[d];
-  const LbConfig c = config_;
-  configure(c);  // the forcing sub-model may change (none <-> constant)
-}
-
 void LbModel::resize(int nx, int ny, int nz, const ProcessGrid &grid) {
   grid_ = grid;
   lat_.resize(nx, ny, nz, static_cast<int>(params_.size()));
@@ -74,17 +68,23 @@ void LbModel::set_geometry(const std::vector<double> *wall_velocity) {
 // virtual fluid is theirs to fill (GrainHooks), and their share of the force follows.
 void LbModel::interaction_fields(GrainHooks *grains) {
   pulled_densities(lat_, config_.interaction, fields_);
+  virtual_fluid_and_halo(grains);
+  if (grains) {
+    const double t0 = MPI_Wtime();
+    grains->grain_interaction(lat_, config_.interaction, fields_);
+    grain_seconds += MPI_Wtime() - t0;
+  }
+}
+
+// Stage 2 once the owned nodes' densities are in fields_: the rho halo, the virtual fluid
+// of walls (and grains), the psi halo with the wall layers.
+void LbModel::virtual_fluid_and_halo(GrainHooks *grains) {
   if (any_surface_ || grains) {
     for (auto &r : fields_.rho) halo_.exchange_field(lat_, r, grid_);
     virtual_densities(surface_, config_.interaction, fields_);
     if (grains) grains->grain_virtual_fluid(lat_, config_.interaction, fields_);
   }
   for (auto &p : fields_.psi) halo_.exchange_field(lat_, p, grid_, true);
-  if (grains) {
-    const double t0 = MPI_Wtime();
-    grains->grain_interaction(lat_, config_.interaction, fields_);
-    grain_seconds += MPI_Wtime() - t0;
-  }
 }
 
 void LbModel::step(GrainHooks *grains) {
@@ -126,11 +126,7 @@ void LbModel::prepare_fields() {
           fields_.rho[c][s] = r;
           fields_.psi[c][s] = config_.interaction.psi(r);
         }
-  if (any_surface_) {
-    for (auto &r : fields_.rho) halo_.exchange_field(lat_, r, grid_);
-    virtual_densities(surface_, config_.interaction, fields_);
-  }
-  for (auto &p : fields_.psi) halo_.exchange_field(lat_, p, grid_, true);
+  virtual_fluid_and_halo(nullptr);
 }
 
 void LbModel::add_half_interaction_force() {

@@ -84,8 +84,6 @@ class LbModel {
   const CollisionParams &params(int c = 0) const { return params_[c]; }
   // lattice body acceleration (the same for every component)
   const double *accel() const { return params_[0].accel; }
-  // a new body acceleration (script units), from the next step on
-  void set_accel(const double *a);
 
   // One LB step: the grains' covering, the halo, bounce-back on walls and grains, the
   // interaction's fields, stream and collide, swap.
@@ -114,6 +112,7 @@ class LbModel {
 
  private:
   void interaction_fields(GrainHooks *grains);
+  void virtual_fluid_and_halo(GrainHooks *grains);
   LbConfig config_;
   Lattice lat_;
   ProcessGrid grid_;

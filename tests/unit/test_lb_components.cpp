@@ -1,10 +1,12 @@
 // Unit tests of the lattice with several components: storage, halo of every component,
 // the wall layers of a field exchange, and the Shan-Chen step (forces, conservation, the
-// staged row kernel against a node-by-node reference built from collision.h).
+// staged row kernel against a node-by-node reference built from collision.h, the
+// look-ahead of stage 1 against the step's own).
 #include <gtest/gtest.h>
 #include <mpi.h>
 
 #include <cmath>
+#include <cstring>
 #include <random>
 #include <type_traits>
 
@@ -269,4 +271,100 @@ TEST(ShanChen, VirtualDensityOfWallsIsTheMeanOfFluidNeighbours) {
   const double expect = (0.34 + 0.24 + 0.44 + 0.33 + 0.35) / 5.0;
   EXPECT_NEAR(fields.rho[0][lat.index(1, 2, -1)], expect, 1e-15);
   EXPECT_NEAR(fields.psi[0][lat.index(1, 2, -1)], 1.0 - std::exp(-expect), 1e-15);
+}
+
+// The look-ahead of stage 1 (shan_chen.h) changes no bit: a model that sums the next step's
+// densities during the collision and one that pulls every node in the step itself (the
+// look-ahead discarded before each step) step to the same populations and fields, with
+// walls (one of them moving), an obstacle, and x periodic on this rank (the look-ahead pulls
+// across x) or walled (the row ends are left to the step).
+void check_look_ahead(CollisionKind kind, bool periodic_x) {
+  LbConfig config;
+  config.collision = kind;
+  config.components = {{"A", 0.1, 0.0}, {"B", 0.15, 0.0}};
+  config.accel[0] = 1e-5;
+  config.interaction = two_components(4.0);
+  LbModel model;
+  model.configure(config);
+  bool periodic[3] = {periodic_x, true, false};
+  const ProcessGrid grid = single_rank(periodic);
+  const int n[3] = {9, 7, 8};
+  model.resize(n[0], n[1], n[2], grid);
+  Lattice &lat = model.lattice();
+  std::vector<double> wall_velocity(3 * lat.size(), 0.0);
+  for (int k = -1; k <= n[2]; k++)
+    for (int j = -1; j <= n[1]; j++)
+      for (int i = -1; i <= n[0]; i++) {
+        const std::size_t s = lat.index(i, j, k);
+        const bool wall = k < 0 || k >= n[2] || (!periodic_x && (i < 0 || i >= n[0]));
+        const double r2 = (i - 4.0) * (i - 4.0) + (j - 3.0) * (j - 3.0) + (k - 3.0) * (k - 3.0);
+        lat.solid[s] = wall || r2 < 2.5 ? 1 : 0;
+        if (k >= n[2]) wall_velocity[3 * s] = 0.02;
+      }
+  model.set_geometry(&wall_velocity);
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> U(-0.1, 0.1);
+  for (int k = 0; k < n[2]; k++)
+    for (int j = 0; j < n[1]; j++)
+      for (int i = 0; i < n[0]; i++) {
+        const std::size_t s = lat.index(i, j, k);
+        const bool drop = (i - 2) * (i - 2) + (j - 3) * (j - 3) + (k - 5) * (k - 5) < 5;
+        for (int c = 0; c < 2; c++)
+          for (int q = 0; q < Q; q++)
+            lat.f(q, c)[s] = lat.solid[s] ? 0.0 : kW[q] * ((c == 0) == drop ? 1.0 : 0.05) * (1.0 + U(rng));
+      }
+  model.halo().exchange(lat, false, grid);
+  model.prepare_fields();
+  model.add_half_interaction_force();
+  LbModel unfused = model;
+  for (int step = 0; step < 12; step++) {
+    model.step(nullptr);
+    unfused.discard_look_ahead();
+    unfused.step(nullptr);
+    const Lattice &a = model.lattice(), &b = unfused.lattice();
+    std::size_t differ = 0;
+    for (int k = 0; k < n[2]; k++)
+      for (int j = 0; j < n[1]; j++)
+        for (int i = 0; i < n[0]; i++) {
+          const std::size_t s = a.index(i, j, k);
+          for (int c = 0; c < 2; c++) {
+            for (int q = 0; q < Q; q++) differ += std::memcmp(&a.f(q, c)[s], &b.f(q, c)[s], sizeof(double)) != 0;
+            differ += std::memcmp(&model.fields().rho[c][s], &unfused.fields().rho[c][s], sizeof(double)) != 0;
+            differ += std::memcmp(&model.fields().psi[c][s], &unfused.fields().psi[c][s], sizeof(double)) != 0;
+          }
+        }
+    ASSERT_EQ(differ, 0u) << "step " << step << (periodic_x ? ", periodic x" : ", walls in x");
+  }
+}
+
+TEST(ShanChen, LookAheadIsBitwiseTheStepsOwnStageOne) {
+  for (bool periodic_x : {true, false}) {
+    check_look_ahead(CollisionKind::Bgk, periodic_x);
+    check_look_ahead(CollisionKind::Trt, periodic_x);
+    check_look_ahead(CollisionKind::Regularized, periodic_x);
+  }
+}
+
+// The vectorisable exp of psi against the library's: within 1 ulp (the polynomial's
+// truncation is 4e-18, the range reduction exact to ~1e-19: what is left is the rounding of
+// Horner's steps), across the densities a lattice sees and far beyond; the row form (vector
+// body and scalar tail) gives the same bits as the node form.
+TEST(ShanChenPsi, ExpWithinOneUlpOfTheLibrary) {
+  double worst = 0.0;
+  for (int n = 0; n <= 200000; n++) {
+    const double x = 708.0 * n / 200000.0 + 1e-3 * std::sin(n);  // not on a grid of ln 2
+    const double x_pos = std::fabs(x);
+    const double ref = std::exp(-x_pos), got = exp_negative(x_pos);
+    const double ulp = std::nextafter(ref, 1.0) - ref;
+    worst = std::max(worst, std::fabs(got - ref) / ulp);
+  }
+  EXPECT_LE(worst, 1.0);
+  EXPECT_EQ(exp_negative(0.0), 1.0);
+  EXPECT_EQ(exp_negative(800.0), exp_negative(708.0));
+  EXPECT_GT(exp_negative(708.0), 0.0);
+  ShanChen sc = two_components(6.0);
+  std::vector<double> rho(37), psi(37);
+  for (int i = 0; i < 37; i++) rho[i] = 0.05 + 0.07 * i;
+  sc.psi_row(rho.data(), 37, psi.data());
+  for (int i = 0; i < 37; i++) EXPECT_EQ(psi[i], sc.psi(rho[i])) << i;
 }

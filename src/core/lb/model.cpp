@@ -20,6 +20,7 @@ void LbModel::configure(const LbConfig &config) {
   }
   single_step_ = nullptr;
   multi_step_ = nullptr;
+  look_ahead_ = false;
   if (nc > 1) {
     switch (config.collision) {
       case CollisionKind::Bgk: multi_step_ = &stream_collide_components<Bgk>; break;
@@ -43,15 +44,23 @@ void LbModel::configure(const LbConfig &config) {
 
 void LbModel::resize(int nx, int ny, int nz, const ProcessGrid &grid) {
   grid_ = grid;
+  wrap_x_ = grid.has_left[0] && grid.has_right[0] && grid.left[0] == grid.me && grid.right[0] == grid.me;
   lat_.resize(nx, ny, nz, static_cast<int>(params_.size()));
-  if (multicomponent()) fields_.resize(lat_.components(), lat_.size());
-  else fields_ = ComponentFields();
+  look_ahead_ = false;
+  if (multicomponent()) {
+    fields_.resize(lat_.components(), lat_.size());
+    ahead_.resize(lat_.components(), lat_.size());
+  } else {
+    fields_ = ComponentFields();
+    ahead_ = ComponentFields();
+  }
 }
 
 void LbModel::set_geometry(const std::vector<double> *wall_velocity) {
   links_ = find_boundary_links(lat_, wall_velocity);
   surface_ = SurfaceNodes();
   any_surface_ = false;
+  look_ahead_ = false;
   if (!multicomponent()) return;
   bool left[3], right[3];
   for (int d = 0; d < 3; d++) {
@@ -67,7 +76,18 @@ void LbModel::set_geometry(const std::vector<double> *wall_velocity) {
 // Stages 1 and 2 of the interaction (shan_chen.h), with their halo exchanges; the grains'
 // virtual fluid is theirs to fill (GrainHooks), and their share of the force follows.
 void LbModel::interaction_fields(GrainHooks *grains) {
-  pulled_densities(lat_, config_.interaction, fields_);
+  if (look_ahead_ && !grains) {
+    // every value that a fluid node's update (or moments()) reads from the fields is written
+    // anew by stages 1 and 2, so the look-ahead buffers are taken over whole, and the last
+    // step's fields become the next look-ahead's
+    for (int c = 0; c < lat_.components(); c++) {
+      fields_.rho[c].swap(ahead_.rho[c]);
+      fields_.psi[c].swap(ahead_.psi[c]);
+    }
+    pulled_densities(lat_, config_.interaction, fields_, pull_spans_);
+  } else {
+    pulled_densities(lat_, config_.interaction, fields_);
+  }
   virtual_fluid_and_halo(grains);
   if (grains) {
     const double t0 = MPI_Wtime();
@@ -102,7 +122,10 @@ void LbModel::step(GrainHooks *grains) {
   grain_seconds += (t1 - t0) + (t3 - t2);
   if (multi_step_) {
     interaction_fields(grains);
-    multi_step_(lat_, params_, config_.interaction, fields_);
+    // grains change populations at the start of the next step: no look-ahead with them
+    if (!grains && !look_ahead_) pull_spans_ = find_pull_spans(lat_, wrap_x_);
+    multi_step_(lat_, params_, config_.interaction, fields_, grains ? nullptr : &ahead_, wrap_x_);
+    look_ahead_ = !grains;
   } else {
     single_step_(lat_, params_[0]);
   }
@@ -114,6 +137,7 @@ void LbModel::step(GrainHooks *grains) {
 // densities the last step pulled (collision keeps each component's mass at a node), so
 // that these are the fields a step would have left.
 void LbModel::prepare_fields() {
+  look_ahead_ = false;
   if (!multicomponent()) return;
   for (int c = 0; c < lat_.components(); c++)
     for (int k = 0; k < lat_.nz(); k++)
@@ -130,6 +154,7 @@ void LbModel::prepare_fields() {
 }
 
 void LbModel::add_half_interaction_force() {
+  look_ahead_ = false;
   if (!multicomponent()) return;
   for (int k = 0; k < lat_.nz(); k++)
     for (int j = 0; j < lat_.ny(); j++)
@@ -169,6 +194,8 @@ std::size_t LbModel::bytes() const {
   std::size_t b = lat_.bytes();
   for (const auto &v : fields_.rho) b += v.size() * sizeof(double);
   for (const auto &v : fields_.psi) b += v.size() * sizeof(double);
+  for (const auto &v : ahead_.rho) b += v.size() * sizeof(double);
+  for (const auto &v : ahead_.psi) b += v.size() * sizeof(double);
   return b;
 }
 

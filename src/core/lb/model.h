@@ -86,8 +86,13 @@ class LbModel {
   const double *accel() const { return params_[0].accel; }
 
   // One LB step: the grains' covering, the halo, bounce-back on walls and grains, the
-  // interaction's fields, stream and collide, swap.
+  // interaction's fields, stream and collide, swap. With several components and no grains
+  // it looks stage 1 of the next step ahead (shan_chen.h).
   void step(GrainHooks *grains);
+  // Forget the look-ahead, so that the next step pulls every node itself: for whoever
+  // changes populations or solid flags between two steps (configure(), resize(),
+  // set_geometry(), prepare_fields() and add_half_interaction_force() do it themselves).
+  void discard_look_ahead() { look_ahead_ = false; }
   // The interaction's fields of the present state (after the populations were set or read
   // back), so that moments() of that state is complete; a no-op with one component.
   void prepare_fields();
@@ -122,9 +127,14 @@ class LbModel {
   SurfaceNodes surface_;
   bool any_surface_ = false;  // on any rank: the rho halo exchange is needed only then
   ComponentFields fields_;
+  // the look-ahead of stage 1: the next step's fields of the nodes outside pull_spans_,
+  // valid while look_ahead_ is set; wrap_x_: this rank alone along a periodic x
+  ComponentFields ahead_;
+  std::vector<PullSpan> pull_spans_;
+  bool look_ahead_ = false, wrap_x_ = false;
   using SingleStep = void (*)(Lattice &, const CollisionParams &);
   using MultiStep = void (*)(Lattice &, const std::vector<CollisionParams> &, const ShanChen &,
-                             const ComponentFields &);
+                             const ComponentFields &, ComponentFields *, bool);
   SingleStep single_step_ = nullptr;
   MultiStep multi_step_ = nullptr;
 };

@@ -6,6 +6,15 @@
 
 namespace fluids::lb {
 
+void ShanChen::psi_row(const double *rho, int n, double *out) const {
+  if (psi_kind == PsiKind::Exponential) {
+#pragma omp simd
+    for (int i = 0; i < n; i++) out[i] = 1.0 - exp_negative(rho[i]);
+  } else {
+    for (int i = 0; i < n; i++) out[i] = rho[i];
+  }
+}
+
 SurfaceNodes find_surface_nodes(const Lattice &lat, const bool has_wall_left[3], const bool has_wall_right[3]) {
   SurfaceNodes out;
   auto inside = [&](int v, int d) { return v >= -1 && v <= lat.n(d); };
@@ -34,38 +43,90 @@ SurfaceNodes find_surface_nodes(const Lattice &lat, const bool has_wall_left[3],
 }
 
 namespace {
-// One row of stage 1 for one component: the density each node pulls, summed in registers
-// over q = 0..18 in that order (node i's value along q is src[q][i]), 0 at solid nodes, and
-// its psi.
+
+// The populations a node pulls come from three planes of the lattice: c_z = +1 from the
+// plane below, 0 from its own, -1 from the one above. Every stage 1 sums them in the same
+// order, plane by plane, (below + own) + above, each plane's share in the order of these
+// lists (row j+1 before j before j-1 of that plane, q ascending within a row): the order in
+// which the look-ahead of stream_collide_components() can sum them while the plane is in
+// cache. One order for both makes a node's density the same bits whichever way it was
+// summed, and so independent of the decomposition.
+using FromBelow = std::integer_sequence<int, 15, 5, 11, 14, 18>;
+using FromOwnPlane = std::integer_sequence<int, 3, 7, 10, 0, 1, 2, 4, 8, 9>;
+using FromAbove = std::integer_sequence<int, 17, 6, 12, 13, 16>;
+// one plane's share of node i's pulled density (node i's value along q is src[q][i])
 template <int... Qs>
-void pull_row(std::integer_sequence<int, Qs...>, const double *const *src, int n, const std::uint8_t *solid,
-              const ShanChen &sc, double *rho, double *psi) {
-#pragma omp simd
-  for (int i = 0; i < n; i++) {
-    double r = 0.0;
-    ((r += src[Qs][i]), ...);
-    rho[i] = r;
-  }
-  for (int i = 0; i < n; i++) {
-    if (solid[i]) rho[i] = 0.0;
-    psi[i] = sc.psi(rho[i]);
-  }
+inline double plane_share(std::integer_sequence<int, Qs...>, const double *const *src, int i) {
+  return (... + src[Qs][i]);
 }
+
+// The stage-1 density of nodes begin..end-1 of a row, pulled from one component's
+// populations, 0 at solid nodes, and its psi (rho, psi and solid point at the row's node 0).
+void pull_row(const double *const *src, int begin, int end, const std::uint8_t *solid, const ShanChen &sc,
+              double *rho, double *psi) {
+#pragma omp simd
+  for (int i = begin; i < end; i++)
+    rho[i] = (plane_share(FromBelow{}, src, i) + plane_share(FromOwnPlane{}, src, i)) +
+             plane_share(FromAbove{}, src, i);
+  for (int i = begin; i < end; i++)
+    if (solid[i]) rho[i] = 0.0;
+  sc.psi_row(rho + begin, end - begin, psi + begin);
+}
+
+// src[q] for the row at storage index base of populations f (f[q]: direction q's array)
+void row_sources(const double *const *f, const std::ptrdiff_t *off, std::size_t base, const double **src) {
+  for (int q = 0; q < Q; q++) src[q] = f[q] + base - off[q];
+}
+
 }  // namespace
 
-void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) {
+std::vector<PullSpan> find_pull_spans(const Lattice &lat, bool wrap_x) {
+  std::vector<PullSpan> spans;
   const int nx = lat.nx();
+  for (int k = 0; k < lat.nz(); k++)
+    for (int j = 0; j < lat.ny(); j++) {
+      const std::size_t base = lat.index(0, j, k);
+      // the look-ahead's rows and nodes (stream_collide_components): every pull source
+      // owned, or across x the other end (wrap_x)
+      const bool inner_row = j >= 1 && j <= lat.ny() - 2 && k >= 1 && k <= lat.nz() - 2;
+      for (int i = 0; i < nx; i++) {
+        bool pull = !inner_row || (!wrap_x && (i == 0 || i == nx - 1));
+        for (int q = 0; q < Q && !pull; q++) {
+          const std::size_t slot = base + i - lat.offset(q);  // the node pulled from
+          // across x its value comes from the other end (the halo exchange), which must
+          // not be solid either
+          const int from = i - kC[q][0];
+          const std::size_t image = slot + static_cast<std::ptrdiff_t>((from + nx) % nx - from);
+          pull = lat.solid[slot] != 0 || lat.solid[image] != 0;
+        }
+        if (!pull) continue;
+        if (!spans.empty() && spans.back().base == base && spans.back().end == i) spans.back().end = i + 1;
+        else spans.push_back({base, i, i + 1});
+      }
+    }
+  return spans;
+}
+
+void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) {
+  std::vector<PullSpan> rows;
+  for (int k = 0; k < lat.nz(); k++)
+    for (int j = 0; j < lat.ny(); j++) rows.push_back({lat.index(0, j, k), 0, lat.nx()});
+  pulled_densities(lat, sc, fields, rows);
+}
+
+void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields,
+                      const std::vector<PullSpan> &spans) {
   std::ptrdiff_t off[Q];
   for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
-  for (int c = 0; c < lat.components(); c++)
-    for (int k = 0; k < lat.nz(); k++)
-      for (int j = 0; j < lat.ny(); j++) {
-        const std::size_t base = lat.index(0, j, k);
-        const double *src[Q];
-        for (int q = 0; q < Q; q++) src[q] = lat.f(q, c) + base - off[q];
-        pull_row(std::make_integer_sequence<int, Q>{}, src, nx, lat.solid.data() + base, sc,
-                 fields.rho[c].data() + base, fields.psi[c].data() + base);
-      }
+  for (int c = 0; c < lat.components(); c++) {
+    const double *f[Q], *src[Q];
+    for (int q = 0; q < Q; q++) f[q] = lat.f(q, c);
+    for (const PullSpan &span : spans) {
+      row_sources(f, off, span.base, src);
+      pull_row(src, span.begin, span.end, lat.solid.data() + span.base, sc,
+               fields.rho[c].data() + span.base, fields.psi[c].data() + span.base);
+    }
+  }
 }
 
 void virtual_densities(const SurfaceNodes &surface, const ShanChen &sc, ComponentFields &fields) {
@@ -228,6 +289,7 @@ void trt_row_given(PairList<P...>, const double *const *src, double *const *dst,
 #undef FLUIDS_SRC_PTRS
 #undef FLUIDS_LOAD_NODE
 
+
 // The rate at which a component's momentum relaxes towards rho_c u under operator Op: the
 // weight that makes the common velocity conserve the total momentum (shan_chen.h). BGK
 // relaxes it with omega, TRT with its odd rate; the regularized operator rebuilds the
@@ -262,7 +324,7 @@ template <> struct ComponentRowCollide<Regularized> {
 
 template <class Op>
 void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> &params, const ShanChen &sc,
-                               const ComponentFields &fields) {
+                               const ComponentFields &fields, ComponentFields *ahead, bool wrap_x) {
   const int nx = lat.nx(), nc = lat.components();
   std::ptrdiff_t off[Q];
   for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
@@ -349,14 +411,58 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
           if (solid[i])
             for (int q = 0; q < Q; q++) dst[q][i] = 0.0;
       }
+      // 5. look-ahead (shan_chen.h)
+      if (!ahead) continue;
+      if (wrap_x)
+        // one rank along a periodic x: the halo exchange will copy each end of this row into
+        // the other end's halo; copied now already, so that the look-ahead pulls whole rows
+        for (int c = 0; c < nc; c++)
+          for (int q = 0; q < Q; q++) {
+            double *f = lat.f_next(q, c) + base;
+            if (kC[q][0] == 1) f[-1] = f[nx - 1];
+            if (kC[q][0] == -1) f[nx] = f[0];
+          }
+      // rows j-2, j-1 and j of this plane are written: row j-1 of the planes above, here
+      // and below has its share of this plane (in L1 still); the plane below's row is then
+      // complete. Only inner rows and planes: the step pulls the others itself.
+      if (j < 2) continue;
+      const int begin = wrap_x ? 0 : 1, end = wrap_x ? nx : nx - 1;
+      for (int c = 0; c < nc; c++) {
+        const double *f[Q], *src[Q];
+        for (int q = 0; q < Q; q++) f[q] = lat.f_next(q, c);
+        double *acc = ahead->rho[c].data();
+        if (k + 1 <= lat.nz() - 2) {  // the plane above: its first share
+          const std::size_t row = lat.index(0, j - 1, k + 1);
+          row_sources(f, off, row, src);
+          double *__restrict r = acc + row;
+#pragma omp simd
+          for (int i = begin; i < end; i++) r[i] = plane_share(FromBelow{}, src, i);
+        }
+        if (k >= 1 && k <= lat.nz() - 2) {  // this plane: its own share
+          const std::size_t row = lat.index(0, j - 1, k);
+          row_sources(f, off, row, src);
+          double *__restrict r = acc + row;
+#pragma omp simd
+          for (int i = begin; i < end; i++) r[i] += plane_share(FromOwnPlane{}, src, i);
+        }
+        if (k >= 2) {  // the plane below: its last share, then its psi
+          const std::size_t row = lat.index(0, j - 1, k - 1);
+          row_sources(f, off, row, src);
+          double *__restrict r = acc + row;
+#pragma omp simd
+          for (int i = begin; i < end; i++) r[i] += plane_share(FromAbove{}, src, i);
+          sc.psi_row(r + begin, end - begin, ahead->psi[c].data() + row + begin);
+        }
+      }
     }
 }
 
 template void stream_collide_components<Bgk>(Lattice &, const std::vector<CollisionParams> &, const ShanChen &,
-                                             const ComponentFields &);
+                                             const ComponentFields &, ComponentFields *, bool);
 template void stream_collide_components<Trt>(Lattice &, const std::vector<CollisionParams> &, const ShanChen &,
-                                             const ComponentFields &);
+                                             const ComponentFields &, ComponentFields *, bool);
 template void stream_collide_components<Regularized>(Lattice &, const std::vector<CollisionParams> &,
-                                                     const ShanChen &, const ComponentFields &);
+                                                     const ShanChen &, const ComponentFields &,
+                                                     ComponentFields *, bool);
 
 }  // namespace fluids::lb

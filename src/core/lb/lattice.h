@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "core/lb/d3q19.h"
+#include "core/lb/page_allocator.h"
 
 namespace fluids::lb {
 
@@ -52,7 +53,7 @@ class Populations {
 
  private:
   std::size_t qstride_ = 0;
-  std::vector<double> storage_;
+  std::vector<double, HugePageAllocator<double>> storage_;  // both buffers, on huge pages
   double *cur_ = nullptr, *next_ = nullptr;
 };
 

@@ -19,7 +19,6 @@
 #include "force.h"
 #include "modify.h"
 #include "neighbor.h"
-#include "pair_sphdem.h"
 #include "region.h"
 #include "update.h"
 #include "core/sph/kernels.h"
@@ -152,7 +151,7 @@ void FixSphdemCouple::init() {
     double hloc = 0.0, hall = 0.0;
     for (int i = 0; i < atom->nlocal; i++)
       if (atom->mask[i] & fluid_->groupbit)
-        hloc = std::fmax(hloc, fluid_->smoothing_length(atom->rmass[i], fluid_->rho[i]));
+        hloc = std::fmax(hloc, fluid_->smoothing_length(atom->rmass[i], fluid_->model().fields().rho[i]));
     MPI_Allreduce(&hloc, &hall, 1, MPI_DOUBLE, MPI_MAX, world);
     hc_ = hall;
   }
@@ -305,7 +304,7 @@ bool FixSphdemCouple::pairs_current() const {
 }
 
 // Boundary particles that mobile fluid can reach before the next re-neighbouring: those
-// in pair sphdem's fluid-boundary list (its cutoff holds the skin).
+// in the fluid fix's fluid-boundary list (its cutoff holds the skin).
 // Only they enter SPH sums, so only they need a porosity; and only they count in a
 // grain's S_wall, which matters where the grain is (partly) wetted: for an immersed grain
 // every wall particle in its kernel is near the liquid around it. A cell's walls are mostly
@@ -315,10 +314,8 @@ void FixSphdemCouple::mark_wet_walls() {
   const int nall = atom->nlocal + atom->nghost;
   wet_wall_.assign(nall, 0.0);
   if (!fluid_->boundary_groupbit()) return;
-  auto *sph = static_cast<PairSphdem *>(force->pair_match("sphdem", 0));
-  if (!sph) fail("needs pair_style sphdem");
   const int wallbit = fluid_->boundary_groupbit();
-  for (const PairSphdem::WallPair &p : sph->wall_pairs())
+  for (const fluids::sph::AtomPair &p : fluid_->wall_pairs())
     wet_wall_[(atom->mask[p.i] & wallbit) ? p.i : p.j] = 1.0;
   // a ghost wall next to local fluid is wet on its owner too, and the owner's flag is the one
   // every rank must use (S_wall of a grain next to a ghost wall)
@@ -440,10 +437,7 @@ void FixSphdemCouple::compute_porosity() {
 
   comm_mode_ = COMM_POROSITY;
   comm->forward_comm_fix(this);
-  if (two_way_) {
-    for (int a = 0; a < nall; a++)
-      if (mask[a] & fluidbit) fluid_->eps[a] = porosity_[a];
-  }
+  if (two_way_) fluid_->model().set_porosity(fluid_->atoms(), porosity_);
 }
 
 // W(r, h_c) from the grain at grain_x over a run's slots, into a scratch buffer.
@@ -497,8 +491,9 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
   const int nlocal = atom->nlocal;
   double **v = atom->v, **f = atom->f;
   const double *radius = atom->radius, *rmass = atom->rmass;
-  const double *rho = fluid_->rho;
-  double **fsph = fluid_->fsph;
+  const fluids::sph::SphFields &fluid = fluid_->model().fields();
+  const double *rho = fluid.rho.data();
+  const double *fsph = fluid.fsph.data();
   const double mu = fluid_->mu(), rho_f = fluid_->rho0();
   double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0, rate = 0.0;
   // substeps: the grain's fluid force is an impulse for the steps to the next fluid step,
@@ -520,7 +515,7 @@ template <class Drag> void FixSphdemCouple::grain_forces() {
     q[1] = q[0] * porosity_[b];
     for (int d = 0; d < 3; d++) {
       q[2 + d] = q[0] * v[b][d];
-      q[5 + d] = fsph[b][d];
+      q[5 + d] = fsph[3 * static_cast<size_t>(b) + d];
     }
   }
   const double *q = frame_q_.data(), *w = pair_w_.data();

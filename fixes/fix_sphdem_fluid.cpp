@@ -20,6 +20,7 @@
 #include "group.h"
 #include "memory.h"
 #include "modify.h"
+#include "neighbor.h"
 #include "pair.h"
 #include "update.h"
 
@@ -31,9 +32,7 @@ constexpr int kOutputCols = 5;  // rho, p, h, eps, omega
 }
 
 FixSphdemFluid::FixSphdemFluid(LAMMPS *lmp, int narg, char **arg)
-    : Fix(lmp, narg, arg),
-      rho(nullptr), drho(nullptr), press(nullptr), hsml(nullptr), hinv(nullptr), pterm(nullptr), omega(nullptr),
-      eps(nullptr), eps_prev(nullptr), csound(nullptr), fsph(nullptr), array_peratom(nullptr) {
+    : Fix(lmp, narg, arg), array_peratom(nullptr) {
   if (!atom->rmass_flag || !atom->radius_flag)
     fail("needs per-atom mass and radius: use atom_style granular for the fluid atoms");
   parse(narg, arg);
@@ -59,27 +58,17 @@ FixSphdemFluid::FixSphdemFluid(LAMMPS *lmp, int narg, char **arg)
   // Fresh atoms start at the reference density; `init hydrostatic` or a restart
   // replaces it.
   const int nlocal = atom->nlocal;
+  fluids::sph::SphFields &F = model_.fields();
   for (int i = 0; i < nlocal; i++) {
-    rho[i] = eos_.rho0;
-    drho[i] = 0.0;
-    eps[i] = 1.0;
+    F.rho[i] = model_.eos().rho0;
+    F.drho[i] = 0.0;
+    F.eps[i] = 1.0;
   }
 }
 
 FixSphdemFluid::~FixSphdemFluid() {
   atom->delete_callback(id, 0);
   atom->delete_callback(id, 1);
-  memory->destroy(rho);
-  memory->destroy(drho);
-  memory->destroy(press);
-  memory->destroy(hsml);
-  memory->destroy(hinv);
-  memory->destroy(pterm);
-  memory->destroy(omega);
-  memory->destroy(eps);
-  memory->destroy(eps_prev);
-  memory->destroy(csound);
-  memory->destroy(fsph);
   memory->destroy(array_peratom);
 }
 
@@ -90,23 +79,26 @@ void FixSphdemFluid::parse(int narg, char **arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
   auto number = [&](int iarg, const char *key) { return args.number(iarg, key); };
   auto positive = [&](int iarg, const char *key) { return args.positive(iarg, key); };
+  // the model's options: the EOS, viscosity, h and tension (pair sphdem adds its sums' forms)
+  fluids::sph::SphOptions o;
+  double mu = -1.0;
   bool have_rho0 = false;
   for (int iarg = 3; iarg < narg;) {
     const char *key = arg[iarg];
-    if (!strcmp(key, "rho0")) { eos_.rho0 = positive(iarg + 1, key); have_rho0 = true; iarg += 2; }
+    if (!strcmp(key, "rho0")) { o.eos.rho0 = positive(iarg + 1, key); have_rho0 = true; iarg += 2; }
     else if (!strcmp(key, "mu")) {
-      mu_ = number(iarg + 1, key);
-      if (mu_ < 0.0) fail("keyword 'mu' must be >= 0 (got %s)", arg[iarg + 1]);
+      mu = number(iarg + 1, key);
+      if (mu < 0.0) fail("keyword 'mu' must be >= 0 (got %s)", arg[iarg + 1]);
       iarg += 2;
     }
     else if (!strcmp(key, "soundspeed")) { c0_ = positive(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "umax")) { umax_ = positive(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "gamma")) {
-      eos_.gamma = number(iarg + 1, key);
-      if (eos_.gamma < 1.0) fail("keyword 'gamma' must be >= 1 (got %s)", arg[iarg + 1]);
+      o.eos.gamma = number(iarg + 1, key);
+      if (o.eos.gamma < 1.0) fail("keyword 'gamma' must be >= 1 (got %s)", arg[iarg + 1]);
       iarg += 2;
     }
-    else if (!strcmp(key, "hfactor")) { hfactor_ = positive(iarg + 1, key); iarg += 2; }
+    else if (!strcmp(key, "hfactor")) { o.hfactor = positive(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "hmax")) { hmax_ = positive(iarg + 1, key); hmax_user_ = true; iarg += 2; }
     else if (!strcmp(key, "init")) {
       if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "uniform")) {
@@ -145,7 +137,7 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       else progress_.set_interval(args.positive(iarg + 1, key));
       iarg += 2;
     }
-    else if (!strcmp(key, "substeps")) { substeps_ = args.whole(iarg + 1, key); iarg += 2; }
+    else if (!strcmp(key, "substeps")) { clock().substeps = args.whole(iarg + 1, key); iarg += 2; }
     else if (!strcmp(key, "adapt")) {
       adapt_ = positive(iarg + 1, key);
       if (adapt_ > 1.0) fail("keyword 'adapt' takes the share of the stable step to use, in (0, 1] (got %s)",
@@ -155,7 +147,7 @@ void FixSphdemFluid::parse(int narg, char **arg) {
     else if (!strcmp(key, "tension")) {
       if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no")))
         fail("keyword 'tension' takes yes or no (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
-      tension_ = !strcmp(arg[iarg + 1], "yes");
+      o.tension = !strcmp(arg[iarg + 1], "yes");
       iarg += 2;
     }
     else fail("unknown keyword '%s'", key);
@@ -163,27 +155,25 @@ void FixSphdemFluid::parse(int narg, char **arg) {
   if (!have_rho0) fail("keyword 'rho0' is required");
   if (hydro_suspended_ && !(hydro_pending_ && hydro_g_ > 0.0))
     fail("keyword 'suspended yes' adds the grains' weight to the hydrostatic start: it needs 'init hydrostatic ZSURF G'");
-  if (mu_ < 0.0) fail("keyword 'mu' is required (dynamic viscosity)");
+  if (mu < 0.0) fail("keyword 'mu' is required (dynamic viscosity)");
   if (c0_ > 0.0 && umax_ > 0.0) fail("give either 'soundspeed' or 'umax', not both");
   if (c0_ < 0.0 && umax_ < 0.0) fail("keyword 'soundspeed' or 'umax' is required (sets B of the equation of state)");
-  eos_.B = c0_ > 0.0 ? fluids::sph::TaitEos::B_from_sound_speed(eos_.rho0, c0_, eos_.gamma)
-                     : fluids::sph::TaitEos::B_from_max_velocity(eos_.rho0, umax_, eos_.gamma);
+  o.eos.B = c0_ > 0.0 ? fluids::sph::TaitEos::B_from_sound_speed(o.eos.rho0, c0_, o.eos.gamma)
+                     : fluids::sph::TaitEos::B_from_max_velocity(o.eos.rho0, umax_, o.eos.gamma);
+  o.mu = mu;
+  model_.configure(o);
 }
 
 int FixSphdemFluid::setmask() {
   // PRE_FORCE: for setup_pre_force only; PRE_FINAL_INTEGRATE: the liquid's impulses, with
   // substeps only (one fluid step per step leaves the forces as they are)
-  return PRE_FORCE | INITIAL_INTEGRATE | END_OF_STEP | (substeps_ > 1 ? POST_INTEGRATE | PRE_FINAL_INTEGRATE : 0);
+  return PRE_FORCE | INITIAL_INTEGRATE | END_OF_STEP | (clock().substeps > 1 ? POST_INTEGRATE | PRE_FINAL_INTEGRATE : 0);
 }
 
 // Fluid steps are the multiples of N, so that a restarted or continued run keeps them.
-bool FixSphdemFluid::fluid_step() const {
-  return substeps_ == 1 || update->setupflag || update->ntimestep % substeps_ == 0;
-}
+bool FixSphdemFluid::fluid_step() const { return clock().fluid_step(update->ntimestep, update->setupflag); }
 
-int FixSphdemFluid::fluid_weight() const {
-  return substeps_ == 1 ? 1 : substeps_ - static_cast<int>(update->ntimestep % substeps_);
-}
+int FixSphdemFluid::fluid_weight() const { return clock().fluid_weight(update->ntimestep); }
 
 // Counted again whenever the number of atoms changed (a run gains or loses atoms only by
 // insertion and deletion, which update natoms on every rank alike, so every rank counts
@@ -202,7 +192,7 @@ bool FixSphdemFluid::has_fluid_atoms() {
     coupled_grains_ = all[1];
     fluid_atoms_counted_at_ = atom->natoms;
   }
-  if (fluid_atoms_ == 0) density_step_ = -1;
+  if (fluid_atoms_ == 0) model_.clock().forget_rate();
   return fluid_atoms_ > 0;
 }
 
@@ -210,7 +200,7 @@ bool FixSphdemFluid::has_fluid_atoms() {
 // impulse of the last fluid step still covers the steps to the next one, and its density
 // rate holds until then, so setup's evaluation gives neither.
 bool FixSphdemFluid::setup_inside_interval() const {
-  return substeps_ > 1 && update->setupflag && density_step_ >= 0 && update->ntimestep % substeps_ != 0;
+  return clock().setup_inside_interval(update->ntimestep, update->setupflag);
 }
 
 // Substeps: every force on a liquid atom (the SPH sums, the grains' reaction and anything
@@ -230,17 +220,16 @@ void FixSphdemFluid::pre_final_integrate() {
       for (int c = 0; c < 3; c++) f[i][c] *= w;
 }
 
-double FixSphdemFluid::smoothing_length(double mass, double density) const {
-  return hfactor_ * std::cbrt(mass / density);
-}
 
 bool FixSphdemFluid::feels_porosity() const { return coupling_ && coupling_->two_way(); }
 
 void FixSphdemFluid::init() {
+  fluids::sph::SphFields &F = model_.fields();
   // a fix sphdem/couple (re-)attaches in its init(), which comes later; one that was
   // unfixed must not be called
   coupling_ = nullptr;
   fluid_atoms_counted_at_ = -1;
+  wall_pairs_built_ = -1;  // a new run's setup re-orders atoms, possibly at the same step
   if (!force->pair || !force->pair_match("sphdem", 0))
     fail("needs pair_style sphdem (alone or as a sub-style of pair_style hybrid)");
   if (!comm->ghost_velocity)
@@ -267,7 +256,7 @@ void FixSphdemFluid::init() {
   if (!hmax_user_) {
     double hloc = 0.0;
     for (int i = 0; i < atom->nlocal; i++)
-      if (atom->mask[i] & groupbit) hloc = std::fmax(hloc, smoothing_length(atom->rmass[i], rho[i]));
+      if (atom->mask[i] & groupbit) hloc = std::fmax(hloc, smoothing_length(atom->rmass[i], F.rho[i]));
     double hall = 0.0;
     MPI_Allreduce(&hloc, &hall, 1, MPI_DOUBLE, MPI_MAX, world);
     if (hall <= 0.0)
@@ -291,7 +280,7 @@ void FixSphdemFluid::setup(int) {
   progress_.start(lmp);
   // the setup's forces stand for the steps up to the first fluid step; fixes set up after
   // this one still add theirs (gravity), so the weight is applied in post_integrate
-  if (substeps_ > 1) setup_weight_ = setup_inside_interval() ? 0 : fluid_weight();
+  if (clock().substeps > 1) setup_weight_ = setup_inside_interval() ? 0 : fluid_weight();
   // the run's timers start here (setup's own force evaluation excluded)
   sph_seconds_ = coupling_seconds_ = 0.0;
   run_start_step_ = update->ntimestep;
@@ -365,8 +354,7 @@ void FixSphdemFluid::post_run() {
 }
 
 void FixSphdemFluid::initial_integrate(int) {
-  density_step_due_ = true;
-  since_density_step_ += update->dt;  // this step's dt: a timestep command may come between
+  model_.clock().begin_step(update->dt);  // this step's dt: a timestep command may come between
 }
 
 // The first step after a setup with substeps: the integrators have kicked the liquid by
@@ -391,17 +379,18 @@ void FixSphdemFluid::post_integrate() {
 
 // Before the first force evaluation: porosity, then the hydrostatic state if asked.
 void FixSphdemFluid::setup_pre_force(int) {
+  fluids::sph::SphFields &F = model_.fields();
   const int nlocal = atom->nlocal;
   if (coupling_) coupling_->compute_porosity();
   if (!feels_porosity())
-    for (int i = 0; i < nlocal; i++) eps[i] = 1.0;
+    for (int i = 0; i < nlocal; i++) F.eps[i] = 1.0;
   for (int i = 0; i < nlocal; i++)
-    if (eps_prev[i] == 0.0) eps_prev[i] = eps[i];  // read from a restart: rho already holds eps
+    if (F.eps_prev[i] == 0.0) F.eps_prev[i] = F.eps[i];  // read from a restart: rho already holds eps
   if (hydro_pending_) {
     apply_hydrostatic();
     hydro_pending_ = false;
   }
-  density_step_due_ = false;
+  model_.clock().density_step_due = false;
 }
 
 // The free surface above each place, for a liquid of any shape: the box's cross-section in
@@ -412,13 +401,14 @@ void FixSphdemFluid::setup_pre_force(int) {
 // depth) with no liquid in reach: the floor beside a dam-break column, the walls above a pool.
 // A layer spanning the box gets ZSURF everywhere, as before.
 FixSphdemFluid::LiquidColumns FixSphdemFluid::liquid_columns() const {
+  const fluids::sph::SphFields &F = model_.fields();
   LiquidColumns c;
   c.zsurf = hydro_zsurf_;
   double spacing = 0.0, hbig = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
     if (mobile_liquid(atom->mask[i])) {
-      spacing = std::fmax(spacing, std::cbrt(atom->rmass[i] / eos_.rho0));
-      hbig = std::fmax(hbig, smoothing_length(atom->rmass[i], eps[i] * eos_.rho0));
+      spacing = std::fmax(spacing, std::cbrt(atom->rmass[i] / model_.eos().rho0));
+      hbig = std::fmax(hbig, smoothing_length(atom->rmass[i], F.eps[i] * model_.eos().rho0));
     }
   double g[2] = {spacing, hbig}, all[2];
   MPI_Allreduce(g, all, 2, MPI_DOUBLE, MPI_MAX, world);
@@ -491,6 +481,7 @@ double FixSphdemFluid::LiquidColumns::surface(const double *x, bool boundary) co
 // grains load the liquid within their relaxation time (~1.6 ms for 100 um sand in water)
 // and the column rings acoustically at about the load's pressure over rho c.
 void FixSphdemFluid::apply_hydrostatic() {
+  fluids::sph::SphFields &F = model_.fields();
   const int nlocal = atom->nlocal;
   double **x = atom->x;
   // suspended: the grains' buoyant weight per area above each bin's bottom
@@ -512,19 +503,19 @@ void FixSphdemFluid::apply_hydrostatic() {
   for (int i = 0; i < nlocal; i++) {
     if (!(atom->mask[i] & groupbit)) continue;
     const double depth = columns.surface(x[i], !mobile_liquid(atom->mask[i])) - x[i][2];
-    const double rh = eos_.hydrostatic_density(hydro_g_, depth > 0.0 ? depth : 0.0);
-    const double volume = atom->rmass[i] / eos_.rho0;
-    if (!hydro_suspended_) rho[i] = eps[i] * rh;
+    const double rh = model_.eos().hydrostatic_density(hydro_g_, depth > 0.0 ? depth : 0.0);
+    const double volume = atom->rmass[i] / model_.eos().rho0;
+    if (!hydro_suspended_) F.rho[i] = F.eps[i] * rh;
     else {
       // the weight of the grains above z: the bins above, and the bin's share above z
       const double u = (x[i][2] - zlo) / bin;
       const int k = std::max(0, std::min(static_cast<int>(overburden.size()) - 2, static_cast<int>(u)));
       const double f = std::min(1.0, std::max(0.0, u - k));
       const double extra = overburden[k] + f * (overburden[k + 1] - overburden[k]);
-      rho[i] = eos_.density_at_pressure(eos_.pressure(rh, 1.0) + extra, eps[i]);
+      F.rho[i] = model_.eos().density_at_pressure(model_.eos().pressure(rh, 1.0) + extra, F.eps[i]);
     }
-    eps_prev[i] = eps[i];
-    atom->rmass[i] = rho[i] * volume;
+    F.eps_prev[i] = F.eps[i];
+    atom->rmass[i] = F.rho[i] * volume;
   }
 }
 
@@ -542,7 +533,7 @@ std::vector<double> FixSphdemFluid::suspended_overburden(double zlo, double bin)
   for (int j = 0; j < atom->nlocal; j++)
     if (atom->mask[j] & cbit) {
       const double r = atom->radius[j];
-      const double buoyant = atom->rmass[j] - eos_.rho0 * (4.0 / 3.0) * fluids::sph::kPi * r * r * r;
+      const double buoyant = atom->rmass[j] - model_.eos().rho0 * (4.0 / 3.0) * fluids::sph::kPi * r * r * r;
       const int k = std::max(0, std::min(nbin - 1, static_cast<int>((atom->x[j][2] - zlo) / bin)));
       local[k] += buoyant;
     }
@@ -555,56 +546,22 @@ std::vector<double> FixSphdemFluid::suspended_overburden(double zlo, double bin)
   return overburden;
 }
 
-void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {
-  const int nlocal = atom->nlocal;
-  const int *mask = atom->mask;
-  const double *rmass = atom->rmass;
-  // the rate of the last evaluation has held since: one step, or with substeps the time
-  // since the last fluid step
-  const double dt = substeps_ == 1 ? update->dt : since_density_step_;
-  const bool advance = density_step_due_ && density_step_ >= 0 && update->ntimestep > density_step_;
-  density_step_due_ = false;
-  if (!setup_inside_interval()) {
-    density_step_ = update->ntimestep;
-    since_density_step_ = 0.0;
-  }
-  double hworst = 0.0;
-  int bad = -1, iworst = -1;
-  for (int i = 0; i < nlocal; i++) {
-    if (!(mask[i] & groupbit)) continue;
-    if (advance) {
-      rho[i] += dt * drho[i];
-      // Superficial density rho = eps rho_f: where the pores tighten, the liquid keeps rho_f
-      // by spreading, which continuity sees through the neighbours' motion. The part of the
-      // kernel that holds no liquid (1 - fill: a splash, a front in dry pores, a wall's
-      // outer side) has no neighbours to spread against, so that share of the particle's
-      // volume follows the pores directly; a full kernel is left to continuity alone.
-      if (fill && eps_prev[i] > 0.0 && eps[i] != eps_prev[i]) {
-        const double empty = std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
-        rho[i] *= std::pow(eps[i] / eps_prev[i], empty);
-      }
-      eps_prev[i] = eps[i];
-    }
-    // Fixed boundary particles are never in tension: fluid leaving a wall (the rim of an
-    // inlet, a jet lifting off) would otherwise expand them without bound and suck it back.
-    if ((!tension_ || (mask[i] & boundary_groupbit_)) && rho[i] < eps[i] * eos_.rho0) rho[i] = eps[i] * eos_.rho0;
-    if (!(rho[i] > 0.0) || !std::isfinite(rho[i])) { bad = i; break; }
-    hsml[i] = smoothing_length(rmass[i], rho[i]);
-    if (hsml[i] > hworst) { hworst = hsml[i]; iworst = i; }
-    // Omega = 1 - (dh/drho) sum_b m_b dW_ab/dh, with dh/drho = -h/(3 rho).
-    omega[i] = omega_sum ? 1.0 + hsml[i] / (3.0 * rho[i]) * omega_sum[i] : 1.0;
-    if (omega[i] < 0.1) omega[i] = 0.1;  // isolated particles: keep the correction bounded
-    hinv[i] = 1.0 / hsml[i];
-    press[i] = eos_.pressure(rho[i], eps[i]);
-    pterm[i] = press[i] / (omega[i] * rho[i] * rho[i]);
-    csound[i] = eos_.sound_speed(rho[i], eps[i]);
-  }
+// The state step of an evaluation, between the pair style's two loops: the density advances
+// by the time its last rate has held (one step, or with substeps the time since the last
+// fluid step; not at setup), and every state the pair loops need is derived from it.
+void FixSphdemFluid::update_state() {
+  const fluids::sph::StepClock::Advance advance =
+      model_.clock().density_evaluation(update->ntimestep, update->setupflag, update->dt);
+  const fluids::sph::StateCheck check = model_.update_state(atoms(), advance);
+  const fluids::sph::SphFields &F = model_.fields();
+  const int bad = check.bad, iworst = check.widest;
+  const double hworst = check.hwidest;
   if (bad >= 0) {
     char msg[512];
     snprintf(msg, sizeof(msg),
              "Fix sphdem/fluid (id %s): density of atom %d became %g at step " BIGINT_FORMAT
              " (x = %g %g %g): the run is unstable; reduce the timestep or raise the sound speed",
-             id, atom->tag[bad], rho[bad], update->ntimestep, atom->x[bad][0], atom->x[bad][1], atom->x[bad][2]);
+             id, atom->tag[bad], F.rho[bad], update->ntimestep, atom->x[bad][0], atom->x[bad][1], atom->x[bad][2]);
     FluidsBundle::error_one(lmp, FLERR, msg);
   }
   if (hworst > hmax_ * (1.0 + 1e-12)) {
@@ -615,9 +572,75 @@ void FixSphdemFluid::update_state(const double *omega_sum, const double *fill) {
              "where the fluid expands or grains lower the porosity (rho ~ eps rho0); set 'hmax' to at least %g "
              "(1.1 x this h; liquid entering a bed of porosity eps needs ~1.1 h0 eps^(-1/3))",
              id, hworst, atom->tag[iworst], update->ntimestep, atom->x[iworst][0], atom->x[iworst][1],
-             atom->x[iworst][2], eps[iworst], rho[iworst], hmax_, 1.1 * hworst);
+             atom->x[iworst][2], F.eps[iworst], F.rho[iworst], hmax_, 1.1 * hworst);
     FluidsBundle::error_one(lmp, FLERR, msg);
   }
+}
+
+fluids::sph::AtomView FixSphdemFluid::atoms() const {
+  fluids::sph::AtomView a;
+  a.nlocal = atom->nlocal;
+  a.nall = atom->nlocal + atom->nghost;
+  a.x = atom->x;
+  a.v = atom->v;
+  a.f = atom->f;
+  a.mass = atom->rmass;
+  a.mask = atom->mask;
+  a.fluid_bit = groupbit;
+  a.wall_bit = boundary_groupbit_;
+  return a;
+}
+
+const std::vector<fluids::sph::AtomPair> &FixSphdemFluid::wall_pairs() {
+  if (wall_pairs_built_ != neighbor->lastcall || wall_pairs_nall_ != atom->nlocal + atom->nghost)
+    build_wall_pairs();
+  return wall_pairs_;
+}
+
+// Fluid-boundary pairs within the cutoff plus the skin, rebuilt at each re-neighbouring:
+// local mobile fluid with every boundary particle, then local boundary particles with
+// ghost mobile fluid (a ghost-ghost pair touches nothing local).
+void FixSphdemFluid::build_wall_pairs() {
+  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int *mask = atom->mask;
+  double **x = atom->x;
+  const int wallbit = boundary_groupbit_, fluidbit = groupbit;
+  const double reach = cutoff() + neighbor->skin, reach2 = reach * reach;
+  walls_.clear();
+  walls_x_.clear();
+  ghost_mobile_.clear();
+  ghost_mobile_x_.clear();
+  for (int i = 0; i < nall; i++) {
+    if (!(mask[i] & fluidbit)) continue;
+    if (mask[i] & wallbit) {
+      walls_.push_back(i);
+      walls_x_.push_back(x[i]);
+    } else if (i >= nlocal) {
+      ghost_mobile_.push_back(i);
+      ghost_mobile_x_.push_back(x[i]);
+    }
+  }
+  wall_cells_.build(walls_x_.data(), static_cast<int>(walls_.size()), reach);
+  ghost_mobile_cells_.build(ghost_mobile_x_.data(), static_cast<int>(ghost_mobile_.size()), reach);
+  wall_pairs_.clear();
+  auto near = [&](int a, int b) {
+    const double dx = x[a][0] - x[b][0], dy = x[a][1] - x[b][1], dz = x[a][2] - x[b][2];
+    return dx * dx + dy * dy + dz * dz < reach2;
+  };
+  for (int i = 0; i < nlocal; i++) {
+    if (!(mask[i] & fluidbit)) continue;
+    if (mask[i] & wallbit) {
+      ghost_mobile_cells_.for_candidates(x[i], [&](int k) {
+        if (near(i, ghost_mobile_[k])) wall_pairs_.push_back({i, ghost_mobile_[k]});
+      });
+    } else {
+      wall_cells_.for_candidates(x[i], [&](int k) {
+        if (near(i, walls_[k])) wall_pairs_.push_back({i, walls_[k]});
+      });
+    }
+  }
+  wall_pairs_built_ = neighbor->lastcall;
+  wall_pairs_nall_ = nall;
 }
 
 void FixSphdemFluid::communicate(CommMode mode) {
@@ -626,31 +649,32 @@ void FixSphdemFluid::communicate(CommMode mode) {
 }
 
 int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
+  fluids::sph::SphFields &F = model_.fields();
   int m = 0;
   switch (comm_mode_) {
     case COMM_DENSITY:
       for (int k = 0; k < n; k++) {
         const int j = list[k];
-        buf[m++] = rho[j];
-        buf[m++] = eps[j];
+        buf[m++] = F.rho[j];
+        buf[m++] = F.eps[j];
         buf[m++] = atom->rmass[j];
       }
       return 3;
     case COMM_STATE:
       for (int k = 0; k < n; k++) {
         const int j = list[k];
-        buf[m++] = rho[j];
-        buf[m++] = pterm[j];
-        buf[m++] = hsml[j];
-        buf[m++] = csound[j];
+        buf[m++] = F.rho[j];
+        buf[m++] = F.pterm[j];
+        buf[m++] = F.h[j];
+        buf[m++] = F.csound[j];
       }
       return 4;
     case COMM_FORCE:
       for (int k = 0; k < n; k++) {
         const int j = list[k];
-        buf[m++] = fsph[j][0];
-        buf[m++] = fsph[j][1];
-        buf[m++] = fsph[j][2];
+        buf[m++] = F.fsph[3 * j + 0];
+        buf[m++] = F.fsph[3 * j + 1];
+        buf[m++] = F.fsph[3 * j + 2];
       }
       return 3;
   }
@@ -658,32 +682,33 @@ int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
 }
 
 void FixSphdemFluid::unpack_comm(int n, int first, double *buf) {
+  fluids::sph::SphFields &F = model_.fields();
   int m = 0;
   const int last = first + n;
   switch (comm_mode_) {
     case COMM_DENSITY:
       for (int i = first; i < last; i++) {
-        rho[i] = buf[m++];
-        eps[i] = buf[m++];
+        F.rho[i] = buf[m++];
+        F.eps[i] = buf[m++];
         atom->rmass[i] = buf[m++];
-        hsml[i] = smoothing_length(atom->rmass[i], rho[i]);
-        hinv[i] = 1.0 / hsml[i];
+        F.h[i] = smoothing_length(atom->rmass[i], F.rho[i]);
+        F.hinv[i] = 1.0 / F.h[i];
       }
       break;
     case COMM_STATE:
       for (int i = first; i < last; i++) {
-        rho[i] = buf[m++];
-        pterm[i] = buf[m++];
-        hsml[i] = buf[m++];
-        hinv[i] = 1.0 / hsml[i];
-        csound[i] = buf[m++];
+        F.rho[i] = buf[m++];
+        F.pterm[i] = buf[m++];
+        F.h[i] = buf[m++];
+        F.hinv[i] = 1.0 / F.h[i];
+        F.csound[i] = buf[m++];
       }
       break;
     case COMM_FORCE:
       for (int i = first; i < last; i++) {
-        fsph[i][0] = buf[m++];
-        fsph[i][1] = buf[m++];
-        fsph[i][2] = buf[m++];
+        F.fsph[3 * i + 0] = buf[m++];
+        F.fsph[3 * i + 1] = buf[m++];
+        F.fsph[3 * i + 2] = buf[m++];
       }
       break;
   }
@@ -691,31 +716,17 @@ void FixSphdemFluid::unpack_comm(int n, int first, double *buf) {
 
 // --- stable time step ------------------------------------------------------------
 fluids::sph::StepLimits FixSphdemFluid::step_limits(double &hmin, double &vsig, double &amax) {
-  const int nlocal = atom->nlocal;
   // after a fluid step's pre_final_integrate the liquid's forces hold its impulse weight
-  const double weight = (substeps_ > 1 && !update->setupflag) ? fluid_weight() : 1.0;
-  double loc[3] = {1e300, 0.0, 0.0};  // hmin, vsig, amax
-  double **v = atom->v, **f = atom->f;
-  for (int i = 0; i < nlocal; i++) {
-    if (!mobile_liquid(atom->mask[i])) continue;
-    const double h = smoothing_length(atom->rmass[i], rho[i]);
-    const double speed = std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]);
-    const double c = eos_.sound_speed(rho[i], eps[i]);
-    const double a = std::sqrt(f[i][0] * f[i][0] + f[i][1] * f[i][1] + f[i][2] * f[i][2]) / (weight * atom->rmass[i]);
-    loc[0] = std::fmin(loc[0], h);
-    loc[1] = std::fmax(loc[1], c + speed);
-    loc[2] = std::fmax(loc[2], a);
-  }
+  const double weight = (clock().substeps > 1 && !update->setupflag) ? fluid_weight() : 1.0;
+  const fluids::sph::StepFigures local = model_.step_figures(atoms(), weight);
+  double loc[3] = {local.hmin, local.vsig, local.amax};
   double glob[3];
   MPI_Allreduce(&loc[0], &glob[0], 1, MPI_DOUBLE, MPI_MIN, world);
   MPI_Allreduce(&loc[1], &glob[1], 2, MPI_DOUBLE, MPI_MAX, world);
   hmin = glob[0];
   vsig = glob[1];
   amax = glob[2];
-  fluids::sph::StepLimits lim;
-  lim.courant = fluids::sph::courant_limit(hmin, vsig);
-  lim.viscous = fluids::sph::viscous_limit(hmin, mu_ / eos_.rho0);
-  lim.accel = fluids::sph::accel_limit(hmin, amax);
+  fluids::sph::StepLimits lim = model_.step_limits({hmin, vsig, amax});
   if (coupling_) {
     lim.drag = coupling_->drag_time_limit();
     lim.coupled_drag = coupling_->coupled_drag_limit();
@@ -735,20 +746,20 @@ void FixSphdemFluid::check_time_step(bool at_setup) {
     // the script's timestep is the ceiling (it holds the DEM contacts' limit); a timestep
     // command between runs sets a new one
     if (at_setup && update->dt != dt_adapted_) dt_ceiling_ = update->dt;
-    const double dt = std::fmin(dt_ceiling_, adapt_ * last_stable_dt_ / substeps_);
+    const double dt = std::fmin(dt_ceiling_, adapt_ * last_stable_dt_ / clock().substeps);
     if (dt != update->dt) set_timestep(dt);
     dt_smallest_ = std::fmin(dt_smallest_, dt);
     return;
   }
-  const double fluid_dt = substeps_ * update->dt;
+  const double fluid_dt = clock().substeps * update->dt;
   if (fluid_dt > last_stable_dt_) {
     char step[96] = "";
-    if (substeps_ > 1)
-      snprintf(step, sizeof(step), " x substeps %d = %g", substeps_, fluid_dt);
+    if (clock().substeps > 1)
+      snprintf(step, sizeof(step), " x substeps %d = %g", clock().substeps, fluid_dt);
     fail("timestep %g%s exceeds the %s limit %g at step " BIGINT_FORMAT
          " (h_min = %g, v_sig = %g, |a|_max = %g): reduce the %s to at most %g%s",
          update->dt, step, lim.binding(), last_stable_dt_, update->ntimestep, hmin, vsig, amax,
-         substeps_ > 1 ? "fluid's step (timestep x substeps)" : "timestep", last_stable_dt_,
+         clock().substeps > 1 ? "fluid's step (timestep x substeps)" : "timestep", last_stable_dt_,
          last_stable_dt_ == lim.coupled_drag ? " (or raise fix sphdem/couple's 'epsmin': the drag of a dense pack)"
          : at_setup ? "" : " or find what accelerates the fluid");
   }
@@ -772,7 +783,7 @@ void FixSphdemFluid::end_of_step() {
   // and at the first fluid step after the coupled grains' count changed: grains inserted
   // during the run are held to the drag's limits from the step they arrive
   const bigint n = update->ntimestep;
-  if (fluid_step() && (n % guard_every_ < substeps_ || (n > update->beginstep && n <= update->beginstep + substeps_) ||
+  if (fluid_step() && (n % guard_every_ < clock().substeps || (n > update->beginstep && n <= update->beginstep + clock().substeps) ||
                        (coupling_ && coupled_grains() != guard_grains_)))
     check_time_step(false);
   if (n % guard_every_ == 0) check_lost_atoms();
@@ -784,7 +795,7 @@ void FixSphdemFluid::end_of_step() {
 void FixSphdemFluid::report_derived() const {
   if (comm->me != 0) return;
   const fluids::sph::StepLimits &l = last_limits_;
-  const double fluid_dt = substeps_ * update->dt;
+  const double fluid_dt = clock().substeps * update->dt;
   // a limit that does not apply (no grains, no viscosity) is infinite or the 1e300 of "none"
   char v[5][32];
   const double values[5] = {l.courant, l.viscous, l.accel, l.drag, l.coupled_drag};
@@ -797,13 +808,14 @@ void FixSphdemFluid::report_derived() const {
            "Fix sphdem/fluid (id %s): h_min %g, sound speed c0 %g (B %g, gamma %g), stable fluid step %g bound by "
            "%s; limits: Courant %s, viscous %s, acceleration %s, drag relaxation %s, coupled drag %s; the fluid "
            "step timestep x substeps = %g is %.0f%% of it\n",
-           id, last_hmin_, eos_.sound_speed_ref(), eos_.B, eos_.gamma, last_stable_dt_, l.binding(), v[0], v[1], v[2],
+           id, last_hmin_, model_.eos().sound_speed_ref(), model_.eos().B, model_.eos().gamma, last_stable_dt_, l.binding(), v[0], v[1], v[2],
            v[3], v[4], fluid_dt, 100.0 * fluid_dt / last_stable_dt_);
   if (screen) fputs(msg, screen);
   if (logfile) fputs(msg, logfile);
 }
 
 double FixSphdemFluid::compute_vector(int n) {
+  fluids::sph::SphFields &F = model_.fields();
   const int nlocal = atom->nlocal;
   double **v = atom->v;
   if (n == 3) return last_stable_dt_;
@@ -812,7 +824,7 @@ double FixSphdemFluid::compute_vector(int n) {
     if (!mobile_liquid(atom->mask[i])) continue;
     if (n == 0) loc += atom->rmass[i];
     else if (n == 1) loc = std::fmax(loc, std::sqrt(v[i][0] * v[i][0] + v[i][1] * v[i][1] + v[i][2] * v[i][2]));
-    else if (n == 2) loc = std::fmax(loc, std::fabs(rho[i] / (eps[i] * eos_.rho0) - 1.0));
+    else if (n == 2) loc = std::fmax(loc, std::fabs(F.rho[i] / (F.eps[i] * model_.eos().rho0) - 1.0));
   }
   MPI_Allreduce(&loc, &glob, 1, MPI_DOUBLE, n == 0 ? MPI_SUM : MPI_MAX, world);
   return glob;
@@ -820,93 +832,63 @@ double FixSphdemFluid::compute_vector(int n) {
 
 // --- per-atom storage --------------------------------------------------------------
 void FixSphdemFluid::grow_arrays(int nmax) {
-  memory->grow(rho, nmax, "sphdem/fluid:rho");
-  memory->grow(drho, nmax, "sphdem/fluid:drho");
-  memory->grow(press, nmax, "sphdem/fluid:press");
-  memory->grow(hsml, nmax, "sphdem/fluid:hsml");
-  memory->grow(hinv, nmax, "sphdem/fluid:hinv");
-  memory->grow(pterm, nmax, "sphdem/fluid:pterm");
-  memory->grow(omega, nmax, "sphdem/fluid:omega");
-  memory->grow(eps, nmax, "sphdem/fluid:eps");
-  memory->grow(eps_prev, nmax, "sphdem/fluid:eps_prev");
-  memory->grow(csound, nmax, "sphdem/fluid:csound");
-  memory->grow(fsph, nmax, 3, "sphdem/fluid:fsph");
+  model_.resize(nmax);  // new slots start as set_arrays() leaves them
   memory->grow(array_peratom, nmax, kOutputCols, "sphdem/fluid:output");
-  for (int i = nmax_; i < nmax; i++) set_arrays(i);
   nmax_ = nmax;
   array_atom = array_peratom;
 }
 
 // A new atom (fix sphdem/inlet) starts at rest at the reference density,
 // whatever an atom that held its slot before left there.
-void FixSphdemFluid::set_arrays(int i) {
-  rho[i] = eos_.rho0;
-  drho[i] = press[i] = 0.0;
-  hsml[i] = 0.0;
-  hinv[i] = pterm[i] = 0.0;
-  // created at the clear fluid's density: it takes the porosity where it is at its first
-  // density step (a boundary particle made inside a bed starts at eps rho0)
-  omega[i] = eps[i] = eps_prev[i] = 1.0;
-  csound[i] = 0.0;
-  fsph[i][0] = fsph[i][1] = fsph[i][2] = 0.0;
-}
+void FixSphdemFluid::set_arrays(int i) { model_.reset_atom(i); }
 
 void FixSphdemFluid::refresh_output(int n) {
+  fluids::sph::SphFields &F = model_.fields();
   for (int i = 0; i < n; i++) {
-    array_peratom[i][0] = rho[i];
-    array_peratom[i][1] = press[i];
-    array_peratom[i][2] = hsml[i];
-    array_peratom[i][3] = eps[i];
-    array_peratom[i][4] = omega[i];
+    array_peratom[i][0] = F.rho[i];
+    array_peratom[i][1] = F.press[i];
+    array_peratom[i][2] = F.h[i];
+    array_peratom[i][3] = F.eps[i];
+    array_peratom[i][4] = F.omega[i];
   }
 }
 
-void FixSphdemFluid::copy_arrays(int i, int j, int) {
-  rho[j] = rho[i];
-  drho[j] = drho[i];
-  press[j] = press[i];
-  hsml[j] = hsml[i];
-  hinv[j] = hinv[i];
-  pterm[j] = pterm[i];
-  omega[j] = omega[i];
-  eps[j] = eps[i];
-  eps_prev[j] = eps_prev[i];
-  csound[j] = csound[i];
-  fsph[j][0] = fsph[i][0];
-  fsph[j][1] = fsph[i][1];
-  fsph[j][2] = fsph[i][2];
-}
+void FixSphdemFluid::copy_arrays(int i, int j, int) { model_.copy_atom(i, j); }
 
 // The density is the evolved state; the porosity of the last density step goes with it
 // (the next step's porosity following needs it); everything else is derived each step.
 int FixSphdemFluid::pack_exchange(int i, double *buf) {
-  buf[0] = rho[i];
-  buf[1] = eps_prev[i];
+  fluids::sph::SphFields &F = model_.fields();
+  buf[0] = F.rho[i];
+  buf[1] = F.eps_prev[i];
   return 2;
 }
 int FixSphdemFluid::unpack_exchange(int nlocal, double *buf) {
-  rho[nlocal] = buf[0];
-  eps_prev[nlocal] = buf[1];
-  drho[nlocal] = 0.0;
-  eps[nlocal] = 1.0;
+  fluids::sph::SphFields &F = model_.fields();
+  F.rho[nlocal] = buf[0];
+  F.eps_prev[nlocal] = buf[1];
+  F.drho[nlocal] = 0.0;
+  F.eps[nlocal] = 1.0;
   return 2;
 }
 
 // Per atom: the density, and the porosity at the last density step (with substeps that may
 // be some steps back: the porosity following spans the whole fluid step).
 int FixSphdemFluid::pack_restart(int i, double *buf) {
+  fluids::sph::SphFields &F = model_.fields();
   buf[0] = 3;
-  buf[1] = rho[i];
-  buf[2] = eps_prev[i];
+  buf[1] = F.rho[i];
+  buf[2] = F.eps_prev[i];
   return 3;
 }
 void FixSphdemFluid::unpack_restart(int nlocal, int nth) {
+  fluids::sph::SphFields &F = model_.fields();
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  rho[nlocal] = extra[nlocal][m + 1];
+  F.rho[nlocal] = extra[nlocal][m + 1];
   // 0: not known (a file without it), setup takes the porosity of then
-  eps_prev[nlocal] = extra[nlocal][m] >= 3 ? extra[nlocal][m + 2] : 0.0;
+  F.eps_prev[nlocal] = extra[nlocal][m] >= 3 ? extra[nlocal][m + 2] : 0.0;
   hydro_pending_ = false;  // the restart holds the state; do not re-initialise it
 }
 // Substeps: the last fluid step and its time, so that a run continued from a restart written
@@ -914,7 +896,7 @@ void FixSphdemFluid::unpack_restart(int nlocal, int nth) {
 // cover the steps up to the next one (setup_inside_interval). Kept only for the same N.
 void FixSphdemFluid::write_restart(FILE *fp) {
   if (comm->me != 0) return;
-  const double list[3] = {static_cast<double>(density_step_), since_density_step_, static_cast<double>(substeps_)};
+  const double list[3] = {static_cast<double>(clock().density_step), clock().since_density_step, static_cast<double>(clock().substeps)};
   const int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), 3, fp);
@@ -922,12 +904,13 @@ void FixSphdemFluid::write_restart(FILE *fp) {
 
 void FixSphdemFluid::restart(char *buf) {
   const double *list = reinterpret_cast<double *>(buf);
-  if (static_cast<int>(list[2]) != substeps_) return;
-  density_step_ = static_cast<bigint>(list[0]);
-  since_density_step_ = list[1];
+  if (static_cast<int>(list[2]) != clock().substeps) return;
+  clock().density_step = static_cast<bigint>(list[0]);
+  clock().since_density_step = list[1];
 }
 
 int FixSphdemFluid::size_restart(int) { return 3; }
 int FixSphdemFluid::maxsize_restart() { return 3; }
 
-double FixSphdemFluid::memory_usage() { return static_cast<double>(nmax_) * (10 + 3 + kOutputCols) * sizeof(double); }
+// the model's 15 fields (10 per-atom values, fsph, the Omega and fill sums) and the output
+double FixSphdemFluid::memory_usage() { return static_cast<double>(nmax_) * (15 + kOutputCols) * sizeof(double); }

@@ -1,8 +1,8 @@
-/* fix sphdem/fluid: the per-atom SPH state of the fluid atoms (superficial density,
-   pressure, smoothing length, porosity, Omega), the Tait equation of state with
-   porosity, hydrostatic initialisation, and the stable-time-step guard.
-   The neighbour sums live in pair_style sphdem, the grain coupling in
-   fix sphdem/couple; this fix owns the storage and its communication. */
+/* fix sphdem/fluid: holds the fluid's model (core/sph/model.h: the per-atom SPH state,
+   the Tait equation of state with porosity, the step clock, the sums) and maps LIGGGHTS
+   onto it: the atoms, their ghost communication, exchange and restart, the hydrostatic
+   start, the stable-time-step guard. pair_style sphdem runs the model's sums and
+   fix sphdem/couple its grain coupling, both reaching the model through model(). */
 #ifdef FIX_CLASS
 
 FixStyle(sphdem/fluid,FixSphdemFluid)
@@ -15,8 +15,8 @@ FixStyle(sphdem/fluid,FixSphdemFluid)
 #include <vector>
 
 #include "fix.h"
-#include "core/sph/eos.h"
-#include "core/sph/timestep.h"
+#include "core/sph/cell_list.h"
+#include "core/sph/model.h"
 #include "progress.h"
 
 namespace LAMMPS_NS {
@@ -58,11 +58,24 @@ class FixSphdemFluid : public Fix {
   // Ghost fields sent by forward communication, chosen by the caller.
   enum CommMode { COMM_DENSITY, COMM_STATE, COMM_FORCE };
   void communicate(CommMode mode);
-  // Called by the pair style after its density-rate loop: advance the density if an
-  // integration step is due (not during setup), then derive h, P, Omega, c locally.
-  void update_state(const double *omega_sum, const double *fill);
+  // Called by the pair style after the density-rate sums: advance the density if an
+  // integration step is due (not during setup), then derive h, P, Omega, c locally;
+  // errors for a density gone bad or an h beyond hmax.
+  void update_state();
+  // The fluid's model, and this rank's atoms as it sees them (rebuilt at each call: the
+  // host's arrays move when they grow).
+  fluids::sph::SphModel &model() { return model_; }
+  const fluids::sph::SphModel &model() const { return model_; }
+  fluids::sph::AtomView atoms() const;
+  // Fluid-boundary pairs, a list of the fluid's own (half-list semantics: the first atom is
+  // local, the second is updated too when local). Boundary particles never move, so
+  // LIGGGHTS's lists need not hold them at all (`neigh_modify include` a group without them):
+  // a cell of 34,000 wall particles then costs LIGGGHTS nothing at each re-neighbouring, and
+  // this list is found from the mobile fluid alone. Current for this step's neighbour lists
+  // (pair sphdem's sums walk it; fix sphdem/couple reads it for the wetted walls).
+  const std::vector<fluids::sph::AtomPair> &wall_pairs();
   double cutoff() const { return 2.0 * hmax_; }  // pair cutoff: kernel support at hmax
-  double smoothing_length(double mass, double rho) const;
+  double smoothing_length(double mass, double rho) const { return model_.smoothing_length(mass, rho); }
   void attach_coupling(FixSphdemCouple *c) {
     coupling_ = c;
     fluid_atoms_counted_at_ = -1;  // count its grains too
@@ -75,7 +88,7 @@ class FixSphdemFluid : public Fix {
   // steps and stand for all N (impulses); the DEM contacts and the grains' other forces
   // run every step. fluid_step(): this step evaluates them (always at setup).
   // fluid_weight(): the steps this evaluation stands for, up to the next fluid step.
-  int substeps() const { return substeps_; }
+  int substeps() const { return clock().substeps; }
   int guard_every() const { return guard_every_; }
   // Atoms added to (n > 0, fix sphdem/inlet) or removed from (n < 0, fix sphdem/outlet) the
   // group on purpose since the last guard step: the lost-atom check does not count them.
@@ -92,26 +105,15 @@ class FixSphdemFluid : public Fix {
     return coupled_grains_;
   }
 
-  const fluids::sph::TaitEos &eos() const { return eos_; }
-  double mu() const { return mu_; }
-  double rho0() const { return eos_.rho0; }
+  const fluids::sph::TaitEos &eos() const { return model_.eos(); }
+  double mu() const { return model_.mu(); }
+  double rho0() const { return model_.rho0(); }
   // Wall time of the SPH sums (pair sphdem) and of the grain coupling, summed over a run
   // and reported at its end, so that a scene's cost splits in the same run.
   void add_sph_seconds(double s) { sph_seconds_ += s; }
   void add_coupling_seconds(double s) { coupling_seconds_ += s; }
 
-  // Per-atom state (local + ghost): see docs/styles/fix_sphdem_fluid.md.
-  double *rho;     // superficial density (the only evolved state; restart and exchange)
-  double *drho;    // d rho / dt from the last pair evaluation
-  double *press;   // pressure
-  double *hsml;    // smoothing length h = hfactor (m/rho)^(1/3)
-  double *hinv;    // 1/h (the pair loops multiply, never divide)
-  double *pterm;   // P / (Omega rho^2), the pressure factor of the momentum equation
-  double *omega;   // variable-h correction Omega
-  double *eps;     // porosity (1 without two-way coupling)
-  double *eps_prev;  // porosity at the last density step (0: not known, a new or restarted atom)
-  double *csound;  // local sound speed
-  double **fsph;   // force from the SPH sums (pressure + viscosity) this step
+  // Per-atom output (local): see docs/styles/fix_sphdem_fluid.md.
   double **array_peratom;  // output view for dump: rho, p, h, eps, omega
 
  private:
@@ -135,13 +137,19 @@ class FixSphdemFluid : public Fix {
   void refresh_output(int n);
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
 
-  fluids::sph::TaitEos eos_;
-  double mu_ = -1.0;         // dynamic viscosity
-  double hfactor_ = 1.5;     // h = hfactor (m/rho)^(1/3)
+  fluids::sph::SphModel model_;
+  void build_wall_pairs();
+  std::vector<fluids::sph::AtomPair> wall_pairs_;
+  std::vector<int> walls_, ghost_mobile_;
+  std::vector<const double *> walls_x_, ghost_mobile_x_;
+  fluids::sph::CellList wall_cells_, ghost_mobile_cells_;
+  bigint wall_pairs_built_ = -1;  // neighbor->lastcall at the last build
+  int wall_pairs_nall_ = -1;
+  fluids::sph::StepClock &clock() { return model_.clock(); }
+  const fluids::sph::StepClock &clock() const { return model_.clock(); }
   double hmax_ = -1.0;       // largest h the pair cutoff covers
   double hmax_margin_ = 1.1; // hmax = margin * initial largest h, unless set
   bool hmax_user_ = false;
-  bool tension_ = true;      // 'tension no': the liquid is never stretched below eps rho0
   double c0_ = -1.0, umax_ = -1.0;
   // hydrostatic initialisation
   bool hydro_pending_ = false;
@@ -154,10 +162,6 @@ class FixSphdemFluid : public Fix {
   double adapt_ = 0.0;        // 'adapt F': dt = min(script's dt, F x stable step) at each guard
   double dt_ceiling_ = 0.0, dt_adapted_ = -1.0, dt_smallest_ = 1e300;
   void set_timestep(double dt);
-  bool density_step_due_ = false;
-  int substeps_ = 1;
-  bigint density_step_ = -1;  // step of the last density evaluation (its rate holds since)
-  double since_density_step_ = 0.0;  // time since then
   int setup_weight_ = 1;      // the weight of setup's liquid forces, given in post_integrate
   bool setup_inside_interval() const;
   CommMode comm_mode_ = COMM_STATE;

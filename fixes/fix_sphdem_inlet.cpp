@@ -199,8 +199,7 @@ void FixSphdemInlet::hold_buffer() {
       v[i][d] = u * n[d];
     }
     // the reference superficial density: eps rho0 where grains take part of the volume
-    fluid_->rho[i] = fluid_->eps[i] * fluid_->rho0();
-    fluid_->drho[i] = 0.0;
+    fluid_->model().hold_at_reference(i);
   }
 }
 
@@ -211,7 +210,7 @@ void FixSphdemInlet::end_of_step() {
   double sum[2] = {0.0, 0.0};
   for (int i = 0; i < atom->nlocal; i++) {
     if (!(atom->mask[i] & buffer_bit_)) continue;
-    sum[0] += fluid_->eps[i];
+    sum[0] += fluid_->model().fields().eps[i];
     sum[1] += 1.0;
     const double along = (x[i][0] - center_[0]) * n[0] + (x[i][1] - center_[1]) * n[1] + (x[i][2] - center_[2]) * n[2];
     if (along >= buffer_) atom->mask[i] &= ~buffer_bit_;

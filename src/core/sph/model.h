@@ -1,0 +1,231 @@
+/* One SPH fluid of the SPH-DEM method (Robinson, Ramaioli & Luding 2014), host-free: what
+   fix sphdem/fluid holds and pair_style sphdem and fix sphdem/couple reach through it.
+   It owns
+   - the options (EOS, viscosity, kernel, pressure form, h = hfactor (m/rho)^(1/3), hmax),
+     with the kernel x viscosity x pressure-form loops resolved once in configure(),
+   - the per-atom fields of the fluid atoms, structure of arrays over local + ghost atoms,
+   - the step clock of the fluid against the DEM's steps (substeps, the density step),
+   - the steps: smoothing lengths, the density-rate and Omega sums, the state update (density
+     advance, porosity following, EOS), the pressure and viscous forces, the fluid's local
+     time-step figures.
+   The host hands it its atoms (AtomView) and its pair lists (a half neighbour list plus the
+   fluid-boundary pairs); it keeps the host's business: arguments, communication, errors. */
+#ifndef FLUIDS_CORE_SPH_MODEL_H
+#define FLUIDS_CORE_SPH_MODEL_H
+
+#include <cmath>
+#include <vector>
+
+#include "core/sph/eos.h"
+#include "core/sph/kernels.h"
+#include "core/sph/pressure_gradient.h"
+#include "core/sph/timestep.h"
+
+namespace fluids::sph {
+
+enum class Viscosity { Laminar, Stress, Artificial };
+enum class PressureForm { Sum, Difference };
+
+struct SphOptions {
+  TaitEos eos;
+  double mu = 0.0;        // dynamic viscosity
+  double hfactor = 1.5;   // h = hfactor (m/rho)^(1/3)
+  bool tension = true;    // false: the liquid is never stretched below eps rho0
+  KernelKind kernel = KernelKind::Wendland;
+  Viscosity viscosity = Viscosity::Laminar;
+  double alpha = 0.0;     // artificial viscosity coefficient
+  PressureForm pressure = PressureForm::Sum;
+};
+
+// The host's atoms, local first then ghosts, in its own arrays (x, v, f: 3 per atom).
+// The fluid is the atoms with fluid_bit in mask; boundary particles have wall_bit too.
+struct AtomView {
+  int nlocal = 0, nall = 0;
+  double *const *x = nullptr;
+  double *const *v = nullptr;
+  double *const *f = nullptr;
+  const double *mass = nullptr;
+  const int *mask = nullptr;
+  int fluid_bit = 0, wall_bit = 0;
+  bool fluid(int i) const { return mask[i] & fluid_bit; }
+  bool wall(int i) const { return mask[i] & wall_bit; }
+  bool mobile(int i) const { return (mask[i] & fluid_bit) && !(mask[i] & wall_bit); }
+};
+
+// A pair of atoms (the first local; the second is updated too when local).
+struct AtomPair {
+  int i, j;
+};
+
+// The pairs of one evaluation: a half neighbour list (LAMMPS's layout: ilist, numneigh,
+// firstneigh; an entry's index is entry & index_mask), whose pairs count between two mobile
+// atoms or two boundary particles, then the fluid-boundary pairs.
+struct PairLists {
+  int inum = 0;
+  const int *ilist = nullptr;
+  const int *numneigh = nullptr;
+  int *const *firstneigh = nullptr;
+  int index_mask = ~0;
+  const AtomPair *wall_pairs = nullptr;
+  int nwall_pairs = 0;
+};
+
+// When the fluid is evaluated against the DEM's steps. With substeps N the fluid's forces are
+// evaluated at the multiples of N (always at setup) and stand for the N steps (impulses); the
+// density advances by the time since the last density step.
+class StepClock {
+ public:
+  int substeps = 1;
+  bool fluid_step(long long step, bool setup) const { return substeps == 1 || setup || step % substeps == 0; }
+  // the steps this evaluation stands for, up to the next fluid step
+  int fluid_weight(long long step) const { return substeps == 1 ? 1 : substeps - static_cast<int>(step % substeps); }
+  // A run's setup between two fluid steps: the last fluid step's impulse and density rate
+  // still cover the steps to the next one.
+  bool setup_inside_interval(long long step, bool setup) const {
+    return substeps > 1 && setup && density_step >= 0 && step % substeps != 0;
+  }
+  // A DEM step began (initial_integrate) with the time step dt.
+  void begin_step(double dt) {
+    density_step_due = true;
+    since_density_step += dt;
+  }
+  // A density evaluation at this step: whether the last rate advances the density (not at
+  // setup, nor with no rate yet) and by what time, and the clock set to this step.
+  struct Advance {
+    bool due = false;
+    double dt = 0.0;
+  };
+  Advance density_evaluation(long long step, bool setup, double dt) {
+    Advance a;
+    a.dt = substeps == 1 ? dt : since_density_step;
+    a.due = density_step_due && density_step >= 0 && step > density_step;
+    density_step_due = false;
+    if (!setup_inside_interval(step, setup)) {
+      density_step = step;
+      since_density_step = 0.0;
+    }
+    return a;
+  }
+  void forget_rate() { density_step = -1; }  // no fluid: the next atoms start afresh
+
+  long long density_step = -1;      // step of the last density evaluation (its rate holds since)
+  double since_density_step = 0.0;  // time since then
+  bool density_step_due = false;
+};
+
+// The per-atom fields (local + ghost), one array each.
+struct SphFields {
+  std::vector<double> rho;       // superficial density (the only evolved state)
+  std::vector<double> drho;      // d rho / dt from the last evaluation
+  std::vector<double> press;     // pressure
+  std::vector<double> h;         // smoothing length
+  std::vector<double> hinv;      // 1/h (the pair loops multiply, never divide)
+  std::vector<double> pterm;     // P / (Omega rho^2), the pressure factor of the momentum equation
+  std::vector<double> omega;     // variable-h correction Omega
+  std::vector<double> eps;       // porosity (1 without two-way coupling)
+  std::vector<double> eps_prev;  // porosity at the last density step (0: not known)
+  std::vector<double> csound;    // local sound speed
+  std::vector<double> fsph;      // force of the SPH sums (pressure + viscosity), 3 per atom (x y z)
+  std::vector<double> omega_sum; // sum_b m_b dW_ab/dh_a (local atoms)
+  std::vector<double> fill;      // how full each local atom's kernel is (1 in the bulk)
+};
+
+// What update_state() found wrong, for the host's error.
+struct StateCheck {
+  int bad = -1;           // an atom whose density became non-positive or non-finite
+  int widest = -1;        // the atom with the largest h
+  double hwidest = 0.0;
+};
+
+// The fluid's local figures of the stable time step (over the mobile liquid); the host
+// reduces them over its ranks.
+struct StepFigures {
+  double hmin = 1e300, vsig = 0.0, amax = 0.0;
+};
+
+class SphModel {
+ public:
+  // Resolves the loops for the kernel, viscosity and pressure form.
+  void configure(const SphOptions &options);
+  const SphOptions &options() const { return options_; }
+  const TaitEos &eos() const { return options_.eos; }
+  double rho0() const { return options_.eos.rho0; }
+  double mu() const { return options_.mu; }
+  double support() const;  // of the kernel, in units of h
+  double smoothing_length(double mass, double rho) const { return options_.hfactor * std::cbrt(mass / rho); }
+
+  // Room for nmax atoms; new slots start as reset_atom() leaves them.
+  void resize(int nmax);
+  int capacity() const { return nmax_; }
+  // A new atom: at rest at the reference density and porosity 1.
+  void reset_atom(int i);
+  void copy_atom(int from, int to);
+  // An atom held at the reference superficial density eps rho0 (an inlet's buffer).
+  void hold_at_reference(int i) {
+    fields_.rho[i] = fields_.eps[i] * rho0();
+    fields_.drho[i] = 0.0;
+  }
+  // Two-way coupling: the grains' porosity of every fluid atom (local + ghost) enters the EOS.
+  void set_porosity(const AtomView &atoms, const double *porosity) {
+    for (int i = 0; i < atoms.nall; i++)
+      if (atoms.fluid(i)) fields_.eps[i] = porosity[i];
+  }
+  SphFields &fields() { return fields_; }
+  const SphFields &fields() const { return fields_; }
+  StepClock &clock() { return clock_; }
+  const StepClock &clock() const { return clock_; }
+
+  // --- one evaluation, in this order (the host communicates ghosts in between) ----------
+  // h and 1/h of every local atom from its mass and density.
+  void smoothing_lengths(const AtomView &atoms);
+  // After the ghosts got rho, eps and mass: h and 1/h of a ghost.
+  void ghost_smoothing_length(int i, double mass) {
+    fields_.h[i] = smoothing_length(mass, fields_.rho[i]);
+    fields_.hinv[i] = 1.0 / fields_.h[i];
+  }
+  // d rho/dt, the Omega and fill sums of the local fluid.
+  void density_rate(const AtomView &atoms, const PairLists &pairs);
+  // Advances the density if due, lets the empty share of each kernel follow the porosity,
+  // floors it (walls; the liquid under tension no) and derives h, P, Omega, c.
+  StateCheck update_state(const AtomView &atoms, StepClock::Advance advance);
+  // After the ghosts got the new state: pressure and viscous forces into fsph, added to f.
+  void forces(const AtomView &atoms, const PairLists &pairs);
+
+  // The local figures of the stable step; weight: the steps the liquid's forces stand for.
+  StepFigures step_figures(const AtomView &atoms, double weight) const;
+  // The fluid's limits from the figures of all ranks (the grains' limits are the coupling's).
+  StepLimits step_limits(const StepFigures &all) const;
+
+ private:
+  using Loop = void (SphModel::*)(const AtomView &, const PairLists &);
+  template <class Kernel> void density_rate_loop(const AtomView &atoms, const PairLists &pairs);
+  template <class Kernel, Viscosity V, PressureForm P> void force_loop(const AtomView &atoms, const PairLists &pairs);
+  template <class Kernel> void select_loops();
+  void pack(const AtomView &atoms, bool state);
+
+  // Per-atom values the pair loops read, packed per atom (local + ghost) so that one
+  // neighbour costs one or two cache lines instead of one line per array.
+  struct Packed {
+    double x, y, z, h, vx, vy, vz, m, hinv, pterm, rho, cs, p;
+    bool wall;  // a boundary particle: its pairs with mobile fluid come from the wall pairs
+  };
+  // The difference form's per-local-atom state: the atom's share of that form, the moment
+  // matrix and the uncorrected gradient sum_b V_b (P_b - P_a) grad W.
+  struct DifferenceSums {
+    double share = 0.0;
+    Moment moment;
+    double grad[3] = {0.0, 0.0, 0.0};
+  };
+
+  SphOptions options_;
+  Loop density_rate_ = nullptr, forces_ = nullptr;
+  SphFields fields_;
+  StepClock clock_;
+  int nmax_ = 0;
+  std::vector<Packed> packed_;
+  std::vector<DifferenceSums> diff_;
+};
+
+}  // namespace fluids::sph
+
+#endif

@@ -1,0 +1,288 @@
+// Unit tests of the SPH fluid model (core/sph/model.h) on synthetic particles: the sums
+// over a half pair list the test builds itself (every pair within the support, once), as
+// pair sphdem hands LIGGGHTS's list. All atoms are local: no ghosts, no walls.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <random>
+#include <vector>
+
+#include "core/sph/model.h"
+
+using namespace fluids::sph;
+
+namespace {
+
+// A cloud of fluid atoms and the views the model reads.
+struct Cloud {
+  std::vector<double> xs, vs, fs, mass;
+  std::vector<double *> x, v, f;
+  std::vector<int> mask;
+  // half list: for each atom, its neighbours of higher index within `reach`
+  std::vector<int> ilist, numneigh, flat;
+  std::vector<int *> firstneigh;
+
+  int size() const { return static_cast<int>(mass.size()); }
+  void add(double px, double py, double pz, double m) {
+    xs.insert(xs.end(), {px, py, pz});
+    vs.insert(vs.end(), {0.0, 0.0, 0.0});
+    fs.insert(fs.end(), {0.0, 0.0, 0.0});
+    mass.push_back(m);
+    mask.push_back(1);
+  }
+  void finish(double reach) {
+    const int n = size();
+    x.resize(n);
+    v.resize(n);
+    f.resize(n);
+    for (int i = 0; i < n; i++) {
+      x[i] = &xs[3 * i];
+      v[i] = &vs[3 * i];
+      f[i] = &fs[3 * i];
+    }
+    std::vector<std::vector<int>> near(n);
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) {
+        double r2 = 0.0;
+        for (int d = 0; d < 3; d++) r2 += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
+        if (r2 < reach * reach) near[i].push_back(j);
+      }
+    ilist.resize(n);
+    numneigh.resize(n);
+    flat.clear();
+    for (int i = 0; i < n; i++) {
+      ilist[i] = i;
+      numneigh[i] = static_cast<int>(near[i].size());
+      flat.insert(flat.end(), near[i].begin(), near[i].end());
+    }
+    firstneigh.resize(n);
+    int offset = 0;
+    for (int i = 0; i < n; i++) {
+      firstneigh[i] = flat.data() + offset;
+      offset += numneigh[i];
+    }
+  }
+  AtomView atoms() const {
+    AtomView a;
+    a.nlocal = a.nall = size();
+    a.x = x.data();
+    a.v = v.data();
+    a.f = f.data();
+    a.mass = mass.data();
+    a.mask = mask.data();
+    a.fluid_bit = 1;
+    a.wall_bit = 2;
+    return a;
+  }
+  PairLists pairs() const {
+    PairLists p;
+    p.inum = size();
+    p.ilist = ilist.data();
+    p.numneigh = numneigh.data();
+    p.firstneigh = firstneigh.data();
+    return p;
+  }
+};
+
+constexpr double kRho0 = 1000.0, kDx = 1e-3;
+
+// A simple cubic block of n^3 atoms of spacing dx, mass rho0 dx^3 (h = 1.5 dx at rho0).
+Cloud lattice(int n, double jitter = 0.0, unsigned seed = 1) {
+  Cloud c;
+  std::mt19937 gen(seed);
+  std::uniform_real_distribution<double> u(-jitter, jitter);
+  for (int k = 0; k < n; k++)
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++) c.add((i + u(gen)) * kDx, (j + u(gen)) * kDx, (k + u(gen)) * kDx, kRho0 * kDx * kDx * kDx);
+  return c;
+}
+
+SphModel water(Viscosity viscosity = Viscosity::Laminar, PressureForm pressure = PressureForm::Sum,
+               KernelKind kernel = KernelKind::Wendland) {
+  SphOptions o;
+  o.eos.rho0 = kRho0;
+  o.eos.gamma = 7.0;
+  o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+  o.mu = 1e-3;
+  o.kernel = kernel;
+  o.viscosity = viscosity;
+  o.alpha = 0.1;
+  o.pressure = pressure;
+  SphModel m;
+  m.configure(o);
+  return m;
+}
+
+// One evaluation as pair sphdem runs it (no density step: the setup's evaluation).
+void evaluate(SphModel &model, Cloud &c) {
+  model.resize(c.size());
+  c.finish(2.0 * 1.5 * kDx * 1.2);  // the support at the largest h of the tests, and room
+  const AtomView atoms = c.atoms();
+  const PairLists pairs = c.pairs();
+  model.smoothing_lengths(atoms);
+  model.density_rate(atoms, pairs);
+  model.update_state(atoms, StepClock::Advance());
+  model.forces(atoms, pairs);
+}
+
+int centre_atom(int n) { return (n / 2) * n * n + (n / 2) * n + n / 2; }
+
+}  // namespace
+
+// The fill sum of a bulk atom is sum_b V_b W_ab (without the atom's own share), over the room
+// it leaves: the summation density over rho0. Against the same sum evaluated directly, to
+// round-off (~150 terms of O(1e-2) each: 1e-13); and against 1, the kernel's integral, to
+// the simple cubic lattice's quadrature error (Poisson summation: the kernel's Fourier
+// transform at the reciprocal lattice vectors; measured 3.1e-3 at h = 1.5 dx, bounded by 1e-2).
+TEST(SphModel, UniformLatticeHasTheReferenceDensity) {
+  const int n = 9;
+  Cloud c = lattice(n);
+  SphModel model = water();
+  evaluate(model, c);
+  const int a = centre_atom(n);
+  const double h = model.fields().h[a], V = kDx * kDx * kDx;
+  double sum = 0.0;  // sum over b != a of V W_ab
+  for (int b = 0; b < c.size(); b++) {
+    if (b == a) continue;
+    double r2 = 0.0;
+    for (int d = 0; d < 3; d++) r2 += (c.x[a][d] - c.x[b][d]) * (c.x[a][d] - c.x[b][d]);
+    sum += V * WendlandC2::w(std::sqrt(r2), 1.0 / h);
+  }
+  const double self = V * WendlandC2::w(0.0, 1.0 / h);
+  std::printf("  fill - direct sum: %.2e; summation density / rho0 - 1: %.2e\n", model.fields().fill[a] - sum / (1.0 - self),
+              sum + self - 1.0);
+  EXPECT_NEAR(model.fields().fill[a], sum / (1.0 - self), 1e-13);
+  EXPECT_NEAR(sum + self, 1.0, 1e-2);  // the summation density over rho0
+  EXPECT_NEAR(h, 1.5 * kDx, 1e-15);
+  // at rest the density does not change, and the bulk's pressure is zero
+  EXPECT_EQ(model.fields().drho[a], 0.0);
+  EXPECT_EQ(model.fields().press[a], 0.0);
+}
+
+// A linear pressure field P = G (z - z_a), zero at the bulk atom a, set through the density
+// (rho from the EOS) with each atom's mass rho dx^3, so that its volume is the lattice's:
+// the corrected difference form gives -m/rho grad P at a exactly for a linear field (the
+// moment matrix inverts the pair sum), to round-off (bounded by 1e-9 relative: the pair terms
+// carry P_b - P_a of ~100 Pa against B = 1.4e4 Pa in rho); the sum form to the lattice's
+// moment error (the same quadrature error as the density, 3e-3; bounded by 1e-2) plus the
+// variable-h terms (h follows rho, whose spread over the kernel is 1e-5 here).
+TEST(SphModel, LinearPressureFieldGivesItsGradient) {
+  const int n = 9;
+  const double G = -1.0e4;  // Pa/m: about water's hydrostatic gradient
+  for (PressureForm form : {PressureForm::Difference, PressureForm::Sum}) {
+    Cloud c = lattice(n);
+    SphModel model = water(Viscosity::Laminar, form);
+    model.resize(c.size());
+    const int a = centre_atom(n);
+    const double za = c.xs[3 * a + 2];
+    for (int i = 0; i < c.size(); i++) {
+      model.fields().rho[i] = model.eos().density_at_pressure(G * (c.xs[3 * i + 2] - za), 1.0);
+      c.mass[i] = model.fields().rho[i] * kDx * kDx * kDx;
+    }
+    evaluate(model, c);
+    const double expected = -c.mass[a] / model.fields().rho[a] * G;
+    const double *fa = &model.fields().fsph[3 * a];
+    std::printf("  %s form: force / (-m grad P / rho) - 1 = %.2e, transverse %.2e\n",
+                form == PressureForm::Difference ? "difference" : "sum", fa[2] / expected - 1.0,
+                std::fmax(std::fabs(fa[0]), std::fabs(fa[1])) / std::fabs(expected));
+    const double tolerance = form == PressureForm::Difference ? 1e-9 : 1e-2;
+    EXPECT_NEAR(fa[2], expected, tolerance * std::fabs(expected));
+    EXPECT_NEAR(fa[0], 0.0, 1e-9 * std::fabs(expected));  // the lattice's symmetry
+    EXPECT_NEAR(fa[1], 0.0, 1e-9 * std::fabs(expected));
+  }
+}
+
+// Pair forces are equal and opposite in the sum form, with every viscosity: the total force
+// on a jittered, moving, compressed cloud vanishes to round-off (bounded by 1e-13 of the
+// sum of |f|: ~10^4 pair terms added at 1e-16 each).
+TEST(SphModel, SumFormConservesMomentum) {
+  for (Viscosity visc : {Viscosity::Laminar, Viscosity::Stress, Viscosity::Artificial})
+    for (KernelKind kernel : {KernelKind::Wendland, KernelKind::CubicSpline}) {
+      Cloud c = lattice(7, 0.2, 3);
+      std::mt19937 gen(7);
+      std::uniform_real_distribution<double> u(-0.1, 0.1), r(0.99, 1.02);
+      SphModel model = water(visc, PressureForm::Sum, kernel);
+      model.resize(c.size());
+      for (int i = 0; i < c.size(); i++) {
+        for (int d = 0; d < 3; d++) c.vs[3 * i + d] = u(gen);
+        model.fields().rho[i] = kRho0 * r(gen);
+      }
+      evaluate(model, c);
+      double total[3] = {0, 0, 0}, size = 0.0;
+      for (int i = 0; i < c.size(); i++)
+        for (int d = 0; d < 3; d++) {
+          total[d] += c.fs[3 * i + d];
+          size += std::fabs(c.fs[3 * i + d]);
+        }
+      ASSERT_GT(size, 0.0);
+      std::printf("  |sum f| / sum |f| = %.2e\n", std::fmax(std::fabs(total[0]), std::fmax(std::fabs(total[1]), std::fabs(total[2]))) / size);
+      for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(total[d]), 1e-13 * size) << "component " << d;
+    }
+}
+
+// Omega = 1 - (dh/drho) d rho_sum/dh (Springel & Hernquist 2002; Price 2012), with
+// rho_sum(h) = sum_b m_b W(r_ab, h) and dh/drho = -h/(3 rho): against a central difference of
+// rho_sum in h on a jittered cloud (where Omega differs from 1 by percent). The difference's
+// error is (dh)^2/6 rho_sum''' ~ 1e-10 relative at dh = 1e-5 h; bounded by 1e-8.
+TEST(SphModel, OmegaMatchesAFiniteDifferenceOfTheDensitySum) {
+  for (KernelKind kernel : {KernelKind::Wendland, KernelKind::CubicSpline}) {
+    Cloud c = lattice(9, 0.3, 11);
+    SphModel model = water(Viscosity::Laminar, PressureForm::Sum, kernel);
+    evaluate(model, c);
+    const int a = centre_atom(9);
+    const double h = model.fields().h[a], rho = model.fields().rho[a];
+    auto rho_sum = [&](double hh) {
+      double s = 0.0;
+      for (int b = 0; b < c.size(); b++) {
+        double r2 = 0.0;
+        for (int d = 0; d < 3; d++) r2 += (c.x[a][d] - c.x[b][d]) * (c.x[a][d] - c.x[b][d]);
+        const double r = std::sqrt(r2);
+        s += c.mass[b] * (kernel == KernelKind::Wendland ? WendlandC2::w(r, 1.0 / hh) : CubicSpline::w(r, 1.0 / hh));
+      }
+      return s;
+    };
+    const double dh = 1e-5 * h;
+    const double drho_dh = (rho_sum(h + dh) - rho_sum(h - dh)) / (2.0 * dh);
+    const double omega_fd = 1.0 + h / (3.0 * rho) * drho_dh;
+    std::printf("  Omega %.6f, minus its finite difference: %.2e\n", model.fields().omega[a], model.fields().omega[a] - omega_fd);
+    EXPECT_NEAR(model.fields().omega[a], omega_fd, 1e-8);
+    EXPECT_GT(std::fabs(omega_fd - 1.0), 1e-3);  // the cloud tests the correction
+  }
+}
+
+// A uniform expansion u = s x: continuity gives d rho/dt = -rho div u = -3 s rho. The SPH
+// rate (1/Omega) sum_b m_b u_ab . grad W_ab at a bulk atom of the lattice is that times the
+// lattice's moment (the same quadrature error as the density: bounded by 1e-2).
+TEST(SphModel, DensityRateOfAUniformExpansion) {
+  const int n = 9;
+  const double s = 10.0;  // 1/s
+  Cloud c = lattice(n);
+  for (int i = 0; i < c.size(); i++)
+    for (int d = 0; d < 3; d++) c.vs[3 * i + d] = s * c.xs[3 * i + d];
+  SphModel model = water();
+  evaluate(model, c);
+  const int a = centre_atom(n);
+  std::printf("  d rho/dt / (-3 s rho0) - 1 = %.2e\n", model.fields().drho[a] / (-3.0 * s * kRho0) - 1.0);
+  EXPECT_NEAR(model.fields().drho[a] / (-3.0 * s * kRho0), 1.0, 1e-2);
+}
+
+// The step clock with substeps 3: fluid steps at the multiples of 3, each standing for the
+// steps to the next; the density advances by the time since the last density step.
+TEST(SphModel, StepClockAdvancesOverTheFluidStep) {
+  StepClock clock;
+  clock.substeps = 3;
+  EXPECT_TRUE(clock.fluid_step(7, true));  // setup evaluates always
+  EXPECT_FALSE(clock.fluid_step(7, false));
+  EXPECT_TRUE(clock.fluid_step(9, false));
+  EXPECT_EQ(clock.fluid_weight(9), 3);
+  EXPECT_EQ(clock.fluid_weight(7), 2);
+  StepClock::Advance a = clock.density_evaluation(0, true, 0.1);  // setup: no rate yet
+  EXPECT_FALSE(a.due);
+  for (int step = 1; step <= 3; step++) clock.begin_step(0.1);
+  a = clock.density_evaluation(3, false, 0.1);
+  EXPECT_TRUE(a.due);
+  EXPECT_NEAR(a.dt, 0.3, 1e-15);
+  EXPECT_EQ(clock.density_step, 3);
+  EXPECT_EQ(clock.since_density_step, 0.0);
+}

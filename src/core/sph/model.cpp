@@ -30,6 +30,7 @@ void SphModel::configure(const SphOptions &options) {
   options_ = options;
   if (options_.kernel == KernelKind::Wendland) select_loops<WendlandC2>();
   else select_loops<CubicSpline>();
+  update_state_ = options_.tension ? &SphModel::state_loop<true> : &SphModel::state_loop<false>;
 }
 
 double SphModel::support() const {
@@ -75,23 +76,16 @@ void SphModel::smoothing_lengths(const AtomView &atoms) {
   }
 }
 
-void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) {
-  pack(atoms, false);
-  (this->*density_rate_)(atoms, pairs);
-}
+void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) { (this->*density_rate_)(atoms, pairs); }
 
-void SphModel::forces(const AtomView &atoms, const PairLists &pairs) {
-  pack(atoms, true);
-  (this->*forces_)(atoms, pairs);
-}
+void SphModel::forces(const AtomView &atoms, const PairLists &pairs) { (this->*forces_)(atoms, pairs); }
 
-// Copy what the loops read into one record per atom; `state` adds the values that the
+// Copy what the loops read into one record per atom; State adds the values that the
 // state update derives after the density step (and refreshes h).
-void SphModel::pack(const AtomView &atoms, bool state) {
+template <bool State, bool Pressure> void SphModel::pack(const AtomView &atoms) {
   const int nall = atoms.nall;
   if (static_cast<int>(packed_.size()) < nall) packed_.resize(std::max(nall, nmax_));
   const SphFields &fl = fields_;
-  const bool diff = options_.pressure == PressureForm::Difference;
   for (int i = 0; i < nall; i++) {
     Packed &p = packed_[i];
     p.wall = atoms.wall(i);
@@ -100,7 +94,7 @@ void SphModel::pack(const AtomView &atoms, bool state) {
     p.z = atoms.x[i][2];
     p.h = fl.h[i];
     p.hinv = fl.hinv[i];
-    if (!state) {
+    if (!State) {
       p.vx = atoms.v[i][0];
       p.vy = atoms.v[i][1];
       p.vz = atoms.v[i][2];
@@ -112,7 +106,7 @@ void SphModel::pack(const AtomView &atoms, bool state) {
       p.cs = fl.csound[i];
       // the pressure itself, for the difference form only (the state update sets it for
       // local atoms; ghosts carry rho and eps)
-      if (diff) p.p = i < atoms.nlocal ? fl.press[i] : eos().pressure(p.rho, fl.eps[i]);
+      if (Pressure) p.p = i < atoms.nlocal ? fl.press[i] : eos().pressure(p.rho, fl.eps[i]);
     }
   }
 }
@@ -136,6 +130,7 @@ inline bool in_support(const P &a, const P &b, double s2, double &dx, double &dy
 // leaves them out), then each mobile-boundary pair. Per-atom work runs over the fluid's
 // local atoms (listed or not).
 template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, const PairLists &pairs) {
+  pack<false, false>(atoms);
   const Packed *__restrict P = packed_.data();
   double *__restrict drho = fields_.drho.data();
   double *__restrict osum = fields_.omega_sum.data();
@@ -200,7 +195,8 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
   }
 }
 
-StateCheck SphModel::update_state(const AtomView &atoms, StepClock::Advance advance) {
+// Tension false ('tension no'): the liquid too is floored at eps rho0.
+template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, StepClock::Advance advance) {
   SphFields &fl = fields_;
   double *rho = fl.rho.data(), *eps = fl.eps.data(), *eps_prev = fl.eps_prev.data();
   const double *fill = fl.fill.data(), *omega_sum = fl.omega_sum.data();
@@ -223,7 +219,7 @@ StateCheck SphModel::update_state(const AtomView &atoms, StepClock::Advance adva
     }
     // Fixed boundary particles are never in tension: fluid leaving a wall (the rim of an
     // inlet, a jet lifting off) would otherwise expand them without bound and suck it back.
-    if ((!options_.tension || atoms.wall(i)) && rho[i] < eps[i] * eos.rho0) rho[i] = eps[i] * eos.rho0;
+    if ((!Tension || atoms.wall(i)) && rho[i] < eps[i] * eos.rho0) rho[i] = eps[i] * eos.rho0;
     if (!(rho[i] > 0.0) || !std::isfinite(rho[i])) {
       check.bad = i;
       break;
@@ -248,6 +244,7 @@ StateCheck SphModel::update_state(const AtomView &atoms, StepClock::Advance adva
 
 template <class Kernel, Viscosity V, PressureForm PF>
 void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
+  pack<true, PF == PressureForm::Difference>(atoms);
   double *const *f = atoms.f;
   const Packed *__restrict P = packed_.data();
   double *const fsph = fields_.fsph.data();

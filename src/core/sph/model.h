@@ -187,7 +187,9 @@ class SphModel {
   void density_rate(const AtomView &atoms, const PairLists &pairs);
   // Advances the density if due, lets the empty share of each kernel follow the porosity,
   // floors it (walls; the liquid under tension no) and derives h, P, Omega, c.
-  StateCheck update_state(const AtomView &atoms, StepClock::Advance advance);
+  StateCheck update_state(const AtomView &atoms, StepClock::Advance advance) {
+    return (this->*update_state_)(atoms, advance);
+  }
   // After the ghosts got the new state: pressure and viscous forces into fsph, added to f.
   void forces(const AtomView &atoms, const PairLists &pairs);
 
@@ -198,10 +200,14 @@ class SphModel {
 
  private:
   using Loop = void (SphModel::*)(const AtomView &, const PairLists &);
+  using StateLoop = StateCheck (SphModel::*)(const AtomView &, StepClock::Advance);
   template <class Kernel> void density_rate_loop(const AtomView &atoms, const PairLists &pairs);
   template <class Kernel, Viscosity V, PressureForm P> void force_loop(const AtomView &atoms, const PairLists &pairs);
+  template <bool Tension> StateCheck state_loop(const AtomView &atoms, StepClock::Advance advance);
   template <class Kernel> void select_loops();
-  void pack(const AtomView &atoms, bool state);
+  // What the density-rate sums read (State false), or the state the force sums read on top
+  // (State true; Pressure: the pressure itself, for the difference form).
+  template <bool State, bool Pressure> void pack(const AtomView &atoms);
 
   // Per-atom values the pair loops read, packed per atom (local + ghost) so that one
   // neighbour costs one or two cache lines instead of one line per array.
@@ -219,6 +225,7 @@ class SphModel {
 
   SphOptions options_;
   Loop density_rate_ = nullptr, forces_ = nullptr;
+  StateLoop update_state_ = nullptr;
   SphFields fields_;
   StepClock clock_;
   int nmax_ = 0;

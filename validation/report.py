@@ -38,6 +38,10 @@ QUICK = [
     ("SPH-DEM", "sps", ["--coupling", "one-way", "--resolution", "3"], "grain velocity over [t_d, 10 t_d], max rel."),
     ("SPH-DEM", "sph-shear-wave", [], "periodic shear wave's decay rate against nu k^2 (max over 24, 32 per wavelength)"),
     ("SPH-DEM", "sph-poiseuille", [], "Poiseuille profile against the parabola between the fitted no-slip planes"),
+    ("LB Shan-Chen", "sc-laplace", [], "residual of the Laplace fit dp against 1/R (worst G)"),
+    ("LB Shan-Chen", "sc-mass", [], "each component's mass drift over 10^4 steps, with moving grains"),
+    ("LB Shan-Chen", "sc-contact-angle", [], "a neutral grain's contact angle off 90 degrees (in degrees)"),
+    ("LB Shan-Chen", "sc-adsorption", [], "captured grain's offset from the interface over R"),
 ]
 LONG = [
     ("SPH-DEM", "sps", ["--coupling", "two-way", "--resolution", "3", "--hc", "5"], "two-way, h_c = 5 d"),
@@ -45,6 +49,9 @@ LONG = [
     ("SPH-DEM", "rti", [], "growth rate against Chandrasekhar's viscous relation"),
     ("SPH-DEM", "poppy-seed-quick", [], "injected volume Q t"),
     ("LB grains", "ladd-lubrication", [], "two-sphere squeeze force against the exact solution"),
+    ("LB Shan-Chen", "sc-laplace", ["--full"], "residual of the Laplace fit, R = 8-24 (worst G)"),
+    ("LB Shan-Chen", "sc-contact-angle", ["--full"], "neutral contact angle off 90 degrees, large box (degrees)"),
+    ("LB Shan-Chen", "sc-crosscheck", [], "bulk densities and sigma against lbmpy's Shan-Chen (max rel.)"),
 ]
 
 

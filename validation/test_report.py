@@ -32,3 +32,12 @@ def test_a_case_that_fails_to_run_is_reported_as_failed(tmp_path):
              "error": 0.004, "tolerance": 0.01, "wall_s": 12.0, "ranks": 1, "resolution": 3}]
     page = report.write_report(rows, stamp, tmp_path).read_text()
     assert "no (did not run)" in page and "| 0.004 |" in page
+
+
+def test_every_listed_case_is_one_run_py_knows():
+    """A case the report lists must exist in run.py (a renamed case would only show up as
+    a failed row at `make report` time)."""
+    usage = (report.ROOT / "validation/run.py").read_text()
+    for method, case, extra, meaning in report.QUICK + report.LONG:
+        assert case in usage, case
+    assert any(m == "LB Shan-Chen" for m, *_ in report.QUICK)

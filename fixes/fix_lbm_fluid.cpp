@@ -485,9 +485,15 @@ void FixLbmFluid::setup(int) {
     for (std::size_t s = 0; s < lat_.size(); s++) {
       if (lat_.solid[s] != lb::LaddCoupling::kParticle) continue;
       lat_.solid[s] = 0;
-      for (int q = 0; q < lb::Q; q++) lat_.f(q)[s] = lb::kW[q];
+      for (int c = 0; c < lat_.components(); c++) {
+        const double rho = lat_.components() == 1 ? 1.0 : components_[c].rho / rho_ref_;
+        for (int q = 0; q < lb::Q; q++) lat_.f(q, c)[s] = lb::kW[q] * rho;
+      }
     }
   }
+  // between runs nodes may have been given back or restored (above), grains added or taken
+  // away: the first step pulls every node's densities itself
+  model_.discard_look_ahead();
   guard(true);
 }
 

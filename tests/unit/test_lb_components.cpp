@@ -12,6 +12,7 @@
 
 #include "core/lb/collision.h"
 #include "core/lb/halo.h"
+#include "core/lb/ladd.h"
 #include "core/lb/lattice.h"
 #include "core/lb/model.h"
 #include "core/lb/shan_chen.h"
@@ -367,4 +368,93 @@ TEST(ShanChenPsi, ExpWithinOneUlpOfTheLibrary) {
   for (int i = 0; i < 37; i++) rho[i] = 0.05 + 0.07 * i;
   sc.psi_row(rho.data(), 37, psi.data());
   for (int i = 0; i < 37; i++) EXPECT_EQ(psi[i], sc.psi(rho[i])) << i;
+}
+
+// A minimal host for resolved grains: LaddCoupling behind the model's hooks, for grains
+// moving by a fixed displacement each step (what fix lbm/couple/ladd does with atoms).
+class MovingGrains : public GrainHooks {
+ public:
+  std::vector<LbParticle> parts;
+  double shift[3] = {0, 0, 0};
+  LaddCoupling ladd;
+  ParticleExchange ex;
+  bool map_grains(Lattice &lat) override {
+    for (LbParticle &p : parts)
+      for (int d = 0; d < 3; d++) p.x[d] += shift[d];
+    ex = ParticleExchange();
+    return ladd.mark(lat, parts);
+  }
+  void refill_grains(Lattice &lat) override { ladd.exchange(lat, parts, ex); }
+  void bounce_grains(Lattice &lat) override { ladd.bounce(lat, parts, ex); }
+  void grain_virtual_fluid(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) override {
+    ladd.virtual_fluid(lat, parts, sc, fields);
+  }
+  void grain_interaction(const Lattice &lat, const ShanChen &sc, const ComponentFields &fields) override {
+    ladd.interaction_force(lat, parts, sc, fields, ex);
+  }
+};
+
+// With grains the look-ahead is kept too: the step pulls the nodes next to a grain before
+// and after it moved. Two grains moving 0.37 and 0.29 nodes per step, so that covering and
+// uncovering happen nearly every step, one wetted by A, over a droplet: populations, fields
+// and the grains' exchange are bitwise those of a model that pulls every node each step.
+TEST(ShanChen, LookAheadWithMovingGrainsIsBitwiseTheStepsOwnStageOne) {
+  for (bool periodic_x : {true, false}) {
+    LbConfig config;
+    config.collision = CollisionKind::Trt;
+    config.components = {{"A", 0.1, 0.0}, {"B", 0.15, 0.0}};
+    config.interaction = two_components(4.0);
+    LbModel model;
+    model.configure(config);
+    bool periodic[3] = {periodic_x, true, true};
+    const ProcessGrid grid = single_rank(periodic);
+    const int n[3] = {20, 16, 18};
+    model.resize(n[0], n[1], n[2], grid);
+    Lattice &lat = model.lattice();
+    for (int k = -1; k <= n[2]; k++)
+      for (int j = -1; j <= n[1]; j++)
+        for (int i = -1; i <= n[0]; i++)
+          lat.solid[lat.index(i, j, k)] = !periodic_x && (i < 0 || i >= n[0]) ? 1 : 0;
+    model.set_geometry(nullptr);
+    for (int k = 0; k < n[2]; k++)
+      for (int j = 0; j < n[1]; j++)
+        for (int i = 0; i < n[0]; i++) {
+          const std::size_t s = lat.index(i, j, k);
+          const bool drop = (i - 10) * (i - 10) + (j - 8) * (j - 8) + (k - 9) * (k - 9) < 25;
+          for (int c = 0; c < 2; c++)
+            for (int q = 0; q < Q; q++) lat.f(q, c)[s] = lat.solid[s] ? 0.0 : kW[q] * ((c == 0) == drop ? 1.0 : 0.05);
+        }
+    model.halo().exchange(lat, false, grid);
+    model.prepare_fields();
+    model.add_half_interaction_force();
+    MovingGrains a, b;
+    for (MovingGrains *g : {&a, &b}) {
+      g->parts = {LbParticle{{5.2, 8.1, 9.3}, {0.02, 0, 0}, {0, 0, 0}, 2.6, 1, 1},
+                  LbParticle{{14.6, 7.4, 6.2}, {0, 0.01, -0.01}, {0, 0, 0}, 2.2, 2, 0}};
+      g->shift[0] = 0.37;
+      g->shift[1] = 0.29;
+      g->ladd.set_components({0.05, 1.0}, {{0.0, 0.0}, {0.1, -0.1}});
+    }
+    LbModel unfused = model;
+    for (int step = 0; step < 12; step++) {
+      model.step(&a);
+      unfused.discard_look_ahead();
+      unfused.step(&b);
+      const Lattice &la = model.lattice(), &lb = unfused.lattice();
+      std::size_t differ = 0;
+      for (int k = 0; k < n[2]; k++)
+        for (int j = 0; j < n[1]; j++)
+          for (int i = 0; i < n[0]; i++) {
+            const std::size_t s = la.index(i, j, k);
+            differ += la.solid[s] != lb.solid[s];
+            for (int c = 0; c < 2; c++) {
+              for (int q = 0; q < Q; q++) differ += std::memcmp(&la.f(q, c)[s], &lb.f(q, c)[s], sizeof(double)) != 0;
+              differ += std::memcmp(&model.fields().psi[c][s], &unfused.fields().psi[c][s], sizeof(double)) != 0;
+            }
+          }
+      ASSERT_EQ(differ, 0u) << "step " << step << (periodic_x ? ", periodic x" : ", walls in x");
+      ASSERT_EQ(a.ex.force, b.ex.force) << "step " << step;
+      ASSERT_EQ(a.ex.component_mass_change, b.ex.component_mass_change) << "step " << step;
+    }
+  }
 }

@@ -76,7 +76,7 @@ void LbModel::set_geometry(const std::vector<double> *wall_velocity) {
 // Stages 1 and 2 of the interaction (shan_chen.h), with their halo exchanges; the grains'
 // virtual fluid is theirs to fill (GrainHooks), and their share of the force follows.
 void LbModel::interaction_fields(GrainHooks *grains) {
-  if (look_ahead_ && !grains) {
+  if (look_ahead_) {
     // every value that a fluid node's update (or moments()) reads from the fields is written
     // anew by stages 1 and 2, so the look-ahead buffers are taken over whole, and the last
     // step's fields become the next look-ahead's
@@ -121,11 +121,17 @@ void LbModel::step(GrainHooks *grains) {
   const double t3 = MPI_Wtime();
   grain_seconds += (t1 - t0) + (t3 - t2);
   if (multi_step_) {
+    // the nodes the look-ahead leaves to the step: from the geometry once, without grains;
+    // with grains, from this step's covering and the last one's (shan_chen.h)
+    const double t4 = MPI_Wtime();
+    if (grains || !look_ahead_) find_pull_mask(lat_, wrap_x_, pull_mask_);
+    if (look_ahead_ && grains) pull_spans_ = pull_spans(lat_, pull_mask_, &last_pull_mask_);
+    if (grains) grain_seconds += MPI_Wtime() - t4;
     interaction_fields(grains);
-    // grains change populations at the start of the next step: no look-ahead with them
-    if (!grains && !look_ahead_) pull_spans_ = find_pull_spans(lat_, wrap_x_);
-    multi_step_(lat_, params_, config_.interaction, fields_, grains ? nullptr : &ahead_, wrap_x_);
-    look_ahead_ = !grains;
+    if (!look_ahead_ && !grains) pull_spans_ = pull_spans(lat_, pull_mask_, nullptr);
+    multi_step_(lat_, params_, config_.interaction, fields_, &ahead_, wrap_x_);
+    if (grains) last_pull_mask_.swap(pull_mask_);
+    look_ahead_ = true;
   } else {
     single_step_(lat_, params_[0]);
   }

@@ -86,12 +86,14 @@ class LbModel {
   const double *accel() const { return params_[0].accel; }
 
   // One LB step: the grains' covering, the halo, bounce-back on walls and grains, the
-  // interaction's fields, stream and collide, swap. With several components and no grains
-  // it looks stage 1 of the next step ahead (shan_chen.h).
+  // interaction's fields, stream and collide, swap. With several components it looks
+  // stage 1 of the next step ahead (shan_chen.h); the grains' hooks may change solid flags
+  // and populations inside a step only (map, refill, bounce), which it accounts for.
   void step(GrainHooks *grains);
   // Forget the look-ahead, so that the next step pulls every node itself: for whoever
-  // changes populations or solid flags between two steps (configure(), resize(),
-  // set_geometry(), prepare_fields() and add_half_interaction_force() do it themselves).
+  // changes populations or solid flags between two steps outside the grains' hooks
+  // (configure(), resize(), set_geometry(), prepare_fields() and
+  // add_half_interaction_force() do it themselves).
   void discard_look_ahead() { look_ahead_ = false; }
   // The interaction's fields of the present state (after the populations were set or read
   // back), so that moments() of that state is complete; a no-op with one component.
@@ -131,6 +133,9 @@ class LbModel {
   // valid while look_ahead_ is set; wrap_x_: this rank alone along a periodic x
   ComponentFields ahead_;
   std::vector<PullSpan> pull_spans_;
+  // per storage node, 1 where the step pulls stage 1 itself: for this step's geometry and,
+  // with grains, for the last step's (whose collision made the look-ahead)
+  std::vector<std::uint8_t> pull_mask_, last_pull_mask_;
   bool look_ahead_ = false, wrap_x_ = false;
   using SingleStep = void (*)(Lattice &, const CollisionParams &);
   using MultiStep = void (*)(Lattice &, const std::vector<CollisionParams> &, const ShanChen &,

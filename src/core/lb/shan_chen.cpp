@@ -80,31 +80,61 @@ void row_sources(const double *const *f, const std::ptrdiff_t *off, std::size_t 
 
 }  // namespace
 
-std::vector<PullSpan> find_pull_spans(const Lattice &lat, bool wrap_x) {
+void find_pull_mask(const Lattice &lat, bool wrap_x, std::vector<std::uint8_t> &mask) {
+  const int nx = lat.nx();
+  mask.assign(lat.size(), 0);
+  std::ptrdiff_t off[Q];
+  for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
+  for (int k = 0; k < lat.nz(); k++)
+    for (int j = 0; j < lat.ny(); j++) {
+      const std::size_t base = lat.index(0, j, k);
+      std::uint8_t *__restrict m = mask.data() + base;
+      // the look-ahead's rows (stream_collide_components): every pull source owned
+      if (j < 1 || j > lat.ny() - 2 || k < 1 || k > lat.nz() - 2) {
+        for (int i = 0; i < nx; i++) m[i] = 1;
+        continue;
+      }
+      // the node itself or any node it pulls from solid (the row's neighbours in x too)
+      const std::uint8_t *solid = lat.solid.data() + base;
+      for (int i = 0; i < nx; i++) m[i] = solid[i] != 0;
+      for (int q = 1; q < Q; q++) {
+        const std::uint8_t *__restrict from = solid - off[q];
+#pragma omp simd
+        for (int i = 0; i < nx; i++) m[i] |= from[i] != 0;
+      }
+      if (!wrap_x) {
+        m[0] = m[nx - 1] = 1;  // their sources across x are another rank's or a wall's
+        continue;
+      }
+      // one rank along a periodic x: across x a row end's value comes from the other end
+      // (the halo exchange), which must not be solid either
+      for (int q = 1; q < Q; q++) {
+        if (kC[q][0] == 1) m[0] |= solid[nx - off[q]] != 0;
+        if (kC[q][0] == -1) m[nx - 1] |= solid[-1 - off[q]] != 0;
+      }
+    }
+}
+
+std::vector<PullSpan> pull_spans(const Lattice &lat, const std::vector<std::uint8_t> &mask,
+                                 const std::vector<std::uint8_t> *also) {
   std::vector<PullSpan> spans;
   const int nx = lat.nx();
   for (int k = 0; k < lat.nz(); k++)
     for (int j = 0; j < lat.ny(); j++) {
       const std::size_t base = lat.index(0, j, k);
-      // the look-ahead's rows and nodes (stream_collide_components): every pull source
-      // owned, or across x the other end (wrap_x)
-      const bool inner_row = j >= 1 && j <= lat.ny() - 2 && k >= 1 && k <= lat.nz() - 2;
       for (int i = 0; i < nx; i++) {
-        bool pull = !inner_row || (!wrap_x && (i == 0 || i == nx - 1));
-        for (int q = 0; q < Q && !pull; q++) {
-          const std::size_t slot = base + i - lat.offset(q);  // the node pulled from
-          // across x its value comes from the other end (the halo exchange), which must
-          // not be solid either
-          const int from = i - kC[q][0];
-          const std::size_t image = slot + static_cast<std::ptrdiff_t>((from + nx) % nx - from);
-          pull = lat.solid[slot] != 0 || lat.solid[image] != 0;
-        }
-        if (!pull) continue;
+        if (!mask[base + i] && !(also && (*also)[base + i])) continue;
         if (!spans.empty() && spans.back().base == base && spans.back().end == i) spans.back().end = i + 1;
         else spans.push_back({base, i, i + 1});
       }
     }
   return spans;
+}
+
+std::vector<PullSpan> find_pull_spans(const Lattice &lat, bool wrap_x) {
+  std::vector<std::uint8_t> mask;
+  find_pull_mask(lat, wrap_x, mask);
+  return pull_spans(lat, mask, nullptr);
 }
 
 void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) {

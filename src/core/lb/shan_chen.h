@@ -27,15 +27,16 @@
 
    Stage 1 looked ahead: the densities a node pulls in step n+1 are sums of what the
    collision of step n has just written, and between the two nothing changes the
-   populations of owned fluid nodes unless grains cover and uncover nodes (the halo
-   exchange and bounce-back write halo and solid slots only). So, without grains, stage 3
-   also sums the next step's densities of every node whose 18 pull sources are owned fluid
+   populations of owned fluid nodes except where grains cover and uncover nodes (the halo
+   exchange and bounce-back write halo and solid slots only). So stage 3 also sums the next step's densities of every node whose 18 pull sources are owned fluid
    nodes, into a second ComponentFields, while the rows it reads are in L1: a node's
    populations come from three planes (c_z = +1, 0, -1), and as soon as three consecutive
    rows of a plane are written, the middle row of the planes above, here and below gets
    that plane's share; the plane below's row is then complete and gets its psi. The next
    step takes those fields over and pulls only the nodes of find_pull_spans() itself: the
-   solid ones, those next to a solid node and those next to the halo. Every stage 1 sums
+   solid ones, those next to a solid node and those next to the halo; with grains, those
+   next to a solid node before or after the grains' covering moved (a node they covered or
+   uncovered, and every node that pulls from one, is next to a grain in one of the two). Every stage 1 sums
    a node's 19 values in that one order (plane by plane), so a node's density has the same
    bits whether it was looked ahead or pulled, on any decomposition. Across x with one rank
    along a periodic x the halo is a copy of the other end of the row, which stage 3 makes
@@ -135,6 +136,12 @@ struct PullSpan {
 // flags (which must not change while look-ahead fields are kept). wrap_x: one rank along
 // a periodic x, whose halo exchange copies each end of a row to the other's halo.
 std::vector<PullSpan> find_pull_spans(const Lattice &lat, bool wrap_x);
+// The same as a flag per storage node (1: pulled by the step), and the spans of the nodes
+// flagged in mask or in also (grains: the nodes next to their surface before and after
+// they moved).
+void find_pull_mask(const Lattice &lat, bool wrap_x, std::vector<std::uint8_t> &mask);
+std::vector<PullSpan> pull_spans(const Lattice &lat, const std::vector<std::uint8_t> &mask,
+                                 const std::vector<std::uint8_t> *also);
 // Stage 1 of those nodes only: the look-ahead fields hold the others.
 void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields,
                       const std::vector<PullSpan> &spans);

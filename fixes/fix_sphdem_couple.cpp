@@ -21,29 +21,15 @@
 #include "neighbor.h"
 #include "region.h"
 #include "update.h"
-#include "core/sph/kernels.h"
-#include "core/sph/timestep.h"
 
 using namespace LAMMPS_NS;
 using namespace FixConst;
-using fluids::sph::WendlandC2;
 
 namespace {
-constexpr int kGrainCols = 10;
+constexpr int kGrainCols = fluids::sph::GrainCoupling::kOutCols;
 // Per grain, for the reaction on the liquid in its kernel: f_j / S_j (3), the drag
 // coefficient chi beta / S_j, and the kernel-mean liquid velocity u_j (3).
-constexpr int kReactionCols = 7;
-// Wetted fraction of a grain's coupling kernel: the fluid's share S of the room that is not
-// wall, 1 - S_wall (boundary particles fill the wall side of the kernel). A grain in the
-// liquid next to a wall is fully wetted; one at a free surface or beside a thin jet in a
-// dry bed is wetted by S alone. With f_j = chi F_j and the reaction F_j chi/S W_aj V_a, the
-// liquid feels the full local drag density of the grains wherever it is.
-inline double immersion(double S, double S_wall) {
-  const double room = 1.0 - S_wall;
-  if (room <= 1e-12) return S > 0.0 ? 1.0 : 0.0;
-  const double chi = S / room;
-  return chi > 1.0 ? 1.0 : chi;
-}
+constexpr int kReactionCols = fluids::sph::GrainCoupling::kReactionCols;
 }  // namespace
 
 FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
@@ -56,30 +42,30 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
     const char *key = arg[iarg];
     if (!strcmp(key, "coupling")) {
       if (iarg + 1 >= narg) fail("keyword 'coupling' needs one-way or two-way");
-      if (!strcmp(arg[iarg + 1], "one-way")) two_way_ = false;
-      else if (!strcmp(arg[iarg + 1], "two-way")) two_way_ = true;
+      if (!strcmp(arg[iarg + 1], "one-way")) options_.two_way = false;
+      else if (!strcmp(arg[iarg + 1], "two-way")) options_.two_way = true;
       else fail("keyword 'coupling' must be one-way or two-way (got '%s')", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(key, "reaction")) {
       if (iarg + 1 >= narg) fail("keyword 'reaction' needs local or mean");
-      if (!strcmp(arg[iarg + 1], "local")) local_reaction_ = true;
-      else if (!strcmp(arg[iarg + 1], "mean")) local_reaction_ = false;
+      if (!strcmp(arg[iarg + 1], "local")) options_.local_reaction = true;
+      else if (!strcmp(arg[iarg + 1], "mean")) options_.local_reaction = false;
       else fail("keyword 'reaction' must be local or mean (got '%s')", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(key, "drag")) {
       if (iarg + 1 >= narg) fail("keyword 'drag' needs stokes or difelice");
-      if (!strcmp(arg[iarg + 1], "stokes")) drag_ = fluids::sph::DragKind::Stokes;
-      else if (!strcmp(arg[iarg + 1], "difelice")) drag_ = fluids::sph::DragKind::DiFelice;
+      if (!strcmp(arg[iarg + 1], "stokes")) options_.drag = fluids::sph::DragKind::Stokes;
+      else if (!strcmp(arg[iarg + 1], "difelice")) options_.drag = fluids::sph::DragKind::DiFelice;
       else fail("keyword 'drag' must be stokes or difelice (got '%s')", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(key, "hc")) {
-      hc_ = number(iarg + 1, key);
-      if (!(hc_ > 0.0)) fail("keyword 'hc' must be positive (got %s)", arg[iarg + 1]);
+      options_.hc = number(iarg + 1, key);
+      if (!(options_.hc > 0.0)) fail("keyword 'hc' must be positive (got %s)", arg[iarg + 1]);
       hc_user_ = true;
       iarg += 2;
     } else if (!strcmp(key, "epsmin")) {
-      epsmin_ = number(iarg + 1, key);
-      if (!(epsmin_ > 0.0 && epsmin_ < 1.0)) fail("keyword 'epsmin' must lie in (0,1) (got %s)", arg[iarg + 1]);
+      options_.epsmin = number(iarg + 1, key);
+      if (!(options_.epsmin > 0.0 && options_.epsmin < 1.0)) fail("keyword 'epsmin' must lie in (0,1) (got %s)", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(key, "resolution_check")) {
       if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no")))
@@ -89,6 +75,7 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
     } else fail("unknown keyword '%s'", key);
   }
   if (!atom->radius_flag || !atom->rmass_flag) fail("needs atom_style granular (radius and mass)");
+  core_.configure(options_);
 
   vector_flag = 1;
   size_vector = 5;
@@ -147,14 +134,15 @@ void FixSphdemCouple::init() {
 
   // Default coupling width: the fluid's largest initial smoothing length, found at the first
   // run with fluid and kept (a later run, or a restart, must not move the porosity field).
-  if (!hc_user_ && !(hc_ > 0.0)) {
+  if (!hc_user_ && !(options_.hc > 0.0)) {
     double hloc = 0.0, hall = 0.0;
     for (int i = 0; i < atom->nlocal; i++)
       if (atom->mask[i] & fluid_->groupbit)
         hloc = std::fmax(hloc, fluid_->smoothing_length(atom->rmass[i], fluid_->model().fields().rho[i]));
     MPI_Allreduce(&hloc, &hall, 1, MPI_DOUBLE, MPI_MAX, world);
-    hc_ = hall;
+    options_.hc = hall;
   }
+  core_.configure(options_);  // the drag law, reaction and kernel resolved for this run
   check_grains(true);
 
   inserters_.clear();
@@ -193,21 +181,22 @@ void FixSphdemCouple::check_grains(bool at_init) {
   if (all[1] > 0.0)
     fail("group '%s' shares atoms with the fluid group '%s' of fix %s%s: grains and fluid must be distinct",
          group->names[igroup], group->names[fluid_->igroup], fluid_id_, when);
-  if (resolution_check_ && dmax > 0.0 && hc_ < 2.0 * dmax * (1.0 - 1e-9))
+  const double hc = options_.hc;
+  if (resolution_check_ && dmax > 0.0 && hc < 2.0 * dmax * (1.0 - 1e-9))
     fail("coupling width hc = %g is below 2 d = %g (largest grain diameter, d = %g)%s: the porosity field is not "
          "smooth and the drag is wrong by ~(d/h)^3 (Robinson et al. 2014 need h >= 2d); raise hc or the fluid's h, "
          "or add 'resolution_check no' to accept the error",
-         hc_, 2.0 * dmax, dmax, when);
+         hc, 2.0 * dmax, dmax, when);
   // Two-way: the reaction, spread over the coupling kernel, drags the fluid at the grain
   // along; measured ~3% (3 d/h_c)^3 of the slip for a settling grain (docs/validation.md).
-  if (two_way_ && dmax > 0.0 && hc_ < 5.0 * dmax && !warned_dilute_) {
+  if (options_.two_way && dmax > 0.0 && hc < 5.0 * dmax && !warned_dilute_) {
     warned_dilute_ = true;  // once per fix, not at every run nor at every insertion
     if (comm->me == 0) {
       char msg[640];
       snprintf(msg, sizeof(msg),
                "Fix sphdem/couple (id %s): two-way coupling with hc = %g < 5 d = %g (d = %g)%s: an isolated grain "
                "drags the fluid it feels along, slip low by about %.1f%%; use hc >= 5 d for dilute grains",
-               id, hc_, 5.0 * dmax, dmax, when, 3.0 * std::pow(3.0 * dmax / hc_, 3));
+               id, hc, 5.0 * dmax, dmax, when, 3.0 * std::pow(3.0 * dmax / hc, 3));
       error->warning(FLERR, msg);
     }
   }
@@ -269,7 +258,7 @@ double FixSphdemCouple::extend_cut_ghost() {
   // As in fix sphdem/fluid: LIGGGHTS builds granular ghost slabs of half the cutoff.
   // The candidate list reaches the support plus the neighbour skin (atoms move up to skin/2
   // between re-neighbourings), so the ghost shell must too.
-  return hc_ > 0.0 ? 2.0 * reach() : 0.0;
+  return options_.hc > 0.0 ? 2.0 * core_.reach(neighbor->skin) : 0.0;
 }
 
 void FixSphdemCouple::setup_pre_force(int) { compute_porosity(); }
@@ -280,24 +269,8 @@ void FixSphdemCouple::pre_force(int) {
   if (fluid_->has_fluid_atoms()) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
-// Atoms i in [from, to) that `keep` accepts into a part of the frame, binned in cells a
-// third of the candidates' reach: the runs then hold 1.9x the points in reach (measured in
-// the 4 g cell: 8.8 million slots for 4.6 million), where the 27 cells of a reach-sized
-// list would hold ~6x; a quarter or a fifth ran no faster (more, shorter runs).
-template <class Keep> void FixSphdemCouple::collect(int from, int to, Keep keep, FramePart part) {
-  std::vector<int> &index = part_atoms_[part];
-  std::vector<const double *> &pos = part_x_[part];
-  index.clear();
-  pos.clear();
-  for (int i = from; i < to; i++)
-    if (keep(i)) {
-      index.push_back(i);
-      pos.push_back(atom->x[i]);
-    }
-  part_cells_[part].build(pos.data(), static_cast<int>(pos.size()), reach() / 3.0);
-}
-
-double FixSphdemCouple::reach() const { return WendlandC2::support * hc_ + neighbor->skin; }
+fluids::sph::AtomView FixSphdemCouple::atoms() const { return fluid_->atoms(); }
+fluids::sph::GrainView FixSphdemCouple::grains() const { return {groupbit, atom->radius}; }
 
 bool FixSphdemCouple::pairs_current() const {
   return pairs_step_ == update->ntimestep && pairs_nall_ == atom->nlocal + atom->nghost;
@@ -324,134 +297,37 @@ void FixSphdemCouple::mark_wet_walls() {
   comm->forward_comm_fix(this);
 }
 
-// Candidate runs within the support plus LIGGGHTS's neighbour skin, per grain (local and
-// ghost): local fluid atoms for every grain, ghost fluid for local grains; mobile liquid and
-// the wet walls (their porosity, and the walls' share of a grain's kernel).
+// The core's frame and candidate runs (support + LIGGGHTS's neighbour skin), found again at
+// each re-neighbouring: mobile liquid and the wet walls.
 void FixSphdemCouple::build_candidates() {
-  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
   mark_wet_walls();
-  const int *mask = atom->mask;
-  const int wallbit = fluid_->boundary_groupbit(), fluidbit = fluid_->groupbit;
-  auto liquid = [&](int i) { return (mask[i] & fluidbit) && !(mask[i] & wallbit); };
-  auto wet_wall = [&](int i) { return (mask[i] & fluidbit) && (mask[i] & wallbit) && wet_wall_[i] > 0.0; };
-  collect(0, nlocal, liquid, kLocalLiquid);
-  collect(nlocal, nall, liquid, kGhostLiquid);
-  collect(0, nlocal, wet_wall, kLocalWall);
-  collect(nlocal, nall, wet_wall, kGhostWall);
-  frame_.clear();
-  for (int part = 0; part < kParts; part++) {
-    part_begin_[part] = static_cast<int>(frame_.size());
-    for (const int k : part_cells_[part].order()) frame_.push_back(part_atoms_[part][k]);
-  }
-  part_begin_[kParts] = static_cast<int>(frame_.size());
-  segments_.clear();
-  runs_.clear();
-  double **x = atom->x;
-  const double r = reach();
-  for (int j = 0; j < nall; j++) {
-    if (!(mask[j] & groupbit)) continue;
-    GrainSegment seg{j, static_cast<int>(runs_.size()), 0, 0, 0};
-    auto take = [&](FramePart part) {
-      const int offset = part_begin_[part];
-      part_cells_[part].for_runs(x[j], r, [&](int s0, int s1) { runs_.push_back({offset + s0, offset + s1}); });
-    };
-    take(kLocalLiquid);
-    seg.ghost = static_cast<int>(runs_.size());
-    if (j < nlocal) take(kGhostLiquid);
-    seg.walls = static_cast<int>(runs_.size());
-    take(kLocalWall);
-    if (j < nlocal) take(kGhostWall);
-    seg.end = static_cast<int>(runs_.size());
-    if (seg.end > seg.begin) segments_.push_back(seg);
-  }
+  core_.build_frame(atoms(), grains(), wet_wall_.data(), neighbor->skin);
   candidates_built_ = neighbor->lastcall;
-  candidates_nall_ = nall;
+  candidates_nall_ = atom->nlocal + atom->nghost;
 }
 
-// eps_a = 1 - sum_j W(r_aj, h_c) V_j, floored at epsmin (eq. 6 of the paper). The same
-// pass lists this step's pairs within the support (a third of the runs' slots in the 4 g
-// cell) for the grain-force and reaction passes.
+// The porosity of the fluid atoms from the grains (the core's pass, which also lists this
+// step's pairs for the grain-force and reaction passes), then to the ghosts and, two-way,
+// into the fluid's EOS.
 void FixSphdemCouple::compute_porosity() {
   if (atom->nmax > nmax_) grow_arrays(atom->nmax);
-  const int nlocal = atom->nlocal, nall = nlocal + atom->nghost;
+  const int nall = atom->nlocal + atom->nghost;
   pairs_step_ = update->ntimestep;
   pairs_nall_ = nall;
   if (!fluid_->has_fluid_atoms()) {  // dry: no fluid to hold a porosity, no coupling pairs
-    segments_.clear();
-    frame_.clear();
-    for (int &begin : part_begin_) begin = 0;
+    core_.clear();
     candidates_built_ = -1;  // found again once there is fluid
     return;
   }
   if (candidates_built_ != neighbor->lastcall || candidates_nall_ != nall) build_candidates();
-  double **x = atom->x;
-  const int *mask = atom->mask;
-  const double *radius = atom->radius;
-  const int nslots = static_cast<int>(frame_.size());
-  frame_x_.resize(3 * static_cast<size_t>(nslots));
-  for (int s = 0; s < nslots; s++)
-    for (int d = 0; d < 3; d++) frame_x_[static_cast<size_t>(d) * nslots + s] = x[frame_[s]][d];
-  frame_sum_.assign(nslots, 0.0);
-  double *solid = frame_sum_.data();
-  // room for every candidate: the pairs are stored without a branch, each write kept only
-  // when the pair is within the support
-  size_t slots_in_runs = 0;
-  for (const Run &run : runs_) slots_in_runs += run.end - run.begin;
-  pair_slot_.resize(slots_in_runs);
-  pair_w_.resize(slots_in_runs);
-  pairs_.resize(segments_.size());
-  int *pslot = pair_slot_.data();
-  double *pw = pair_w_.data();
-  int npairs = 0;
-  for (size_t g = 0; g < segments_.size(); g++) {
-    const GrainSegment &seg = segments_[g];
-    const int j = seg.grain;
-    const double volume = (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
-    PairRange &range = pairs_[g];
-    range.begin = npairs;
-    for (int q = seg.begin; q < seg.end; q++) {
-      if (q == seg.ghost) range.ghost = npairs;
-      if (q == seg.walls) range.walls = npairs;
-      const Run &run = runs_[q];
-      const double *w = run_weights(run, x[j]);  // w[s - run.begin] for slot s
-      for (int s = run.begin; s < run.end; s++) solid[s] += w[s - run.begin] * volume;  // vectorised
-      for (int s = run.begin; s < run.end; s++) {
-        pslot[npairs] = s;
-        pw[npairs] = w[s - run.begin];
-        npairs += w[s - run.begin] > 0.0;
-      }
-    }
-    if (seg.ghost == seg.end) range.ghost = npairs;
-    if (seg.walls == seg.end) range.walls = npairs;
-    range.end = npairs;
-  }
-  const int fluidbit = fluid_->groupbit;
-  for (int a = 0; a < nlocal; a++)
-    if (mask[a] & fluidbit) porosity_[a] = 1.0;  // no grain near
-  auto set_porosity = [&](FramePart part) {
-    for (int s = part_begin_[part]; s < part_begin_[part + 1]; s++)
-      porosity_[frame_[s]] = std::fmax(1.0 - solid[s], epsmin_);
-  };
-  set_porosity(kLocalLiquid);
-  set_porosity(kLocalWall);
-
+  core_.porosity(atoms(), grains(), porosity_);
   comm_mode_ = COMM_POROSITY;
   comm->forward_comm_fix(this);
-  if (two_way_) fluid_->model().set_porosity(fluid_->atoms(), porosity_);
-}
-
-// W(r, h_c) from the grain at grain_x over a run's slots, into a scratch buffer.
-const double *FixSphdemCouple::run_weights(const Run &run, const double *grain_x) {
-  const int n = run.end - run.begin, nslots = static_cast<int>(frame_.size());
-  if (static_cast<int>(run_w_.size()) < n) run_w_.resize(n);
-  const double *px = frame_x_.data() + run.begin;
-  fluids::sph::kernel_values<WendlandC2>(n, px, px + nslots, px + 2 * static_cast<size_t>(nslots), grain_x,
-                                         1.0 / hc_, run_w_.data());
-  return run_w_.data();
+  if (options_.two_way) fluid_->model().set_porosity(fluid_->atoms(), porosity_);
 }
 
 void FixSphdemCouple::post_force(int) {
-  if (fluid_->substeps() > 1) add_grain_velocities();
+  if (fluid_->substeps() > 1) core_.add_grain_velocities(atoms(), grains(), grain_state_);
   if (!fluid_->fluid_step()) return;
   const double t0 = MPI_Wtime();
   const bool wet = fluid_->has_fluid_atoms();
@@ -460,184 +336,26 @@ void FixSphdemCouple::post_force(int) {
   // inserted atoms in between) is found again
   if (!pairs_current()) compute_porosity();
   // dry, this only clears the grains' fluid forces and the outputs (no pairs)
-  if (drag_ == fluids::sph::DragKind::Stokes) grain_forces<fluids::sph::StokesDrag>();
-  else grain_forces<fluids::sph::DiFeliceDrag>();
-  if (two_way_ && wet) reaction_forces();
-  if (wet) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
-}
-
-// Substeps: each grain's velocity summed over the steps since the last fluid step. These
-// are the half-step velocities, so their mean is the grain's displacement over the interval
-// by its time: the grain's motion over the fluid step, as the liquid's drift velocity is.
-// The velocity at the fluid step itself would carry the sawtooth of the fast forces (gravity
-// for N - 1 steps, then the drag's impulse): a settling grain's drag would see its speed
-// (N - 1) dt g / 2 above its mean, and it would settle that much slower.
-void FixSphdemCouple::add_grain_velocities() {
-  const int nlocal = atom->nlocal;
-  double **v = atom->v;
-  for (int j = 0; j < nlocal; j++)
-    if (atom->mask[j] & groupbit) {
-      double *acc = grain_state_[j] + kVelocitySum;
-      for (int c = 0; c < 3; c++) acc[c] += v[j][c];
-      grain_state_[j][kVelocityCount] += 1.0;
-    }
-}
-
-// Fluid force on each local grain j (eq. 13):
-//   f_j = chi(S_j) [ V_j <-grad P + div tau>_j + f_d(eps_j, u_f - u_j) ],
-// with Shepard averages <q>_j = sum_b V_b q_b W_jb(h_c) / S_j, S_j = sum_b V_b W_jb(h_c),
-// and (-grad P + div tau)_b = fsph_b / V_b from the SPH sums of pair sphdem.
-template <class Drag> void FixSphdemCouple::grain_forces() {
-  const int nlocal = atom->nlocal;
-  double **v = atom->v, **f = atom->f;
-  const double *radius = atom->radius, *rmass = atom->rmass;
-  const fluids::sph::SphFields &fluid = fluid_->model().fields();
-  const double *rho = fluid.rho.data();
-  const double *fsph = fluid.fsph.data();
-  const double mu = fluid_->mu(), rho_f = fluid_->rho0();
-  double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0, rate = 0.0;
-  // substeps: the grain's fluid force is an impulse for the steps to the next fluid step,
-  // beside its contacts and gravity at every step (the liquid's side is weighted by the
-  // fluid fix, with all its forces)
-  const double weight = fluid_->fluid_weight();
-
-  // per local grain: S, eps S, (u S)[3], (g S)[3] with g the kernel sum of fsph, and
-  // S_wall, the boundary particles' share of the kernel
-  constexpr int kSums = 9, kWall = 8;
-  grain_sums_.assign(static_cast<size_t>(kSums) * nlocal, 0.0);
-  // the liquid's side packed in frame order (the reaction reuses V and V v)
-  const int nslots = static_cast<int>(frame_.size());
-  frame_q_.resize(static_cast<size_t>(kFrameQ) * nslots);
-  for (int s = 0; s < nslots; s++) {
-    const int b = frame_[s];
-    double *q = &frame_q_[static_cast<size_t>(kFrameQ) * s];
-    q[0] = rmass[b] / rho[b];
-    q[1] = q[0] * porosity_[b];
-    for (int d = 0; d < 3; d++) {
-      q[2 + d] = q[0] * v[b][d];
-      q[5 + d] = fsph[3 * static_cast<size_t>(b) + d];
-    }
-  }
-  const double *q = frame_q_.data(), *w = pair_w_.data();
-  const int *slot = pair_slot_.data();
-  for (size_t g = 0; g < segments_.size(); g++) {
-    const int j = segments_[g].grain;
-    if (j >= nlocal) continue;
-    const PairRange &range = pairs_[g];
-    double acc[kSums] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
-    for (int k = range.begin; k < range.walls; k++) {
-      const double *qb = q + static_cast<size_t>(kFrameQ) * slot[k];
-      for (int c = 0; c < kFrameQ; c++) acc[c] += w[k] * qb[c];
-    }
-    for (int k = range.walls; k < range.end; k++) acc[kWall] += w[k] * q[static_cast<size_t>(kFrameQ) * slot[k]];
-    for (int c = 0; c < kSums; c++) grain_sums_[static_cast<size_t>(kSums) * j + c] = acc[c];
-  }
-
-  for (int j = 0; j < nlocal; j++) {
-    if (!(atom->mask[j] & groupbit)) continue;
-    const double *acc = &grain_sums_[static_cast<size_t>(kSums) * j];
-    const double S = acc[0];
-    double *out = grain_out_[j];
-    for (int c = 0; c < kReactionCols; c++) reaction_[j][c] = 0.0;
-    for (int c = 0; c < kGrainCols; c++) out[c] = 0.0;
-    // substeps: the grain's mean velocity over this interval (add_grain_velocities); taken
-    // and cleared for a dry grain too, so that the first interval in which liquid reaches
-    // it sees that interval's mean, not the mean since the run began
-    double *prev = grain_state_[j];
-    double vj[3] = {v[j][0], v[j][1], v[j][2]};
-    if (prev[kVelocityCount] > 0.0) {
-      for (int c = 0; c < 3; c++) {
-        vj[c] = prev[kVelocitySum + c] / prev[kVelocityCount];
-        prev[kVelocitySum + c] = 0.0;
-      }
-      prev[kVelocityCount] = 0.0;
-    }
-    if (S < 1e-12) continue;  // no fluid near this grain
-    const double inv = 1.0 / S;
-    const double eps = acc[1] * inv;
-    double u[3], g[3];
-    for (int d = 0; d < 3; d++) {
-      u[d] = acc[2 + d] * inv;
-      g[d] = acc[5 + d] * inv;
-    }
-    // Velocities here are half-step values (velocity Verlet); the drag belongs to the
-    // end of the step. Extrapolate the slip by half a step from the previous step's
-    // slip, which makes the drag second order in dt instead of lagging by dt/2. With
-    // substeps both sides are means over the fluid step and the step is the fluid's.
-    double slip[3] = {u[0] - vj[0], u[1] - vj[1], u[2] - vj[2]};
-    const bool has_prev = prev[kSlipStep] == static_cast<double>(update->ntimestep - fluid_->substeps());
-    for (int c = 0; c < 3; c++) {
-      const double now = slip[c];
-      if (has_prev) slip[c] = now + 0.5 * (now - prev[kSlip + c]);
-      prev[kSlip + c] = now;
-    }
-    prev[kSlipStep] = static_cast<double>(update->ntimestep);
-    const double slip_mag = std::sqrt(slip[0] * slip[0] + slip[1] * slip[1] + slip[2] * slip[2]);
-    const double d = 2.0 * radius[j];
-    const double beta = Drag::beta({eps, slip_mag, d, mu, rho_f});
-    const double volume = (4.0 / 3.0) * fluids::sph::kPi * radius[j] * radius[j] * radius[j];
-    const double chi = immersion(S, acc[kWall]);
-    for (int c = 0; c < 3; c++) {
-      const double drag = chi * beta * slip[c];
-      const double fc = chi * volume * g[c] + drag;
-      f[j][c] += weight * fc;
-      out[c] = fc;
-      out[3 + c] = drag;
-      out[7 + c] = u[c];
-      reaction_[j][c] = fc * inv;
-      reaction_[j][4 + c] = u[c];
-      total[c] += fc;
-    }
-    reaction_[j][3] = local_reaction_ ? chi * beta * inv : 0.0;
-    out[6] = eps;
-    // Relative velocity of the grain and the liquid in its pores relaxes at
-    // beta (1/m_p + 1/m_f), m_f = eps rho_f V_p/(1 - eps) the liquid per grain in a uniform
-    // pack (the reaction's row sum over the liquid: n beta / (eps rho_f), n = (1-eps)/V_p).
-    // In a dense pack the liquid's side dominates: 5.8x the grain's at eps 0.3, rho_p 2500.
-    rate = std::fmax(rate, chi * beta * (1.0 / rmass[j] + (1.0 - eps) / (eps * rho_f * volume)));
-    umax = std::fmax(umax, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
-    emin = std::fmin(emin, eps);
-  }
-  MPI_Allreduce(total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
+  const fluids::sph::GrainStep step{update->ntimestep, fluid_->substeps(),
+                                    static_cast<double>(fluid_->fluid_weight())};
+  const fluids::sph::GrainFigures local = core_.grain_forces(atoms(), grains(), fluid_->model(), arrays(), step);
+  MPI_Allreduce(local.total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
   // one reduction for the three extremes (the smallest porosity as the largest -eps)
-  double loc_max[3] = {umax, rate, -emin}, glob_max[3];
+  double loc_max[3] = {local.umax, local.rate, -local.emin}, glob_max[3];
   MPI_Allreduce(loc_max, glob_max, 3, MPI_DOUBLE, MPI_MAX, world);
   max_fluid_speed_ = glob_max[0];
   drag_rate_max_ = glob_max[1];
   min_eps_ = -glob_max[2];
+  if (options_.two_way && wet) reaction_forces();
+  if (wet) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
-// Equal and opposite reaction (eq. 14), with the drag taken on each liquid atom's own slip:
-//   f_a = -(m_a/rho_a) sum_j W_aj(h_c) [ f_j/S_j + (chi beta_j/S_j) (u_a - u_j) ],
-// u_j the kernel mean of the liquid velocity at grain j. The added term sums to zero over
-// the liquid of each kernel (u_j is that mean), so the total still returns exactly -f_j and
-// the grain's force is the paper's; but the liquid's velocity fluctuations about the grains
-// within a kernel are braked at the local drag rate too. With the mean slip alone (eq. 14 as
-// published, `reaction mean`, where the coefficient is 0) they are free: liquid spreading
-// into dry pores, where no pressure holds it together, keeps the jet's speed as a random
-// motion of ~1 m/s and sprays through the bed instead of seeping (docs/theory.md).
+// The equal and opposite reaction on the liquid (the core's pass), once the ghost grains
+// have their coefficients.
 void FixSphdemCouple::reaction_forces() {
   comm_mode_ = COMM_REACTION;
   comm->forward_comm_fix(this);
-  // V_a and V_a u_a are frame_q_'s, packed by grain_forces at this step; local liquid is
-  // the frame's first part
-  const double *q = frame_q_.data();
-  const int nliquid = part_begin_[kLocalLiquid + 1];
-  frame_sum_.assign(3 * static_cast<size_t>(nliquid), 0.0);
-  double *fs = frame_sum_.data();
-  const double *w = pair_w_.data();
-  const int *slot = pair_slot_.data();
-  for (size_t g = 0; g < segments_.size(); g++) {
-    const double *rj = reaction_[segments_[g].grain];
-    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
-      const int s = slot[k];
-      const double *qa = q + static_cast<size_t>(kFrameQ) * s;
-      for (int c = 0; c < 3; c++) fs[3 * s + c] += w[k] * (qa[0] * (rj[c] - rj[3] * rj[4 + c]) + rj[3] * qa[2 + c]);
-    }
-  }
-  double **f = atom->f;
-  for (int s = 0; s < nliquid; s++)
-    for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
+  core_.reaction(atoms(), reaction_);
 }
 
 // Smallest drag relaxation limit t_d/5 over the grains, t_d = rho_p d^2/(18 mu).
@@ -645,12 +363,7 @@ double FixSphdemCouple::drag_time_limit() {
   double loc = 1e300, glob = 1e300;
   const double mu = fluid_ ? fluid_->mu() : 0.0;
   if (mu <= 0.0) return 1e300;
-  for (int i = 0; i < atom->nlocal; i++) {
-    if (!(atom->mask[i] & groupbit)) continue;
-    const double r = atom->radius[i];
-    const double rho_p = atom->rmass[i] / ((4.0 / 3.0) * fluids::sph::kPi * r * r * r);
-    loc = std::fmin(loc, 0.2 * fluids::sph::drag_relaxation_time(rho_p, 2.0 * r, mu));
-  }
+  loc = core_.drag_time_limit(atoms(), grains(), mu);
   MPI_Allreduce(&loc, &glob, 1, MPI_DOUBLE, MPI_MIN, world);
   return glob;
 }
@@ -710,10 +423,7 @@ void FixSphdemCouple::grow_arrays(int nmax) {
   memory->grow(grain_state_, nmax, kGrainState, "sphdem/couple:grain_state");
   for (int i = nmax_; i < nmax; i++) {
     porosity_[i] = 1.0;
-    for (int c = 0; c < kGrainCols; c++) grain_out_[i][c] = 0.0;
-    for (int c = 0; c < kReactionCols; c++) reaction_[i][c] = 0.0;
-    for (int c = 0; c < kGrainState; c++) grain_state_[i][c] = 0.0;
-    grain_state_[i][kSlipStep] = -1.0;
+    fluids::sph::GrainCoupling::reset_grain(grain_out_[i], reaction_[i], grain_state_[i]);
   }
   nmax_ = nmax;
   array_atom = grain_out_;
@@ -741,7 +451,7 @@ int FixSphdemCouple::pack_restart(int i, double *buf) {
 // The coupling width goes into the restart file: the continued run keeps the same field.
 void FixSphdemCouple::write_restart(FILE *fp) {
   if (comm->me != 0) return;
-  const double list[1] = {hc_};
+  const double list[1] = {options_.hc};
   const int size = sizeof(list);
   fwrite(&size, sizeof(int), 1, fp);
   fwrite(list, sizeof(double), 1, fp);
@@ -749,7 +459,8 @@ void FixSphdemCouple::write_restart(FILE *fp) {
 
 void FixSphdemCouple::restart(char *buf) {
   const double stored = reinterpret_cast<double *>(buf)[0];
-  if (!hc_user_) hc_ = stored;
+  if (!hc_user_) options_.hc = stored;
+  core_.set_width(options_.hc);
 }
 
 void FixSphdemCouple::unpack_restart(int nlocal, int nth) {
@@ -768,9 +479,5 @@ int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {
 
 double FixSphdemCouple::memory_usage() {
   return static_cast<double>(nmax_) * (1 + kGrainCols + kReactionCols + kGrainState) * sizeof(double) +
-         static_cast<double>(runs_.capacity()) * sizeof(Run) +
-         static_cast<double>(pair_slot_.capacity()) * (sizeof(int) + sizeof(double)) +
-         static_cast<double>(frame_.capacity()) * (sizeof(int) + (4 + kFrameQ) * sizeof(double)) +
-         static_cast<double>(segments_.capacity()) * sizeof(GrainSegment) +
-         static_cast<double>(grain_sums_.capacity()) * sizeof(double);
+         core_.memory_usage();
 }

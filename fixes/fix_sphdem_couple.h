@@ -16,8 +16,7 @@ FixStyle(sphdem/couple,FixSphdemCouple)
 #include <vector>
 
 #include "fix.h"
-#include "core/sph/cell_list.h"
-#include "core/sph/drag.h"
+#include "core/sph/grain_coupling.h"
 
 namespace LAMMPS_NS {
 
@@ -53,93 +52,49 @@ class FixSphdemCouple : public Fix {
 
   // For fix sphdem/fluid.
   void compute_porosity();
-  bool two_way() const { return two_way_; }
+  bool two_way() const { return options_.two_way; }
   double drag_time_limit();
   // 1 / (largest coupled drag rate of the last step), infinite before the first
   double coupled_drag_limit() const { return drag_rate_max_ > 0.0 ? 1.0 / drag_rate_max_ : 1e300; }
 
  private:
-  // the parts of the frame (see frame_ below)
-  enum FramePart { kLocalLiquid, kGhostLiquid, kLocalWall, kGhostWall, kParts };
-  template <class Drag> void grain_forces();
   void reaction_forces();
-  void add_grain_velocities();
-  template <class Keep> void collect(int from, int to, Keep keep, FramePart part);
-  double reach() const;  // candidate search radius: coupling support + neighbour skin
   bool pairs_current() const;
+  fluids::sph::AtomView atoms() const;  // the fluid fix's view of LIGGGHTS's atoms
+  fluids::sph::GrainView grains() const;
+  fluids::sph::GrainArrays arrays() const { return {porosity_, grain_out_, reaction_, grain_state_}; }
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
 
   FixSphdemFluid *fluid_ = nullptr;
   char *fluid_id_ = nullptr;
-  bool two_way_ = true;
-  bool local_reaction_ = true;  // the reaction brakes each liquid atom by its own slip
-  fluids::sph::DragKind drag_ = fluids::sph::DragKind::Stokes;
-  double hc_ = -1.0;          // coupling kernel smoothing length
+  // the coupling's options, parsed here and resolved into core_ at init
+  fluids::sph::CouplingOptions options_;
   bool hc_user_ = false;
-  double epsmin_ = 0.37;      // porosity floor (the authors' clamp)
   bool resolution_check_ = true;
+  // The grain side of the method (host-free): the frame of the fluid atoms near grains, the
+  // pairs of each step, the porosity, Shepard, drag and reaction passes.
+  fluids::sph::GrainCoupling core_;
 
-  // per-atom: porosity from grain volumes (fluid atoms), and grain outputs
+  // per-atom (LIGGGHTS's arrays, grown, migrated and restarted here; the core writes them):
+  // porosity from grain volumes (fluid atoms), and grain outputs
   double *porosity_ = nullptr;
   double **grain_out_ = nullptr;   // fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz
   double **reaction_ = nullptr;    // f_j / S_j, chi beta / S_j, u_j on grains (local + ghost)
   // per grain: the slip of the last fluid step and that step's number; with substeps the
   // sum of the grain's velocities since then and their count
-  // (migrates with the atom, and goes into the restart file); its columns:
-  static constexpr int kSlip = 0, kSlipStep = 3, kVelocitySum = 4, kVelocityCount = 7, kGrainState = 8;
+  // (migrates with the atom, and goes into the restart file); columns: GrainCoupling::kSlip...
+  static constexpr int kGrainState = fluids::sph::GrainCoupling::kStateCols;
   double **grain_state_ = nullptr;
   int nmax_ = 0;
   enum { COMM_POROSITY, COMM_REACTION, COMM_WET_WALLS } comm_mode_ = COMM_POROSITY;
 
-  // The frame: the fluid atoms that can meet a grain, in four parts (local liquid, ghost
-  // liquid, local wet walls, ghost wet walls), each binned in a cell list and kept in its
-  // cell order. A grain's candidates are then runs of consecutive slots (a row of cells
-  // each), and each pass first packs what it reads of the atoms into slot order: one gather
-  // per atom instead of one per pair, and unit-stride loops over the pairs.
-  std::vector<int> part_atoms_[kParts];
-  std::vector<const double *> part_x_[kParts];
-  fluids::sph::CellList part_cells_[kParts];
-  int part_begin_[kParts + 1] = {0, 0, 0, 0, 0};  // the parts' first slots
-  std::vector<int> frame_;         // the atom of each slot
-  std::vector<double> frame_x_;    // positions: all x, then all y, then all z
-  std::vector<double> frame_q_;    // for the grain sums, kFrameQ per slot: V, V eps, V v (3), fsph (3)
-  std::vector<double> frame_sum_;  // per slot: the solid volume of the porosity pass, the reaction's force (3)
-  static constexpr int kFrameQ = 8;
-  // Candidates of each grain within h_c support + neighbour skin, found when LIGGGHTS
-  // re-neighbours (atom indices change only then, and no atom moves more than skin/2 in
-  // between): the per-step passes evaluate the kernel on these runs only, like a Verlet
-  // list. Grain-major, so that a pass keeps one grain's position and sums in registers.
-  // A segment's runs runs_[begin, end) come in three groups: local liquid [begin, ghost),
-  // ghost liquid [ghost, walls) (a local grain's only: ghost-ghost pairs touch nothing
-  // local) and wet boundary particles [walls, end).
-  struct Run {
-    int begin, end;  // slots
-  };
-  struct GrainSegment {
-    int grain, begin, ghost, walls, end;
-  };
-  std::vector<Run> runs_;
-  std::vector<GrainSegment> segments_;
-  // W(r, h_c) over one run at this step's positions (0 beyond the support)
-  const double *run_weights(const Run &run, const double *grain_x);
-  std::vector<double> run_w_;
-  // The pairs within the support at this step, found by the porosity pass and walked by the
-  // grain-force and reaction passes (which see the same positions): slot and kernel value,
-  // per segment in the same three groups as its runs, pairs_[segment] their bounds.
-  std::vector<int> pair_slot_;
-  std::vector<double> pair_w_;
-  struct PairRange {
-    int begin, ghost, walls, end;
-  };
-  std::vector<PairRange> pairs_;
-  bigint pairs_step_ = -1;  // the step, and the atom count, of the pairs
+  bigint pairs_step_ = -1;  // the step, and the atom count, of the core's pairs
   int pairs_nall_ = -1;
   void mark_wet_walls();
   std::vector<double> wet_wall_;  // per atom: 1 for a boundary particle next to mobile fluid
   bigint candidates_built_ = -1;  // neighbor->lastcall at the last build
   int candidates_nall_ = -1;
   void build_candidates();
-  std::vector<double> grain_sums_;           // per local grain: S, eps S, u S, g S
   double total_force_[3] = {0, 0, 0};
   double max_fluid_speed_ = 0.0, min_eps_ = 1.0;
   double drag_rate_max_ = 0.0;  // largest beta (1/m_p + (1-eps)/(eps rho_f V_p)) of the last step

@@ -1,0 +1,366 @@
+/* The grain side of the SPH-DEM coupling: see grain_coupling.h. */
+
+#include "core/sph/grain_coupling.h"
+
+#include <cmath>
+
+#include "core/sph/timestep.h"
+
+namespace fluids::sph {
+
+void GrainCoupling::configure(const CouplingOptions &options) {
+  options_ = options;
+  if (options_.kernel == KernelKind::CubicSpline) {
+    support_ = CubicSpline::support;
+    porosity_ = &GrainCoupling::porosity_pass<CubicSpline>;
+  } else {
+    support_ = WendlandC2::support;
+    porosity_ = &GrainCoupling::porosity_pass<WendlandC2>;
+  }
+  if (options_.drag == DragKind::DiFelice) select_force_pass<DiFeliceDrag>();
+  else select_force_pass<StokesDrag>();
+}
+
+template <class Drag> void GrainCoupling::select_force_pass() {
+  grain_forces_ = options_.local_reaction ? &GrainCoupling::grain_force_pass<Drag, true>
+                                          : &GrainCoupling::grain_force_pass<Drag, false>;
+}
+
+void GrainCoupling::reset_grain(double *out, double *reaction, double *state) {
+  for (int c = 0; c < kOutCols; c++) out[c] = 0.0;
+  for (int c = 0; c < kReactionCols; c++) reaction[c] = 0.0;
+  for (int c = 0; c < kStateCols; c++) state[c] = 0.0;
+  state[kSlipStep] = -1.0;
+}
+
+void GrainCoupling::clear() {
+  segments_.clear();
+  frame_.clear();
+  for (int &begin : part_begin_) begin = 0;
+}
+
+// Atoms i in [from, to) that `keep` accepts into a part of the frame, binned in cells a
+// third of the candidates' reach: the runs then hold 1.9x the points in reach (measured in
+// the 4 g cell: 8.8 million slots for 4.6 million), where the 27 cells of a reach-sized
+// list would hold ~6x; a quarter or a fifth ran no faster (more, shorter runs).
+template <class Keep>
+void GrainCoupling::collect(const AtomView &atoms, int from, int to, Keep keep, FramePart part, double cell) {
+  std::vector<int> &index = part_atoms_[part];
+  std::vector<const double *> &pos = part_x_[part];
+  index.clear();
+  pos.clear();
+  for (int i = from; i < to; i++)
+    if (keep(i)) {
+      index.push_back(i);
+      pos.push_back(atoms.x[i]);
+    }
+  part_cells_[part].build(pos.data(), static_cast<int>(pos.size()), cell);
+}
+
+// Candidate runs within the support plus the neighbour skin, per grain (local and ghost):
+// local fluid atoms for every grain, ghost fluid for local grains; mobile liquid and the wet
+// walls (their porosity, and the walls' share of a grain's kernel).
+void GrainCoupling::build_frame(const AtomView &atoms, const GrainView &grains, const double *wet_wall,
+                                double skin) {
+  const int nlocal = atoms.nlocal, nall = atoms.nall;
+  const int *mask = atoms.mask;
+  const int wallbit = atoms.wall_bit, fluidbit = atoms.fluid_bit;
+  auto liquid = [&](int i) { return (mask[i] & fluidbit) && !(mask[i] & wallbit); };
+  auto wet = [&](int i) { return (mask[i] & fluidbit) && (mask[i] & wallbit) && wet_wall[i] > 0.0; };
+  const double r = reach(skin);
+  collect(atoms, 0, nlocal, liquid, kLocalLiquid, r / 3.0);
+  collect(atoms, nlocal, nall, liquid, kGhostLiquid, r / 3.0);
+  collect(atoms, 0, nlocal, wet, kLocalWall, r / 3.0);
+  collect(atoms, nlocal, nall, wet, kGhostWall, r / 3.0);
+  frame_.clear();
+  for (int part = 0; part < kParts; part++) {
+    part_begin_[part] = static_cast<int>(frame_.size());
+    for (const int k : part_cells_[part].order()) frame_.push_back(part_atoms_[part][k]);
+  }
+  part_begin_[kParts] = static_cast<int>(frame_.size());
+  segments_.clear();
+  runs_.clear();
+  double *const *x = atoms.x;
+  for (int j = 0; j < nall; j++) {
+    if (!(mask[j] & grains.bit)) continue;
+    GrainSegment seg{j, static_cast<int>(runs_.size()), 0, 0, 0};
+    auto take = [&](FramePart part) {
+      const int offset = part_begin_[part];
+      part_cells_[part].for_runs(x[j], r, [&](int s0, int s1) { runs_.push_back({offset + s0, offset + s1}); });
+    };
+    take(kLocalLiquid);
+    seg.ghost = static_cast<int>(runs_.size());
+    if (j < nlocal) take(kGhostLiquid);
+    seg.walls = static_cast<int>(runs_.size());
+    take(kLocalWall);
+    if (j < nlocal) take(kGhostWall);
+    seg.end = static_cast<int>(runs_.size());
+    if (seg.end > seg.begin) segments_.push_back(seg);
+  }
+}
+
+// W(r, h_c) from the grain at grain_x over a run's slots, into a scratch buffer.
+template <class Kernel> const double *GrainCoupling::run_weights(const Run &run, const double *grain_x) {
+  const int n = run.end - run.begin, nslots = static_cast<int>(frame_.size());
+  if (static_cast<int>(run_w_.size()) < n) run_w_.resize(n);
+  const double *px = frame_x_.data() + run.begin;
+  kernel_values<Kernel>(n, px, px + nslots, px + 2 * static_cast<size_t>(nslots), grain_x, 1.0 / options_.hc,
+                        run_w_.data());
+  return run_w_.data();
+}
+
+// eps_a = 1 - sum_j W(r_aj, h_c) V_j, floored at epsmin (eq. 6 of the paper). The same
+// pass lists this step's pairs within the support (a third of the runs' slots in the 4 g
+// cell) for the grain-force and reaction passes.
+template <class Kernel>
+void GrainCoupling::porosity_pass(const AtomView &atoms, const GrainView &grains, double *porosity) {
+  const int nlocal = atoms.nlocal;
+  double *const *x = atoms.x;
+  const int *mask = atoms.mask;
+  const double *radius = grains.radius;
+  const int nslots = static_cast<int>(frame_.size());
+  frame_x_.resize(3 * static_cast<size_t>(nslots));
+  for (int s = 0; s < nslots; s++)
+    for (int d = 0; d < 3; d++) frame_x_[static_cast<size_t>(d) * nslots + s] = x[frame_[s]][d];
+  frame_sum_.assign(nslots, 0.0);
+  double *solid = frame_sum_.data();
+  // room for every candidate: the pairs are stored without a branch, each write kept only
+  // when the pair is within the support
+  size_t slots_in_runs = 0;
+  for (const Run &run : runs_) slots_in_runs += run.end - run.begin;
+  pair_slot_.resize(slots_in_runs);
+  pair_w_.resize(slots_in_runs);
+  pairs_.resize(segments_.size());
+  int *pslot = pair_slot_.data();
+  double *pw = pair_w_.data();
+  int npairs = 0;
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const GrainSegment &seg = segments_[g];
+    const int j = seg.grain;
+    const double volume = (4.0 / 3.0) * kPi * radius[j] * radius[j] * radius[j];
+    PairRange &range = pairs_[g];
+    range.begin = npairs;
+    for (int q = seg.begin; q < seg.end; q++) {
+      if (q == seg.ghost) range.ghost = npairs;
+      if (q == seg.walls) range.walls = npairs;
+      const Run &run = runs_[q];
+      const double *w = run_weights<Kernel>(run, x[j]);  // w[s - run.begin] for slot s
+      for (int s = run.begin; s < run.end; s++) solid[s] += w[s - run.begin] * volume;  // vectorised
+      for (int s = run.begin; s < run.end; s++) {
+        pslot[npairs] = s;
+        pw[npairs] = w[s - run.begin];
+        npairs += w[s - run.begin] > 0.0;
+      }
+    }
+    if (seg.ghost == seg.end) range.ghost = npairs;
+    if (seg.walls == seg.end) range.walls = npairs;
+    range.end = npairs;
+  }
+  const int fluidbit = atoms.fluid_bit;
+  for (int a = 0; a < nlocal; a++)
+    if (mask[a] & fluidbit) porosity[a] = 1.0;  // no grain near
+  const double epsmin = options_.epsmin;
+  auto set_porosity = [&](FramePart part) {
+    for (int s = part_begin_[part]; s < part_begin_[part + 1]; s++)
+      porosity[frame_[s]] = std::fmax(1.0 - solid[s], epsmin);
+  };
+  set_porosity(kLocalLiquid);
+  set_porosity(kLocalWall);
+}
+
+// Substeps: each grain's velocity summed over the steps since the last fluid step. These
+// are the half-step velocities, so their mean is the grain's displacement over the interval
+// by its time: the grain's motion over the fluid step, as the liquid's drift velocity is.
+// The velocity at the fluid step itself would carry the sawtooth of the fast forces (gravity
+// for N - 1 steps, then the drag's impulse): a settling grain's drag would see its speed
+// (N - 1) dt g / 2 above its mean, and it would settle that much slower.
+void GrainCoupling::add_grain_velocities(const AtomView &atoms, const GrainView &grains, double *const *state) const {
+  const int nlocal = atoms.nlocal;
+  double *const *v = atoms.v;
+  for (int j = 0; j < nlocal; j++)
+    if (atoms.mask[j] & grains.bit) {
+      double *acc = state[j] + kVelocitySum;
+      for (int c = 0; c < 3; c++) acc[c] += v[j][c];
+      state[j][kVelocityCount] += 1.0;
+    }
+}
+
+// Fluid force on each local grain j (eq. 13):
+//   f_j = chi(S_j) [ V_j <-grad P + div tau>_j + f_d(eps_j, u_f - u_j) ],
+// with Shepard averages <q>_j = sum_b V_b q_b W_jb(h_c) / S_j, S_j = sum_b V_b W_jb(h_c),
+// and (-grad P + div tau)_b = fsph_b / V_b from the SPH sums of pair sphdem.
+template <class Drag, bool LocalReaction>
+GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainView &grains, const SphModel &model,
+                                             const GrainArrays &arrays, const GrainStep &step) {
+  const int nlocal = atoms.nlocal;
+  double *const *v = atoms.v, *const *f = atoms.f;
+  const double *radius = grains.radius, *rmass = atoms.mass;
+  const double *porosity = arrays.porosity;
+  const SphFields &fluid = model.fields();
+  const double *rho = fluid.rho.data();
+  const double *fsph = fluid.fsph.data();
+  const double mu = model.mu(), rho_f = model.rho0();
+  double total[3] = {0, 0, 0}, umax = 0.0, emin = 1.0, rate = 0.0;
+  // substeps: the grain's fluid force is an impulse for the steps to the next fluid step,
+  // beside its contacts and gravity at every step (the liquid's side is weighted by the
+  // fluid fix, with all its forces)
+  const double weight = step.weight;
+
+  // per local grain: S, eps S, (u S)[3], (g S)[3] with g the kernel sum of fsph, and
+  // S_wall, the boundary particles' share of the kernel
+  constexpr int kWall = kSumWall;
+  grain_sums_.assign(static_cast<size_t>(kSums) * nlocal, 0.0);
+  // the liquid's side packed in frame order (the reaction reuses V and V v)
+  const int nslots = static_cast<int>(frame_.size());
+  frame_q_.resize(static_cast<size_t>(kFrameQ) * nslots);
+  for (int s = 0; s < nslots; s++) {
+    const int b = frame_[s];
+    double *q = &frame_q_[static_cast<size_t>(kFrameQ) * s];
+    q[0] = rmass[b] / rho[b];
+    q[1] = q[0] * porosity[b];
+    for (int d = 0; d < 3; d++) {
+      q[2 + d] = q[0] * v[b][d];
+      q[5 + d] = fsph[3 * static_cast<size_t>(b) + d];
+    }
+  }
+  const double *q = frame_q_.data(), *w = pair_w_.data();
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    if (j >= nlocal) continue;
+    const PairRange &range = pairs_[g];
+    double acc[kSums] = {0, 0, 0, 0, 0, 0, 0, 0, 0};
+    for (int k = range.begin; k < range.walls; k++) {
+      const double *qb = q + static_cast<size_t>(kFrameQ) * slot[k];
+      for (int c = 0; c < kFrameQ; c++) acc[c] += w[k] * qb[c];
+    }
+    for (int k = range.walls; k < range.end; k++) acc[kWall] += w[k] * q[static_cast<size_t>(kFrameQ) * slot[k]];
+    for (int c = 0; c < kSums; c++) grain_sums_[static_cast<size_t>(kSums) * j + c] = acc[c];
+  }
+
+  for (int j = 0; j < nlocal; j++) {
+    if (!(atoms.mask[j] & grains.bit)) continue;
+    const double *acc = &grain_sums_[static_cast<size_t>(kSums) * j];
+    const double S = acc[0];
+    double *out = arrays.out[j];
+    double *reaction = arrays.reaction[j];
+    for (int c = 0; c < kReactionCols; c++) reaction[c] = 0.0;
+    for (int c = 0; c < kOutCols; c++) out[c] = 0.0;
+    // substeps: the grain's mean velocity over this interval (add_grain_velocities); taken
+    // and cleared for a dry grain too, so that the first interval in which liquid reaches
+    // it sees that interval's mean, not the mean since the run began
+    double *prev = arrays.state[j];
+    double vj[3] = {v[j][0], v[j][1], v[j][2]};
+    if (prev[kVelocityCount] > 0.0) {
+      for (int c = 0; c < 3; c++) {
+        vj[c] = prev[kVelocitySum + c] / prev[kVelocityCount];
+        prev[kVelocitySum + c] = 0.0;
+      }
+      prev[kVelocityCount] = 0.0;
+    }
+    if (S < 1e-12) continue;  // no fluid near this grain
+    const double inv = 1.0 / S;
+    const double eps = acc[1] * inv;
+    double u[3], g[3];
+    for (int d = 0; d < 3; d++) {
+      u[d] = acc[2 + d] * inv;
+      g[d] = acc[5 + d] * inv;
+    }
+    // Velocities here are half-step values (velocity Verlet); the drag belongs to the
+    // end of the step. Extrapolate the slip by half a step from the previous step's
+    // slip, which makes the drag second order in dt instead of lagging by dt/2. With
+    // substeps both sides are means over the fluid step and the step is the fluid's.
+    double slip[3] = {u[0] - vj[0], u[1] - vj[1], u[2] - vj[2]};
+    const bool has_prev = prev[kSlipStep] == static_cast<double>(step.step - step.substeps);
+    for (int c = 0; c < 3; c++) {
+      const double now = slip[c];
+      if (has_prev) slip[c] = now + 0.5 * (now - prev[kSlip + c]);
+      prev[kSlip + c] = now;
+    }
+    prev[kSlipStep] = static_cast<double>(step.step);
+    const double slip_mag = std::sqrt(slip[0] * slip[0] + slip[1] * slip[1] + slip[2] * slip[2]);
+    const double d = 2.0 * radius[j];
+    const double beta = Drag::beta({eps, slip_mag, d, mu, rho_f});
+    const double volume = (4.0 / 3.0) * kPi * radius[j] * radius[j] * radius[j];
+    const double chi = immersion(S, acc[kWall]);
+    for (int c = 0; c < 3; c++) {
+      const double drag = chi * beta * slip[c];
+      const double fc = chi * volume * g[c] + drag;
+      f[j][c] += weight * fc;
+      out[c] = fc;
+      out[3 + c] = drag;
+      out[7 + c] = u[c];
+      reaction[c] = fc * inv;
+      reaction[4 + c] = u[c];
+      total[c] += fc;
+    }
+    // with the mean reaction (eq. 14 as published) the liquid's own slip has no coefficient
+    reaction[3] = LocalReaction ? chi * beta * inv : 0.0;
+    out[6] = eps;
+    // Relative velocity of the grain and the liquid in its pores relaxes at
+    // beta (1/m_p + 1/m_f), m_f = eps rho_f V_p/(1 - eps) the liquid per grain in a uniform
+    // pack (the reaction's row sum over the liquid: n beta / (eps rho_f), n = (1-eps)/V_p).
+    // In a dense pack the liquid's side dominates: 5.8x the grain's at eps 0.3, rho_p 2500.
+    rate = std::fmax(rate, chi * beta * (1.0 / rmass[j] + (1.0 - eps) / (eps * rho_f * volume)));
+    umax = std::fmax(umax, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
+    emin = std::fmin(emin, eps);
+  }
+  GrainFigures figures;
+  for (int c = 0; c < 3; c++) figures.total[c] = total[c];
+  figures.umax = umax;
+  figures.rate = rate;
+  figures.emin = emin;
+  return figures;
+}
+
+// Equal and opposite reaction (eq. 14), with the drag taken on each liquid atom's own slip:
+//   f_a = -(m_a/rho_a) sum_j W_aj(h_c) [ f_j/S_j + (chi beta_j/S_j) (u_a - u_j) ],
+// u_j the kernel mean of the liquid velocity at grain j. The added term sums to zero over
+// the liquid of each kernel (u_j is that mean), so the total still returns exactly -f_j and
+// the grain's force is the paper's; but the liquid's velocity fluctuations about the grains
+// within a kernel are braked at the local drag rate too. With the mean slip alone (eq. 14 as
+// published, `reaction mean`, where the coefficient is 0) they are free: liquid spreading
+// into dry pores, where no pressure holds it together, keeps the jet's speed as a random
+// motion of ~1 m/s and sprays through the bed instead of seeping (docs/theory.md).
+void GrainCoupling::reaction(const AtomView &atoms, const double *const *reaction) {
+  // V_a and V_a u_a are frame_q_'s, packed by the grain-force pass at this step; local liquid
+  // is the frame's first part
+  const double *q = frame_q_.data();
+  const int nliquid = part_begin_[kLocalLiquid + 1];
+  frame_sum_.assign(3 * static_cast<size_t>(nliquid), 0.0);
+  double *fs = frame_sum_.data();
+  const double *w = pair_w_.data();
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const double *rj = reaction[segments_[g].grain];
+    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
+      const int s = slot[k];
+      const double *qa = q + static_cast<size_t>(kFrameQ) * s;
+      for (int c = 0; c < 3; c++) fs[3 * s + c] += w[k] * (qa[0] * (rj[c] - rj[3] * rj[4 + c]) + rj[3] * qa[2 + c]);
+    }
+  }
+  double *const *f = atoms.f;
+  for (int s = 0; s < nliquid; s++)
+    for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
+}
+
+double GrainCoupling::drag_time_limit(const AtomView &atoms, const GrainView &grains, double mu) const {
+  double loc = 1e300;
+  for (int i = 0; i < atoms.nlocal; i++) {
+    if (!(atoms.mask[i] & grains.bit)) continue;
+    const double r = grains.radius[i];
+    const double rho_p = atoms.mass[i] / ((4.0 / 3.0) * kPi * r * r * r);
+    loc = std::fmin(loc, 0.2 * drag_relaxation_time(rho_p, 2.0 * r, mu));
+  }
+  return loc;
+}
+
+double GrainCoupling::memory_usage() const {
+  return static_cast<double>(runs_.capacity()) * sizeof(Run) +
+         static_cast<double>(pair_slot_.capacity()) * (sizeof(int) + sizeof(double)) +
+         static_cast<double>(frame_.capacity()) * (sizeof(int) + (4 + kFrameQ) * sizeof(double)) +
+         static_cast<double>(segments_.capacity()) * sizeof(GrainSegment) +
+         static_cast<double>(grain_sums_.capacity()) * sizeof(double);
+}
+
+}  // namespace fluids::sph

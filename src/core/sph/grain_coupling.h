@@ -1,0 +1,196 @@
+/* The grain side of the SPH-DEM method (Robinson, Ramaioli & Luding 2014, eqs. 6, 13, 14),
+   host-free: what fix sphdem/couple holds. It owns
+   - the coupling's options (drag law, local or mean reaction, kernel and its width h_c, the
+     porosity floor), with the drag x reaction and the kernel resolved once in configure(),
+   - the frame: the fluid atoms that can meet a grain, in four parts (local liquid, ghost
+     liquid, local wet walls, ghost wet walls), each binned in a cell list (cell_list.h) and
+     kept in its cell order, and each grain's candidates as runs of consecutive slots,
+   - this step's pairs within the support (slot and kernel value), and the Shepard sums,
+   - the passes: the porosity of the fluid atoms from the grains' volumes, the Shepard
+     interpolation at the grains (velocity, porosity, -grad P + div tau), the drag law and the
+     fluid force on each grain, the equal and opposite reaction on the liquid, the grains'
+     drag relaxation limit.
+   The host hands it its atoms (AtomView, the grains' bit and radii), the fluid model (its
+   fields and constants) and the per-atom arrays it keeps for LIGGGHTS (GrainArrays: it
+   grows, migrates, restarts and communicates them); it keeps communication, the wet-wall
+   flags, reductions over ranks, output and errors. */
+#ifndef FLUIDS_CORE_SPH_GRAIN_COUPLING_H
+#define FLUIDS_CORE_SPH_GRAIN_COUPLING_H
+
+#include <vector>
+
+#include "core/sph/cell_list.h"
+#include "core/sph/drag.h"
+#include "core/sph/kernels.h"
+#include "core/sph/model.h"
+
+namespace fluids::sph {
+
+struct CouplingOptions {
+  DragKind drag = DragKind::Stokes;
+  bool two_way = true;
+  bool local_reaction = true;  // the reaction brakes each liquid atom by its own slip
+  KernelKind kernel = KernelKind::Wendland;
+  double hc = -1.0;     // coupling kernel smoothing length (the host may set it later: set_width)
+  double epsmin = 0.37; // porosity floor (the authors' clamp)
+};
+
+// The coupled grains among the host's atoms: those with bit in AtomView::mask; their masses
+// are AtomView::mass.
+struct GrainView {
+  int bit = 0;
+  const double *radius = nullptr;
+};
+
+// Per-atom arrays over local + ghost atoms that the host keeps (LIGGGHTS migrates and
+// restarts them, and the host communicates them between the passes).
+struct GrainArrays {
+  double *porosity = nullptr;           // per fluid atom: from the grains' volumes
+  double *const *out = nullptr;         // per grain, kOutCols: fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz
+  double *const *reaction = nullptr;    // per grain, kReactionCols: f_j/S_j (3), chi beta/S_j, u_j (3)
+  double *const *state = nullptr;       // per grain, kStateCols (see below)
+};
+
+// One fluid step of the grains' side.
+struct GrainStep {
+  long long step = 0;   // the DEM step
+  int substeps = 1;     // the fluid's substeps (its step is substeps DEM steps)
+  double weight = 1.0;  // the DEM steps the grains' fluid force stands for
+};
+
+// This rank's figures of the grain-force pass; the host reduces them over its ranks.
+struct GrainFigures {
+  double total[3] = {0.0, 0.0, 0.0};  // fluid force on the local grains
+  double umax = 0.0;                  // largest interpolated fluid speed at a grain
+  double rate = 0.0;                  // largest beta (1/m_p + (1-eps)/(eps rho_f V_p))
+  double emin = 1.0;                  // smallest interpolated porosity at a grain
+};
+
+// Wetted fraction of a grain's coupling kernel: the fluid's share S of the room that is not
+// wall, 1 - S_wall (boundary particles fill the wall side of the kernel). A grain in the
+// liquid next to a wall is fully wetted; one at a free surface or beside a thin jet in a
+// dry bed is wetted by S alone. With f_j = chi F_j and the reaction F_j chi/S W_aj V_a, the
+// liquid feels the full local drag density of the grains wherever it is.
+inline double immersion(double S, double S_wall) {
+  const double room = 1.0 - S_wall;
+  if (room <= 1e-12) return S > 0.0 ? 1.0 : 0.0;
+  const double chi = S / room;
+  return chi > 1.0 ? 1.0 : chi;
+}
+
+class GrainCoupling {
+ public:
+  static constexpr int kOutCols = 10, kReactionCols = 7;
+  // per grain state: the slip of the last fluid step and that step's number; with substeps
+  // the sum of the grain's velocities since then and their count
+  static constexpr int kSlip = 0, kSlipStep = 3, kVelocitySum = 4, kVelocityCount = 7, kStateCols = 8;
+  // the Shepard sums per local grain: S, eps S, (u S)[3], (g S)[3], S_wall
+  static constexpr int kSums = 9, kSumWall = 8;
+
+  // Resolves the kernel and the drag x reaction passes.
+  void configure(const CouplingOptions &options);
+  const CouplingOptions &options() const { return options_; }
+  void set_width(double hc) { options_.hc = hc; }
+  double hc() const { return options_.hc; }
+  // the candidates' search radius: the kernel's support plus the host's neighbour skin
+  // (atoms move up to skin/2 between two frame builds)
+  double reach(double skin) const { return support_ * options_.hc + skin; }
+
+  // A new grain slot: no output, no reaction, no slip yet.
+  static void reset_grain(double *out, double *reaction, double *state);
+
+  // --- the frame, built when the host re-neighbours ---------------------------------------
+  // wet_wall[i] > 0: boundary particle i is next to mobile fluid (in its sums).
+  void build_frame(const AtomView &atoms, const GrainView &grains, const double *wet_wall, double skin);
+  void clear();  // no fluid: no frame, no pairs
+  int frame_size() const { return static_cast<int>(frame_.size()); }
+
+  // --- the passes of one fluid step, in this order ---------------------------------------
+  // eps_a = max(1 - sum_j W(r_aj, h_c) V_j, epsmin) of the local fluid (eq. 6), 1 where no
+  // grain is near; lists this step's pairs within the support for the passes below.
+  void porosity(const AtomView &atoms, const GrainView &grains, double *porosity) {
+    (this->*porosity_)(atoms, grains, porosity);
+  }
+  // Substeps: the grains' velocities summed over the DEM steps since the last fluid step.
+  void add_grain_velocities(const AtomView &atoms, const GrainView &grains, double *const *state) const;
+  // After the ghosts got the porosity and fsph: the Shepard sums at each local grain, its
+  // drag and fluid force (eq. 13), added to f weighted, and its outputs and reaction
+  // coefficients.
+  GrainFigures grain_forces(const AtomView &atoms, const GrainView &grains, const SphModel &fluid,
+                            const GrainArrays &arrays, const GrainStep &step) {
+    return (this->*grain_forces_)(atoms, grains, fluid, arrays, step);
+  }
+  // After the ghost grains got their reaction coefficients: the equal and opposite reaction
+  // on the local liquid (eq. 14), subtracted from f.
+  void reaction(const AtomView &atoms, const double *const *reaction);
+
+  // Smallest drag relaxation limit t_d/5 over the local grains, t_d = rho_p d^2/(18 mu).
+  double drag_time_limit(const AtomView &atoms, const GrainView &grains, double mu) const;
+
+  // The Shepard sums of local grain j from the last grain-force pass (kSums values).
+  const double *sums(int j) const { return &grain_sums_[static_cast<size_t>(kSums) * j]; }
+  double memory_usage() const;
+
+ private:
+  enum FramePart { kLocalLiquid, kGhostLiquid, kLocalWall, kGhostWall, kParts };
+  using PorosityPass = void (GrainCoupling::*)(const AtomView &, const GrainView &, double *);
+  using ForcePass = GrainFigures (GrainCoupling::*)(const AtomView &, const GrainView &, const SphModel &,
+                                                    const GrainArrays &, const GrainStep &);
+  template <class Kernel> void porosity_pass(const AtomView &atoms, const GrainView &grains, double *porosity);
+  template <class Drag, bool LocalReaction>
+  GrainFigures grain_force_pass(const AtomView &atoms, const GrainView &grains, const SphModel &fluid,
+                                const GrainArrays &arrays, const GrainStep &step);
+  template <class Drag> void select_force_pass();
+  template <class Keep> void collect(const AtomView &atoms, int from, int to, Keep keep, FramePart part, double cell);
+
+  CouplingOptions options_;
+  double support_ = WendlandC2::support;
+  PorosityPass porosity_ = nullptr;
+  ForcePass grain_forces_ = nullptr;
+
+  // The frame: each part binned in a cell list and kept in its cell order. A grain's
+  // candidates are then runs of consecutive slots (a row of cells each), and each pass first
+  // packs what it reads of the atoms into slot order: one gather per atom instead of one per
+  // pair, and unit-stride loops over the pairs.
+  std::vector<int> part_atoms_[kParts];
+  std::vector<const double *> part_x_[kParts];
+  CellList part_cells_[kParts];
+  int part_begin_[kParts + 1] = {0, 0, 0, 0, 0};  // the parts' first slots
+  std::vector<int> frame_;         // the atom of each slot
+  std::vector<double> frame_x_;    // positions: all x, then all y, then all z
+  std::vector<double> frame_q_;    // for the grain sums, kFrameQ per slot: V, V eps, V v (3), fsph (3)
+  std::vector<double> frame_sum_;  // per slot: the solid volume of the porosity pass, the reaction's force (3)
+  static constexpr int kFrameQ = 8;
+  // Candidates of each grain within the support + skin, found when the host re-neighbours
+  // (atom indices change only then, and no atom moves more than skin/2 in between): the
+  // per-step passes evaluate the kernel on these runs only, like a Verlet list. Grain-major,
+  // so that a pass keeps one grain's position and sums in registers. A segment's runs
+  // runs_[begin, end) come in three groups: local liquid [begin, ghost), ghost liquid
+  // [ghost, walls) (a local grain's only: ghost-ghost pairs touch nothing local) and wet
+  // boundary particles [walls, end).
+  struct Run {
+    int begin, end;  // slots
+  };
+  struct GrainSegment {
+    int grain, begin, ghost, walls, end;
+  };
+  std::vector<Run> runs_;
+  std::vector<GrainSegment> segments_;
+  // W(r, h_c) over one run at this step's positions (0 beyond the support)
+  template <class Kernel> const double *run_weights(const Run &run, const double *grain_x);
+  std::vector<double> run_w_;
+  // The pairs within the support at this step, found by the porosity pass and walked by the
+  // grain-force and reaction passes (which see the same positions): slot and kernel value,
+  // per segment in the same three groups as its runs, pairs_[segment] their bounds.
+  std::vector<int> pair_slot_;
+  std::vector<double> pair_w_;
+  struct PairRange {
+    int begin, ghost, walls, end;
+  };
+  std::vector<PairRange> pairs_;
+  std::vector<double> grain_sums_;  // per local grain: kSums
+};
+
+}  // namespace fluids::sph
+
+#endif

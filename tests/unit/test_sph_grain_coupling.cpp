@@ -253,8 +253,9 @@ TEST(GrainCoupling, ShepardInterpolationOfALinearFieldIsExact) {
   }
 }
 
-// One grain at rest in a uniform stream, its first step (no slip history; at step 0 a fresh
-// grain's slip step -1 reads as the previous step's, see docs/architecture.md): the drag is
+// One grain at rest in a uniform stream, its first step (no slip history; a step other than
+// 0, where a new grain's slip step -1 would read as the previous one's, see
+// docs/architecture.md): the drag is
 // chi beta(eps, |u|, d, mu, rho_f) u with the interpolated eps and chi = min(S, 1); for
 // Stokes beta = 3 pi mu d eps. With fsph = 0 the total force is the drag, added to f.
 TEST(GrainCoupling, DragOnOneGrainFollowsTheDragLaw) {

@@ -274,23 +274,46 @@ TEST(ShanChen, VirtualDensityOfWallsIsTheMeanOfFluidNeighbours) {
   EXPECT_NEAR(fields.psi[0][lat.index(1, 2, -1)], 1.0 - std::exp(-expect), 1e-15);
 }
 
+// A two-component model (TRT or another operator, G = 4) sized n on one rank.
+LbModel two_component_model(CollisionKind kind, const ProcessGrid &grid, const int n[3], double accel_x) {
+  LbConfig config;
+  config.collision = kind;
+  config.components = {{"A", 0.1, 0.0}, {"B", 0.15, 0.0}};
+  config.accel[0] = accel_x;
+  config.interaction = two_components(4.0);
+  LbModel model;
+  model.configure(config);
+  model.resize(n[0], n[1], n[2], grid);
+  return model;
+}
+// Owned nodes where two models' populations, fields (or solid flags) differ in any bit.
+std::size_t differing_bits(const LbModel &x, const LbModel &y, const int n[3]) {
+  const Lattice &a = x.lattice(), &b = y.lattice();
+  std::size_t differ = 0;
+  for (int k = 0; k < n[2]; k++)
+    for (int j = 0; j < n[1]; j++)
+      for (int i = 0; i < n[0]; i++) {
+        const std::size_t s = a.index(i, j, k);
+        differ += a.solid[s] != b.solid[s];
+        for (int c = 0; c < 2; c++) {
+          for (int q = 0; q < Q; q++) differ += std::memcmp(&a.f(q, c)[s], &b.f(q, c)[s], sizeof(double)) != 0;
+          differ += std::memcmp(&x.fields().rho[c][s], &y.fields().rho[c][s], sizeof(double)) != 0;
+          differ += std::memcmp(&x.fields().psi[c][s], &y.fields().psi[c][s], sizeof(double)) != 0;
+        }
+      }
+  return differ;
+}
+
 // The look-ahead of stage 1 (shan_chen.h) changes no bit: a model that sums the next step's
 // densities during the collision and one that pulls every node in the step itself (the
 // look-ahead discarded before each step) step to the same populations and fields, with
 // walls (one of them moving), an obstacle, and x periodic on this rank (the look-ahead pulls
 // across x) or walled (the row ends are left to the step).
 void check_look_ahead(CollisionKind kind, bool periodic_x) {
-  LbConfig config;
-  config.collision = kind;
-  config.components = {{"A", 0.1, 0.0}, {"B", 0.15, 0.0}};
-  config.accel[0] = 1e-5;
-  config.interaction = two_components(4.0);
-  LbModel model;
-  model.configure(config);
   bool periodic[3] = {periodic_x, true, false};
   const ProcessGrid grid = single_rank(periodic);
   const int n[3] = {9, 7, 8};
-  model.resize(n[0], n[1], n[2], grid);
+  LbModel model = two_component_model(kind, grid, n, 1e-5);
   Lattice &lat = model.lattice();
   std::vector<double> wall_velocity(3 * lat.size(), 0.0);
   for (int k = -1; k <= n[2]; k++)
@@ -322,19 +345,7 @@ void check_look_ahead(CollisionKind kind, bool periodic_x) {
     model.step(nullptr);
     unfused.discard_look_ahead();
     unfused.step(nullptr);
-    const Lattice &a = model.lattice(), &b = unfused.lattice();
-    std::size_t differ = 0;
-    for (int k = 0; k < n[2]; k++)
-      for (int j = 0; j < n[1]; j++)
-        for (int i = 0; i < n[0]; i++) {
-          const std::size_t s = a.index(i, j, k);
-          for (int c = 0; c < 2; c++) {
-            for (int q = 0; q < Q; q++) differ += std::memcmp(&a.f(q, c)[s], &b.f(q, c)[s], sizeof(double)) != 0;
-            differ += std::memcmp(&model.fields().rho[c][s], &unfused.fields().rho[c][s], sizeof(double)) != 0;
-            differ += std::memcmp(&model.fields().psi[c][s], &unfused.fields().psi[c][s], sizeof(double)) != 0;
-          }
-        }
-    ASSERT_EQ(differ, 0u) << "step " << step << (periodic_x ? ", periodic x" : ", walls in x");
+    ASSERT_EQ(differing_bits(model, unfused, n), 0u) << "step " << step << (periodic_x ? ", periodic x" : ", walls in x");
   }
 }
 
@@ -400,16 +411,10 @@ class MovingGrains : public GrainHooks {
 // and the grains' exchange are bitwise those of a model that pulls every node each step.
 TEST(ShanChen, LookAheadWithMovingGrainsIsBitwiseTheStepsOwnStageOne) {
   for (bool periodic_x : {true, false}) {
-    LbConfig config;
-    config.collision = CollisionKind::Trt;
-    config.components = {{"A", 0.1, 0.0}, {"B", 0.15, 0.0}};
-    config.interaction = two_components(4.0);
-    LbModel model;
-    model.configure(config);
     bool periodic[3] = {periodic_x, true, true};
     const ProcessGrid grid = single_rank(periodic);
     const int n[3] = {20, 16, 18};
-    model.resize(n[0], n[1], n[2], grid);
+    LbModel model = two_component_model(CollisionKind::Trt, grid, n, 0.0);
     Lattice &lat = model.lattice();
     for (int k = -1; k <= n[2]; k++)
       for (int j = -1; j <= n[1]; j++)
@@ -440,19 +445,7 @@ TEST(ShanChen, LookAheadWithMovingGrainsIsBitwiseTheStepsOwnStageOne) {
       model.step(&a);
       unfused.discard_look_ahead();
       unfused.step(&b);
-      const Lattice &la = model.lattice(), &lb = unfused.lattice();
-      std::size_t differ = 0;
-      for (int k = 0; k < n[2]; k++)
-        for (int j = 0; j < n[1]; j++)
-          for (int i = 0; i < n[0]; i++) {
-            const std::size_t s = la.index(i, j, k);
-            differ += la.solid[s] != lb.solid[s];
-            for (int c = 0; c < 2; c++) {
-              for (int q = 0; q < Q; q++) differ += std::memcmp(&la.f(q, c)[s], &lb.f(q, c)[s], sizeof(double)) != 0;
-              differ += std::memcmp(&model.fields().psi[c][s], &unfused.fields().psi[c][s], sizeof(double)) != 0;
-            }
-          }
-      ASSERT_EQ(differ, 0u) << "step " << step << (periodic_x ? ", periodic x" : ", walls in x");
+      ASSERT_EQ(differing_bits(model, unfused, n), 0u) << "step " << step << (periodic_x ? ", periodic x" : ", walls in x");
       ASSERT_EQ(a.ex.force, b.ex.force) << "step " << step;
       ASSERT_EQ(a.ex.component_mass_change, b.ex.component_mass_change) << "step " << step;
     }

@@ -48,7 +48,7 @@ bool LaddCoupling::mark(Lattice &lat, const std::vector<LbParticle> &particles) 
   covered_prev_.swap(covered_);
   covered_.clear();
   for (std::size_t s : covered_prev_) {
-    lat.solid[s] = 0;
+    if (lat.solid[s] == flag_) lat.solid[s] = 0;
     owner_[s] = -1;
   }
   nodes_of_.resize(particles.size());
@@ -56,6 +56,15 @@ bool LaddCoupling::mark(Lattice &lat, const std::vector<LbParticle> &particles) 
   for (std::size_t p = 0; p < particles.size(); p++) {
     const LbParticle &P = particles[p];
     nodes_of_[p].clear();
+    if (P.nodes) {  // a body of its own shape: the nodes it names (one body per node)
+      for (std::size_t s : *P.nodes) {
+        if (lat.solid[s] != 0 || owner_[s] >= 0) continue;
+        covered_.push_back(s);
+        lat.solid[s] = flag_;
+        owner_[s] = static_cast<int>(p);
+      }
+      continue;
+    }
     int lo[3], hi[3];
     bounds(lat, P, lo, hi);
     const double r2 = P.r * P.r;
@@ -65,7 +74,8 @@ bool LaddCoupling::mark(Lattice &lat, const std::vector<LbParticle> &particles) 
           const double d2 = (i - P.x[0]) * (i - P.x[0]) + (j - P.x[1]) * (j - P.x[1]) + (k - P.x[2]) * (k - P.x[2]);
           if (d2 >= r2) continue;
           const std::size_t s = lat.index(i, j, k);
-          if (lat.solid[s] == 1) continue;  // static solid stays static
+          // static solid stays static, another coupling's node stays its own
+          if (lat.solid[s] != 0 && owner_[s] < 0) continue;
           // a node inside two overlapping grains goes to the nearer centre (then the
           // smaller id): independent of the order of the particle list, hence of ranks
           const int other = owner_[s];
@@ -76,7 +86,7 @@ bool LaddCoupling::mark(Lattice &lat, const std::vector<LbParticle> &particles) 
           } else {
             covered_.push_back(s);
           }
-          lat.solid[s] = kParticle;
+          lat.solid[s] = flag_;
           owner_[s] = static_cast<int>(p);
         }
   }
@@ -196,7 +206,7 @@ void LaddCoupling::restore_covering(Lattice &lat, const std::vector<double> &ids
   for (std::size_t s = 0; s < n && s < ids.size(); s++) {
     if (!(ids[s] >= 0.0) || lat.solid[s] == 1) continue;
     prev_id_[s] = static_cast<long>(ids[s]);
-    lat.solid[s] = kParticle;
+    lat.solid[s] = flag_;
     covered_.push_back(s);
   }
 }
@@ -209,7 +219,8 @@ void LaddCoupling::restore_covering(Lattice &lat, const std::vector<double> &ids
 void LaddCoupling::collect_links(const Lattice &lat, const LbParticle &P, std::size_t p,
                                  std::vector<Link> &links) const {
   const int sx = lat.stride(1), sxy = lat.stride(2);
-  const double deep = P.r > std::sqrt(2.0) ? (P.r - std::sqrt(2.0)) * (P.r - std::sqrt(2.0)) : -1.0;
+  const double deep =
+      !P.nodes && P.r > std::sqrt(2.0) ? (P.r - std::sqrt(2.0)) * (P.r - std::sqrt(2.0)) : -1.0;
   surface_.clear();
   for (std::size_t s : nodes_of_[p]) {
     const long t = static_cast<long>(s);

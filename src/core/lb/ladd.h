@@ -48,6 +48,10 @@ struct LbParticle {
   double r;         // radius, lattice units
   long id;          // identity across steps (the atom tag): periodic images share it
   int type = 0;     // wetting class (the atom type): row of LaddCoupling's wetting table
+  // A body of any shape (a moving mesh, src/core/lb/mesh_solid.h) gives the nodes it
+  // covers (storage indices, owned and halo) instead of a radius: x is then the point its
+  // rigid motion (v, omega) and its torque refer to, and r is not used.
+  const std::vector<std::size_t> *nodes = nullptr;
 };
 
 // Momentum and angular momentum given to each particle this step (lattice units).
@@ -82,8 +86,14 @@ inline double hydrodynamic_radius_shift(bool trt, double tau) {
 
 class LaddCoupling {
  public:
-  // Solid flag value of particle nodes in Lattice::solid (static solids are 1).
+  // Solid flag value of particle nodes in Lattice::solid (static solids are 1), and of the
+  // nodes of moving meshes, which a second coupling of their own covers and uncovers.
+  // Each coupling takes only nodes that are fluid or its own: static solids stay static,
+  // and a node one coupling holds is solid (static) for the other until it lets it go.
   static constexpr std::uint8_t kParticle = 2;
+  static constexpr std::uint8_t kMesh = 3;
+  explicit LaddCoupling(std::uint8_t flag = kParticle) : flag_(flag) {}
+  std::uint8_t flag() const { return flag_; }
 
   // Several components: each one's reference density (lattice units) and the wetting
   // shifts, wetting[type][c] added to component c's virtual density on grains of that type
@@ -128,12 +138,13 @@ class LaddCoupling {
   // uncovering are those of the unbroken run.
   long covering_id(std::size_t s) const { return s < prev_id_.size() ? prev_id_[s] : -1; }
   // The state of the last exchange() back from covering_id() of every storage node (owned
-  // and halo, -1 where none): the nodes are flagged kParticle until the next mark().
+  // and halo, -1 where none): the nodes are flagged flag() until the next mark().
   void restore_covering(Lattice &lat, const std::vector<double> &ids);
 
  private:
   // this step's covering particle (index into the particle list) and the previous
   // step's covering particle by id: lists are rebuilt, and reordered, every step
+  std::uint8_t flag_;
   std::vector<int> owner_;
   std::vector<long> prev_id_;
   // covered nodes (storage index) of this and the previous step: all per-step work is on

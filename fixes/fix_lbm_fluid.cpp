@@ -39,7 +39,7 @@ FixLbmFluid::FixLbmFluid(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   parse(narg, arg);
   vector_flag = 1;
   // mass, momentum (3), fastest speed, Mach; then, with components, each one's mass
-  size_vector = 6 + (components_.size() > 1 ? static_cast<int>(components_.size()) : 0);
+  size_vector = 6 + (components_.size() > 1 ? static_cast<int>(components_.size()) : 0) + 6 * meshes_.count();
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
@@ -99,6 +99,21 @@ void FixLbmFluid::parse(int narg, char **arg) {
       iarg += 5;
     }
     else if (!strcmp(key, "solid")) { solid_regions_.push_back(region_id(iarg + 1, key)); iarg += 2; }
+    else if (!strcmp(key, "mesh")) {
+      // mesh FIXID [FIXID ...]: the IDs up to the next keyword of this fix
+      static const char *const keywords[] = {"dx", "nu", "rho", "every", "substeps", "collision", "magic", "force",
+                                             "wall_velocity", "solid", "mesh", "component", "shanchen", "psi", "init",
+                                             "vtk", "machmax", "guard", "progress"};
+      iarg++;
+      const int first = iarg;
+      for (; iarg < narg; iarg++) {
+        bool keyword = false;
+        for (const char *k : keywords) keyword = keyword || !strcmp(arg[iarg], k);
+        if (keyword) break;
+        meshes_.add(arg[iarg]);
+      }
+      if (iarg == first) fail("keyword 'mesh' needs the ID of a fix mesh/surface (one or more)");
+    }
     else if (!strcmp(key, "component")) {
       // component NAME [nu NU] [rho RHO]
       if (iarg + 1 >= narg) fail("keyword 'component' needs a NAME");
@@ -266,6 +281,7 @@ void FixLbmFluid::init() {
       fail("fix %s is a second lbm/fluid: one lattice fills the box (several fluids are components of one "
            "fix); unfix one of them", modify->fix[i]->id);
   particles_ = nullptr;  // a fix lbm/couple/ladd (re-)attaches in its init(), which comes later
+  meshes_.find(lmp, this);
   dt_lb_ = every_ * update->dt / substeps_;
   for (int d = 0; d < 3; d++) {
     const double ratio = domain->prd[d] / dx_;
@@ -383,10 +399,12 @@ void FixLbmFluid::build_geometry() {
         for (int r : solid_regions_)
           if (domain->regions[r]->match(x[0], x[1], x[2])) lat_.solid[s] = 1;
       }
+  if (meshes_.count()) meshes_.static_solids(lat_);
   for (int f = 0; f < 6; f++)
     if (wall_moving_[f] && domain->periodicity[f / 2])
       fail("wall_velocity %s: the box is periodic in %c, so there is no wall there", kFaceNames[f], "xyz"[f / 2]);
   model_.set_geometry(any_moving ? &wall_velocity_ : nullptr);
+  if (meshes_.any_moving()) meshes_.moving_covering(lat_);
 }
 
 void FixLbmFluid::initialise_populations() {
@@ -495,7 +513,9 @@ void FixLbmFluid::setup(int) {
 // first (through the coupling's hooks), then the halo, the walls' and the grains'
 // bounce-back, the interaction's fields with several components, stream and collide.
 void FixLbmFluid::lb_step() {
-  model_.step(particles_);
+  // moving meshes cover and uncover first, then the grains (meshes_ hands on to them)
+  meshes_.set_grains(particles_);
+  model_.step(meshes_.active() ? static_cast<lb::GrainHooks *>(&meshes_) : particles_);
   lb_steps_++;
 }
 
@@ -507,6 +527,7 @@ void FixLbmFluid::post_force(int) {
       if (lb_steps_ % guard_every_ == 0) guard(false);
     }
     if (particles_) particles_->finish_lb_steps(substeps_);
+    if (meshes_.active()) meshes_.finish_lb_steps(substeps_);
     progress_.tick(lmp, FluidsBundle::fix_prefix(style, id));
   }
   if (vtk_every_ && step % vtk_every_ == 0) write_vtk();
@@ -630,6 +651,9 @@ void FixLbmFluid::mach_error(double mach, double speed, long fastest, bool at_se
 // script units
 double FixLbmFluid::compute_vector(int n) {
   const int nc = lat_.components();
+  // after the components' masses: each mesh's force and torque, held from the last LB call
+  const int nmass = nc > 1 ? nc : 0;
+  if (n >= 6 + nmass) return meshes_.output((n - 6 - nmass) / 6, (n - 6 - nmass) % 6);
   std::vector<double> loc(5 + nc, 0.0), rc(nc);
   for (int k = 0; k < n_[2]; k++)
     for (int j = 0; j < n_[1]; j++)
@@ -680,6 +704,7 @@ void FixLbmFluid::write_vtk() {
         for (int c = 0; c < nc; c++) rc[c] = 0.0;
         if (!lat_.solid[s]) model_.moments(s, rc.data(), r, u);
         else if (lat_.solid[s] == lb::LaddCoupling::kParticle && particles_) particles_->node_velocity(s, i, j, k, u);
+        else if (lat_.solid[s] == lb::LaddCoupling::kMesh) meshes_.node_velocity(s, i, j, k, u);
         rho.values.push_back(r * rho_ref_);
         for (int d = 0; d < 3; d++) vel.values.push_back(u[d] * vel_unit);
         solid.values.push_back(lat_.solid[s]);

@@ -21,6 +21,7 @@ FixStyle(lbm/fluid,FixLbmFluid)
 #include "core/lb/halo.h"
 #include "core/lb/lattice.h"
 #include "core/lb/model.h"
+#include "lbm_meshes.h"
 #include "progress.h"
 
 namespace LAMMPS_NS {
@@ -64,6 +65,7 @@ class FixLbmFluid : public Fix {
   double rho_ref() const { return rho_ref_; }
   double tau() const { return tau_; }
   int node_lo(int d) const { return lo_[d]; }
+  int nodes(int d) const { return N_[d]; }
   int every() const { return every_; }
   int substeps() const { return substeps_; }
   double mach_max() const { return mach_max_; }
@@ -112,6 +114,7 @@ class FixLbmFluid : public Fix {
   double wall_u_[6][3] = {};   // xlo xhi ylo yhi zlo zhi
   bool wall_moving_[6] = {};
   std::vector<int> solid_regions_;
+  FluidsBundle::LbmMeshes meshes_;  // keyword mesh: fix mesh/surface walls as solids
   std::vector<RegionInit> inits_;
   double tg_amplitude_ = 0.0;  // Taylor-Green initial field, velocity amplitude
   bool tg_ = false;

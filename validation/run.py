@@ -6,6 +6,7 @@
                           [--resolution H_OVER_D] [--ranks N] [--hc HC_OVER_D] [--demo]
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
     validation/run.py lb-sedimentation [--full] [--ranks N]
+    validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -31,6 +32,7 @@ import rti  # noqa: E402
 import shanchen  # noqa: E402
 import ladd  # noqa: E402
 import lb  # noqa: E402
+import lb_mesh  # noqa: E402
 import lb_sedimentation  # noqa: E402
 import sps  # noqa: E402
 import viscosity  # noqa: E402
@@ -73,7 +75,7 @@ def summary(res):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
+    ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_mesh.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
                     + sorted(shanchen.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
@@ -114,6 +116,7 @@ def main():
                             (viscosity, lambda c: {"full": args.full}),
                             (lb_sedimentation, lambda c: {"full": args.full}),
                             (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
+                            (lb_mesh, lambda c: {"full": args.full}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

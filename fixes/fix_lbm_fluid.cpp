@@ -771,9 +771,12 @@ void FixLbmFluid::post_run() {
                      id, static_cast<long long>(lb_steps_), N_[0], N_[1], N_[2], nodes * lb_steps_ / t * 1e-6, t,
                      static_cast<double>(model_.bytes()) / lat_.size());
     // the grains' share, measured in the same steps: robust to a busy machine
-    if (particles_ && n > 0 && n < static_cast<int>(sizeof(msg)) && t > tg)
+    // (and the moving meshes', which run through the same hooks)
+    const char *what = particles_ ? (meshes_.any_moving() ? "grain and mesh coupling" : "grain coupling")
+                                  : "mesh coupling";
+    if ((particles_ || meshes_.any_moving()) && n > 0 && n < static_cast<int>(sizeof(msg)) && t > tg)
       snprintf(msg + n, sizeof(msg) - n,
-               "Fix lbm/fluid (id %s): grain coupling %.3f s, %.1f%% on top of the fluid step (slowest rank)\n", id,
+               "Fix lbm/fluid (id %s): %s %.3f s, %.1f%% on top of the fluid step (slowest rank)\n", id, what,
                tg, 100.0 * tg / (t - tg));
     if (screen) fputs(msg, screen);
     if (logfile) fputs(msg, logfile);

@@ -103,7 +103,8 @@ def pipe(ranks=1, full=False):
     same_nodes = bool(np.array_equal(mesh["solid"], region["solid"]))
     same_flow = bool(np.array_equal(mesh["velocity"], region["velocity"]) and tm == tr)
     err = max(abs(r["error"]) for r in rows)
-    passed = all(abs(r["error"]) <= r["tolerance"] for r in rows) and same_nodes and same_flow and margin > facets
+    # one-sided: the staircase carries less than the circle of its area (Saint-Venant)
+    passed = all(-r["tolerance"] <= r["error"] <= 0.0 for r in rows) and same_nodes and same_flow and margin > facets
     return {"case": "lb-mesh-pipe", "passed": bool(passed), "error": err,
             "tolerance": max(r["tolerance"] for r in rows), "wall_s": round(wall + w1 + w2, 2), "ranks": ranks,
             "resolution": [r["R"] for r in rows], "pipes": rows,
@@ -148,7 +149,9 @@ def couette_run(R1, R2, ranks=1, tau=0.8, H=2, uwall=0.01, workdir=None, segment
     make_stl.write(wd / "inner.stl", make_stl.tube(R1, 0.001, H - 0.001, "z", (W / 2, W / 2), segments, caps=True))
     make_stl.write(wd / "outer.stl", make_stl.tube(R2, 0.001, H - 0.001, "z", (W / 2, W / 2), segments, inward=True))
     nu = (tau - 0.5) / 3
-    nsteps = int(round(6 * (R2 - R1) ** 2 / nu))
+    # the torque settles over the viscous time of the gap or of the inner radius, whichever
+    # is longer (R1, R2 = 8, 12: still 4e-4 off at 6 gap times, 1e-10 at 4000 steps)
+    nsteps = int(round(6 * max(R2 - R1, R1) ** 2 / nu))
     _, proc, wall = run_liggghts(SCRIPTS / "lb_mesh/in.couette",
                                  {"R1": R1, "R2": R2, "H": H, "W": W, "tau": tau, "uwall": uwall, "nsteps": nsteps,
                                   "nthermo": nsteps // 8}, ranks=ranks, workdir=wd)
@@ -175,18 +178,30 @@ def couette(ranks=1, full=False):
 CASES["lb-mesh-couette"] = couette
 
 
-def moving_sphere_run(ranks=1, U=0.02, nsteps=400, workdir=None):
-    """A sphere moved through fluid at rest (in.moving_sphere): fluid momentum p(n) after n
-    steps plus the impulse the fluid gave the mesh, the sum of its force over those steps;
-    returns the drift of that sum relative to the largest momentum, and the rows."""
+def momentum_run(scene, stl, tris, variables, ranks=1, workdir=None):
+    """A moving mesh in fluid at rest, periodic box (in.moving_sphere, in.paddle): fluid
+    momentum p(n) after n steps plus the impulse the fluid gave the mesh, the sum of its
+    force over those steps; returns the drift of that sum relative to the largest momentum,
+    the thermo rows (mass, momentum, force, ...) and the wall time."""
     import tempfile
     wd = Path(workdir or tempfile.mkdtemp(prefix="fluids_mesh_"))
     wd.mkdir(parents=True, exist_ok=True)
-    make_stl.write(wd / "ball.stl", make_stl.sphere(4.3, (8.2, 7.9, 8.1), 24))
-    _, proc, wall = run_liggghts(SCRIPTS / "lb_mesh/in.moving_sphere", {"U": U, "nsteps": nsteps}, ranks=ranks,
-                                 workdir=wd)
+    make_stl.write(wd / stl, tris)
+    _, proc, wall = run_liggghts(SCRIPTS / "lb_mesh" / scene, variables, ranks=ranks, workdir=wd)
     a = np.array(thermo(proc.stdout))
     p, F = a[:, 1:4], a[:, 4:7]
     total = p + np.concatenate([np.zeros((1, 3)), np.cumsum(F[1:], axis=0)])
     drift = float(np.abs(total - total[0]).max() / np.abs(p).max())
     return drift, a, wall
+
+
+def moving_sphere_run(ranks=1, U=0.02, nsteps=400, workdir=None):
+    """A sphere pushed through the fluid (fix move/mesh linear)."""
+    return momentum_run("in.moving_sphere", "ball.stl", make_stl.sphere(4.3, (8.2, 7.9, 8.1), 24),
+                        {"U": U, "nsteps": nsteps}, ranks, workdir)
+
+
+def paddle_run(ranks=1, nsteps=600, workdir=None):
+    """A one-armed paddle turned about the box's axis (fix move/mesh rotate)."""
+    return momentum_run("in.paddle", "paddle.stl", make_stl.box((12.6, 10.6, 1.2), (19.4, 13.4, 10.8), 4),
+                        {"nsteps": nsteps}, ranks, workdir)

@@ -135,6 +135,19 @@ def test_moving_mesh_conserves_momentum_and_two_ranks_agree(tmp_path):
     np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=1e-9, atol=1e-11 * np.abs(a[:, 1:4]).max())
 
 
+def test_turning_paddle_conserves_momentum_and_two_ranks_agree(tmp_path):
+    """A one-armed paddle turning about the box's axis sweeps nodes in and out at its corners
+    (rotation, not only translation): the same bookkeeping, the same conservation."""
+    drift, a, _ = lb_mesh.paddle_run(workdir=tmp_path / "np1")
+    assert drift < 1e-12, drift
+    covering = int((np.abs(np.diff(a[:, 0])) > 1e-9).sum())
+    assert covering > 20, covering  # steps with a covering or uncovering (measured 54 of 600)
+    assert a[-1, 7] < -0.1  # the fluid holds the paddle back: a torque against its turn
+    drift2, b, _ = lb_mesh.paddle_run(ranks=2, workdir=tmp_path / "np2")
+    assert drift2 < 1e-12, drift2
+    np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=1e-9, atol=1e-11 * np.abs(a[:, 1:4]).max())
+
+
 def test_moving_open_mesh_is_refused(tmp_path):
     tube = {"tube.stl": lb_mesh.make_stl.tube(4.0, 0.001, 15.999, "x", (8, 8), 32, inward=True)}
     line = bad_line(tmp_path, tube, pre="neighbor 1.0 bin\nfix tube all mesh/surface file tube.stl type 1\n"

@@ -3,12 +3,15 @@
 
     make_stl.py tube OUT R X0 X1 [--axis x|y|z] [--centre A B] [--segments N] [--inward] [--caps]
     make_stl.py sphere OUT R CX CY CZ [--segments N]
+    make_stl.py box OUT X0 X1 Y0 Y1 Z0 Z1 [--cells N]
 
 tube: a cylinder of radius R along the axis from X0 to X1 (centre A B in the other two
 coordinates, in order), N segments around; open unless --caps. Normals point outward (the
 STL convention: a capped tube's inside is behind it), inward with --inward (an open pipe
 whose outside is behind it: the fluid flows inside).
 sphere: a UV sphere of N segments from pole to pole (2N around), outward normals.
+box: a closed cuboid (a paddle, a blade with a thickness), each face in N x N cells of two
+triangles, outward normals.
 Vertices are written with 17 significant digits, so copies of a vertex are the same number.
 """
 import argparse
@@ -105,6 +108,29 @@ def sphere(R, c, segments=32):
     return tris
 
 
+def box(lo, hi, cells=4):
+    """A closed cuboid from lo to hi, each face cells x cells squares of two triangles,
+    outward normals."""
+    tris = []
+    for d in range(3):
+        a, b = (d + 1) % 3, (d + 2) % 3  # (a, b, d) right-handed
+        for side, sign in ((lo[d], -1), (hi[d], 1)):
+            for i in range(cells):
+                for j in range(cells):
+                    def P(u, v):
+                        p = [0.0, 0.0, 0.0]
+                        p[d] = side
+                        p[a] = lo[a] + (hi[a] - lo[a]) * u / cells
+                        p[b] = lo[b] + (hi[b] - lo[b]) * v / cells
+                        return tuple(p)
+                    q = (P(i, j), P(i + 1, j), P(i + 1, j + 1), P(i, j + 1))  # counter-clockwise about +d
+                    t1, t2 = (q[0], q[1], q[2]), (q[0], q[2], q[3])
+                    if sign < 0:
+                        t1, t2 = (q[0], q[2], q[1]), (q[0], q[3], q[2])
+                    tris += [t1, t2]
+    return tris
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     sub = ap.add_subparsers(dest="shape", required=True)
@@ -123,11 +149,18 @@ def main():
     s.add_argument("R", type=float)
     s.add_argument("c", type=float, nargs=3)
     s.add_argument("--segments", type=int, default=32)
+    b = sub.add_parser("box")
+    b.add_argument("out")
+    b.add_argument("bounds", type=float, nargs=6)
+    b.add_argument("--cells", type=int, default=4)
     a = ap.parse_args()
     if a.shape == "tube":
         write(a.out, tube(a.R, a.x0, a.x1, a.axis, a.centre, a.segments, a.inward, a.caps))
-    else:
+    elif a.shape == "sphere":
         write(a.out, sphere(a.R, a.c, a.segments))
+    else:
+        x0, x1, y0, y1, z0, z1 = a.bounds
+        write(a.out, box((x0, y0, z0), (x1, y1, z1), a.cells))
 
 
 if __name__ == "__main__":

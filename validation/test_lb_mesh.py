@@ -148,6 +148,43 @@ def test_turning_paddle_conserves_momentum_and_two_ranks_agree(tmp_path):
     np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=1e-9, atol=1e-11 * np.abs(a[:, 1:4]).max())
 
 
+BOTH = """
+units        lj
+atom_style   granular
+atom_modify  map array sort 0 0
+communicate  single vel yes
+newton       off
+boundary     p p p
+region       box block 0 32 0 16 0 16 units box
+create_box   1 box
+timestep     1.0
+neighbor     1.0 bin
+create_atoms 1 single 24.3 8.1 7.7 units box
+set          atom 1 diameter 8.0 density 3.0
+fix          ball all mesh/surface file ball.stl type 1
+fix          push all move/mesh mesh ball linear 0.02 0 0
+fix          lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt mesh ball
+fix          cpl all lbm/couple/ladd lb
+thermo_style custom step f_lb[2] f_lb[3] f_lb[4] f_lb[7] f_lb[8] f_lb[9] f_cpl[1] f_cpl[2] f_cpl[3]
+thermo_modify format float %.17g
+thermo       1
+run          400
+"""
+
+
+def test_moving_mesh_and_resolved_grain_in_one_lattice(tmp_path):
+    """The mesh's hooks run first and hand on to the grain coupling: fluid momentum plus the
+    impulses on the mesh and on a held grain downstream is conserved to round-off."""
+    lb_mesh.make_stl.write(tmp_path / "ball.stl", lb_mesh.make_stl.sphere(4.3, (8.2, 7.9, 8.1), 24))
+    (tmp_path / "in.both").write_text(BOTH)
+    _, proc, _ = run_liggghts(tmp_path / "in.both", workdir=tmp_path)
+    a = np.array(lb_mesh.thermo(proc.stdout))
+    p, F = a[:, 0:3], a[:, 3:6] + a[:, 6:9]
+    total = p + np.concatenate([np.zeros((1, 3)), np.cumsum(F[1:], axis=0)])
+    assert np.abs(total - total[0]).max() < 1e-12 * np.abs(p).max()  # measured 8e-15
+    assert a[-1, 6] > 0.1  # the mesh's wake reaches the grain
+
+
 def test_moving_open_mesh_is_refused(tmp_path):
     tube = {"tube.stl": lb_mesh.make_stl.tube(4.0, 0.001, 15.999, "x", (8, 8), 32, inward=True)}
     line = bad_line(tmp_path, tube, pre="neighbor 1.0 bin\nfix tube all mesh/surface file tube.stl type 1\n"
@@ -204,3 +241,35 @@ def test_force_on_a_static_mesh_equals_a_held_grains(tmp_path):
     mesh, grain = runs["mesh"], runs["grain"]
     assert abs(mesh[1]) > 1e-3  # a drag of the size the body force gives
     np.testing.assert_allclose(mesh[1:], grain[1:], rtol=1e-11, atol=1e-13)
+
+
+RESTART_HEAD = """
+units        lj
+atom_style   granular
+atom_modify  map array sort 0 0
+boundary     p p p
+region       box block 0 32 0 16 0 16 units box
+create_box   1 box
+"""
+RESTART_BODY = """
+timestep     1.0
+neighbor     1.0 bin
+fix          ball all mesh/surface file ball.stl type 1
+fix          push all move/mesh mesh ball linear 0.02 0 0
+fix          lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt mesh ball
+thermo_style custom step f_lb[1] f_lb[2] f_lb[7]
+thermo_modify format float %.17g
+thermo       100
+"""
+
+
+def test_moving_mesh_restart_continues_bitwise(tmp_path):
+    """LIGGGHTS keeps the mesh's position in the restart; the covering set up from it at init
+    is the one the last step left: the run continues bit for bit."""
+    lb_mesh.make_stl.write(tmp_path / "ball.stl", lb_mesh.make_stl.sphere(4.3, (8.2, 7.9, 8.1), 24))
+    (tmp_path / "in.full").write_text(RESTART_HEAD + RESTART_BODY + "run 200\nwrite_restart s.restart\nrun 200\n")
+    _, full, _ = run_liggghts(tmp_path / "in.full", workdir=tmp_path)
+    (tmp_path / "in.cont").write_text("read_restart s.restart\natom_modify sort 0 0\n" + RESTART_BODY + "run 200\n")
+    _, cont, _ = run_liggghts(tmp_path / "in.cont", workdir=tmp_path)
+    a, b = lb_mesh.thermo(full.stdout), lb_mesh.thermo(cont.stdout)
+    assert a[-1] == b[-1] and a[-2] == b[-2], (a[-2:], b[-2:])

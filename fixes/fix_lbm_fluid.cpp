@@ -763,6 +763,8 @@ void FixLbmFluid::post_run() {
   double t = 0.0, tg = 0.0;
   MPI_Allreduce(&model_.step_seconds, &t, 1, MPI_DOUBLE, MPI_MAX, world);
   MPI_Allreduce(&model_.grain_seconds, &tg, 1, MPI_DOUBLE, MPI_MAX, world);
+  // moving meshes: the nodes their incremental updates re-evaluated (collective)
+  const double updated = meshes_.any_moving() ? meshes_.updated_nodes() : 0.0;
   if (comm->me == 0 && lb_steps_ > 0 && t > 0.0) {
     const double nodes = static_cast<double>(N_[0]) * N_[1] * N_[2];
     char msg[640];
@@ -778,10 +780,16 @@ void FixLbmFluid::post_run() {
       snprintf(msg + n, sizeof(msg) - n,
                "Fix lbm/fluid (id %s): %s %.3f s, %.1f%% on top of the fluid step (slowest rank)\n", id, what,
                tg, 100.0 * tg / (t - tg));
+    const int used = static_cast<int>(strlen(msg));
+    if (meshes_.any_moving() && used < static_cast<int>(sizeof(msg)))
+      snprintf(msg + used, sizeof(msg) - used,
+               "Fix lbm/fluid (id %s): moving meshes re-evaluated %.1f nodes per LB step (the lattice has %.0f)\n",
+               id, updated / lb_steps_, nodes);
     if (screen) fputs(msg, screen);
     if (logfile) fputs(msg, logfile);
   }
   lb_steps_ = 0;
+  meshes_.reset_counters();
   model_.step_seconds = 0.0;
   model_.grain_seconds = 0.0;
 }

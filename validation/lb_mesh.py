@@ -182,17 +182,20 @@ def momentum_run(scene, stl, tris, variables, ranks=1, workdir=None):
     """A moving mesh in fluid at rest, periodic box (in.moving_sphere, in.paddle): fluid
     momentum p(n) after n steps plus the impulse the fluid gave the mesh, the sum of its
     force over those steps; returns the drift of that sum relative to the largest momentum,
-    the thermo rows (mass, momentum, force, ...) and the wall time."""
+    the thermo rows (mass, momentum, force, ...), the wall time and (nodes the incremental
+    update re-evaluated per LB step, nodes of the lattice)."""
     import tempfile
     wd = Path(workdir or tempfile.mkdtemp(prefix="fluids_mesh_"))
     wd.mkdir(parents=True, exist_ok=True)
     make_stl.write(wd / stl, tris)
     _, proc, wall = run_liggghts(SCRIPTS / "lb_mesh" / scene, variables, ranks=ranks, workdir=wd)
     a = np.array(thermo(proc.stdout))
+    m = re.search(r"re-evaluated ([0-9.]+) nodes per LB step \(the lattice has ([0-9]+)\)", proc.stdout)
+    updated = (float(m.group(1)), float(m.group(2))) if m else None
     p, F = a[:, 1:4], a[:, 4:7]
     total = p + np.concatenate([np.zeros((1, 3)), np.cumsum(F[1:], axis=0)])
     drift = float(np.abs(total - total[0]).max() / np.abs(p).max())
-    return drift, a, wall
+    return drift, a, wall, updated
 
 
 def moving_sphere_run(ranks=1, U=0.02, nsteps=400, workdir=None):

@@ -126,11 +126,11 @@ def test_moving_mesh_conserves_momentum_and_two_ranks_agree(tmp_path):
     """A sphere pushed through fluid covers and uncovers nodes every few steps: fluid plus
     mesh momentum is kept to round-off, and 2 ranks (the sphere crossing their boundary)
     give the same run."""
-    drift, a, _ = lb_mesh.moving_sphere_run(workdir=tmp_path / "np1")
+    drift, a, _, _ = lb_mesh.moving_sphere_run(workdir=tmp_path / "np1")
     assert drift < 1e-12, drift
     # it did cover and uncover: the fluid mass moved by more than round-off
     assert a[:, 0].max() - a[:, 0].min() > 1.0
-    drift2, b, _ = lb_mesh.moving_sphere_run(ranks=2, workdir=tmp_path / "np2")
+    drift2, b, _, _ = lb_mesh.moving_sphere_run(ranks=2, workdir=tmp_path / "np2")
     assert drift2 < 1e-12, drift2
     np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=1e-9, atol=1e-11 * np.abs(a[:, 1:4]).max())
 
@@ -138,12 +138,14 @@ def test_moving_mesh_conserves_momentum_and_two_ranks_agree(tmp_path):
 def test_turning_paddle_conserves_momentum_and_two_ranks_agree(tmp_path):
     """A one-armed paddle turning about the box's axis sweeps nodes in and out at its corners
     (rotation, not only translation): the same bookkeeping, the same conservation."""
-    drift, a, _ = lb_mesh.paddle_run(workdir=tmp_path / "np1")
+    drift, a, _, (updated, nodes) = lb_mesh.paddle_run(workdir=tmp_path / "np1")
     assert drift < 1e-12, drift
     covering = int((np.abs(np.diff(a[:, 0])) > 1e-9).sum())
     assert covering > 20, covering  # steps with a covering or uncovering (measured 54 of 600)
     assert a[-1, 7] < -0.1  # the fluid holds the paddle back: a torque against its turn
-    drift2, b, _ = lb_mesh.paddle_run(ranks=2, workdir=tmp_path / "np2")
+    # incremental: each LB step re-evaluates a shell around the paddle, not the lattice
+    assert updated < 0.05 * nodes, (updated, nodes)
+    drift2, b, _, _ = lb_mesh.paddle_run(ranks=2, workdir=tmp_path / "np2")
     assert drift2 < 1e-12, drift2
     np.testing.assert_allclose(b[:, 1:], a[:, 1:], rtol=1e-9, atol=1e-11 * np.abs(a[:, 1:4]).max())
 

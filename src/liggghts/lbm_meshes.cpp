@@ -36,7 +36,13 @@ void LbmMeshes::find(LAMMPS *lmp, FixLbmFluid *fluid) {
     if (std::strncmp(f->style, "mesh/surface", 12))
       fail("keyword 'mesh': fix '%s' is a %s fix, not a fix mesh/surface", m.id.c_str(), f->style);
     m.fix = static_cast<FixMeshSurface *>(f);
-    m.moving = m.fix->triMesh()->isMoving();
+    const bool moving = m.fix->triMesh()->isMoving();
+    // the lattice holds a static mesh's nodes as static solid, a moving one's as a body: which
+    // it is was settled when the lattice was set up
+    if (set_up_ && moving != m.moving)
+      fail("keyword 'mesh': fix %s %s since the lattice was set up (its first run); define (or unfix) fix "
+           "move/mesh before the first run", m.id.c_str(), moving ? "moves" : "no longer moves");
+    m.moving = moving;
     if (m.moving && fluid->components() > 1)
       fail("keyword 'mesh': fix %s moves (fix move/mesh), and moving meshes in a fluid of several components are "
            "not supported (a static mesh is); keep it still or use one component", m.id.c_str());
@@ -46,13 +52,16 @@ void LbmMeshes::find(LAMMPS *lmp, FixLbmFluid *fluid) {
 // Every triangle of the mesh, on every rank, ordered by the mesh's global element id (so the
 // classification does not depend on the decomposition); lattice coordinates of the global
 // lattice (node g at g) and lattice velocities.
-void LbmMeshes::gather(Mesh &m, std::vector<lb::Triangle> &tris, std::vector<double> &vel) {
+void LbmMeshes::gather(Mesh &m, std::vector<lb::Triangle> &tris, std::vector<double> &vel, bool need_velocity) {
   TriMesh *mesh = m.fix->triMesh();
   const int n = mesh->sizeLocal();
   constexpr int kPer = 19;  // id, 9 coordinates, 9 velocities
   double ***v = nullptr;
   if (m.moving) {
     auto *c = mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
+    if (!c && need_velocity)
+      fail("keyword 'mesh': fix %s moves but carries no node velocities ('v'): move it with fix move/mesh",
+           m.id.c_str());
     if (c) v = c->begin();
   }
   const double dx = fluid_->dx(), vs = fluid_->dt_lb() / dx;
@@ -223,6 +232,7 @@ void LbmMeshes::static_solids(lb::Lattice &lat) {
     block_.periodic[d] = lmp_->domain->periodicity[d];
   }
   solid_ = std::make_unique<lb::MeshSolid>(block_);
+  set_up_ = true;
   std::vector<lb::Triangle> tris;
   std::vector<double> vel;
   std::vector<int> which(lat.size(), -1);  // the static mesh a node is behind (the first)
@@ -283,7 +293,7 @@ bool LbmMeshes::map_grains(lb::Lattice &lat) {
   for (std::size_t k = 0; k < meshes_.size(); k++) {
     Mesh &m = meshes_[k];
     if (!m.moving) continue;
-    gather(m, tris, vel);
+    gather(m, tris, vel, true);
     rigid_motion(m, tris, vel);
     // the largest node displacement since the positions behind[] is of
     double moved = 0.0;
@@ -293,10 +303,24 @@ bool LbmMeshes::map_grains(lb::Lattice &lat) {
         for (int d = 0; d < 3; d++) d2 += (tris[t].v[j][d] - m.at[t].v[j][d]) * (tris[t].v[j][d] - m.at[t].v[j][d]);
         moved = std::fmax(moved, std::sqrt(d2));
       }
-    if (moved > 0.0) {
+    if (moved > 2.0) {
+      // a jump of several spacings (a large `every`): classify afresh, then list what changed
+      m.surface.move(tris);
+      m.at = tris;
+      std::vector<std::uint8_t> before;
+      before.swap(m.behind);
+      int where[3];
+      solid_->classify(m.surface, m.behind, where);
+      updated_ += static_cast<double>(m.behind.size());
+      flips.clear();
+      for (std::size_t s = 0; s < m.behind.size(); s++)
+        if (m.behind[s] != before[s]) flips.push_back(s);
+    } else if (moved > 0.0) {
       m.surface.move(tris);
       m.at = tris;
       updated_ += static_cast<double>(solid_->update(m.surface, moved, m.behind, flips));
+    }
+    if (moved > 0.0) {
       // the covered list follows the nodes that changed side (no pass over the block)
       bool removed = false;
       for (std::size_t s : flips) {

@@ -63,8 +63,10 @@ class LbmMeshes : public fluids::lb::GrainHooks {
   double output(int mesh, int c) const { return meshes_[mesh].out[c]; }
   // lattice velocity at block node (i, j, k) of the moving mesh covering storage node s
   bool node_velocity(std::size_t s, int i, int j, int k, double u[3]) const;
-  // nodes re-evaluated by the incremental updates since the start (all ranks), for tests
+  // nodes re-evaluated by the incremental updates since the last reset (all ranks;
+  // collective), for the end-of-run line
   double updated_nodes() const;
+  void reset_counters() { updated_ = 0.0; }
 
  private:
   struct Mesh {
@@ -83,8 +85,9 @@ class LbmMeshes : public fluids::lb::GrainHooks {
   };
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
   // every triangle of mesh m (all ranks, by global id) in global lattice coordinates, and the
-  // lattice velocities of their nodes (9 per triangle) for a moving mesh
-  void gather(Mesh &m, std::vector<fluids::lb::Triangle> &tris, std::vector<double> &vel);
+  // lattice velocities of their nodes (9 per triangle) for a moving mesh (zero where it
+  // carries none yet, before its fix move/mesh set up; need_velocity: an error then)
+  void gather(Mesh &m, std::vector<fluids::lb::Triangle> &tris, std::vector<double> &vel, bool need_velocity = false);
   void rigid_motion(Mesh &m, const std::vector<fluids::lb::Triangle> &tris, const std::vector<double> &vel);
   void classify(Mesh &m, const std::vector<fluids::lb::Triangle> &tris);
   void check(const Mesh &m);
@@ -103,6 +106,7 @@ class LbmMeshes : public fluids::lb::GrainHooks {
   std::vector<int> body_mesh_;
   fluids::lb::GrainHooks *grains_ = nullptr;
   double updated_ = 0.0;
+  bool set_up_ = false;  // the lattice's geometry holds the meshes
 };
 
 }  // namespace FluidsBundle

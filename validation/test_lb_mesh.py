@@ -275,3 +275,10 @@ def test_moving_mesh_restart_continues_bitwise(tmp_path):
     _, cont, _ = run_liggghts(tmp_path / "in.cont", workdir=tmp_path)
     a, b = lb_mesh.thermo(full.stdout), lb_mesh.thermo(cont.stdout)
     assert a[-1] == b[-1] and a[-2] == b[-2], (a[-2:], b[-2:])
+
+
+def test_mesh_that_starts_moving_after_the_first_run(tmp_path):
+    line = bad_line(tmp_path, SPHERE, pre="neighbor 1.0 bin\nfix ball all mesh/surface file ball.stl type 1",
+                    args="mesh ball", post="run 2\nfix push all move/mesh mesh ball linear 0.01 0 0")
+    for w in ("Fix lbm/fluid (id lb)", "'mesh'", "fix ball moves since the lattice was set up", "before the first run"):
+        assert w in line, line

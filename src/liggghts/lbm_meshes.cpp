@@ -152,14 +152,25 @@ void LbmMeshes::rigid_motion(Mesh &m, const std::vector<lb::Triangle> &tris, con
     }
   const double w2 = om[0] * om[0] + om[1] * om[1] + om[2] * om[2];
   double c[3] = {xm[0], xm[1], xm[2]}, vc[3] = {vm[0], vm[1], vm[2]};
+  double extent2 = 0.0;
+  for (const lb::Triangle &T : tris)
+    for (int j = 0; j < 3; j++) {
+      double d2 = 0.0;
+      for (int d = 0; d < 3; d++) d2 += (T.v[j][d] - xm[d]) * (T.v[j][d] - xm[d]);
+      extent2 = std::fmax(extent2, d2);
+    }
   if (w2 > 0.0) {
-    // the axis point nearest xm: c = xm + Omega x V / |Omega|^2, where the velocity is axial
+    // the axis point nearest xm: c = xm + Omega x V / |Omega|^2, where the velocity is axial;
+    // only if it lies within the mesh's reach (a translation's round-off Omega puts it
+    // anywhere, and the arms must stay short for the periodic images: ladd.h)
     const double oxv[3] = {om[1] * vm[2] - om[2] * vm[1], om[2] * vm[0] - om[0] * vm[2], om[0] * vm[1] - om[1] * vm[0]};
     const double ov = om[0] * vm[0] + om[1] * vm[1] + om[2] * vm[2];
-    for (int d = 0; d < 3; d++) {
-      c[d] = xm[d] + oxv[d] / w2;
-      vc[d] = om[d] * ov / w2;
-    }
+    const double shift2 = (oxv[0] * oxv[0] + oxv[1] * oxv[1] + oxv[2] * oxv[2]) / (w2 * w2);
+    if (shift2 <= extent2)
+      for (int d = 0; d < 3; d++) {
+        c[d] = xm[d] + oxv[d] / w2;
+        vc[d] = om[d] * ov / w2;
+      }
   }
   // a mesh that deforms has no rigid motion: its nodes' velocities say so
   double resid = 0.0;
@@ -338,6 +349,7 @@ bool LbmMeshes::map_grains(lb::Lattice &lat) {
       p.omega[d] = m.omega[d];
     }
     p.r = 0.0;
+    for (int d = 0; d < 3; d++) p.period[d] = block_.periodic[d] ? block_.N[d] : 0.0;
     p.id = static_cast<long>(k);
     p.nodes = &m.nodes;
     bodies_.push_back(p);
@@ -409,7 +421,9 @@ bool LbmMeshes::node_velocity(std::size_t s, int i, int j, int k, double u[3]) c
   const int b = ladd_.owner(s);
   if (b < 0 || b >= static_cast<int>(bodies_.size())) return false;
   const lb::LbParticle &P = bodies_[b];
-  const double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
+  double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
+  for (int d = 0; d < 3; d++)
+    if (P.period[d] > 0.0) r[d] -= P.period[d] * std::round(r[d] / P.period[d]);
   u[0] = P.v[0] + P.omega[1] * r[2] - P.omega[2] * r[1];
   u[1] = P.v[1] + P.omega[2] * r[0] - P.omega[0] * r[2];
   u[2] = P.v[2] + P.omega[0] * r[1] - P.omega[1] * r[0];

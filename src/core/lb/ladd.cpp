@@ -22,9 +22,10 @@ inline void surface_velocity(const LbParticle &p, const double *r, double *u) {
   u[1] = p.v[1] + p.omega[2] * r[0] - p.omega[0] * r[2];
   u[2] = p.v[2] + p.omega[0] * r[1] - p.omega[1] * r[0];
 }
-inline void boundary_velocity(const LbParticle &p, const double *at, double *u) {
-  const double r[3] = {at[0] - p.x[0], at[1] - p.x[1], at[2] - p.x[2]};
-  surface_velocity(p, r, u);
+// the arm r of a body to its nearest image along periodic directions (a no-op for grains)
+inline void nearest_image(const LbParticle &p, double *r) {
+  for (int d = 0; d < 3; d++)
+    if (p.period[d] > 0.0) r[d] -= p.period[d] * std::round(r[d] / p.period[d]);
 }
 inline bool owned(const Lattice &lat, int i, int j, int k) {
   return i >= 0 && j >= 0 && k >= 0 && i < lat.nx() && j < lat.ny() && k < lat.nz();
@@ -137,7 +138,8 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
     }
     for (int d = 0; d < 3; d++) ex.force[3 * now + d] += m[d];
     const LbParticle &P = particles[now];
-    const double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
+    double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
+    nearest_image(P, r);
     ex.torque[3 * now + 0] += r[1] * m[2] - r[2] * m[1];
     ex.torque[3 * now + 1] += r[2] * m[0] - r[0] * m[2];
     ex.torque[3 * now + 2] += r[0] * m[1] - r[1] * m[0];
@@ -172,8 +174,15 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
       if (d2 < best) { best = d2; p = static_cast<int>(c); }
     }
     double u[3] = {0.0, 0.0, 0.0};
-    const double at[3] = {static_cast<double>(i), static_cast<double>(j), static_cast<double>(k)};
-    if (p >= 0) boundary_velocity(particles[p], at, u);
+    double arm[3] = {0.0, 0.0, 0.0};
+    if (p >= 0) {
+      const LbParticle &P = particles[p];
+      arm[0] = i - P.x[0];
+      arm[1] = j - P.x[1];
+      arm[2] = k - P.x[2];
+      nearest_image(P, arm);
+      surface_velocity(P, arm, u);
+    }
     const double usq = u[0] * u[0] + u[1] * u[1] + u[2] * u[2];
     double rho = 0.0;
     for (int c = 0; c < nc; c++) {
@@ -183,8 +192,7 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
       ex.component_mass_change[c] += rho_c[c];
     }
     if (p >= 0) {
-      const LbParticle &P = particles[p];
-      const double r[3] = {i - P.x[0], j - P.x[1], k - P.x[2]};
+      const double *r = arm;
       const double m[3] = {rho * u[0], rho * u[1], rho * u[2]};
       for (int d = 0; d < 3; d++) ex.force[3 * p + d] -= m[d];
       ex.torque[3 * p + 0] -= r[1] * m[2] - r[2] * m[1];
@@ -252,6 +260,7 @@ void LaddCoupling::collect_links(const Lattice &lat, const LbParticle &P, std::s
       l.r[0] = xi + 0.5 * kC[q][0] - P.x[0];
       l.r[1] = xj + 0.5 * kC[q][1] - P.x[1];
       l.r[2] = xk + 0.5 * kC[q][2] - P.x[2];
+      nearest_image(P, l.r);
     }
   }
 }

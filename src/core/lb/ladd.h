@@ -52,6 +52,10 @@ struct LbParticle {
   // covers (storage indices, owned and halo) instead of a radius: x is then the point its
   // rigid motion (v, omega) and its torque refer to, and r is not used.
   const std::vector<std::size_t> *nodes = nullptr;
+  // Such a body reaching a periodic face covers halo nodes at their images: its arms
+  // (x_b - x) are taken to the nearest image, period[d] the lattice's length in d (0: not
+  // periodic, or a grain, whose images are particles of their own).
+  double period[3] = {0.0, 0.0, 0.0};
 };
 
 // Momentum and angular momentum given to each particle this step (lattice units).

@@ -30,6 +30,8 @@ QUICK = [
     ("LB fluid", "lb-couette", [], "linear profile, max rel."),
     ("LB fluid", "lb-taylor-green", [], "decay-rate viscosity at 32 nodes per wavelength"),
     ("LB fluid", "lb-mass", [], "mass drift over 10^4 steps"),
+    ("LB meshes", "lb-mesh-pipe", [], "flow rate in an STL pipe against Poiseuille at the staircase radius (max over R)"),
+    ("LB meshes", "lb-mesh-couette", [], "torque on a turning STL cylinder against Couette at the staircase radii"),
     ("LB grains", "ladd-drag-array", [], "drag on periodic arrays against Sangani & Acrivos (max over c)"),
     ("LB grains", "ladd-torque", [], "torque on a rotating sphere against the periodic-array solution"),
     ("LB grains", "ladd-momentum", [], "fluid + grain momentum drift"),

@@ -341,13 +341,33 @@ void FixSphdemCouple::post_force(int) {
   const fluids::sph::GrainFigures local = core_.grain_forces(atoms(), grains(), fluid_->model(), arrays(), step);
   MPI_Allreduce(local.total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
   // one reduction for the three extremes (the smallest porosity as the largest -eps)
-  double loc_max[3] = {local.umax, local.rate, -local.emin}, glob_max[3];
-  MPI_Allreduce(loc_max, glob_max, 3, MPI_DOUBLE, MPI_MAX, world);
+  // and the liquid's smallest raw porosity, before the epsmin floor
+  double loc_max[4] = {local.umax, local.rate, -local.emin, -core_.min_raw_porosity()}, glob_max[4];
+  MPI_Allreduce(loc_max, glob_max, 4, MPI_DOUBLE, MPI_MAX, world);
   max_fluid_speed_ = glob_max[0];
   drag_rate_max_ = glob_max[1];
   min_eps_ = -glob_max[2];
+  check_clamp(-glob_max[3]);
   if (options_.two_way && wet) reaction_forces();
   if (wet) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
+}
+
+// Grains at the porosity clamp with the published reaction: where the grains fill more than
+// 1 - epsmin of the liquid's kernel, the liquid sees epsmin (its mass and EOS) while the
+// grains' pressure force and its reaction take their own volume fraction, 1 - raw porosity.
+// With `reaction mean` the liquid's motion within a coupling kernel is free of drag there, and
+// a held pack at the clamp is unstable: in.cpb_slab at raw porosity 0.30 grows from 3e-5 to
+// 1.6e-2 m/s in 9 ms, and on without bound (docs/validation.md). The local reaction brakes
+// that motion and the same pack comes to rest; so the published form stops here, naming what
+// to change, rather than blowing up silently.
+void FixSphdemCouple::check_clamp(double raw_min) {
+  if (!options_.two_way || options_.local_reaction || !(raw_min < options_.epsmin)) return;
+  fail("the grains fill %.3g of the liquid's coupling kernel at step " BIGINT_FORMAT ", past the porosity clamp "
+       "(raw porosity %.3g < epsmin %g), with 'reaction mean': the liquid sees epsmin while the grains' pressure "
+       "force takes their own volume, and with the published reaction the liquid's motion within a kernel is free "
+       "of drag there, so a pack at the clamp is unstable (a held slab at raw porosity 0.30 grows without bound, "
+       "docs/validation.md); use 'reaction local' (the default), or a looser pack",
+       1.0 - raw_min, update->ntimestep, raw_min, options_.epsmin);
 }
 
 // The equal and opposite reaction on the liquid (the core's pass), once the ghost grains

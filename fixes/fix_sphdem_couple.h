@@ -104,6 +104,7 @@ class FixSphdemCouple : public Fix {
   // fluid group), at init over the grains present and again during a run whenever the
   // grains' count changed (an insertion) and at the fluid's guard steps, so that a grain
   // inserted later is held to the same limits on the step it arrives.
+  void check_clamp(double raw_min);  // grains past the porosity clamp with the published reaction
   void check_grains(bool at_init);
   bigint grains_checked_ = -1;  // the grains' count at the last check
   // LIGGGHTS insertion fixes (insert/pack, insert/rate/region, insert/stream) and the

@@ -206,3 +206,24 @@ def test_dense_pack_past_the_coupled_drag_limit_is_stopped(tmp_path):
     beta = 0.5 * rho_f * math.pi * d * d / 4 * 23.04 * mu / (rho_f * d) * eps ** (1 - 3.7)
     rate = beta * (1 / (rho_p * volume) + (1 - eps) / (eps * rho_f * volume))
     assert abs(limit * rate - 1) < 0.03, (limit, 1 / rate, eps)
+
+
+def test_pack_at_the_porosity_clamp_with_the_published_reaction_is_stopped(tmp_path):
+    """Hard case: grains at the porosity clamp. A held slab at raw porosity 0.30 (the fluid
+    sees the clamp, 0.37) with `reaction mean` (the published reaction, which leaves the
+    liquid's motion within a coupling kernel free of drag) grew silently: 3e-5 to 1.6e-2 m/s
+    in 9 ms and on (docs/validation.md). fix sphdem/couple now stops at the first step the
+    grains fill more than 1 - epsmin of the liquid's kernel with that reaction, naming the
+    clamp and the local reaction, with which the same slab comes to rest
+    (test_cpb.py::test_held_pack_at_the_porosity_clamp_stays_at_rest). The raw porosity it
+    names is that of the slab's interior, 1 - pi/6 (d/s)^3 to the kernel sum's ~1%."""
+    wd, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
+                               {"eps": 0.3, "damp": 0, "tsettle": 0.002, "nramp": 0, "nmeasure": 0,
+                                "reaction": "mean"},
+                               workdir=tmp_path, check=False, timeout=300)
+    line = error_line(proc.stdout)
+    assert line is not None and "porosity clamp" in line and "reaction local" in line, proc.stdout[-1500:]
+    assert re.search(r"at step 1,", line), line
+    raw = float(re.search(r"raw porosity ([0-9.eE+-]+) <", line).group(1))
+    eps = float(re.search(r"CPB: porosity ([0-9.eE+-]+)", proc.stdout).group(1))
+    assert abs(raw - eps) < 0.02, (raw, eps)

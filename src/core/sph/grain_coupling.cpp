@@ -35,6 +35,7 @@ void GrainCoupling::reset_grain(double *out, double *reaction, double *state) {
 
 void GrainCoupling::clear() {
   segments_.clear();
+  min_raw_porosity_ = 1.0;
   frame_.clear();
   for (int &begin : part_begin_) begin = 0;
 }
@@ -166,6 +167,10 @@ void GrainCoupling::porosity_pass(const AtomView &atoms, const GrainView &grains
   };
   set_porosity(kLocalLiquid);
   set_porosity(kLocalWall);
+  double raw_min = 1.0;
+  for (int s = part_begin_[kLocalLiquid]; s < part_begin_[kLocalLiquid + 1]; s++)
+    raw_min = std::fmin(raw_min, 1.0 - solid[s]);
+  min_raw_porosity_ = raw_min;
 }
 
 // Substeps: each grain's velocity summed over the steps since the last fluid step. These

@@ -124,6 +124,11 @@ class GrainCoupling {
   // on the local liquid (eq. 14), subtracted from f.
   void reaction(const AtomView &atoms, const double *const *reaction);
 
+  // The smallest raw porosity 1 - sum_j W V_j over the local liquid at the last porosity pass
+  // (before the epsmin floor; 1 where no grain is near): below epsmin the liquid there sees
+  // the clamp while the grains fill 1 - raw of it.
+  double min_raw_porosity() const { return min_raw_porosity_; }
+
   // Smallest drag relaxation limit t_d/5 over the local grains, t_d = rho_p d^2/(18 mu).
   double drag_time_limit(const AtomView &atoms, const GrainView &grains, double mu) const;
 
@@ -189,6 +194,7 @@ class GrainCoupling {
   };
   std::vector<PairRange> pairs_;
   std::vector<double> grain_sums_;  // per local grain: kSums
+  double min_raw_porosity_ = 1.0;
 };
 
 }  // namespace fluids::sph

@@ -7,6 +7,7 @@
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
     validation/run.py lb-sedimentation [--full] [--ranks N]
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
+    validation/run.py mesh-hydrostatic [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -34,6 +35,7 @@ import ladd  # noqa: E402
 import lb  # noqa: E402
 import lb_mesh  # noqa: E402
 import lb_sedimentation  # noqa: E402
+import sph_mesh  # noqa: E402
 import sps  # noqa: E402
 import viscosity  # noqa: E402
 
@@ -77,7 +79,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_mesh.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
-                    + sorted(shanchen.CASES))
+                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
@@ -117,6 +119,7 @@ def main():
                             (lb_sedimentation, lambda c: {"full": args.full}),
                             (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
                             (lb_mesh, lambda c: {"full": args.full}),
+                            (sph_mesh, lambda c: {}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

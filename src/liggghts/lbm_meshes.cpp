@@ -11,6 +11,7 @@
 #include "domain.h"
 #include "fix_lbm_fluid.h"
 #include "fix_mesh_surface.h"
+#include "mesh_fixes.h"
 #include "modify.h"
 #include "multi_vector_container.h"
 #include "style_args.h"
@@ -30,12 +31,7 @@ void LbmMeshes::find(LAMMPS *lmp, FixLbmFluid *fluid) {
   lmp_ = lmp;
   fluid_ = fluid;
   for (Mesh &m : meshes_) {
-    const int i = lmp->modify->find_fix(m.id.c_str());
-    if (i < 0) fail("keyword 'mesh': fix '%s' does not exist (name a fix mesh/surface)", m.id.c_str());
-    Fix *f = lmp->modify->fix[i];
-    if (std::strncmp(f->style, "mesh/surface", 12))
-      fail("keyword 'mesh': fix '%s' is a %s fix, not a fix mesh/surface", m.id.c_str(), f->style);
-    m.fix = static_cast<FixMeshSurface *>(f);
+    m.fix = find_mesh_fix(lmp, StyleArgs(lmp_, fix_prefix(fluid_->style, fluid_->id)), "mesh", m.id.c_str());
     const bool moving = m.fix->triMesh()->isMoving();
     // the lattice holds a static mesh's nodes as static solid, a moving one's as a body: which
     // it is was settled when the lattice was set up
@@ -49,63 +45,24 @@ void LbmMeshes::find(LAMMPS *lmp, FixLbmFluid *fluid) {
   }
 }
 
-// Every triangle of the mesh, on every rank, ordered by the mesh's global element id (so the
-// classification does not depend on the decomposition); lattice coordinates of the global
-// lattice (node g at g) and lattice velocities.
+// Every triangle of the mesh, on every rank, ordered by the mesh's global element id
+// (mesh_fixes.h), in lattice coordinates of the global lattice (node g at g) and lattice
+// velocities.
 void LbmMeshes::gather(Mesh &m, std::vector<lb::Triangle> &tris, std::vector<double> &vel, bool need_velocity) {
-  TriMesh *mesh = m.fix->triMesh();
-  const int n = mesh->sizeLocal();
-  constexpr int kPer = 19;  // id, 9 coordinates, 9 velocities
   double ***v = nullptr;
   if (m.moving) {
-    auto *c = mesh->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
+    auto *c = m.fix->triMesh()->prop().getElementProperty<MultiVectorContainer<double, 3, 3>>("v");
     if (!c && need_velocity)
       fail("keyword 'mesh': fix %s moves but carries no node velocities ('v'): move it with fix move/mesh",
            m.id.c_str());
     if (c) v = c->begin();
   }
+  gather_mesh(lmp_, m.fix, v, tris, vel);
   const double dx = fluid_->dx(), vs = fluid_->dt_lb() / dx;
-  std::vector<double> mine(static_cast<std::size_t>(n) * kPer);
-  for (int i = 0; i < n; i++) {
-    double *o = &mine[static_cast<std::size_t>(i) * kPer];
-    o[0] = mesh->id(i);
-    for (int j = 0; j < 3; j++) {
-      double x[3];
-      mesh->node(i, j, x);
-      for (int d = 0; d < 3; d++) {
-        o[1 + 3 * j + d] = (x[d] - lmp_->domain->boxlo[d]) / dx - 0.5;
-        o[10 + 3 * j + d] = v ? v[i][j][d] * vs : 0.0;
-      }
-    }
-  }
-  const int nprocs = lmp_->comm->nprocs;
-  std::vector<int> counts(nprocs), displs(nprocs);
-  int count = static_cast<int>(mine.size());
-  MPI_Allgather(&count, 1, MPI_INT, counts.data(), 1, MPI_INT, lmp_->world);
-  int total = 0;
-  for (int p = 0; p < nprocs; p++) {
-    displs[p] = total;
-    total += counts[p];
-  }
-  std::vector<double> all(total);
-  MPI_Allgatherv(mine.data(), count, MPI_DOUBLE, all.data(), counts.data(), displs.data(), MPI_DOUBLE, lmp_->world);
-  const int nt = total / kPer;
-  std::vector<int> order(nt);
-  for (int t = 0; t < nt; t++) order[t] = t;
-  std::sort(order.begin(), order.end(), [&](int a, int b) { return all[a * kPer] < all[b * kPer]; });
-  tris.clear();
-  vel.clear();
-  double last = -1.0;
-  for (int t : order) {
-    const double *o = &all[static_cast<std::size_t>(t) * kPer];
-    if (o[0] == last) continue;  // before LIGGGHTS distributes a mesh every rank holds it
-    last = o[0];
-    lb::Triangle T;
+  for (lb::Triangle &T : tris)
     for (int j = 0; j < 3; j++)
-      for (int d = 0; d < 3; d++) T.v[j][d] = o[1 + 3 * j + d];
-    tris.push_back(T);
-    vel.insert(vel.end(), o + 10, o + 19);
-  }
+      for (int d = 0; d < 3; d++) T.v[j][d] = (T.v[j][d] - lmp_->domain->boxlo[d]) / dx - 0.5;
+  for (double &u : vel) u *= vs;
 }
 
 // The mesh's rigid motion from its nodes' velocities (least squares: V the mean velocity,

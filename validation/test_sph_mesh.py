@@ -69,3 +69,15 @@ def test_outward_container_is_refused_or_fills_the_inside(tmp_path):
     assert np.all((x > 2) & (x < 8))          # inside the cube
     assert np.all(np.min(np.minimum(x - 2, 8 - x), axis=1) < 3)  # within 3 layers of a face
     assert len(a) == 6 ** 3 - 0              # a 6-node cube is all within 3 layers
+
+
+def test_mesh_walls_on_two_ranks_are_those_of_one():
+    """Each rank creates the wall nodes in its own subdomain: on 2 ranks the STL box gets the
+    same boundary particles as on 1 (count), and the column the same hydrostatic profile to
+    the round-off of a decomposition (SPH sums in another order: the profile's error differed
+    by 3e-14 between 1 and 2 ranks)."""
+    one = sph_mesh.hydrostatic(ranks=1, shapes=("box",))["columns"][0]
+    two = sph_mesh.hydrostatic(ranks=2, shapes=("box",))["columns"][0]
+    assert two["boundary_particles"] == one["boundary_particles"]
+    assert two["leaked"] == 0 and two["liquid_end"] == two["liquid"]
+    assert abs(two["error"] - one["error"]) < 1e-9, (one["error"], two["error"])

@@ -175,8 +175,8 @@ double FixSphdemWall::compute_scalar() { return created_; }
 
 void FixSphdemWall::write_restart(FILE *fp) {
   if (comm->me == 0) {
-    const int n = 1;
-    fwrite(&n, sizeof(int), 1, fp);
+    const int size = sizeof(double);  // the record's size in bytes, as read_restart expects
+    fwrite(&size, sizeof(int), 1, fp);
     fwrite(&created_, sizeof(double), 1, fp);
   }
 }

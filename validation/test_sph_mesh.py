@@ -81,3 +81,39 @@ def test_mesh_walls_on_two_ranks_are_those_of_one():
     assert two["boundary_particles"] == one["boundary_particles"]
     assert two["leaked"] == 0 and two["liquid_end"] == two["liquid"]
     assert abs(two["error"] - one["error"]) < 1e-9, (one["error"], two["error"])
+
+
+def test_mesh_walls_survive_a_restart_without_being_made_again(tmp_path):
+    """write_restart holds the boundary particles fix sphdem/wall made, and the fix's count:
+    read back (on 2 ranks) with the fix declared again, the run has the same atoms, no second
+    set of walls, and f_ID still says how many it made. (Its restart record once gave its
+    length in doubles instead of bytes: read_restart then lost most atoms.)"""
+    tris, water, inside, bounds = sph_mesh.container("box")
+    make_stl.write(tmp_path / "box.stl", tris)
+    first = (SCRIPTS / "sph_mesh" / "in.column").read_text()
+    # the column's set-up without its runs and dumps, then a few steps and a restart
+    head = "\n".join(line for line in first.splitlines()
+                     if not line.startswith(("run", "dump", "write_dump", "undump")))
+    (tmp_path / "in.first").write_text(head + "\nrun 10\nwrite_restart state.restart\n")
+    v = dict(bounds, stl="box.stl", water=water, Hw=sph_mesh.H * sph_mesh.DX, dx=sph_mesh.DX, tsettle=0.0003,
+             tend=0.0003)
+    _, proc, _ = run_liggghts(tmp_path / "in.first", v, workdir=tmp_path)
+    made = int(next(l for l in proc.stdout.splitlines() if "created" in l and "sphdem/wall" in l)
+               .split("created ")[1].split()[0])
+    (tmp_path / "in.second").write_text(f"""atom_style granular
+atom_modify map array
+communicate single vel yes
+newton off
+read_restart state.restart
+lattice sc {sph_mesh.DX} origin 0.5 0.5 0.5
+fix vessel all mesh/surface file box.stl type 2 scale {sph_mesh.DX}
+fix walls all sphdem/wall mesh vessel type 2 layers 3
+variable n equal count(all)
+variable w equal f_walls
+print "AFTER RESTART ${{n}} ${{w}}"
+""")
+    _, proc2, _ = run_liggghts(tmp_path / "in.second", ranks=2, workdir=tmp_path)
+    assert "created" not in proc2.stdout
+    line = next(l for l in proc2.stdout.splitlines() if l.startswith("AFTER RESTART"))
+    n, w = line.split()[2:4]
+    assert int(n) == made + 1500 and int(float(w)) == made, line

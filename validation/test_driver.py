@@ -24,7 +24,7 @@ def test_help_lists_bundle_styles(tmp_path):
         elif line.strip() and current is not None:
             current.append(line.strip())
     assert sections == {"Fix styles": ["lbm/couple/ladd", "lbm/fluid", "sphdem/couple", "sphdem/fluid",
-                                       "sphdem/inlet", "sphdem/outlet"],
+                                       "sphdem/inlet", "sphdem/outlet", "sphdem/wall"],
                         "Pair styles": ["lbm/lubricate", "sphdem"]}, head
     assert "Command line options" in rest  # LIGGGHTS's own help follows
 

@@ -29,9 +29,10 @@ RHO, G = 1000.0, 9.81
 DX = 2e-4
 H_SMOOTH = 1.5 * DX
 TOLERANCE = 0.01
-# the cylinder's staircase of boundary particles (behind a 64-gon) adds its own: measured 1.08%
-# at the shallowest layer (the box 0.93%); not yet within the 1%
-TOLERANCES = {"box": TOLERANCE, "cylinder": 0.015}
+# The cylinder's staircase of boundary particles (behind a 64-gon) adds its own error, which
+# falls with the cylinder's width in spacings: at the shallowest layer 1.08% at 10 dx across,
+# 1.00% at 14, 0.86% at 18, 0.76% at 22 (the box 0.93% at 10). 18 keeps it within the 1%.
+TOLERANCES = {"box": TOLERANCE, "cylinder": TOLERANCE}
 
 
 def read_dump(path):
@@ -48,16 +49,18 @@ def inward(tris):
 # H deep, the mesh's top 4 dx above the surface and the box's top half a spacing above it
 # (no node behind the lid lies inside the box).
 W, H = 10, 15
+W_CYLINDER = 18  # the cylinder's diameter (see TOLERANCES)
 
 
 def container(shape, segments=64):
     top = H + 4
+    width = W_CYLINDER if shape == "cylinder" else W
     if shape == "box":
         tris = inward(make_stl.box((0, 0, 0), (W, W, top), 4))
         water = f"block 0 {W * DX} 0 {W * DX} 0 {H * DX}"
         inside = lambda x, y, z: (x > 0) & (x < W * DX) & (y > 0) & (y < W * DX) & (z > 0)  # noqa: E731
     elif shape == "cylinder":
-        R = W / 2
+        R = width / 2
         tris = make_stl.tube(R, 0, top, "z", (R, R), segments, inward=True, caps=True)
         # the liquid: the lattice nodes inside the polygon (its inscribed circle, less a hair)
         r_in = R * math.cos(math.pi / segments) - 1e-6
@@ -65,7 +68,7 @@ def container(shape, segments=64):
         inside = lambda x, y, z: (np.hypot(x - R * DX, y - R * DX) < R * DX) & (z > 0)  # noqa: E731
     else:
         raise ValueError(shape)
-    bounds = {"xlo": -4 * DX, "xhi": (W + 4) * DX, "ylo": -4 * DX, "yhi": (W + 4) * DX,
+    bounds = {"xlo": -4 * DX, "xhi": (width + 4) * DX, "ylo": -4 * DX, "yhi": (width + 4) * DX,
               "zlo": -4 * DX, "zhi": (top + 0.5) * DX}
     return tris, water, inside, bounds
 

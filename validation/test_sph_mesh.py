@@ -12,9 +12,9 @@ import make_stl  # noqa: E402
 
 
 def test_mesh_hydrostatic_box_and_cylinder(tmp_path):
-    """mesh-hydrostatic at CI size (its own size: 10 x 10 x 15 particles, 0.01 s damped + 0.01 s free): the
-    pressure profile within 1% of rho g depth in an STL box (measured 0.93%) and 1.5% in an
-    STL cylinder (1.08%, its staircase: short of the issue's 1%), no particle
+    """mesh-hydrostatic at CI size (its own size: a 10 x 10 x 15 box, a cylinder 18 across, 0.01 s damped +
+    0.01 s free): the pressure profile within 1% of rho g depth in an STL box (measured 0.93%)
+    and an STL cylinder (0.86%; its staircase gave 1.08% at 10 across), no particle
     leaves the container, none is lost."""
     r = sph_mesh.hydrostatic()
     for c in r["columns"]:

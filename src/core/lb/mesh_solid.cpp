@@ -164,6 +164,19 @@ void TriangleSurface::bounds(std::size_t t, double lo[3], double hi[3]) const {
   }
 }
 
+bool TriangleSurface::band_nodes(std::size_t t, double band, const long lo[3], const long hi[3], long a[3],
+                                 long b[3]) const {
+  double blo[3], bhi[3];
+  bounds(t, blo, bhi);
+  bool any = true;
+  for (int d = 0; d < 3; d++) {
+    a[d] = std::max(lo[d], static_cast<long>(std::ceil(blo[d] - band)));
+    b[d] = std::min(hi[d], static_cast<long>(std::floor(bhi[d] + band)));
+    if (a[d] > b[d]) any = false;
+  }
+  return any;
+}
+
 MeshSolid::MeshSolid(const BlockNodes &nodes) : nodes_(nodes) {
   for (int d = 0; d < 3; d++) {
     inverse_[d].assign(nodes_.N[d], {});
@@ -180,24 +193,17 @@ void MeshSolid::rasterise(const TriangleSurface &surf, double band) {
   for (std::size_t s : touched_) best_[s] = std::numeric_limits<double>::infinity();
   touched_.clear();
   const double band2 = band * band;
+  const long first[3] = {0, 0, 0}, last[3] = {nodes_.N[0] - 1, nodes_.N[1] - 1, nodes_.N[2] - 1};
   for (std::size_t t = 0; t < surf.size(); t++) {
-    double lo[3], hi[3];
-    surf.bounds(t, lo, hi);
-    int glo[3], ghi[3];
-    bool empty = false;
-    for (int d = 0; d < 3; d++) {
-      glo[d] = std::max(0, static_cast<int>(std::ceil(lo[d] - band)));
-      ghi[d] = std::min(nodes_.N[d] - 1, static_cast<int>(std::floor(hi[d] + band)));
-      if (glo[d] > ghi[d]) empty = true;
-    }
-    if (empty) continue;
-    for (int gz = glo[2]; gz <= ghi[2]; gz++) {
+    long glo[3], ghi[3];
+    if (!surf.band_nodes(t, band, first, last, glo, ghi)) continue;
+    for (long gz = glo[2]; gz <= ghi[2]; gz++) {
       const std::vector<int> &kk = inverse_[2][gz];
       if (kk.empty()) continue;
-      for (int gy = glo[1]; gy <= ghi[1]; gy++) {
+      for (long gy = glo[1]; gy <= ghi[1]; gy++) {
         const std::vector<int> &jj = inverse_[1][gy];
         if (jj.empty()) continue;
-        for (int gx = glo[0]; gx <= ghi[0]; gx++) {
+        for (long gx = glo[0]; gx <= ghi[0]; gx++) {
           const std::vector<int> &ii = inverse_[0][gx];
           if (ii.empty()) continue;
           const double p[3] = {static_cast<double>(gx), static_cast<double>(gy), static_cast<double>(gz)};

@@ -61,6 +61,9 @@ class TriangleSurface {
   double signed_distance(const double p[3]) const;
   // bounding box of triangle t
   void bounds(std::size_t t, double lo[3], double hi[3]) const;
+  // the integer nodes [a, b] per axis within `band` of triangle t's bounding box, clipped to
+  // [lo, hi]; false if none (the nodes a triangle can be within `band` of)
+  bool band_nodes(std::size_t t, double band, const long lo[3], const long hi[3], long a[3], long b[3]) const;
 
  private:
   void normals();

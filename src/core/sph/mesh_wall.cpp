@@ -17,16 +17,8 @@ WallNodes wall_nodes(const lb::TriangleSurface &surf, double depth, const long l
   std::unordered_map<long long, Best> best;
   const double depth2 = depth * depth;
   for (std::size_t t = 0; t < surf.size(); t++) {
-    double blo[3], bhi[3];
-    surf.bounds(t, blo, bhi);
     long a[3], b[3];
-    bool empty = false;
-    for (int d = 0; d < 3; d++) {
-      a[d] = std::max(lo[d], static_cast<long>(std::ceil(blo[d] - depth)));
-      b[d] = std::min(hi[d], static_cast<long>(std::floor(bhi[d] + depth)));
-      if (a[d] > b[d]) empty = true;
-    }
-    if (empty) continue;
+    if (!surf.band_nodes(t, depth, lo, hi, a, b)) continue;
     for (long k = a[2]; k <= b[2]; k++)
       for (long j = a[1]; j <= b[1]; j++)
         for (long i = a[0]; i <= b[0]; i++) {

@@ -131,11 +131,6 @@ std::vector<PullSpan> pull_spans(const Lattice &lat, const std::vector<std::uint
   return spans;
 }
 
-std::vector<PullSpan> find_pull_spans(const Lattice &lat, bool wrap_x) {
-  std::vector<std::uint8_t> mask;
-  find_pull_mask(lat, wrap_x, mask);
-  return pull_spans(lat, mask, nullptr);
-}
 
 void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) {
   std::vector<PullSpan> rows;

@@ -33,7 +33,7 @@
    populations come from three planes (c_z = +1, 0, -1), and as soon as three consecutive
    rows of a plane are written, the middle row of the planes above, here and below gets
    that plane's share; the plane below's row is then complete and gets its psi. The next
-   step takes those fields over and pulls only the nodes of find_pull_spans() itself: the
+   step takes those fields over and pulls only the nodes of find_pull_mask() itself: the
    solid ones, those next to a solid node and those next to the halo; with grains, those
    next to a solid node before or after the grains' covering moved (a node they covered or
    uncovered, and every node that pulls from one, is next to a grain in one of the two). Every stage 1 sums
@@ -133,12 +133,10 @@ struct PullSpan {
   int begin, end;
 };
 // The owned nodes whose stage 1 the look-ahead leaves to the step itself, from the solid
-// flags (which must not change while look-ahead fields are kept). wrap_x: one rank along
-// a periodic x, whose halo exchange copies each end of a row to the other's halo.
-std::vector<PullSpan> find_pull_spans(const Lattice &lat, bool wrap_x);
-// The same as a flag per storage node (1: pulled by the step), and the spans of the nodes
-// flagged in mask or in also (grains: the nodes next to their surface before and after
-// they moved).
+// flags, as a flag per storage node (1: pulled by the step). wrap_x: one rank along a
+// periodic x, whose halo exchange copies each end of a row to the other's halo. Then the
+// spans of the nodes flagged in mask or in also (grains: the nodes next to their surface
+// before and after they moved).
 void find_pull_mask(const Lattice &lat, bool wrap_x, std::vector<std::uint8_t> &mask);
 std::vector<PullSpan> pull_spans(const Lattice &lat, const std::vector<std::uint8_t> &mask,
                                  const std::vector<std::uint8_t> *also);
@@ -149,7 +147,7 @@ void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &f
 void virtual_densities(const SurfaceNodes &surface, const ShanChen &sc, ComponentFields &fields);
 // Stage 3: after the psi_c halo exchange. params[c]: component c's rates and the body
 // acceleration (the same for every component). Op: Bgk, Trt or Regularized. With ahead,
-// also the next step's stage 1 of the nodes that find_pull_spans(lat, wrap_x) leaves out,
+// also the next step's stage 1 of the nodes that find_pull_mask(lat, wrap_x) leaves out,
 // into ahead (sized as fields; its other nodes' values are meaningless).
 template <class Op>
 void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> &params, const ShanChen &sc,

@@ -58,6 +58,15 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       else if (!strcmp(arg[iarg + 1], "difelice")) options_.drag = fluids::sph::DragKind::DiFelice;
       else fail("keyword 'drag' must be stokes or difelice (got '%s')", arg[iarg + 1]);
       iarg += 2;
+    } else if (!strcmp(key, "kernel")) {
+      // the coupling's own kernel (porosity, interpolation at grains, the reaction's spread),
+      // independent of pair sphdem's: the published model smooths with one kernel for both
+      if (iarg + 1 >= narg) fail("keyword 'kernel' needs wendland or cubicspline");
+      if (!strcmp(arg[iarg + 1], "wendland")) options_.kernel = fluids::sph::KernelKind::Wendland;
+      else if (!strcmp(arg[iarg + 1], "cubicspline")) options_.kernel = fluids::sph::KernelKind::CubicSpline;
+      else fail("keyword 'kernel' must be wendland or cubicspline (got '%s')", arg[iarg + 1]);
+      kernel_user_ = true;
+      iarg += 2;
     } else if (!strcmp(key, "hc")) {
       options_.hc = number(iarg + 1, key);
       if (!(options_.hc > 0.0)) fail("keyword 'hc' must be positive (got %s)", arg[iarg + 1]);
@@ -131,6 +140,10 @@ void FixSphdemCouple::init() {
     fail("the fluid fix %s is on group 'all', which holds the grains of group '%s' too (and every grain "
          "inserted later): give fix sphdem/fluid a group of the fluid atoms only (e.g. 'group fluid type ...')",
          fluid_id_, group->names[igroup]);
+
+  // Default kernel: pair sphdem's (its init_style ran before this init), so that a script
+  // that picks one kernel gets it for the fluid and the coupling alike.
+  if (!kernel_user_) options_.kernel = fluid_->model().options().kernel;
 
   // Default coupling width: the fluid's largest initial smoothing length, found at the first
   // run with fluid and kept (a later run, or a restart, must not move the porosity field).

@@ -70,6 +70,7 @@ class FixSphdemCouple : public Fix {
   // the coupling's options, parsed here and resolved into core_ at init
   fluids::sph::CouplingOptions options_;
   bool hc_user_ = false;
+  bool kernel_user_ = false;  // `kernel` given: else pair sphdem's
   bool resolution_check_ = true;
   // The grain side of the method (host-free): the frame of the fluid atoms near grains, the
   // pairs of each step, the porosity, Shepard, drag and reaction passes.

@@ -41,6 +41,8 @@ CASES = [
      ["Fix sphdem/couple (id cpl)", "'grav'", "not sphdem/fluid"]),
     ("unknown drag law", dict(couple="fl drag ergun"),
      ["Fix sphdem/couple (id cpl)", "'drag'", "ergun"]),
+    ("unknown coupling kernel", dict(couple="fl kernel gaussian"),
+     ["Fix sphdem/couple (id cpl)", "'kernel'", "wendland or cubicspline", "gaussian"]),
     ("substeps not a whole number", dict(fluid=DEFAULTS_FLUID + " substeps 1.5"),
      ["Fix sphdem/fluid (id fl)", "'substeps'", "1.5"]),
     # the fluid's step is timestep x substeps: 1e-5 x 10 is above 0.6 h/c = 6e-5

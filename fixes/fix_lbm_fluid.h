@@ -49,6 +49,7 @@ class FixLbmFluid : public Fix {
   // a component by name (-1: none)
   const std::string &component_name(int c) const { return components_[c].name; }
   double component_density(int c) const { return components_[c].rho / rho_ref_; }
+  double component_nu(int c) const { return components_[c].nu; }  // script units
   int component_index(const char *name) const;
   // the interaction and its per-node fields as the last LB step left them
   const fluids::lb::ShanChen &interaction() const { return model_.config().interaction; }

@@ -68,6 +68,10 @@ void PairLbmLubricate::init_style() {
       modify, FluidsBundle::StyleArgs(lmp, "Pair lbm/lubricate"), fluid_id_.c_str(), "lbm/fluid"));
   const double dx = fluid_->dx();
   params_.mu = fluid_->nu() * fluid_->rho_ref();
+  mu_unit_.clear();
+  if (fluid_->components() > 1)
+    for (int c = 0; c < fluid_->components(); c++) mu_unit_.push_back(fluid_->component_nu(c) * fluid_->rho_ref());
+  rho_c_.assign(mu_unit_.size(), 0.0);
   params_.hc_normal = hn_ * dx;
   params_.hc_tangential = ht_ * dx;
   params_.hmin = hmin_ * dx;
@@ -107,7 +111,9 @@ void PairLbmLubricate::compute(int eflag, int vflag) {
       for (int d = 0; d < 3; d++) n[d] /= r;
       double u12[3];
       lb::surface_velocity(n, v[i], om[i], ai, v[j], om[j], aj, u12);
-      const lb::LubricationForce lf = lb::lubrication(n, h, u12, ai, aj, params_);
+      lb::LubricationParams p = params_;
+      p.mu = gap_viscosity(x[i], n, ai, h);
+      const lb::LubricationForce lf = lb::lubrication(n, h, u12, ai, aj, p);
       for (int d = 0; d < 3; d++) {
         f[i][d] += lf.f1[d];
         t[i][d] += lf.t1[d];
@@ -149,7 +155,9 @@ void PairLbmLubricate::wall_forces() {
         const double zero[3] = {0, 0, 0};
         double u12[3];
         lb::surface_velocity(n, v[i], om[i], ai, uw, zero, 0.0, u12);
-        const lb::LubricationForce lf = lb::lubrication(n, h, u12, ai, 0.0, params_);
+        lb::LubricationParams p = params_;
+        p.mu = gap_viscosity(x[i], n, ai, h);
+        const lb::LubricationForce lf = lb::lubrication(n, h, u12, ai, 0.0, p);
         for (int c = 0; c < 3; c++) {
           f[i][c] += lf.f1[c];
           t[i][c] += lf.t1[c];
@@ -157,4 +165,24 @@ void PairLbmLubricate::wall_forces() {
       }
     }
   }
+}
+
+// With several components the fluid in a gap may be either (a grain at an interface, a
+// droplet between two grains): its dynamic viscosity sum_c rho_c rho_ref nu_c, from the
+// densities the last LB step found around the gap's middle (the node cell there; its solid
+// corners inside the grains left out, the grains' surface nodes holding the virtual fluid).
+// The middle of a gap at a subdomain's edge may lie past this rank's halo: then the nearest
+// cell of the storage. Where no fluid node is near (a gap closed inside a solid), the fix's
+// nu and rho.
+double PairLbmLubricate::gap_viscosity(const double x1[3], const double n[3], double a1, double h) {
+  if (mu_unit_.empty()) return params_.mu;
+  const double dx = fluid_->dx();
+  const double along = a1 + 0.5 * std::fmax(h, 0.0);
+  double p[3];
+  for (int d = 0; d < 3; d++)
+    p[d] = (x1[d] + along * n[d] - domain->boxlo[d]) / dx - 0.5 - fluid_->node_lo(d);
+  if (!lb::local_composition(fluid_->lattice(), fluid_->interaction_fields(), p, rho_c_.data())) return params_.mu;
+  double mu = 0.0;
+  for (std::size_t c = 0; c < mu_unit_.size(); c++) mu += rho_c_[c] * mu_unit_[c];
+  return mu;
 }

@@ -165,7 +165,7 @@ communicate  single vel yes
 boundary     p p {zb}
 newton       off
 read_data    two.data
-fix          lb all lbm/fluid dx 1 nu {nu} rho {rho} collision trt {wall}
+{region}fix          lb all lbm/fluid dx 1 nu {nu} rho {rho} collision trt {wall}
 pair_style   lbm/lubricate lb {args}
 pair_coeff   * *
 neighbor     1.0 bin
@@ -209,7 +209,7 @@ Velocities
 
 
 def lub_run(tmp_path, name, gap, args="", delta=0.0, v1=(0, 0, 0), v2=(0, 0, 0), w1=(0, 0, 0), R=4.0, nu=0.1,
-            rho=2.0, wall=None):
+            rho=2.0, wall=None, fluid="", region="", ranks=1):
     """Two spheres of radius R on the x axis, surfaces `gap` apart (grain radii), or with
     `wall` one sphere at `gap` below the top wall (zhi moving with `wall`); returns the forces
     and torques on both, from `run 0` (the pair alone: no coupling to the lattice)."""
@@ -224,8 +224,9 @@ def lub_run(tmp_path, name, gap, args="", delta=0.0, v1=(0, 0, 0), v2=(0, 0, 0),
     (wd / "two.data").write_text(DATA.format(d=2 * R, x1=float(x1), x2=float(x2), z1=float(z1),
                                              v1=[float(v) for v in v1], v2=[float(v) for v in v2],
                                              w1=[float(v) for v in w1]))
-    (wd / "in.lub").write_text(LUB.format(zb=zb, nu=nu, rho=rho, args=args + f" delta {delta}", wall=wl))
-    _, proc, _ = run_liggghts(wd / "in.lub", workdir=wd)
+    (wd / "in.lub").write_text(LUB.format(zb=zb, nu=nu, rho=rho, args=args + f" delta {delta}", wall=wl + " " + fluid,
+                                          region=region))
+    _, proc, _ = run_liggghts(wd / "in.lub", workdir=wd, ranks=ranks)
     vals = next(l.split()[1:] for l in proc.stdout.splitlines() if l.startswith("LUB "))
     a = np.array([float(v) for v in vals])
     return a[0:3], a[3:6], a[6:9], a[9:12]
@@ -285,6 +286,32 @@ def test_normal_and_tangential_set_the_cutoffs(tmp_path, args, hcn, hct):
         assert np.abs(f1 - want).max() <= tol, (gap, f1, want)
         assert np.abs(f2 + want).max() <= tol
         assert (np.abs(fn).max() > 0) == (gap < hcn) and (np.abs(ft).max() > 0) == (gap < hct)
+
+
+# two components of different viscosity, script units with rho 2: A at 2.0 (lattice 1) and
+# B at 0.1 (lattice 0.05) fill the box; the slab around the gap (x 17-23) is B's instead
+COMPONENTS = "component A nu 0.1 rho 2.0 component B nu 0.02 rho 0.1 shanchen A B 3.0"
+B_SLAB = "region slab block 17 23 INF INF INF INF units box\n"
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_the_gap_viscosity_is_the_mixture_found_there(tmp_path, ranks):
+    """With components the lubrication uses the dynamic viscosity of the fluid in the gap,
+    sum_c rho_c nu_c (docs/styles/pair_lbm_lubricate.md): in A with a little B,
+    2.0 x 0.1 + 0.1 x 0.02 = 0.202; where the init region puts B (2.0, and A at 0.1),
+    0.1 x 0.1 + 2.0 x 0.02 = 0.05; both against the formula with that mu to 1e-12 (the
+    densities are the populations' sums, exact to round-off). On 2 ranks the gap lies on the
+    subdomains' border (x = 20): each rank reads its halo and gets the same forces."""
+    R, gap = 4.0, 0.3
+    v1 = np.array([0.004, 0.003, 0.0])
+    for name, mu, extra in (("A", 0.202, ""), ("B", 0.05, " init region slab component B rho 2.0 component A rho 0.1")):
+        fluid = COMPONENTS + extra
+        f1, f2, _, _ = lub_run(tmp_path, f"{name}{ranks}", gap, v1=v1, R=R, nu=0.1, rho=2.0, fluid=fluid,
+                               region=B_SLAB, ranks=ranks)
+        fn, ft = lub_expected(gap, v1, R, R, mu, 1.2, 0.5)
+        want = fn + ft
+        assert np.abs(f1 - want).max() < 1e-12 * np.abs(want).max(), (name, f1, want)
+        assert np.abs(f2 + want).max() < 1e-12 * np.abs(want).max(), (name, f2, want)
 
 
 def test_delta_widens_the_hydrodynamic_radius(tmp_path):

@@ -451,3 +451,37 @@ TEST(ShanChen, LookAheadWithMovingGrainsIsBitwiseTheStepsOwnStageOne) {
     }
   }
 }
+
+// local_composition: the mean over the fluid corners of the cell around the point (the solid
+// corners, total density 0, left out), clamped into the storage, false inside a solid.
+TEST(ShanChen, LocalCompositionIsTheMeanOfTheFluidCorners) {
+  Lattice lat(4, 4, 4, 2);
+  ComponentFields fields;
+  fields.resize(2, lat.size());
+  for (int k = -1; k <= 4; k++)
+    for (int j = -1; j <= 4; j++)
+      for (int i = -1; i <= 4; i++) {
+        const std::size_t s = lat.index(i, j, k);
+        fields.rho[0][s] = 1.0 + i + 10.0 * j + 100.0 * k;  // distinct per node
+        fields.rho[1][s] = 0.05 * (i + 2);
+      }
+  double rho[2];
+  // cell (1..2, 1..2, 1..2): the mean of its eight corners, 1 + 1.5 + 15 + 150
+  const double p[3] = {1.3, 1.7, 1.1};
+  ASSERT_TRUE(local_composition(lat, fields, p, rho));
+  EXPECT_DOUBLE_EQ(rho[0], 167.5);
+  EXPECT_DOUBLE_EQ(rho[1], 0.05 * 3.5);
+  // two corners solid (zero density): the mean of the other six
+  for (int c = 0; c < 2; c++) fields.rho[c][lat.index(1, 1, 1)] = fields.rho[c][lat.index(2, 1, 1)] = 0.0;
+  ASSERT_TRUE(local_composition(lat, fields, p, rho));
+  const double six = (167.5 * 8 - (1 + 1 + 10 + 100) - (1 + 2 + 10 + 100)) / 6.0;
+  EXPECT_DOUBLE_EQ(rho[0], six);
+  // beyond the storage (halo at -1 and 4): clamped to the outermost cell
+  const double far[3] = {-7.0, 9.5, 2.0};
+  ASSERT_TRUE(local_composition(lat, fields, far, rho));
+  EXPECT_DOUBLE_EQ(rho[0], 1.0 - 0.5 + 10.0 * 3.5 + 100.0 * 2.5);
+  // every corner solid: no fluid there
+  for (int corner = 0; corner < 8; corner++)
+    for (int c = 0; c < 2; c++) fields.rho[c][lat.index(1 + (corner & 1), 1 + ((corner >> 1) & 1), 1 + (corner >> 2))] = 0.0;
+  EXPECT_FALSE(local_composition(lat, fields, p, rho));
+}

@@ -1,5 +1,6 @@
 #include "core/lb/shan_chen.h"
 
+#include <cmath>
 #include <cstdint>
 #include <type_traits>
 #include <utility>
@@ -165,6 +166,29 @@ void virtual_densities(const SurfaceNodes &surface, const ShanChen &sc, Componen
       fields.psi[c][surface.node[m]] = sc.psi(mean);
     }
   }
+}
+
+bool local_composition(const Lattice &lat, const ComponentFields &fields, const double p[3], double *rho) {
+  const int nc = static_cast<int>(fields.rho.size());
+  int lo[3];
+  for (int d = 0; d < 3; d++) {
+    const double f = std::floor(p[d]);
+    // the cell's low corner, clamped so that both corners are storage nodes (-1 .. n)
+    lo[d] = f < -1.0 ? -1 : f > lat.n(d) - 1.0 ? lat.n(d) - 1 : static_cast<int>(f);
+  }
+  for (int c = 0; c < nc; c++) rho[c] = 0.0;
+  int count = 0;
+  for (int corner = 0; corner < 8; corner++) {
+    const std::size_t s = lat.index(lo[0] + (corner & 1), lo[1] + ((corner >> 1) & 1), lo[2] + ((corner >> 2) & 1));
+    double total = 0.0;
+    for (int c = 0; c < nc; c++) total += fields.rho[c][s];
+    if (!(total > 0.0)) continue;
+    for (int c = 0; c < nc; c++) rho[c] += fields.rho[c][s];
+    count++;
+  }
+  if (count == 0) return false;
+  for (int c = 0; c < nc; c++) rho[c] /= count;
+  return true;
 }
 
 void shan_chen_force(const Lattice &lat, std::size_t s, int c, const ShanChen &sc, const ComponentFields &fields,

@@ -161,6 +161,14 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
 void component_moments(const Lattice &lat, std::size_t s, const std::vector<CollisionParams> &params,
                        const ShanChen &sc, const ComponentFields &fields, double *rho, double *u);
 
+// Each component's density near point p, in this block's node coordinates (node (i,j,k) at
+// p = (i,j,k)), as stages 1-2 of the last step left it: the mean over those of the eight
+// storage nodes around p (clamped into the storage, halo included) that hold fluid, a total
+// density above zero: fluid nodes, and the solid ones the virtual fluid fills next to fluid.
+// False where none does (inside a solid). For properties of the fluid in a gap narrower
+// than a node, such as its viscosity for the lubrication correction.
+bool local_composition(const Lattice &lat, const ComponentFields &fields, const double p[3], double *rho);
+
 // The Shan-Chen force density on component c at storage node s, from the psi fields.
 void shan_chen_force(const Lattice &lat, std::size_t s, int c, const ShanChen &sc, const ComponentFields &fields,
                      double *F);

@@ -160,7 +160,7 @@ void FixSphdemInlet::pre_exchange() {
     // the liquid its column carried: in a porous region, that of the pores only (eps dx^3)
     atom->rmass[i] = fluid_->rho0() * c.volume;
     for (int d = 0; d < 3; d++) atom->v[i][d] = columns_.speed() * n[d];
-    fluid_->set_arrays(i);
+    fluid_->model().reset_atom(i);  // the model's fresh state (fix sphdem/fluid is no create_attribute fix)
     for (int m = 0; m < modify->nfix; m++)
       if (modify->fix[m]->create_attribute) modify->fix[m]->set_arrays(i);
   });

@@ -39,7 +39,9 @@ FixLbmFluid::FixLbmFluid(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg
   parse(narg, arg);
   vector_flag = 1;
   // mass, momentum (3), fastest speed, Mach; then, with components, each one's mass
-  size_vector = 6 + (components_.size() > 1 ? static_cast<int>(components_.size()) : 0) + 6 * meshes_.count();
+  // components' masses; six per mesh; with meshes, the mass their covering created
+  size_vector = 6 + (components_.size() > 1 ? static_cast<int>(components_.size()) : 0) + 6 * meshes_.count() +
+                (meshes_.count() ? 1 : 0);
   global_freq = 1;
   extvector = 0;
   restart_global = 1;
@@ -659,6 +661,7 @@ double FixLbmFluid::compute_vector(int n) {
   const int nc = lat_.components();
   // after the components' masses: each mesh's force and torque, held from the last LB call
   const int nmass = nc > 1 ? nc : 0;
+  if (n == 6 + nmass + 6 * meshes_.count()) return meshes_.created_mass();
   if (n >= 6 + nmass) return meshes_.output((n - 6 - nmass) / 6, (n - 6 - nmass) % 6);
   std::vector<double> loc(5 + nc, 0.0), rc(nc);
   for (int k = 0; k < n_[2]; k++)
@@ -806,6 +809,7 @@ void FixLbmFluid::post_run() {
 // open stream is, so its path comes from /proc (Linux). The side file is
 // <restart file>.<fix ID>.lbm; a relative fallback handles restart files moved with it.
 void FixLbmFluid::write_restart(FILE *fp) {
+  const double mesh_mass = meshes_.created_mass();  // collective: before rank 0 goes on alone
   if (comm->me != 0) return;
   std::string side;
   char link[64], path[4096];
@@ -815,13 +819,20 @@ void FixLbmFluid::write_restart(FILE *fp) {
     path[len] = '\0';
     side = std::string(path) + "." + id + ".lbm";
   }
+  // the side file's name, then the fluid mass the moving meshes' covering created (a sum
+  // over the ranks, called on all of them by LIGGGHTS's write_restart)
   const int n = static_cast<int>(side.size()) + 1;
-  fwrite(&n, sizeof(int), 1, fp);
+  const int size = n + static_cast<int>(sizeof(double));
+  fwrite(&size, sizeof(int), 1, fp);
   fwrite(side.c_str(), sizeof(char), n, fp);
+  fwrite(&mesh_mass, sizeof(double), 1, fp);
 }
 
 void FixLbmFluid::restart(char *buf) {
   restart_side_file_ = buf;
+  double mesh_mass = 0.0;
+  memcpy(&mesh_mass, buf + restart_side_file_.size() + 1, sizeof(double));
+  meshes_.set_created_share(comm->me == 0 ? mesh_mass : 0.0);
   if (restart_side_file_.empty() || access(restart_side_file_.c_str(), R_OK) != 0) {
     const auto slash = restart_side_file_.find_last_of('/');
     if (slash != std::string::npos) restart_side_file_ = restart_side_file_.substr(slash + 1);

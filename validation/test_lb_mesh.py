@@ -259,7 +259,7 @@ neighbor     1.0 bin
 fix          ball all mesh/surface file ball.stl type 1
 fix          push all move/mesh mesh ball linear 0.02 0 0
 fix          lb all lbm/fluid dx 1 nu 0.1 rho 1 collision trt mesh ball
-thermo_style custom step f_lb[1] f_lb[2] f_lb[7]
+thermo_style custom step f_lb[1] f_lb[2] f_lb[7] f_lb[13]
 thermo_modify format float %.17g
 thermo       100
 """
@@ -267,14 +267,18 @@ thermo       100
 
 def test_moving_mesh_restart_continues_bitwise(tmp_path):
     """LIGGGHTS keeps the mesh's position in the restart; the covering set up from it at init
-    is the one the last step left: the run continues bit for bit."""
+    is the one the last step left: the run continues bit for bit. The fluid mass the mesh's
+    covering created (f_lb[13], kept in the restart file, not zero) continues to round-off: it
+    sums the nodes' masses in the order of the covered list, which the restart rebuilds in
+    node order where the unbroken run grew it as the mesh moved (measured 1 ulp)."""
     lb_mesh.make_stl.write(tmp_path / "ball.stl", lb_mesh.make_stl.sphere(4.3, (8.2, 7.9, 8.1), 24))
     (tmp_path / "in.full").write_text(RESTART_HEAD + RESTART_BODY + "run 200\nwrite_restart s.restart\nrun 200\n")
     _, full, _ = run_liggghts(tmp_path / "in.full", workdir=tmp_path)
     (tmp_path / "in.cont").write_text("read_restart s.restart\natom_modify sort 0 0\n" + RESTART_BODY + "run 200\n")
     _, cont, _ = run_liggghts(tmp_path / "in.cont", workdir=tmp_path)
     a, b = lb_mesh.thermo(full.stdout), lb_mesh.thermo(cont.stdout)
-    assert a[-1] == b[-1] and a[-2] == b[-2], (a[-2:], b[-2:])
+    assert a[-1][:3] == b[-1][:3] and a[-2] == b[-2], (a[-2:], b[-2:])
+    assert a[-1][3] != 0.0 and a[-1][3] == pytest.approx(b[-1][3], rel=1e-14, abs=0.0)
 
 
 def test_mesh_that_starts_moving_after_the_first_run(tmp_path):

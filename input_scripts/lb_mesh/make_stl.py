@@ -108,20 +108,21 @@ def sphere(R, c, segments=32):
     return tris
 
 
-def box(lo, hi, cells=4):
-    """A closed cuboid from lo to hi, each face cells x cells squares of two triangles,
-    outward normals."""
+def box(lo, hi, cells=4, size=None):
+    """A closed cuboid from lo to hi, each face cells x cells rectangles of two triangles
+    (with size: ceil(extent/size) along each edge instead), outward normals."""
+    n = [cells] * 3 if size is None else [max(1, math.ceil((hi[d] - lo[d]) / size - 1e-9)) for d in range(3)]
     tris = []
     for d in range(3):
         a, b = (d + 1) % 3, (d + 2) % 3  # (a, b, d) right-handed
         for side, sign in ((lo[d], -1), (hi[d], 1)):
-            for i in range(cells):
-                for j in range(cells):
+            for i in range(n[a]):
+                for j in range(n[b]):
                     def P(u, v):
                         p = [0.0, 0.0, 0.0]
                         p[d] = side
-                        p[a] = lo[a] + (hi[a] - lo[a]) * u / cells
-                        p[b] = lo[b] + (hi[b] - lo[b]) * v / cells
+                        p[a] = lo[a] + (hi[a] - lo[a]) * u / n[a]
+                        p[b] = lo[b] + (hi[b] - lo[b]) * v / n[b]
                         return tuple(p)
                     q = (P(i, j), P(i + 1, j), P(i + 1, j + 1), P(i, j + 1))  # counter-clockwise about +d
                     t1, t2 = (q[0], q[1], q[2]), (q[0], q[2], q[3])

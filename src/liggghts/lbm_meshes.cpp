@@ -350,7 +350,12 @@ void LbmMeshes::bounce_grains(lb::Lattice &lat) {
       m.sum[5] += r[0] * f[1] - r[1] * f[0];
     }
   }
-  if (any_moving()) ladd_.bounce(lat, bodies_, ex_);
+  if (any_moving()) {
+    ladd_.bounce(lat, bodies_, ex_);
+    // this step's (un)covering and moving links (exchange() reset it), in script units
+    const double dx = fluid_->dx();
+    created_ += ex_.mass_change * fluid_->rho_ref() * dx * dx * dx;
+  }
   for (std::size_t b = 0; b < bodies_.size(); b++) {
     Mesh &m = meshes_[body_mesh_[b]];
     for (int d = 0; d < 3; d++) {
@@ -359,6 +364,14 @@ void LbmMeshes::bounce_grains(lb::Lattice &lat) {
     }
   }
   if (grains_) grains_->bounce_grains(lat);
+}
+
+double LbmMeshes::created_mass() const {
+  if (meshes_.empty() || !lmp_) return created_;  // the same on every rank: no collective call
+  const double mine = created_share();
+  double all = 0.0;
+  MPI_Allreduce(&mine, &all, 1, MPI_DOUBLE, MPI_SUM, lmp_->world);
+  return all;
 }
 
 void LbmMeshes::finish_lb_steps(int nsub) {

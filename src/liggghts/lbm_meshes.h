@@ -67,6 +67,12 @@ class LbmMeshes : public fluids::lb::GrainHooks {
   // collective), for the end-of-run line
   double updated_nodes() const;
   void reset_counters() { updated_ = 0.0; }
+  // fluid mass the moving meshes created (+) or removed (-) by covering and uncovering since
+  // the start, script units: this rank's share (collective sum: created_mass()); a restart
+  // puts the total on rank 0
+  double created_mass() const;
+  double created_share() const { return created_; }
+  void set_created_share(double m) { created_ = m; }
 
  private:
   struct Mesh {
@@ -106,6 +112,7 @@ class LbmMeshes : public fluids::lb::GrainHooks {
   std::vector<int> body_mesh_;
   fluids::lb::GrainHooks *grains_ = nullptr;
   double updated_ = 0.0;
+  double created_ = 0.0;  // script units, this rank
   bool set_up_ = false;  // the lattice's geometry holds the meshes
 };
 

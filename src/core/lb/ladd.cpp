@@ -332,6 +332,7 @@ void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles
     const LbParticle &P = particles[p];
     collect_links(lat, P, p, links_);
     double F[3] = {0, 0, 0}, T[3] = {0, 0, 0};
+    double created = 0.0;
     const std::size_t nl = links_.size();
     for (std::size_t m = 0; m < nl; m++) {
       const Link &l = links_[m];
@@ -352,6 +353,10 @@ void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles
       const double corr = 6.0 * kW[q] * (cx * ub[0] + cy * ub[1] + cz * ub[2]);
       const double fi = lat.f(q)[l.x];
       lat.f(kOpposite[q])[l.s] = fi - corr;
+      // the fluid node gets corr less than it sent: over a closed surface moving rigidly
+      // these cancel (a lattice line enters and leaves, c.(Omega x c) = 0), not where the
+      // surface is open (a grain on a wall or touching another, whose links end there)
+      created -= corr;
       // The reference pressure (w_q per link, rho0 = 1) is taken out of the exchanged
       // momentum: over a closed surface these terms cancel exactly (every lattice line
       // enters and leaves the grain), but where the surface is not closed (a grain
@@ -369,6 +374,7 @@ void LaddCoupling::bounce(Lattice &lat, const std::vector<LbParticle> &particles
       ex.force[3 * p + d] += F[d];
       ex.torque[3 * p + d] += T[d];
     }
+    ex.mass_change += created;
   }
 }
 

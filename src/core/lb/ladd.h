@@ -62,11 +62,12 @@ struct LbParticle {
 struct ParticleExchange {
   std::vector<double> force;   // 3 per particle
   std::vector<double> torque;  // 3 per particle
-  double mass_change = 0.0;    // fluid mass created (+) or removed (-) by (un)covering
-  // the same per component (its sum is mass_change); with several components it counts
-  // the moving surfaces' terms too (bounce(): local densities, which do not cancel over a
-  // closed surface as rho0 = 1 does with one component)
-  std::vector<double> component_mass_change;
+  // fluid mass created (+) or removed (-) by (un)covering and by the moving surfaces' term
+  // of bounce() (the fluid node gets back less than it sent: with one component that
+  // cancels over a closed rigid surface and not where a grain touches a wall or another
+  // grain; with several, the local densities make it differ anywhere)
+  double mass_change = 0.0;
+  std::vector<double> component_mass_change;  // the same per component (its sum is mass_change)
 };
 
 // Per particle, 6 + 21 numbers: G0 (force, torque) and the upper triangle of Z, row by row.

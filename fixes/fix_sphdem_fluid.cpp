@@ -282,7 +282,7 @@ void FixSphdemFluid::setup(int) {
   // this one still add theirs (gravity), so the weight is applied in post_integrate
   if (clock().substeps > 1) setup_weight_ = setup_inside_interval() ? 0 : fluid_weight();
   // the run's timers start here (setup's own force evaluation excluded)
-  sph_seconds_ = coupling_seconds_ = 0.0;
+  sph_seconds_ = coupling_seconds_ = wall_seconds_ = 0.0;
   run_start_step_ = update->ntimestep;
   guard_count_ = count_group();
   fluid_atoms_noted_ = 0;
@@ -329,9 +329,10 @@ void FixSphdemFluid::post_run() {
   double local[2] = {sph_seconds_, coupling_seconds_}, slowest[2] = {0.0, 0.0};
   MPI_Allreduce(local, slowest, 2, MPI_DOUBLE, MPI_MAX, world);
   if (comm->me == 0 && steps > 0) {
-    char msg[320];
-    snprintf(msg, sizeof(msg), "Fix sphdem/fluid (id %s): %lld steps, SPH sums %.3f s, grain coupling %.3f s (slowest rank)\n",
-             id, static_cast<long long>(steps), slowest[0], slowest[1]);
+    char msg[320], walls[64] = "";
+    if (wall_seconds_ > 0.0) snprintf(walls, sizeof(walls), ", moving walls %.3f s", wall_seconds_);
+    snprintf(msg, sizeof(msg), "Fix sphdem/fluid (id %s): %lld steps, SPH sums %.3f s, grain coupling %.3f s%s (slowest rank)\n",
+             id, static_cast<long long>(steps), slowest[0], slowest[1], walls);
     if (screen) fputs(msg, screen);
     if (logfile) fputs(msg, logfile);
     if (adapt_ > 0.0) {
@@ -349,7 +350,7 @@ void FixSphdemFluid::post_run() {
     error->warning(FLERR, msg);
   }
   guard_count_ = -1;
-  sph_seconds_ = coupling_seconds_ = 0.0;
+  sph_seconds_ = coupling_seconds_ = wall_seconds_ = 0.0;
   dt_smallest_ = 1e300;
 }
 

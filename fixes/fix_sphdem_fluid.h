@@ -112,6 +112,11 @@ class FixSphdemFluid : public Fix {
   // and reported at its end, so that a scene's cost splits in the same run.
   void add_sph_seconds(double s) { sph_seconds_ += s; }
   void add_coupling_seconds(double s) { coupling_seconds_ += s; }
+  // fix sphdem/wall's moving meshes, reported by it at the run's end (slowest rank) before
+  // this fix's own line
+  void add_wall_seconds(double s) { wall_seconds_ += s; }
+  // the smallest smoothing length at the last guard step (setup's at least), 0 before it
+  double last_hmin() const { return last_hmin_; }
 
   // Per-atom output (local): see docs/styles/fix_sphdem_fluid.md.
   double **array_peratom;  // output view for dump: rho, p, h, eps, omega
@@ -171,7 +176,7 @@ class FixSphdemFluid : public Fix {
   double last_hmin_ = 0.0;
   FluidsBundle::ProgressLine progress_;  // `progress S`: a line every S wall seconds
   FixSphdemCouple *coupling_ = nullptr;
-  double sph_seconds_ = 0.0, coupling_seconds_ = 0.0;
+  double sph_seconds_ = 0.0, coupling_seconds_ = 0.0, wall_seconds_ = 0.0;
   bigint run_start_step_ = 0;
   bigint fluid_atoms_ = 0;            // atoms in the group, all ranks
   bigint fluid_atoms_counted_at_ = -1;  // atom->natoms when they were counted (-1: count again)

@@ -13,14 +13,20 @@
 #include "atom_vec.h"
 #include "comm.h"
 #include "core/sph/mesh_wall.h"
+#include "core/sph/timestep.h"
 #include "domain.h"
 #include "fix_mesh_surface.h"
+#include "fix_sphdem_fluid.h"
+#include "force.h"
+#include "neighbor.h"
+#include "update.h"
 #include "lattice.h"
 #include "mesh_fixes.h"
 #include "modify.h"
 #include "tri_mesh.h"
 
 using namespace LAMMPS_NS;
+using namespace FixConst;
 namespace lb = fluids::lb;
 
 namespace {
@@ -39,7 +45,11 @@ FixSphdemWall::FixSphdemWall(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
       iarg++;
       while (iarg < narg && !is_keyword(arg[iarg])) {
         FluidsBundle::find_mesh_fix(lmp, args, "mesh", arg[iarg]);
-        meshes_.emplace_back(arg[iarg++]);
+        for (const Mesh &other : meshes_)
+          if (other.id == arg[iarg]) fail("keyword 'mesh': fix %s is named twice", arg[iarg]);
+        Mesh m;
+        m.id = arg[iarg++];
+        meshes_.push_back(m);
       }
       if (meshes_.empty()) fail("keyword 'mesh' needs the IDs of one or more fix mesh/surface");
     } else if (!strcmp(key, "type")) {
@@ -77,23 +87,29 @@ FixSphdemWall::FixSphdemWall(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   global_freq = 1;
   extscalar = 0;
   restart_global = 1;
+  force_reneighbor = 1;  // a moving mesh's particles may need it before LIGGGHTS's check sees them
+  next_reneighbor = -1;
 }
 
-void FixSphdemWall::check_static(const char *when) {
-  for (const std::string &m : meshes_) {
-    FixMeshSurface *f = FluidsBundle::find_mesh_fix(lmp, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)),
-                                                    "mesh", m.c_str());
-    if (f->triMesh()->isMoving())
-      fail("keyword 'mesh': fix %s moves (fix move/mesh)%s: moving meshes are not supported yet, the boundary "
-           "particles stand still; keep the mesh still (or use fix lbm/fluid's `mesh` for a moving wall)",
-           m.c_str(), when);
+int FixSphdemWall::setmask() { return POST_INTEGRATE | PRE_NEIGHBOR; }
+
+// The mesh fixes (again at every init: a script may replace them), and which of them fix
+// move/mesh moves now.
+void FixSphdemWall::find_meshes() {
+  const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id));
+  for (Mesh &m : meshes_) {
+    m.fix = FluidsBundle::find_mesh_fix(lmp, args, "mesh", m.id.c_str());
+    m.moving = m.fix->triMesh()->isMoving();
   }
 }
 
 // The boundary particles, once, when the fix is defined (so that groups and `set` commands
 // after it find them, as after create_atoms); not again after a restart, whose file holds them.
 void FixSphdemWall::post_create() {
-  check_static("");
+  find_meshes();
+  // where the particles are: the meshes as they stand now (after a restart, as the restart
+  // file put them, with the particles it holds)
+  for (Mesh &m : meshes_) FluidsBundle::gather_mesh(lmp, m.fix, nullptr, m.at, vel_);
   if (created_ >= 0.0) return;
   const double dx = dx_;
   long lo[3], hi[3];
@@ -102,41 +118,61 @@ void FixSphdemWall::post_create() {
     lo[d] = static_cast<long>(std::ceil(domain->boxlo[d] / dx - origin_[d]));
     hi[d] = static_cast<long>(std::ceil(domain->boxhi[d] / dx - origin_[d])) - 1;
   }
-  std::vector<lb::Triangle> tris;
-  std::vector<double> vel;
-  std::vector<std::array<long, 3>> nodes;
-  for (const std::string &m : meshes_) {
-    FixMeshSurface *f = FluidsBundle::find_mesh_fix(lmp, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)),
-                                                    "mesh", m.c_str());
-    FluidsBundle::gather_mesh(lmp, f, nullptr, tris, vel);
+  auto before = [](const std::array<long, 3> &a, const std::array<long, 3> &b) {
+    return a[2] != b[2] ? a[2] < b[2] : a[1] != b[1] ? a[1] < b[1] : a[0] < b[0];
+  };
+  std::vector<std::array<long, 3>> nodes, taken;
+  std::vector<std::size_t> per_mesh;
+  for (Mesh &mesh : meshes_) {
+    const char *m = mesh.id.c_str();
+    std::vector<lb::Triangle> tris = mesh.at;
     for (lb::Triangle &T : tris)
       for (int j = 0; j < 3; j++)
         for (int d = 0; d < 3; d++) T.v[j][d] = T.v[j][d] / dx - origin_[d];
     lb::TriangleSurface surf;
     surf.set(tris);
-    if (surf.size() == 0) fail("keyword 'mesh': fix %s has no triangles", m.c_str());
+    if (surf.size() == 0) fail("keyword 'mesh': fix %s has no triangles", m);
     if (surf.nonmanifold_edges())
       fail("keyword 'mesh': fix %s has %zu edges shared by more than two triangles: which side is behind it is not "
-           "defined there; give a surface that is a manifold", m.c_str(), surf.nonmanifold_edges());
+           "defined there; give a surface that is a manifold", m, surf.nonmanifold_edges());
     if (surf.flipped_edges())
       fail("keyword 'mesh': fix %s has %zu edges whose two triangles face opposite ways (normals flip across them): "
-           "orient the STL consistently (every triangle's vertices in the same turning sense)", m.c_str(),
+           "orient the STL consistently (every triangle's vertices in the same turning sense)", m,
            surf.flipped_edges());
     const fluids::sph::WallNodes w = fluids::sph::wall_nodes(surf, layers_, lo, hi);
     if (w.nodes.empty())
       fail("keyword 'mesh': no node of the lattice (spacing %g, origin %g %g %g) lies behind fix %s inside the box: "
            "the boundary particles lie opposite the triangles' normals (a container needs inward normals)",
-           dx, origin_[0], origin_[1], origin_[2], m.c_str());
-    nodes.insert(nodes.end(), w.nodes.begin(), w.nodes.end());
+           dx, origin_[0], origin_[1], origin_[2], m);
+    // a node behind two meshes (where they meet) is one particle, the first mesh's (which
+    // carries it if it moves)
+    std::size_t mine = 0;
+    for (const auto &n : w.nodes)
+      if (!std::binary_search(taken.begin(), taken.end(), n, before)) {
+        nodes.push_back(n);
+        mine++;
+      }
+    per_mesh.push_back(mine);
+    taken.insert(taken.end(), w.nodes.begin(), w.nodes.end());
+    std::sort(taken.begin(), taken.end(), before);
   }
-  // a node behind two meshes (where they meet) is one particle
-  std::sort(nodes.begin(), nodes.end(), [](const std::array<long, 3> &a, const std::array<long, 3> &b) {
-    return a[2] != b[2] ? a[2] < b[2] : a[1] != b[1] ? a[1] < b[1] : a[0] < b[0];
-  });
-  nodes.erase(std::unique(nodes.begin(), nodes.end()), nodes.end());
+  // the atom IDs: the next free ones, in the order of `nodes` (mesh by mesh), the same on
+  // any number of ranks, so that each mesh's particles are a range of IDs
+  int maxtag_local = 0, maxtag = 0;
+  for (int i = 0; i < atom->nlocal; i++) maxtag_local = std::max(maxtag_local, atom->tag[i]);
+  MPI_Allreduce(&maxtag_local, &maxtag, 1, MPI_INT, MPI_MAX, world);
+  if (static_cast<double>(maxtag) + static_cast<double>(nodes.size()) > 2147483647.0)
+    fail("keyword 'mesh': %zu boundary particles do not fit in LIGGGHTS's 32-bit atom IDs", nodes.size());
+  double next = maxtag + 1.0;
+  for (std::size_t k = 0; k < meshes_.size(); k++) {
+    meshes_[k].first_tag = next;
+    meshes_[k].count = static_cast<double>(per_mesh[k]);
+    next += meshes_[k].count;
+  }
   // each rank creates those in its sub-domain (the upper faces belong to the next rank)
   const int nlocal_before = atom->nlocal;
-  for (const auto &n : nodes) {
+  for (std::size_t k = 0; k < nodes.size(); k++) {
+    const auto &n = nodes[k];
     double x[3];
     bool mine = true;
     for (int d = 0; d < 3; d++) {
@@ -146,6 +182,7 @@ void FixSphdemWall::post_create() {
     if (!mine) continue;
     atom->avec->create_atom(type_, x);
     atom->mask[atom->nlocal - 1] |= groupbit;
+    if (atom->tag_enable) atom->tag[atom->nlocal - 1] = maxtag + 1 + static_cast<int>(k);
   }
   for (int i = nlocal_before; i < atom->nlocal; i++)
     for (int m = 0; m < modify->nfix; m++)
@@ -169,16 +206,143 @@ void FixSphdemWall::post_create() {
   }
 }
 
-void FixSphdemWall::init() { check_static(" since fix sphdem/wall made its boundary particles"); }
+void FixSphdemWall::init() {
+  find_meshes();
+  bool moving = false;
+  for (const Mesh &m : meshes_) moving = moving || m.moving;
+  if (!moving) return;
+  const char *which = "";
+  for (const Mesh &m : meshes_)
+    if (m.moving) which = m.id.c_str();
+  // ghost boundary particles carry the wall's velocity into the sums of the rank next door
+  if (!comm->ghost_velocity)
+    fail("keyword 'mesh': fix %s moves (fix move/mesh), and its boundary particles' velocity must reach the ghost "
+         "atoms: add 'communicate single vel yes'", which);
+  if (!atom->tag_enable || atom->map_style == 0)
+    fail("keyword 'mesh': fix %s moves (fix move/mesh): its boundary particles are known by their atom IDs; keep "
+         "atom IDs on and add 'atom_modify map array'", which);
+}
+
+void FixSphdemWall::setup(int) {
+  seconds_ = 0.0;
+  for (Mesh &m : meshes_) m.moved_since_neighbor = 0.0;
+}
+
+void FixSphdemWall::pre_neighbor() {
+  for (Mesh &m : meshes_) m.moved_since_neighbor = 0.0;
+}
+
+// The first fix sphdem/fluid (the liquid the walls hold), or nullptr.
+FixSphdemFluid *FixSphdemWall::fluid() const {
+  for (int k = 0; k < modify->nfix; k++)
+    if (!strcmp(modify->fix[k]->style, "sphdem/fluid")) return static_cast<FixSphdemFluid *>(modify->fix[k]);
+  return nullptr;
+}
+
+void FixSphdemWall::post_integrate() {
+  const double t0 = MPI_Wtime();
+  for (Mesh &m : meshes_)
+    if (m.moving) carry(m);
+  seconds_ += MPI_Wtime() - t0;
+}
+
+// This step's rigid motion of mesh m, applied to its particles (local atoms; ghosts follow
+// by LIGGGHTS's forward communication), with the errors every rank raises together: the
+// mesh's triangles are gathered on every rank alike.
+void FixSphdemWall::carry(Mesh &m) {
+  FluidsBundle::gather_mesh(lmp, m.fix, nullptr, tris_, vel_);
+  if (tris_.size() != m.at.size())
+    fail("keyword 'mesh': fix %s changed its number of triangles (%zu, was %zu)", m.id.c_str(), tris_.size(), m.at.size());
+  double residual, moved;
+  const fluids::sph::RigidMotion motion = fluids::sph::fit_rigid_motion(m.at, tris_, residual, moved);
+  if (moved == 0.0) return;
+  double extent = 0.0;
+  for (const lb::Triangle &T : tris_)
+    for (int j = 0; j < 3; j++)
+      for (int d = 0; d < 3; d++) extent = std::fmax(extent, std::fabs(T.v[j][d] - tris_[0].v[0][d]));
+  if (!(residual <= 1e-9 * extent + 1e-12 * dx_))
+    fail("keyword 'mesh': fix %s deforms (its vertices depart from a rigid motion by %g at step " BIGINT_FORMAT
+         "): the boundary particles follow rigid motions only (fix move/mesh linear, rotate, wiggle, riggle, ...)",
+         m.id.c_str(), residual, update->ntimestep);
+  // the fastest particle's step: the particles lie within `layers` spacings behind the surface
+  const double reach = (layers_ + 1) * dx_;
+  const double step = motion.bound(moved, reach);
+  const double dt = update->dt;
+  if (FixSphdemFluid *f = fluid()) {
+    // the Courant limit with the wall's speed in the signal speed: a wall faster than the
+    // time step allows pushes the liquid through itself
+    const double h = f->last_hmin(), c0 = f->model().eos().sound_speed_ref();
+    const double limit = fluids::sph::courant_limit(h, c0 + step / dt);
+    if (h > 0.0 && f->substeps() * dt > limit)
+      fail("keyword 'mesh': fix %s moves its boundary particles up to %g per step (%g m/s in script units) at step "
+           BIGINT_FORMAT ": the Courant limit 0.6 h/(c0 + v_wall) = %g (h_min %g, c0 %g) is below the fluid's step "
+           "%g; slow the fix move/mesh or lower the timestep", m.id.c_str(), step, step / dt, update->ntimestep, limit, h,
+           c0, f->substeps() * dt);
+  }
+  const int nlocal = atom->nlocal;
+  const int *tag = atom->tag;
+  double **x = atom->x, **v = atom->v;
+  const tagint *image = atom->image;
+  const double lo = m.first_tag, hi = m.first_tag + m.count;
+  for (int i = 0; i < nlocal; i++) {
+    const double t = tag[i];
+    if (t < lo || t >= hi) continue;
+    // the motion is of the unwrapped position (a particle across a periodic face is an image)
+    double xu[3], y[3];
+    domain->unmap(x[i], image[i], xu);
+    motion.apply(xu, y);
+    for (int d = 0; d < 3; d++) {
+      const double dxd = y[d] - xu[d];
+      x[i][d] += dxd;
+      v[i][d] = dxd / dt;
+    }
+  }
+  m.at.swap(tris_);
+  m.moved_since_neighbor += step;
+  if (m.moved_since_neighbor > 0.5 * neighbor->skin) next_reneighbor = update->ntimestep;
+}
+
+void FixSphdemWall::post_run() {
+  bool moving = false;
+  for (const Mesh &m : meshes_) moving = moving || m.moving;
+  if (!moving) return;
+  double slowest = 0.0;
+  MPI_Allreduce(&seconds_, &slowest, 1, MPI_DOUBLE, MPI_MAX, world);
+  if (FixSphdemFluid *f = fluid()) f->add_wall_seconds(slowest);
+  if (comm->me == 0) {
+    char line[256];
+    snprintf(line, sizeof(line), "Fix sphdem/wall (id %s): moving the boundary particles %.3f s (slowest rank)\n", id,
+             slowest);
+    if (screen) fputs(line, screen);
+    if (logfile) fputs(line, logfile);
+  }
+}
 
 double FixSphdemWall::compute_scalar() { return created_; }
 
 void FixSphdemWall::write_restart(FILE *fp) {
   if (comm->me == 0) {
-    const int size = sizeof(double);  // the record's size in bytes, as read_restart expects
+    // the count, the meshes' number and each one's first atom ID and count
+    std::vector<double> rec = {created_, static_cast<double>(meshes_.size())};
+    for (const Mesh &m : meshes_) {
+      rec.push_back(m.first_tag);
+      rec.push_back(m.count);
+    }
+    const int size = static_cast<int>(rec.size() * sizeof(double));  // in bytes, as read_restart expects
     fwrite(&size, sizeof(int), 1, fp);
-    fwrite(&created_, sizeof(double), 1, fp);
+    fwrite(rec.data(), sizeof(double), rec.size(), fp);
   }
 }
 
-void FixSphdemWall::restart(char *buf) { created_ = reinterpret_cast<double *>(buf)[0]; }
+void FixSphdemWall::restart(char *buf) {
+  const double *rec = reinterpret_cast<double *>(buf);
+  created_ = rec[0];
+  const std::size_t n = static_cast<std::size_t>(rec[1]);
+  if (n != meshes_.size())
+    fail("keyword 'mesh': the restart file's fix %s made the walls of %zu meshes, this one names %zu: name the same "
+         "meshes in the same order", id, n, meshes_.size());
+  for (std::size_t k = 0; k < n; k++) {
+    meshes_[k].first_tag = rec[2 + 2 * k];
+    meshes_[k].count = rec[3 + 2 * k];
+  }
+}

@@ -2,9 +2,13 @@
    defined it creates the fixed boundary particles behind each mesh, on the liquid's particle
    lattice, as many layers deep as the kernel reaches (src/core/sph/mesh_wall.h decides which
    nodes, with the pseudo-normal side test of the lattice solids); they are ordinary atoms of
-   the type given, like create_atoms's, for fix sphdem/fluid's `boundary` group. At every
-   init it checks that the meshes still stand still: moving meshes are not supported yet.
-   docs/styles/fix_sphdem_wall.md. */
+   the type given, like create_atoms's, for fix sphdem/fluid's `boundary` group. A mesh that
+   fix move/mesh moves carries its boundary particles: after the integrators' step
+   (post_integrate) the fix fits the mesh's rigid motion since the last step and moves its
+   particles by it, their velocity the step's displacement over dt (the wall's velocity in
+   the SPH viscous and continuity sums), and asks for a re-neighbouring when they may have
+   moved half the skin. Each mesh's particles are known by their atom IDs (consecutive,
+   given here). docs/styles/fix_sphdem_wall.md. */
 #ifdef FIX_CLASS
 
 FixStyle(sphdem/wall,FixSphdemWall)
@@ -18,24 +22,42 @@ FixStyle(sphdem/wall,FixSphdemWall)
 #include <vector>
 
 #include "fix.h"
+#include "core/lb/mesh_solid.h"
 
 namespace LAMMPS_NS {
 
 class FixSphdemWall : public Fix {
  public:
   FixSphdemWall(class LAMMPS *, int, char **);
-  int setmask() { return 0; }
+  int setmask();
   void post_create();
   void init();
+  void setup(int);
+  void post_integrate();
+  void pre_neighbor();
+  void post_run();
   double compute_scalar();
   void write_restart(FILE *);
   void restart(char *);
 
  private:
   template <class... A> [[noreturn]] void fail(const char *fmt, A... a) const;
-  void check_static(const char *when);
+  struct Mesh {
+    std::string id;
+    class FixMeshSurface *fix = nullptr;
+    bool moving = false;
+    double first_tag = 0.0, count = 0.0;       // its boundary particles' atom IDs
+    std::vector<fluids::lb::Triangle> at;      // the triangles where its particles are
+    double moved_since_neighbor = 0.0;         // bound on its particles' displacement
+  };
+  void find_meshes();
+  class FixSphdemFluid *fluid() const;
+  void carry(Mesh &m);
 
-  std::vector<std::string> meshes_;
+  std::vector<Mesh> meshes_;
+  std::vector<fluids::lb::Triangle> tris_;  // scratch of the per-step gather
+  std::vector<double> vel_;
+  double seconds_ = 0.0;                    // moving the particles, this run
   int type_ = 0;
   double dx_ = 0.0, origin_[3] = {0.5, 0.5, 0.5};
   int layers_ = 3;

@@ -118,3 +118,83 @@ def hydrostatic(ranks=1, shapes=("box", "cylinder"), tend=0.01, tsettle=0.01):
 
 
 CASES = {"mesh-hydrostatic": hydrostatic}
+
+
+# mesh-couette: circular Couette flow between two STL cylinders (in.couette), the inner one
+# turning with fix move/mesh and carrying its boundary particles, the outer one fixed,
+# periodic in z. R1, R2 in spacings; the profile u_theta(r) time-averaged over the dumps of
+# the run's last quarter, in radial bins one spacing wide between the walls, against the
+# exact steady profile u(r) = A r + B/r with u(R1') = Omega R1', u(R2') = 0.
+# The walls are the boundary model's no-slip surfaces: dynamic boundary particles hold the
+# liquid at rest (here: at the wall's velocity) SLIP_OFFSET spacings beyond the nominal wall,
+# inside the solid (measured independently in the planar Poiseuille flow, sph-poiseuille:
+# 0.592 dx at 10 layers, 0.584 at 20, 0.581 at 40), so R1' = R1 - SLIP_OFFSET and
+# R2' = R2 + SLIP_OFFSET; against the meshes' own radii the profile is off by the same
+# first-order offset (error_nominal, 19% of the wall speed at 10 spacings across).
+# Error: the largest bin's deviation over the wall speed Omega R1.
+COUETTE_TOLERANCE = 0.03  # the issue's 3%
+COUETTE_R = (6, 16)
+SLIP_OFFSET = 0.58
+
+
+def couette_exact(r, R1, R2, uwall, offset=SLIP_OFFSET):
+    """u_theta(r) between no-slip circles R1 - offset (turning: the wall's rigid velocity
+    there, uwall (R1 - offset)/R1) and R2 + offset (at rest)."""
+    omega = uwall / R1
+    a, b = R1 - offset, R2 + offset
+    return omega * a ** 2 / (b ** 2 - a ** 2) * (b ** 2 / r - r)
+
+
+def couette_run(R1=COUETTE_R[0], R2=COUETTE_R[1], H=8, ranks=1, workdir=None, segments=64, extra=None):
+    import tempfile
+    wd = Path(workdir or tempfile.mkdtemp(prefix="fluids_sphcouette_"))
+    wd.mkdir(parents=True, exist_ok=True)
+    W = 2 * R2 + 8
+    c = W / 2
+    make_stl.write(wd / "inner.stl", make_stl.tube(R1, 0.001, H - 0.001, "z", (c, c), segments, caps=True))
+    make_stl.write(wd / "outer.stl", make_stl.tube(R2, 0.001, H - 0.001, "z", (c, c), segments, inward=True))
+    uwall = 0.1
+    variables = dict(R1=R1, R2=R2, H=H, dx=DX, uwall=uwall, out="couette")
+    variables.update(extra or {})
+    _, proc, wall = run_liggghts(SCRIPTS / "sph_mesh" / "in.couette", variables, ranks=ranks, workdir=wd)
+    dumps = sorted(wd.glob("couette.*.dump"), key=lambda p: int(p.name.split(".")[1]))
+    first = int(dumps[0].name.split(".")[1])
+    dumps = [d for d in dumps if int(d.name.split(".")[1]) > first]  # the averaging run's own steps
+    rs, us = [], []
+    for d in dumps:
+        a = read_dump(d)
+        x, y = a[:, 1] / DX - c, a[:, 2] / DX - c
+        r = np.hypot(x, y)
+        ut = (-y * a[:, 4] + x * a[:, 5]) / np.maximum(r, 1e-12)  # azimuthal velocity
+        rs.append(r)
+        us.append(ut)
+    r, ut = np.concatenate(rs), np.concatenate(us)
+    edges = np.arange(R1, R2 + 1e-9, 1.0)
+    k = np.digitize(r, edges) - 1
+    bins = []
+    for i in range(len(edges) - 1):
+        sel = k == i
+        rm, um = float(r[sel].mean()), float(ut[sel].mean())
+        bins.append({"r": rm, "u": um, "exact": couette_exact(rm, R1, R2, uwall),
+                     "exact_nominal": couette_exact(rm, R1, R2, uwall, 0.0), "n": int(sel.sum())})
+    err = max(abs(b["u"] - b["exact"]) for b in bins) / uwall
+    err_nominal = max(abs(b["u"] - b["exact_nominal"]) for b in bins) / uwall
+    a_last = read_dump(dumps[-1])
+    rl = np.hypot(a_last[:, 1] / DX - c, a_last[:, 2] / DX - c)
+    # past half a spacing beyond a wall a liquid particle is among the boundary layers
+    leaked = int(((rl < R1 - 0.5) | (rl > R2 + 0.5)).sum())
+    n0 = int(next(l for l in proc.stdout.splitlines() if l.startswith("Created") and "atoms" in l).split()[1])
+    split = next((l for l in proc.stdout.splitlines() if "moving walls" in l), "")
+    return {"R1": R1, "R2": R2, "H": H, "error": float(err), "error_nominal": float(err_nominal), "bins": bins,
+            "r_min": float(rl.min()), "r_max": float(rl.max()), "leaked": leaked, "liquid": n0,
+            "liquid_end": int(len(a_last)), "dumps": len(dumps), "cost_split": split, "wall_s": wall}
+
+
+def couette(ranks=1):
+    r = couette_run(ranks=ranks)
+    passed = r["error"] <= COUETTE_TOLERANCE and r["leaked"] == 0 and r["liquid_end"] == r["liquid"]
+    return {"case": "mesh-couette", "passed": bool(passed), "error": r["error"], "tolerance": COUETTE_TOLERANCE,
+            "wall_s": r["wall_s"], "ranks": ranks, "resolution": DX, "cylinders": r}
+
+
+CASES["mesh-couette"] = couette

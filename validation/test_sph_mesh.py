@@ -45,10 +45,14 @@ fix          grav all gravity 9.81 vector 0 0 -1
     ("fix walls all sphdem/wall mesh vessel type 7", ["Fix sphdem/wall (id walls)", "'type'", "7"]),
     ("fix walls all sphdem/wall mesh vessel type 2 layers 0", ["Fix sphdem/wall (id walls)", "'layers'", "0"]),
     ("fix walls all sphdem/wall mesh vessel type 2 colour red", ["Fix sphdem/wall (id walls)", "unknown keyword 'colour'"]),
+    # a moving mesh's particles carry the wall's velocity to the ghosts of the next rank
     ("fix walls all sphdem/wall mesh vessel type 2\nfix mv all move/mesh mesh vessel linear 0 0 0.01\nrun 1",
-     ["Fix sphdem/wall (id walls)", "'mesh'", "vessel moves", "not supported"]),
-    ("fix mv all move/mesh mesh vessel linear 0 0 0.01\nfix walls all sphdem/wall mesh vessel type 2",
-     ["Fix sphdem/wall (id walls)", "'mesh'", "vessel moves", "not supported"]),
+     ["Fix sphdem/wall (id walls)", "'mesh'", "vessel moves", "communicate single vel yes"]),
+    ("fix mv all move/mesh mesh vessel linear 0 0 0.01\nfix walls all sphdem/wall mesh vessel type 2\nrun 1",
+     ["Fix sphdem/wall (id walls)", "'mesh'", "vessel moves", "communicate single vel yes"]),
+    ("fix walls all sphdem/wall mesh vessel vessel type 2", ["Fix sphdem/wall (id walls)", "'mesh'", "vessel", "twice"]),
+    ("fix walls all sphdem/wall mesh vessel type 2 origin 0.5 1.5 0.5", ["Fix sphdem/wall (id walls)", "'origin'", "1.5"]),
+    ("fix walls all sphdem/wall mesh vessel type 2 spacing -1", ["Fix sphdem/wall (id walls)", "'spacing'", "-1"]),
 ])
 def test_sphdem_wall_errors(tmp_path, walls, words):
     make_stl.write(tmp_path / "box.stl", sph_mesh.container("box")[0])
@@ -117,3 +121,68 @@ print "AFTER RESTART ${{n}} ${{w}}"
     line = next(l for l in proc2.stdout.splitlines() if l.startswith("AFTER RESTART"))
     n, w = line.split()[2:4]
     assert int(n) == made + 1500 and int(float(w)) == made, line
+
+
+def test_mesh_couette_profile_and_two_ranks(tmp_path):
+    """mesh-couette: the inner STL cylinder (R1 = 6 dx) turns with fix move/mesh and carries its
+    boundary particles, the outer one (R2 = 16 dx) stands still; the liquid's time-averaged
+    azimuthal velocity in 10 radial bins against the exact Couette profile between the boundary
+    model's no-slip circles (0.58 dx inside each wall, sph_mesh.SLIP_OFFSET, from the planar
+    Poiseuille flow): within the issue's 3% of the wall speed (measured 0.71%). Against the
+    meshes' own radii the offset shows as 19% (first order in dx): the test holds it there, so
+    a change of the wall model shows. Nothing leaks, and 2 ranks give the profile of 1 to
+    round-off (measured 1.4e-16)."""
+    one = sph_mesh.couette_run(ranks=1, workdir=tmp_path / "one")
+    assert one["error"] <= sph_mesh.COUETTE_TOLERANCE, one
+    assert 0.15 < one["error_nominal"] < 0.22, one
+    assert one["leaked"] == 0 and one["liquid_end"] == one["liquid"], one
+    # the walls' share of the cost is reported in the fluid's split
+    assert "moving walls" in one["cost_split"], one["cost_split"]
+    two = sph_mesh.couette_run(ranks=2, workdir=tmp_path / "two")
+    assert abs(two["error"] - one["error"]) < 1e-9, (one["error"], two["error"])
+    for b1, b2 in zip(one["bins"], two["bins"]):
+        assert abs(b1["u"] - b2["u"]) < 1e-9 * 0.1, (b1, b2)
+
+
+def column_script(tmp_path, tail):
+    """in.column's set-up (box container) with `tail` instead of its runs and dumps."""
+    tris, water, inside, bounds = sph_mesh.container("box")
+    make_stl.write(tmp_path / "box.stl", tris)
+    head = "\n".join(line for line in (SCRIPTS / "sph_mesh" / "in.column").read_text().splitlines()
+                     if not line.startswith(("run", "dump", "write_dump", "undump")))
+    (tmp_path / "in.test").write_text(head + "\n" + tail + "\n")
+    return dict(bounds, stl="box.stl", water=water, Hw=sph_mesh.H * sph_mesh.DX, dx=sph_mesh.DX, tsettle=0.0003,
+                tend=0.0003)
+
+
+def test_mesh_faster_than_the_time_step_allows(tmp_path):
+    """A container moving at 10 m/s with c0 = 3 m/s: the Courant limit with the wall's speed,
+    0.6 h/(c0 + v_wall) = 2.1e-5 s, is below the script's step 3e-5 s: an error naming the
+    mesh, its speed and the limit (every rank, at the first step)."""
+    v = column_script(tmp_path, "fix mv all move/mesh mesh vessel linear 10 0 0\nrun 5")
+    _, proc, _ = run_liggghts(tmp_path / "in.test", v, workdir=tmp_path, check=False)
+    line = next((l for l in proc.stdout.splitlines() if l.startswith("ERROR")), proc.stdout[-2000:])
+    for w in ["Fix sphdem/wall (id walls)", "'mesh'", "vessel", "Courant", "m/s"]:
+        assert w in line, line
+
+
+def test_slow_moving_mesh_carries_its_particles_without_making_them_again(tmp_path):
+    """The container translates by 0.1 spacing per step for 5 steps: every boundary particle
+    moves with it by exactly the mesh's displacement (0.5 dx, to round-off), none is made
+    again (the count stays), the liquid keeps its atoms, and the re-neighbouring the moving
+    walls ask for keeps the fluid-wall pairs complete (no 'Dangerous builds')."""
+    step = 0.1 * sph_mesh.DX
+    v = column_script(tmp_path, f"""write_dump wall custom before.dump id x y z modify sort id
+timestep 1e-5
+fix mv all move/mesh mesh vessel linear {step / 1e-5} 0 0
+run 5
+write_dump wall custom after.dump id x y z vx modify sort id
+""")
+    _, proc, _ = run_liggghts(tmp_path / "in.test", v, workdir=tmp_path)
+    before, after = sph_mesh.read_dump(tmp_path / "before.dump"), sph_mesh.read_dump(tmp_path / "after.dump")
+    assert len(before) == len(after) and (before[:, 0] == after[:, 0]).all()
+    assert np.abs(after[:, 1] - before[:, 1] - 5 * step).max() < 1e-12
+    assert np.abs(after[:, 2:4] - before[:, 2:4]).max() < 1e-15
+    assert np.abs(after[:, 4] - step / 1e-5).max() < 1e-9  # the wall's velocity, 2 cm/s
+    assert "created" in proc.stdout and proc.stdout.count("created") == 1
+    assert "Dangerous builds = 0" in proc.stdout

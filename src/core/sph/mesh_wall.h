@@ -18,6 +18,7 @@
 #define FLUIDS_CORE_SPH_MESH_WALL_H
 
 #include <array>
+#include <cmath>
 #include <vector>
 
 #include "core/lb/mesh_solid.h"
@@ -30,6 +31,35 @@ struct WallNodes {
 
 // The grid nodes n with lo[d] <= n[d] <= hi[d] behind `surf` at a distance in (0, depth).
 WallNodes wall_nodes(const lb::TriangleSurface &surf, double depth, const long lo[3], const long hi[3]);
+
+// A rigid motion x -> R x + t: how a moving mesh (fix move/mesh) carries its boundary
+// particles from one step to the next. The particles follow the mesh's own motion instead
+// of being made again behind its new position: a mesh moving by a fraction of the spacing
+// costs one small fit per step and one update per particle, and the particles keep their
+// density and their neighbours.
+struct RigidMotion {
+  double R[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+  double t[3] = {0, 0, 0};
+  void apply(const double x[3], double out[3]) const {
+    for (int a = 0; a < 3; a++) out[a] = R[a][0] * x[0] + R[a][1] * x[1] + R[a][2] * x[2] + t[a];
+  }
+  // the rotation's angle, radians
+  double angle() const;
+  // the largest displacement of a point within `reach` of a vertex set whose own largest
+  // displacement is `vertex_moved`: a point at distance r from a vertex moves by at most the
+  // vertex's displacement plus 2 sin(angle/2) r (the displacement R x + t - x is affine in x)
+  double bound(double vertex_moved, double reach) const { return vertex_moved + 2.0 * std::sin(0.5 * angle()) * reach; }
+};
+
+// The rigid motion that carries the vertices of `from` onto those of `to` (the same
+// triangles in the same order), by least squares: the rotation is the orthogonal polar
+// factor of the cross-covariance of the centred vertices (Kabsch), each triangle's unit
+// normal adding a point above its centroid so that a flat mesh fixes the rotation too.
+// `residual`: the largest distance between a carried vertex and its target (round-off for a
+// rigid mesh, the deformation otherwise); `moved`: the vertices' largest displacement.
+// A mesh whose triangles are all degenerate or collinear gives residual infinity.
+RigidMotion fit_rigid_motion(const std::vector<lb::Triangle> &from, const std::vector<lb::Triangle> &to,
+                             double &residual, double &moved);
 
 }  // namespace fluids::sph
 

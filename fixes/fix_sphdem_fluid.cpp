@@ -18,6 +18,7 @@
 #include "fix_sphdem_couple.h"
 #include "force.h"
 #include "group.h"
+#include "mesh_fixes.h"
 #include "memory.h"
 #include "modify.h"
 #include "neighbor.h"
@@ -252,6 +253,7 @@ void FixSphdemFluid::init() {
                     group->names[boundary_group_], f->id, f->style);
     }
   }
+  check_granular_mesh_walls();
   // Largest smoothing length the pair cutoff must cover.
   if (!hmax_user_) {
     double hloc = 0.0;
@@ -263,6 +265,29 @@ void FixSphdemFluid::init() {
       fail("group '%s' holds no atoms, so the largest smoothing length is not known: give 'hmax' (for a "
            "fluid that fix sphdem/inlet fills, about 1.2 x 1.5 x its spacing)", group->names[igroup]);
     if (hmax_ < 0.0 || hmax_margin_ * hall > hmax_) hmax_ = hmax_margin_ * hall;
+  }
+}
+
+// A mesh's fix wall/gran acting on the liquid pushes SPH particles as if they were grains:
+// the script runs and the pressure comes out wrong (16-20% above hydrostatic in a user's
+// box). The fluid's walls are fix sphdem/wall's boundary particles; the wall/gran belongs to
+// the grains. An error where the wall's group holds liquid atoms, or is this fix's group or
+// `all` (the liquid may arrive later, through fix sphdem/inlet).
+void FixSphdemFluid::check_granular_mesh_walls() {
+  for (int k = 0; k < modify->nfix; k++) {
+    Fix *m = modify->fix[k];
+    if (std::strncmp(m->style, "mesh/surface", 12)) continue;
+    const Fix *wall = FluidsBundle::granular_wall_of(lmp, m);
+    if (!wall) continue;
+    int mine = 0, any = 0;
+    for (int i = 0; i < atom->nlocal; i++)
+      if ((atom->mask[i] & wall->groupbit) && mobile_liquid(atom->mask[i])) mine = 1;
+    MPI_Allreduce(&mine, &any, 1, MPI_INT, MPI_MAX, world);
+    if (any || wall->igroup == 0 || wall->igroup == igroup)
+      fail("fix %s (%s) on mesh %s acts on the liquid's atoms (its group '%s'): a granular wall pushes SPH "
+           "particles like grains and the pressure comes out wrong; make the mesh the liquid's wall with fix "
+           "sphdem/wall mesh %s type T (its boundary particles in this fix's 'boundary' group), and give the "
+           "wall/gran the grains' group only", wall->id, wall->style, m->id, group->names[wall->igroup], m->id);
   }
 }
 

@@ -144,6 +144,7 @@ class FixSphdemFluid : public Fix {
 
   fluids::sph::SphModel model_;
   void build_wall_pairs();
+  void check_granular_mesh_walls();
   std::vector<fluids::sph::AtomPair> wall_pairs_;
   std::vector<int> walls_, ghost_mobile_;
   std::vector<const double *> walls_x_, ghost_mobile_x_;

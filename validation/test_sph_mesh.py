@@ -186,3 +186,62 @@ write_dump wall custom after.dump id x y z vx modify sort id
     assert np.abs(after[:, 4] - step / 1e-5).max() < 1e-9  # the wall's velocity, 2 cm/s
     assert "created" in proc.stdout and proc.stdout.count("created") == 1
     assert "Dangerous builds = 0" in proc.stdout
+
+
+GRANULAR = """atom_style   granular
+atom_modify  map array
+communicate  single vel yes
+boundary     f f f
+newton       off
+units        si
+region       box block -0.0008 0.0028 -0.0008 0.0028 -0.0008 0.0039 units box
+create_box   3 box                 # 1 grains, 2 water, 3 boundary particles
+fix          m1 all property/global youngsModulus peratomtype 5e6 5e6 5e6
+fix          m2 all property/global poissonsRatio peratomtype 0.3 0.3 0.3
+fix          m3 all property/global coefficientRestitution peratomtypepair 3 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5
+fix          m4 all property/global coefficientFriction peratomtypepair 3 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5 0.5
+pair_style   hybrid gran model hertz tangential history sphdem viscosity laminar
+pair_coeff   1 1 gran
+pair_coeff   2*3 2*3 sphdem
+pair_coeff   1 2*3 none
+lattice      sc 2e-4 origin 0.5 0.5 0.5
+fix          vessel all mesh/surface file box.stl type 1 scale 2e-4
+region       water block 0 0.002 0 0.002 0 0.003 units box
+create_atoms 2 region water
+group        water type 2
+group        grains type 1
+{wall}
+set          group all diameter 2e-4
+set          group all density 1000
+neighbor     6e-5 bin
+neigh_modify delay 0
+fix          fl all sphdem/fluid rho0 1000 mu 1e-3 soundspeed 3
+fix          move water nve
+timestep     1e-5
+run          2
+"""
+
+
+@pytest.mark.parametrize("group, ranks", [("all", 1), ("water", 1), ("water", 2)])
+def test_mesh_wall_gran_on_the_liquid_is_an_error(tmp_path, group, ranks):
+    """The issue's user: the mesh's wall/gran acting on the SPH atoms was accepted and gave a
+    pressure 16-20% above hydrostatic. Now an error naming the wall, the mesh, the group and
+    the fluid wall to use instead (on every rank together)."""
+    make_stl.write(tmp_path / "box.stl", sph_mesh.container("box")[0])
+    wall = f"fix wg {group} wall/gran model hertz tangential history mesh n_meshes 1 meshes vessel"
+    (tmp_path / "in.bad").write_text(GRANULAR.format(wall=wall))
+    _, proc, _ = run_liggghts(tmp_path / "in.bad", ranks=ranks, workdir=tmp_path, check=False)
+    line = next((l for l in proc.stdout.splitlines() if l.startswith("ERROR")), proc.stdout[-1500:])
+    for w in ["Fix sphdem/fluid (id fl)", "fix wg (wall/gran)", "mesh vessel", f"'{group}'", "sphdem/wall mesh vessel"]:
+        assert w in line, line
+
+
+@pytest.mark.parametrize("wall", [
+    "fix wg grains wall/gran model hertz tangential history mesh n_meshes 1 meshes vessel",
+    # a primitive wall is not the mesh's (the poppy-seed cell's floor acts on all atoms)
+    "fix wg all wall/gran model hertz tangential history primitive type 1 zplane 0.0"])
+def test_mesh_wall_gran_on_the_grains_only_runs(tmp_path, wall):
+    make_stl.write(tmp_path / "box.stl", sph_mesh.container("box")[0])
+    (tmp_path / "in.ok").write_text(GRANULAR.format(wall=wall))
+    _, proc, _ = run_liggghts(tmp_path / "in.ok", workdir=tmp_path)
+    assert "Loop time" in proc.stdout

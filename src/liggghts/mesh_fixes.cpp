@@ -73,4 +73,16 @@ void gather_mesh(LAMMPS *lmp, FixMeshSurface *fix, double ***v, std::vector<lb::
   }
 }
 
+Fix *granular_wall_of(LAMMPS *lmp, Fix *mesh) {
+  if (std::strncmp(mesh->style, "mesh/surface", 12)) return nullptr;
+  const Fix *list = static_cast<FixMeshSurface *>(mesh)->meshNeighlist();
+  if (!list) return nullptr;
+  Modify *modify = lmp->modify;
+  int k = 0;
+  while (k < modify->nfix && modify->fix[k] != list) k++;
+  for (int j = k - 1; j >= 0; j--)
+    if (!std::strncmp(modify->fix[j]->style, "wall/gran", 9)) return modify->fix[j];
+  return nullptr;
+}
+
 }  // namespace FluidsBundle

@@ -13,6 +13,7 @@
 #include "style_args.h"
 
 namespace LAMMPS_NS {
+class Fix;
 class FixMeshSurface;
 }
 
@@ -30,6 +31,14 @@ LAMMPS_NS::FixMeshSurface *find_mesh_fix(LAMMPS_NS::LAMMPS *lmp, const StyleArgs
 // velocities, 9 per triangle (zero without v).
 void gather_mesh(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::FixMeshSurface *fix, double ***v,
                  std::vector<fluids::lb::Triangle> &tris, std::vector<double> &vel);
+
+// The fix wall/gran whose wall is mesh fix `mesh`, or nullptr. Found without LIGGGHTS's
+// fix_wall_gran.h (whose includes need style headers Debian does not ship): a mesh wall
+// makes the mesh's wall neighbour list (fix mesh/surface::meshNeighlist()) in its
+// post_create, which LIGGGHTS appends to the fixes right after the wall fix itself, so the
+// wall is the last fix of a wall/gran style before that list. (Only the first wall/gran of a
+// mesh makes the list: a second one on the same mesh is not found.)
+LAMMPS_NS::Fix *granular_wall_of(LAMMPS_NS::LAMMPS *lmp, LAMMPS_NS::Fix *mesh);
 
 }  // namespace FluidsBundle
 

@@ -32,11 +32,12 @@ namespace lb = fluids::lb;
 namespace {
 bool is_keyword(const char *w) {
   return !strcmp(w, "mesh") || !strcmp(w, "type") || !strcmp(w, "spacing") || !strcmp(w, "origin") ||
-         !strcmp(w, "layers");
+         !strcmp(w, "layers") || !strcmp(w, "orient");
 }
 }  // namespace
 
 // fix ID group sphdem/wall mesh MESHFIX [MESHFIX ...] type T [spacing DX] [origin OX OY OZ] [layers N]
+//                          [orient yes|no]
 FixSphdemWall::FixSphdemWall(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
   for (int iarg = 3; iarg < narg;) {
@@ -68,6 +69,12 @@ FixSphdemWall::FixSphdemWall(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
       iarg += 4;
     } else if (!strcmp(key, "layers")) {
       layers_ = args.whole(iarg + 1, key);
+      iarg += 2;
+    } else if (!strcmp(key, "orient")) {
+      if (iarg + 1 >= narg) fail("keyword 'orient' needs yes or no");
+      if (!strcmp(arg[iarg + 1], "yes")) orient_ = true;
+      else if (!strcmp(arg[iarg + 1], "no")) orient_ = false;
+      else fail("keyword 'orient': expected yes or no (got '%s')", arg[iarg + 1]);
       iarg += 2;
     } else {
       fail("unknown keyword '%s'", key);
@@ -129,6 +136,18 @@ void FixSphdemWall::post_create() {
     for (lb::Triangle &T : tris)
       for (int j = 0; j < 3; j++)
         for (int d = 0; d < 3; d++) T.v[j][d] = T.v[j][d] / dx - origin_[d];
+    if (orient_) {
+      // an STL exported with some triangles reversed (as LIGGGHTS's own examples are): each
+      // piece keeps the orientation most of its triangles had
+      const std::size_t turned = lb::orient_consistently(tris);
+      if (turned && comm->me == 0) {
+        char line[256];
+        snprintf(line, sizeof(line), "Fix sphdem/wall (id %s): orient yes: %zu of %zu triangles of fix %s reversed\n", id,
+                 turned, tris.size(), m);
+        if (screen) fputs(line, screen);
+        if (logfile) fputs(line, logfile);
+      }
+    }
     lb::TriangleSurface surf;
     surf.set(tris);
     if (surf.size() == 0) fail("keyword 'mesh': fix %s has no triangles", m);
@@ -137,7 +156,8 @@ void FixSphdemWall::post_create() {
            "defined there; give a surface that is a manifold", m, surf.nonmanifold_edges());
     if (surf.flipped_edges())
       fail("keyword 'mesh': fix %s has %zu edges whose two triangles face opposite ways (normals flip across them): "
-           "orient the STL consistently (every triangle's vertices in the same turning sense)", m,
+           "orient the STL consistently (every triangle's vertices in the same turning sense), or add 'orient yes' to "
+           "turn them by the mesh's connectivity", m,
            surf.flipped_edges());
     const fluids::sph::WallNodes w = fluids::sph::wall_nodes(surf, layers_, lo, hi);
     if (w.nodes.empty())

@@ -61,6 +61,7 @@ class FixSphdemWall : public Fix {
   int type_ = 0;
   double dx_ = 0.0, origin_[3] = {0.5, 0.5, 0.5};
   int layers_ = 3;
+  bool orient_ = false;  // make the triangles' orientation consistent first
   double created_ = -1.0;  // boundary particles created (-1: not yet; restored from a restart)
 };
 

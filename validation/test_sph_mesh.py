@@ -53,6 +53,7 @@ fix          grav all gravity 9.81 vector 0 0 -1
     ("fix walls all sphdem/wall mesh vessel vessel type 2", ["Fix sphdem/wall (id walls)", "'mesh'", "vessel", "twice"]),
     ("fix walls all sphdem/wall mesh vessel type 2 origin 0.5 1.5 0.5", ["Fix sphdem/wall (id walls)", "'origin'", "1.5"]),
     ("fix walls all sphdem/wall mesh vessel type 2 spacing -1", ["Fix sphdem/wall (id walls)", "'spacing'", "-1"]),
+    ("fix walls all sphdem/wall mesh vessel type 2 orient maybe", ["Fix sphdem/wall (id walls)", "'orient'", "maybe"]),
 ])
 def test_sphdem_wall_errors(tmp_path, walls, words):
     make_stl.write(tmp_path / "box.stl", sph_mesh.container("box")[0])
@@ -245,3 +246,28 @@ def test_mesh_wall_gran_on_the_grains_only_runs(tmp_path, wall):
     (tmp_path / "in.ok").write_text(GRANULAR.format(wall=wall))
     _, proc, _ = run_liggghts(tmp_path / "in.ok", workdir=tmp_path)
     assert "Loop time" in proc.stdout
+
+
+def test_orient_yes_repairs_an_inconsistent_stl(tmp_path):
+    """Every fifth triangle of the STL box reversed (as some stock LIGGGHTS STL files are:
+    the meshGran tutorial's hopper has 4 of 92): without `orient` it is an error that
+    suggests `orient yes`; with it the walk over the connectivity turns them back (the box
+    keeps the inward orientation most of its triangles have) and the walls are the clean
+    box's, particle for particle."""
+    tris = sph_mesh.container("box")[0]
+    bad = [(a, c, b) if k % 5 == 0 else (a, b, c) for k, (a, b, c) in enumerate(tris)]
+    make_stl.write(tmp_path / "box.stl", bad)
+    line = error_of(tmp_path, BAD.format(walls="fix walls all sphdem/wall mesh vessel type 2"))
+    for w in ["Fix sphdem/wall (id walls)", "'mesh'", "face opposite ways", "orient yes"]:
+        assert w in line, line
+    dumps = {}
+    for name, stl in (("clean", tris), ("repaired", bad)):
+        make_stl.write(tmp_path / "box.stl", stl)
+        (tmp_path / "in.ok").write_text(BAD.format(walls="fix walls all sphdem/wall mesh vessel type 2 orient yes\n"
+                                                   f"write_dump all custom {name}.dump id x y z modify sort id"))
+        _, proc, _ = run_liggghts(tmp_path / "in.ok", workdir=tmp_path)
+        dumps[name] = sph_mesh.read_dump(tmp_path / f"{name}.dump")
+        if name == "repaired":
+            assert f"orient yes: {len(range(0, len(tris), 5))} of {len(tris)} triangles" in proc.stdout
+    assert dumps["clean"].shape == dumps["repaired"].shape and len(dumps["clean"]) == 3576
+    assert (dumps["clean"] == dumps["repaired"]).all()

@@ -101,3 +101,63 @@ TEST(SphMeshWall, StandingStillIsTheIdentityAndDeformingShows) {
 }
 
 }  // namespace
+
+namespace {
+// a closed cube of 12 triangles, outward normals
+std::vector<fluids::lb::Triangle> cube() {
+  using fluids::lb::Triangle;
+  const double P[8][3] = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {0, 0, 1}, {1, 0, 1}, {1, 1, 1}, {0, 1, 1}};
+  const int F[12][3] = {{0, 2, 1}, {0, 3, 2}, {4, 5, 6}, {4, 6, 7}, {0, 1, 5}, {0, 5, 4},
+                        {1, 2, 6}, {1, 6, 5}, {2, 3, 7}, {2, 7, 6}, {3, 0, 4}, {3, 4, 7}};
+  std::vector<Triangle> out;
+  for (const auto &f : F) {
+    Triangle T;
+    for (int j = 0; j < 3; j++)
+      for (int d = 0; d < 3; d++) T.v[j][d] = P[f[j]][d];
+    out.push_back(T);
+  }
+  return out;
+}
+
+void reverse(fluids::lb::Triangle &T) {
+  for (int d = 0; d < 3; d++) std::swap(T.v[1][d], T.v[2][d]);
+}
+}  // namespace
+
+TEST(MeshOrientation, ReversedTrianglesAreTurnedBackByTheMajority) {
+  // 3 of a cube's 12 triangles reversed (as in an inconsistently exported STL): the walk
+  // turns those 3 back, and the surface is the outward cube again
+  std::vector<Triangle> tris = cube();
+  reverse(tris[1]);
+  reverse(tris[6]);
+  reverse(tris[11]);
+  fluids::lb::TriangleSurface before;
+  before.set(tris);
+  EXPECT_GT(before.flipped_edges(), 0u);
+  EXPECT_EQ(fluids::lb::orient_consistently(tris), 3u);
+  fluids::lb::TriangleSurface after;
+  after.set(tris);
+  EXPECT_EQ(after.flipped_edges(), 0u);
+  EXPECT_NEAR(after.signed_volume(), 1.0, 1e-12);  // outward, as most triangles were
+  // a consistent surface is left alone; an inward one stays inward
+  EXPECT_EQ(fluids::lb::orient_consistently(tris), 0u);
+  for (Triangle &T : tris) reverse(T);
+  EXPECT_EQ(fluids::lb::orient_consistently(tris), 0u);
+  after.set(tris);
+  EXPECT_NEAR(after.signed_volume(), -1.0, 1e-12);
+}
+
+TEST(MeshOrientation, EachPieceOnItsOwn) {
+  // two cubes apart, one with most of its triangles reversed: each keeps its own majority
+  std::vector<Triangle> a = cube(), b = cube();
+  for (Triangle &T : b)
+    for (int j = 0; j < 3; j++) T.v[j][0] += 5.0;
+  for (std::size_t t = 0; t < 8; t++) reverse(b[t]);  // 8 of 12: b is now mostly inward
+  std::vector<Triangle> both = a;
+  both.insert(both.end(), b.begin(), b.end());
+  EXPECT_EQ(fluids::lb::orient_consistently(both), 4u);  // b's other 4 join its majority
+  fluids::lb::TriangleSurface s;
+  s.set(both);
+  EXPECT_EQ(s.flipped_edges(), 0u);
+  EXPECT_NEAR(s.signed_volume(), 0.0, 1e-12);  // +1 and -1
+}

@@ -55,6 +55,60 @@ inline V3 closest_point(const double *p, const double *a, const double *b, const
 }
 }  // namespace
 
+std::size_t orient_consistently(std::vector<Triangle> &tris) {
+  const std::size_t nt = tris.size();
+  std::vector<std::array<int, 3>> vid(nt);
+  std::map<std::array<long long, 3>, int> vertices;
+  for (std::size_t t = 0; t < nt; t++)
+    for (int k = 0; k < 3; k++) {
+      const std::array<long long, 3> key{std::llround(tris[t].v[k][0] * 1e8), std::llround(tris[t].v[k][1] * 1e8),
+                                         std::llround(tris[t].v[k][2] * 1e8)};
+      vid[t][k] = vertices.emplace(key, static_cast<int>(vertices.size())).first->second;
+    }
+  // each edge's triangles and the direction each runs through it (+1: low id to high)
+  std::map<std::pair<int, int>, std::vector<std::pair<int, int>>> edges;
+  for (std::size_t t = 0; t < nt; t++)
+    for (int k = 0; k < 3; k++) {
+      const int a = vid[t][k], b = vid[t][(k + 1) % 3];
+      edges[{std::min(a, b), std::max(a, b)}].push_back({static_cast<int>(t), a < b ? 1 : -1});
+    }
+  std::vector<int> sense(nt, 0);  // +1 kept, -1 reversed, 0 not reached yet
+  std::size_t reversed = 0;
+  std::vector<int> piece, stack;
+  for (std::size_t seed = 0; seed < nt; seed++) {
+    if (sense[seed]) continue;
+    piece.clear();
+    sense[seed] = 1;
+    stack.assign(1, static_cast<int>(seed));
+    while (!stack.empty()) {
+      const int t = stack.back();
+      stack.pop_back();
+      piece.push_back(t);
+      for (int k = 0; k < 3; k++) {
+        const int a = vid[t][k], b = vid[t][(k + 1) % 3];
+        const auto &users = edges[{std::min(a, b), std::max(a, b)}];
+        if (users.size() != 2) continue;
+        const auto &me = users[0].first == t ? users[0] : users[1];
+        const auto &other = users[0].first == t ? users[1] : users[0];
+        if (other.first == t || sense[other.first]) continue;
+        // consistent: the two run through the edge in opposite directions, as oriented
+        sense[other.first] = -me.second * other.second * sense[t];
+        stack.push_back(other.first);
+      }
+    }
+    // keep the orientation most of the piece had
+    std::size_t flips = 0;
+    for (int t : piece) flips += sense[t] < 0;
+    const int keep = 2 * flips > piece.size() ? -1 : 1;
+    for (int t : piece)
+      if (sense[t] * keep < 0) {
+        for (int d = 0; d < 3; d++) std::swap(tris[t].v[1][d], tris[t].v[2][d]);
+        reversed++;
+      }
+  }
+  return reversed;
+}
+
 void TriangleSurface::set(const std::vector<Triangle> &tris) {
   tris_ = tris;
   const std::size_t nt = tris_.size();

@@ -74,6 +74,15 @@ class TriangleSurface {
   std::size_t nvert_ = 0, nedge_ = 0, open_edges_ = 0, nonmanifold_edges_ = 0, flipped_edges_ = 0;
 };
 
+// Makes the triangles' orientation consistent (every edge of two triangles run through in
+// opposite directions by them), by walking each connected piece from triangle to triangle
+// across its edges (vertices welded as TriangleSurface::set does). Each piece keeps the
+// orientation most of its triangles had. Edges of more than two triangles are not walked
+// across (not a manifold: TriangleSurface reports them). Returns the number of triangles
+// reversed (two vertices swapped); a piece that cannot be oriented (a Moebius strip) is
+// left with the edges that flip, which TriangleSurface::flipped_edges() then counts.
+std::size_t orient_consistently(std::vector<Triangle> &tris);
+
 // The nodes of one rank's block (owned nodes 0..n-1 and a halo of one, storage as
 // Lattice::index) in global lattice coordinates: block index i of dimension d is global
 // node lo + i, wrapped across a periodic face; across a non-periodic face it is no node.

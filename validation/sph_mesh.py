@@ -2,8 +2,9 @@
 
 mesh-hydrostatic  a column of water at rest in an STL container (in.column): a box (its
                   faces on the lattice's cell faces, so its boundary particles are the
-                  layers that regions would cut) and a capped cylinder (a 64-gon, the walls
-                  a staircase of the lattice behind it), each 2 x 2 mm across and 3 mm deep,
+                  layers that regions would cut), a capped cylinder (a 64-gon, the walls
+                  a staircase of the lattice behind it) and the box over a tilted STL plane
+                  (14 degrees, its floor: TILT), each 2 x 2 mm across and 3 mm deep,
                   dx = 0.2 mm, started hydrostatic, its acoustic ringing damped for `tsettle`
                   (fix viscous, as validation/sps.py's column) and then left alone for `tend`. Measured: the
                   largest deviation of a layer's mean pressure from rho g depth, deeper than 2h
@@ -32,7 +33,7 @@ TOLERANCE = 0.01
 # The cylinder's staircase of boundary particles (behind a 64-gon) adds its own error, which
 # falls with the cylinder's width in spacings: at the shallowest layer 1.08% at 10 dx across,
 # 1.00% at 14, 0.86% at 18, 0.76% at 22 (the box 0.93% at 10). 18 keeps it within the 1%.
-TOLERANCES = {"box": TOLERANCE, "cylinder": TOLERANCE}
+TOLERANCES = {"box": TOLERANCE, "cylinder": TOLERANCE, "tilted": TOLERANCE}
 
 
 def read_dump(path):
@@ -50,6 +51,25 @@ def inward(tris):
 # (no node behind the lid lies inside the box).
 W, H = 10, 15
 W_CYLINDER = 18  # the cylinder's diameter (see TOLERANCES)
+# The tilted plane: the STL box with an open STL plane across it as its floor, rising by TILT
+# per spacing along x (14 degrees: across the lattice's planes, so its boundary particles are
+# a staircase) through FLOOR_Z at the box's middle, normals up (its particles below it; two
+# meshes, each classified on its own: the plane's rim lies outside the box's walls).
+TILT = 0.25
+FLOOR_Z = 3.0
+
+
+def tilted_plane(lo, hi, cells):
+    """An open rectangle over [lo, hi]^2 in x, y at z = FLOOR_Z + TILT (x - W/2), normals up."""
+    z = lambda x: FLOOR_Z + TILT * (x - W / 2)  # noqa: E731
+    step = (hi - lo) / cells
+    tris = []
+    for i in range(cells):
+        for j in range(cells):
+            x0, x1, y0, y1 = lo + i * step, lo + (i + 1) * step, lo + j * step, lo + (j + 1) * step
+            p00, p10, p11, p01 = (x0, y0, z(x0)), (x1, y0, z(x1)), (x1, y1, z(x1)), (x0, y1, z(x0))
+            tris += [(p00, p10, p11), (p00, p11, p01)]
+    return tris
 
 
 def container(shape, segments=64):
@@ -66,6 +86,12 @@ def container(shape, segments=64):
         r_in = R * math.cos(math.pi / segments) - 1e-6
         water = f"cylinder z {R * DX} {R * DX} {r_in * DX} 0 {H * DX}"
         inside = lambda x, y, z: (np.hypot(x - R * DX, y - R * DX) < R * DX) & (z > 0)  # noqa: E731
+    elif shape == "tilted":
+        tris = inward(make_stl.box((0, 0, 0), (W, W, top), 4))
+        # the liquid: the box's nodes above the plane (regions written by column_run)
+        water = "intersect 2 wblock wplane"
+        inside = lambda x, y, z: ((x > 0) & (x < W * DX) & (y > 0) & (y < W * DX)  # noqa: E731
+                                  & (z > (FLOOR_Z + TILT * (x / DX - W / 2)) * DX))
     else:
         raise ValueError(shape)
     bounds = {"xlo": -4 * DX, "xhi": (width + 4) * DX, "ylo": -4 * DX, "yhi": (width + 4) * DX,
@@ -80,14 +106,21 @@ def column_run(shape, tend=0.01, tsettle=0.01, ranks=1, workdir=None):
     tris, water, inside, bounds = container(shape)
     make_stl.write(wd / f"{shape}.stl", tris)
     Hw = H * DX
+    extra = {}
+    floor = lambda x: 0.0 * x  # noqa: E731
+    if shape == "tilted":
+        make_stl.write(wd / "plane.stl", tilted_plane(-4, W + 4, 9))
+        extra = {"floor": 1, "stl2": "plane.stl", "wblock": f"block 0 {W * DX} 0 {W * DX} 0 {Hw}",
+                 "wplane": f"plane {W / 2 * DX} 0 {FLOOR_Z * DX} {-TILT} 0 1 side in"}
+        floor = lambda x: (FLOOR_Z + TILT * (x / DX - W / 2)) * DX  # noqa: E731
     _, proc, wall = run_liggghts(SCRIPTS / "sph_mesh" / "in.column",
                                  dict(bounds, stl=f"{shape}.stl", water=water, Hw=Hw, dx=DX, tend=tend, tsettle=tsettle,
-                                      out=f"{shape}.dump"), ranks=ranks, workdir=wd)
+                                      out=f"{shape}.dump", **extra), ranks=ranks, workdir=wd)
     a = read_dump(wd / f"{shape}.dump")
     liquid = a[a[:, 1] == 1]
     x, y, z, p = liquid[:, 2], liquid[:, 3], liquid[:, 4], liquid[:, 5]
     depth = Hw - z
-    sel = (depth > 2 * H_SMOOTH) & (z > 2 * H_SMOOTH)
+    sel = (depth > 2 * H_SMOOTH) & (z - floor(x) > 2 * H_SMOOTH)
     dev = np.abs(p[sel] - RHO * G * depth[sel]) / (RHO * G * depth[sel])
     # the profile: each layer's mean pressure against rho g depth (the particles' own scatter
     # about it, which alternates layer by layer, is the SPH column's, walls of regions alike)
@@ -109,7 +142,7 @@ def proc_thermo_last(stdout):
     return rows[-1]
 
 
-def hydrostatic(ranks=1, shapes=("box", "cylinder"), tend=0.01, tsettle=0.01):
+def hydrostatic(ranks=1, shapes=("box", "cylinder", "tilted"), tend=0.01, tsettle=0.01):
     rows = [column_run(s, tend, tsettle, ranks) for s in shapes]
     passed = all(r["error"] <= TOLERANCES[r["shape"]] and r["leaked"] == 0 and r["liquid_end"] == r["liquid"] for r in rows)
     return {"case": "mesh-hydrostatic", "passed": bool(passed), "error": max(r["error"] for r in rows),

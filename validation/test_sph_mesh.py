@@ -11,11 +11,12 @@ sys.path.insert(0, str(SCRIPTS / "lb_mesh"))
 import make_stl  # noqa: E402
 
 
-def test_mesh_hydrostatic_box_and_cylinder(tmp_path):
+def test_mesh_hydrostatic_box_cylinder_and_tilted_plane(tmp_path):
     """mesh-hydrostatic at CI size (its own size: a 10 x 10 x 15 box, a cylinder 18 across, 0.01 s damped +
-    0.01 s free): the pressure profile within 1% of rho g depth in an STL box (measured 0.93%)
-    and an STL cylinder (0.86%; its staircase gave 1.08% at 10 across), no particle
-    leaves the container, none is lost."""
+    0.01 s free): the pressure profile within 1% of rho g depth in an STL box (measured 0.93%),
+    an STL cylinder (0.86%; its staircase gave 1.08% at 10 across) and the box over an STL
+    plane tilted 14 degrees across the lattice (0.85%), no particle leaves the container (nor
+    goes below the plane), none is lost."""
     r = sph_mesh.hydrostatic()
     for c in r["columns"]:
         assert c["error"] <= sph_mesh.TOLERANCES[c["shape"]], c

@@ -272,3 +272,49 @@ def test_orient_yes_repairs_an_inconsistent_stl(tmp_path):
             assert f"orient yes: {len(range(0, len(tris), 5))} of {len(tris)} triangles" in proc.stdout
     assert dumps["clean"].shape == dumps["repaired"].shape and len(dumps["clean"]) == 3576
     assert (dumps["clean"] == dumps["repaired"]).all()
+
+
+def test_moving_mesh_restart_continues_bitwise(tmp_path):
+    """mesh-couette's set-up, 20 steps, write_restart, 20 more, against the restart read back
+    (meshes, fix sphdem/wall and fix move/mesh declared again): the turning cylinder's
+    particles, carried from where the restart put the mesh, and the liquid are bit for bit
+    those of the unbroken run (the restart record keeps each mesh's atom IDs)."""
+    c = 2 * 16 + 8
+    make_stl.write(tmp_path / "inner.stl", make_stl.tube(6, 0.001, 8 - 0.001, "z", (c / 2, c / 2), 64, caps=True))
+    make_stl.write(tmp_path / "outer.stl", make_stl.tube(16, 0.001, 8 - 0.001, "z", (c / 2, c / 2), 64, inward=True))
+    text = (SCRIPTS / "sph_mesh" / "in.couette").read_text()
+    head = text[:text.index("timestep     ${dt}")]
+    dump = ('write_dump all custom {0} id x y z vx vy vz modify sort id format "%d %.17g %.17g %.17g %.17g %.17g '
+            '%.17g"\n')
+    (tmp_path / "in.full").write_text(head + "timestep ${dt}\nrun 20\nwrite_restart half.restart\nrun 20\n"
+                                      + dump.format("full.dump"))
+    run_liggghts(tmp_path / "in.full", workdir=tmp_path)
+    variables = text[:text.index("atom_style")]
+    (tmp_path / "in.cont").write_text(variables + """atom_style   granular
+atom_modify  map array
+communicate  single vel yes
+newton       off
+read_restart half.restart
+lattice      sc ${dx} origin 0.5 0.5 0.5
+neighbor     $(0.2*v_h) bin
+neigh_modify delay 0
+fix          inner all mesh/surface file inner.stl type 2 scale ${dx}
+fix          outer all mesh/surface file outer.stl type 2 scale ${dx}
+fix          walls all sphdem/wall mesh inner outer type 2 layers 3
+group        liquid type 1
+group        wall type 2
+pair_style   sphdem viscosity laminar
+pair_coeff   * *
+fix          fl all sphdem/fluid rho0 ${rhof} mu ${mu} soundspeed ${csound} boundary wall
+fix          move liquid nve
+fix          turn all move/mesh mesh inner rotate origin ${c} ${c} 0 axis 0 0 1 period ${period}
+timestep     ${dt}
+run          20
+""" + dump.format("cont.dump"))
+    _, proc, _ = run_liggghts(tmp_path / "in.cont", workdir=tmp_path)
+    assert "created" not in proc.stdout
+    full, cont = sph_mesh.read_dump(tmp_path / "full.dump"), sph_mesh.read_dump(tmp_path / "cont.dump")
+    assert full.shape == cont.shape
+    assert (full == cont).all(), np.abs(full - cont).max(axis=0)
+    # and the inner cylinder did turn: its particles' speed is the wall's, 0.1 m/s at R1
+    assert np.abs(full[:, 4:6]).max() > 0.05

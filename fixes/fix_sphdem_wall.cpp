@@ -94,6 +94,11 @@ FixSphdemWall::FixSphdemWall(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg,
   global_freq = 1;
   extscalar = 0;
   restart_global = 1;
+  // f_ID[6k+1..6k+6]: the liquid's force on mesh k's boundary particles and its torque about
+  // the mesh's vertex centroid
+  vector_flag = 1;
+  size_vector = 6 * static_cast<int>(meshes_.size());
+  extvector = 0;
   force_reneighbor = 1;  // a moving mesh's particles may need it before LIGGGHTS's check sees them
   next_reneighbor = -1;
 }
@@ -339,6 +344,41 @@ void FixSphdemWall::post_run() {
 }
 
 double FixSphdemWall::compute_scalar() { return created_; }
+
+// The SPH sums' force on the mesh's boundary particles (the model's fsph of its local atoms,
+// from the step's evaluation), over all ranks: the liquid's force and torque on the wall
+// when LIGGGHTS's lists hold no wall-wall pairs (`neigh_modify exclude type W W`; otherwise
+// the particles' own pairs add internal terms). Collective, as thermo calls it.
+double FixSphdemWall::compute_vector(int n) {
+  const Mesh &m = meshes_[n / 6];
+  const int c = n % 6;
+  double centre[3] = {0, 0, 0};
+  for (const lb::Triangle &T : m.at)
+    for (int j = 0; j < 3; j++)
+      for (int d = 0; d < 3; d++) centre[d] += T.v[j][d] / (3.0 * m.at.size());
+  double local = 0.0, all = 0.0;
+  FixSphdemFluid *f = fluid();
+  if (f && static_cast<int>(f->model().fields().fsph.size()) >= 3 * atom->nlocal) {
+    const double *fs = f->model().fields().fsph.data();
+    const double lo = m.first_tag, hi = m.first_tag + m.count;
+    for (int i = 0; i < atom->nlocal; i++) {
+      const double t = atom->tag[i];
+      if (t < lo || t >= hi) continue;
+      const double *F = fs + 3 * i;
+      if (c < 3) {
+        local += F[c];
+      } else {
+        double xu[3];
+        domain->unmap(atom->x[i], atom->image[i], xu);
+        const double r[3] = {xu[0] - centre[0], xu[1] - centre[1], xu[2] - centre[2]};
+        const int a = (c - 3 + 1) % 3, b = (c - 3 + 2) % 3;  // (r x F)_c = r_a F_b - r_b F_a
+        local += r[a] * F[b] - r[b] * F[a];
+      }
+    }
+  }
+  MPI_Allreduce(&local, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+  return all;
+}
 
 void FixSphdemWall::write_restart(FILE *fp) {
   if (comm->me == 0) {

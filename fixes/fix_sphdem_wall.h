@@ -37,6 +37,7 @@ class FixSphdemWall : public Fix {
   void pre_neighbor();
   void post_run();
   double compute_scalar();
+  double compute_vector(int);
   void write_restart(FILE *);
   void restart(char *);
 

@@ -218,8 +218,17 @@ def couette_run(R1=COUETTE_R[0], R2=COUETTE_R[1], H=8, ranks=1, workdir=None, se
     leaked = int(((rl < R1 - 0.5) | (rl > R2 + 0.5)).sum())
     n0 = int(next(l for l in proc.stdout.splitlines() if l.startswith("Created") and "atoms" in l).split()[1])
     split = next((l for l in proc.stdout.splitlines() if "moving walls" in l), "")
+    # the torque: thermo of the averaging run (its rows after the first), against Couette's
+    from common import thermo_rows
+    rows = thermo_rows(proc.stdout.split("Loop time")[1])[1][1:]  # the second run's table
+    torque = float(np.mean([r[-1] for r in rows]))
+    omega = uwall / (R1 * DX)
+    a, b = (R1 - SLIP_OFFSET) * DX, (R2 + SLIP_OFFSET) * DX
+    mu = 1000.0 * float(variables.get("nu", 1.2e-4))
+    torque_exact = -4 * math.pi * mu * omega * a ** 2 * b ** 2 / (b ** 2 - a ** 2) * H * DX
     return {"R1": R1, "R2": R2, "H": H, "error": float(err), "error_nominal": float(err_nominal), "bins": bins,
-            "r_min": float(rl.min()), "r_max": float(rl.max()), "leaked": leaked, "liquid": n0,
+            "r_min": float(rl.min()), "r_max": float(rl.max()), "torque": torque, "torque_exact": torque_exact,
+            "torque_error": torque / torque_exact - 1, "leaked": leaked, "liquid": n0,
             "liquid_end": int(len(a_last)), "dumps": len(dumps), "cost_split": split, "wall_s": wall}
 
 

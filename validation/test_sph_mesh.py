@@ -130,13 +130,18 @@ def test_mesh_couette_profile_and_two_ranks(tmp_path):
     boundary particles, the outer one (R2 = 16 dx) stands still; the liquid's time-averaged
     azimuthal velocity in 10 radial bins against the exact Couette profile between the boundary
     model's no-slip circles (0.58 dx inside each wall, sph_mesh.SLIP_OFFSET, from the planar
-    Poiseuille flow): within the issue's 3% of the wall speed (measured 0.71%). Against the
+    Poiseuille flow): within the issue's 3% of the wall speed (measured 0.73%). Against the
     meshes' own radii the offset shows as 19% (first order in dx): the test holds it there, so
     a change of the wall model shows. Nothing leaks, and 2 ranks give the profile of 1 to
-    round-off (measured 1.4e-16)."""
+    round-off (measured 1.4e-16). The torque f_walls[6], the SPH sums' force on the turning
+    cylinder's particles, is not the liquid's: the Morris viscous pair force lies along the
+    velocity difference, not along the pair, so a pair's two torques about the axis do not
+    cancel, and the particles feel 0.555 of the torque the profile transmits (0.687 at
+    R1 = 12 dx); held there so that a change shows (docs/styles/fix_sphdem_wall.md)."""
     one = sph_mesh.couette_run(ranks=1, workdir=tmp_path / "one")
     assert one["error"] <= sph_mesh.COUETTE_TOLERANCE, one
     assert 0.15 < one["error_nominal"] < 0.22, one
+    assert -0.47 < one["torque_error"] < -0.42, one
     assert one["leaked"] == 0 and one["liquid_end"] == one["liquid"], one
     # the walls' share of the cost is reported in the fluid's split
     assert "moving walls" in one["cost_split"], one["cost_split"]
@@ -297,7 +302,7 @@ newton       off
 read_restart half.restart
 lattice      sc ${dx} origin 0.5 0.5 0.5
 neighbor     $(0.2*v_h) bin
-neigh_modify delay 0
+neigh_modify delay 0 exclude type 2 2
 fix          inner all mesh/surface file inner.stl type 2 scale ${dx}
 fix          outer all mesh/surface file outer.stl type 2 scale ${dx}
 fix          walls all sphdem/wall mesh inner outer type 2 layers 3

@@ -11,6 +11,7 @@ poppy-seed        one flow rate (--flow-rate Q, ml/min) at full bed mass: the ru
                   views (render_cell.py) and VTK. sweep() runs the issue's five rates.
 """
 import os
+import sys
 import time
 from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
@@ -24,10 +25,20 @@ R_CELL, H_CELL = 11.5e-3, 30.0e-3
 TOLERANCE = 0.01  # issue: injected volume within 1% of Q t
 
 
-def quick(ranks=1, workdir=None, Q=100.0):
+def quick(ranks=1, workdir=None, Q=100.0, mesh=False):
+    """mesh: the liquid's walls from the cell's STL (in.cell's cellmesh 1) instead of regions."""
+    import tempfile
+    wd = Path(workdir or tempfile.mkdtemp(prefix="fluids_cell_"))
+    wd.mkdir(parents=True, exist_ok=True)
+    extra = {}
+    if mesh:
+        sys.path.insert(0, str(SCRIPTS / "poppy_seed"))
+        import make_cell_stl
+        make_cell_stl.make_stl.write(wd / "cell.stl", make_cell_stl.cell(R_CELL * 1e3, H_CELL * 1e3, 0.5, 1.5))
+        extra = {"cellmesh": 1, "cellstl": "cell.stl"}
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
-                                  {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02},
-                                  ranks=ranks, workdir=workdir, timeout=1800)
+                                  {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02, **extra},
+                                  ranks=ranks, workdir=wd, timeout=1800)
     rec, _ = read_record(wd)
     t, inside, fed, removed, seeds = (rec[c][-1] for c in ("t", "liquid_volume", "fed_volume", "removed_volume",
                                                            "seeds"))
@@ -41,7 +52,14 @@ def quick(ranks=1, workdir=None, Q=100.0):
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": 5e-4, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "t": t, "injected_volume": inside + removed, "fed_volume": fed, "q_t": qt,
             "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite,
-            "substeps": substeps_of(wd)}
+            "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "record": {k: v.tolist() for k, v in rec.items()}}
+
+
+def walls_of(stdout):
+    """The boundary particles the cell's walls got (region or mesh)."""
+    import re
+    m = re.search(r"created (\d+) boundary particles", stdout) or re.search(r"Created (\d+) atoms\s*$", stdout, re.M)
+    return int(m.group(1)) if m else None
 
 
 def substeps_of(workdir):

@@ -145,3 +145,23 @@ def test_levels_plot_joins_continued_records(tmp_path):
     out, t = poppy_seed.plot_levels([first, (second, 0.015)], tmp_path / "levels.png", bed_top=0.0148)
     assert out.exists() and out.stat().st_size > 1000
     assert np.allclose(t, [0.0, 0.01, 0.015, 0.025, 0.035])
+
+
+def test_quick_cell_from_an_stl_is_the_region_cell(tmp_path):
+    """in.cell's mesh variant (cellmesh 1: the liquid's walls behind the cell's STL from
+    make_cell_stl.py, fix mesh/surface + fix sphdem/wall, instead of cut by regions): the quick
+    span passes the same checks, and its record is the region cell's within the run-to-run
+    noise (the fed volumes of 1 and 2 ranks differ by up to 1% of Q t): measured equal to
+    every printed digit, since the liquid meets the floor and the orifice's channel only,
+    whose nodes both make alike. The STL's walls have 808 more particles (35020 against
+    34212: its rounded floor-side corner and the rim above the top, beyond the liquid's
+    reach)."""
+    region = poppy_seed.quick(workdir=tmp_path / "region")
+    mesh = poppy_seed.quick(workdir=tmp_path / "mesh", mesh=True)
+    assert mesh["passed"], mesh
+    assert mesh["walls"] > region["walls"] > 30000, (mesh["walls"], region["walls"])
+    assert abs(mesh["fed_volume"] - region["fed_volume"]) <= 0.01 * region["q_t"]
+    assert abs(mesh["injected_volume"] - region["injected_volume"]) <= 0.01 * region["q_t"]
+    for key in ("jet_height", "seed_zmax", "lifted"):
+        a, b = region["record"][key][-1], mesh["record"][key][-1]
+        assert abs(a - b) <= 0.01 * abs(a) + 1e-12, (key, a, b)

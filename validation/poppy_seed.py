@@ -52,7 +52,7 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False):
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": 5e-4, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "t": t, "injected_volume": inside + removed, "fed_volume": fed, "q_t": qt,
             "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite,
-            "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "record": {k: v.tolist() for k, v in rec.items()}}
+            "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "_record": {k: v.tolist() for k, v in rec.items()}}
 
 
 def walls_of(stdout):

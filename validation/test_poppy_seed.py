@@ -163,5 +163,5 @@ def test_quick_cell_from_an_stl_is_the_region_cell(tmp_path):
     assert abs(mesh["fed_volume"] - region["fed_volume"]) <= 0.01 * region["q_t"]
     assert abs(mesh["injected_volume"] - region["injected_volume"]) <= 0.01 * region["q_t"]
     for key in ("jet_height", "seed_zmax", "lifted"):
-        a, b = region["record"][key][-1], mesh["record"][key][-1]
+        a, b = region["_record"][key][-1], mesh["_record"][key][-1]
         assert abs(a - b) <= 0.01 * abs(a) + 1e-12, (key, a, b)

@@ -349,3 +349,187 @@ TEST(GrainCoupling, ReactionBalancesTheGrainForces) {
     EXPECT_LT(err, 1e-13);
   }
 }
+
+namespace {
+
+GrainCoupling capillary_coupling(double hc, double sigma, double angle, KernelKind kernel = KernelKind::Wendland) {
+  CouplingOptions o;
+  o.hc = hc;
+  o.epsmin = 0.01;
+  o.kernel = kernel;
+  o.capillary.on = true;
+  o.capillary.sigma = sigma;
+  o.capillary.angle = angle;
+  GrainCoupling c;
+  c.configure(o);
+  return c;
+}
+
+// The wetting energy E = -sigma cos(theta) sum_j A_j S_j / (1 - S_wall,j) of the scene's
+// grains, S_j = sum_b V_b W_jb over the liquid and S_wall,j over the walls, with the walls'
+// shares of the given grains held (capillary.h); V_b = m_b/rho0 (the scene is at rho0).
+double wetting_energy(const Scene &s, double hc, double sigma_cos, KernelKind k, const std::vector<double> &s_wall) {
+  double E = 0.0;
+  for (int j = 0; j < s.size(); j++) {
+    if (!(s.mask[j] & kGrainBit)) continue;
+    double S = 0.0;
+    for (int b = 0; b < s.size(); b++) {
+      if (!(s.mask[b] & kFluidBit) || (s.mask[b] & kWallBit)) continue;
+      const double dx = s.xs[3 * b] - s.xs[3 * j], dy = s.xs[3 * b + 1] - s.xs[3 * j + 1],
+                   dz = s.xs[3 * b + 2] - s.xs[3 * j + 2];
+      S += s.mass[b] / kRho0 * kernel_w(k, std::sqrt(dx * dx + dy * dy + dz * dz), 1.0 / hc);
+    }
+    E -= sigma_cos * 4.0 * kPi * s.radius[j] * s.radius[j] * S / (1.0 - s_wall[j]);
+  }
+  return E;
+}
+
+// A liquid at rest (no slip, no SPH force) among random grains beside a wall: the only
+// forces are the wetting forces.
+struct WettingScene {
+  Scene s;
+  std::vector<int> grains, liquid;
+  WettingScene() {
+    const double dx = 0.1;
+    fluid_lattice(s, 9, dx);
+    for (int b = 0; b < s.size(); b++) liquid.push_back(b);
+    for (int j = 0; j < 9; j++)  // a wall plane below the liquid
+      for (int i = 0; i < 9; i++) s.fluid(-0.4 + i * dx, -0.4 + j * dx, -0.5, dx * dx * dx, kWallBit);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-0.3, 0.3);
+    for (int k = 0; k < 10; k++) grains.push_back(s.grain(u(rng), u(rng), k < 3 ? -0.42 : u(rng), 0.06));
+    s.finish();
+  }
+};
+
+}  // namespace
+
+// The wetting force on each liquid atom and on each grain is minus the gradient of the
+// wetting energy (walls' shares held), for both kernels and a non-wetting angle too: checked
+// against central differences of E (step 1e-6 h_c: truncation ~1e-12 of the force, round-off
+// ~1e-9 of it; measured ~1e-9, tolerance 1e-6 of the largest force).
+TEST(Capillary, WettingForcesAreTheGradientOfTheWettingEnergy) {
+  for (KernelKind k : {KernelKind::Wendland, KernelKind::CubicSpline})
+    for (double angle : {30.0, 120.0}) {
+      const double hc = 0.2, sigma = 0.07;
+      WettingScene w;
+      Scene &s = w.s;
+      GrainCoupling c = capillary_coupling(hc, sigma, angle, k);
+      s.porosity_pass(c);
+      s.forces(c);
+      c.reaction(s.atoms(), s.reaction.data());
+      std::vector<double> s_wall(s.size(), 0.0);
+      for (int j : w.grains) s_wall[j] = c.sums(j)[GrainCoupling::kSumWall];
+      const double sigma_cos = sigma * std::cos(angle * kPi / 180.0);
+      double fmax = 0.0, err = 0.0;
+      for (int i = 0; i < s.size(); i++)
+        for (int d = 0; d < 3; d++) fmax = std::fmax(fmax, std::fabs(s.fs[3 * i + d]));
+      std::vector<int> probe(w.grains);
+      for (int b = 0; b < static_cast<int>(w.liquid.size()); b += 37) probe.push_back(w.liquid[b]);
+      const double step = 1e-6 * hc;
+      for (int i : probe)
+        for (int d = 0; d < 3; d++) {
+          const double x0 = s.xs[3 * i + d];
+          s.xs[3 * i + d] = x0 + step;
+          const double ep = wetting_energy(s, hc, sigma_cos, k, s_wall);
+          s.xs[3 * i + d] = x0 - step;
+          const double em = wetting_energy(s, hc, sigma_cos, k, s_wall);
+          s.xs[3 * i + d] = x0;
+          err = std::fmax(err, std::fabs(s.fs[3 * i + d] + (ep - em) / (2.0 * step)));
+        }
+      std::printf("kernel %d, angle %.0f: largest wetting force %.4g, |f + dE/dx| / max %.3g\n", static_cast<int>(k),
+                  angle, fmax, err / fmax);
+      EXPECT_GT(fmax, 0.0);
+      EXPECT_LT(err / fmax, 1e-6);
+    }
+}
+
+// Pairwise and central: the wetting forces on the liquid and on the grains sum to zero (to
+// round-off: measured ~1e-16 of the largest force, tolerance 1e-13), and so do their torques
+// about the origin; the grains' totals are their capillary outputs.
+TEST(Capillary, WettingForcesExchangeMomentumExactly) {
+  WettingScene w;
+  Scene &s = w.s;
+  GrainCoupling c = capillary_coupling(0.2, 0.07, 0.0);
+  s.porosity_pass(c);
+  const GrainFigures fig = s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, scale = 0.0, on_grains[3] = {0, 0, 0};
+  for (int i = 0; i < s.size(); i++) {
+    const double *x = &s.xs[3 * i], *f = &s.fs[3 * i];
+    for (int d = 0; d < 3; d++) {
+      force[d] += f[d];
+      scale = std::fmax(scale, std::fabs(f[d]));
+    }
+    torque[0] += x[1] * f[2] - x[2] * f[1];
+    torque[1] += x[2] * f[0] - x[0] * f[2];
+    torque[2] += x[0] * f[1] - x[1] * f[0];
+  }
+  for (int j : w.grains)
+    for (int d = 0; d < 3; d++) {
+      EXPECT_DOUBLE_EQ(s.out[j][d], s.out[j][GrainCoupling::kOutCapillary + d]);  // no drag, no SPH force
+      EXPECT_DOUBLE_EQ(s.out[j][d], s.fs[3 * j + d]);
+      on_grains[d] += s.out[j][d];
+    }
+  for (int d = 0; d < 3; d++) {
+    EXPECT_LT(std::fabs(force[d]) / scale, 1e-13);
+    EXPECT_LT(std::fabs(torque[d]) / scale, 1e-13);
+    EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * scale);
+  }
+}
+
+// Capillarity off (the default) leaves the coupling as it was: no wetting coefficient, no
+// capillary output, the liquid at rest without force.
+TEST(Capillary, OffByDefault) {
+  WettingScene w;
+  Scene &s = w.s;
+  GrainCoupling c = coupling(0.2);
+  s.porosity_pass(c);
+  s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  for (int i = 0; i < s.size(); i++)
+    for (int d = 0; d < 3; d++) EXPECT_EQ(s.fs[3 * i + d], 0.0);
+  for (int j : w.grains) {
+    EXPECT_EQ(s.reaction[j][GrainCoupling::kReactionWetting], 0.0);
+    for (int d = 0; d < 3; d++) EXPECT_EQ(s.out[j][GrainCoupling::kOutCapillary + d], 0.0);
+  }
+}
+
+// The continuum limit: liquid filling a box whose upper part is a bed (grains on a simple
+// cubic lattice of spacing a, reaching past the liquid's top, so that the bed's only edge in
+// the liquid is its lower face). The wetting force per volume is sigma cos(theta) grad S_v,
+// so over a column of the liquid away from the bed's sides the force per area is
+// sigma cos(theta) S_v, S_v = A_j / a^3, into the bed: across the bed's edge in a bed of
+// porosity eps the liquid's pressure rises by p_c = sigma cos(theta) S_v / eps. The sum over
+// a column is a midpoint rule for the integral of d Phi/dz across the edge (Phi the grains'
+// kernel sum): measured 6.2e-5 at h_c = 3 dx (1.0e-3 at 2 dx), tolerance 2e-4.
+TEST(Capillary, ForcePerAreaAcrossTheEdgeOfABedIsTheSpecificSurfaceTimesSigmaCosTheta) {
+  const double dx = 0.05, a = 0.05, hc = 0.15, d = 0.04, sigma = 0.072, angle = 40.0;
+  Scene s;
+  const int n = 25;  // liquid in [-0.6, 0.6]^3
+  fluid_lattice(s, n, dx);
+  const int nliquid = s.size();
+  for (int k = 0; k < 24; k++)  // the bed from z = 0.025 up to 1.175, across the box
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++) s.grain(-0.6 + i * a, -0.6 + j * a, 0.025 + k * a, d);
+  s.finish();
+  GrainCoupling c = capillary_coupling(hc, sigma, angle);
+  s.porosity_pass(c);
+  s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  double fz = 0.0, fx = 0.0;
+  int columns = 0;
+  for (int b = 0; b < nliquid; b++) {
+    const double x = s.xs[3 * b], y = s.xs[3 * b + 1];
+    if (std::fabs(x) > 0.15 + 1e-9 || std::fabs(y) > 0.15 + 1e-9) continue;  // 0.45 from the sides, past the support 0.3
+    fz += s.fs[3 * b + 2];
+    fx += s.fs[3 * b];
+    if (b < n * n) columns++;  // the bottom layer counts the columns
+  }
+  const double area = columns * dx * dx;
+  const double expect = sigma * std::cos(angle * kPi / 180.0) * kPi * d * d / (a * a * a);
+  std::printf("force per area %.6g, sigma cos(theta) S_v %.6g, relative error %.3g, sideways %.3g\n", fz / area,
+              expect, fz / area / expect - 1.0, fx / area / expect);
+  EXPECT_NEAR(fz / area / expect, 1.0, 2e-4);
+  EXPECT_LT(std::fabs(fx / area / expect), 1e-12);  // the lattice is symmetric about the column
+}

@@ -13,9 +13,13 @@ void GrainCoupling::configure(const CouplingOptions &options) {
   if (options_.kernel == KernelKind::CubicSpline) {
     support_ = CubicSpline::support;
     porosity_ = &GrainCoupling::porosity_pass<CubicSpline>;
+    capillary_grains_ = &GrainCoupling::capillary_grain_pass<CubicSpline>;
+    capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<CubicSpline>;
   } else {
     support_ = WendlandC2::support;
     porosity_ = &GrainCoupling::porosity_pass<WendlandC2>;
+    capillary_grains_ = &GrainCoupling::capillary_grain_pass<WendlandC2>;
+    capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<WendlandC2>;
   }
   if (options_.drag == DragKind::DiFelice) select_force_pass<DiFeliceDrag>();
   else select_force_pass<StokesDrag>();
@@ -347,6 +351,81 @@ void GrainCoupling::reaction(const AtomView &atoms, const double *const *reactio
   double *const *f = atoms.f;
   for (int s = 0; s < nliquid; s++)
     for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
+  if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction);
+}
+
+// The grains' wetting energy E = -sigma cos(theta) sum_j A_j s_j, s_j = S_j / (1 - S_wall,j)
+// (capillary.h): liquid atom b feels -dE/dx_b = c_j V_b grad_b W_jb from grain j, and grain j
+// the sum of the opposites,
+//   f_j = -c_j sum_b V_b grad_b W_jb = c_j grad_j S_j,
+// which pulls it toward the liquid. S_wall,j is held fixed (the walls do not move, and it
+// changes only as the grain moves). The grain's force is added to its force (weighted like
+// its other fluid forces), to its total and capillary outputs, and c_j goes to the reaction
+// coefficients for the liquid's side. V_b and the positions are the grain-force pass's.
+template <class Kernel>
+void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays,
+                                         double weight, GrainFigures &figures) {
+  const int nlocal = atoms.nlocal, nslots = static_cast<int>(frame_.size());
+  double *const *x = atoms.x, *const *f = atoms.f;
+  const double hinv = 1.0 / options_.hc;
+  const double sigma_cos = options_.capillary.sigma * options_.capillary.cos_angle();
+  const double *q = frame_q_.data(), *fx = frame_x_.data();
+  const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    if (j >= nlocal) continue;
+    const double *acc = &grain_sums_[static_cast<size_t>(kSums) * j];
+    if (acc[0] < 1e-12) continue;  // dry: the force pass left no coefficient either
+    const double c = wetting_coefficient(sigma_cos, grains.radius[j], acc[kSumWall]);
+    const PairRange &range = pairs_[g];
+    const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
+    double grad[3] = {0.0, 0.0, 0.0};  // sum_b V_b grad_j W_jb = grad_j S_j
+    for (int k = range.begin; k < range.walls; k++) {
+      const int s = slot[k];
+      const double dx = xj - fx[s], dy = yj - fy[s], dz = zj - fz[s];
+      const double vf = q[static_cast<size_t>(kFrameQ) * s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      grad[0] += vf * dx;
+      grad[1] += vf * dy;
+      grad[2] += vf * dz;
+    }
+    double *out = arrays.out[j];
+    for (int d = 0; d < 3; d++) {
+      const double fc = c * grad[d];
+      f[j][d] += weight * fc;
+      out[d] += fc;
+      out[kOutCapillary + d] = fc;
+      figures.total[d] += fc;
+    }
+    arrays.reaction[j][kReactionWetting] = c;
+  }
+}
+
+// The liquid's side of the wetting forces: f_a = c_j V_a grad_a W_aj from every grain j
+// (local and ghost) in reach of local liquid atom a.
+template <class Kernel> void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double *const *reaction) {
+  const int nslots = static_cast<int>(frame_.size());
+  double *const *x = atoms.x, *const *f = atoms.f;
+  const double hinv = 1.0 / options_.hc;
+  const double *q = frame_q_.data(), *fx = frame_x_.data();
+  const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    const double c = reaction[j][kReactionWetting];
+    if (c == 0.0) continue;
+    const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
+    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
+      const int s = slot[k];
+      const double dx = fx[s] - xj, dy = fy[s] - yj, dz = fz[s] - zj;
+      const double cvf =
+          c * q[static_cast<size_t>(kFrameQ) * s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      double *fa = f[frame_[s]];
+      fa[0] += cvf * dx;
+      fa[1] += cvf * dy;
+      fa[2] += cvf * dz;
+    }
+  }
 }
 
 double GrainCoupling::drag_time_limit(const AtomView &atoms, const GrainView &grains, double mu) const {

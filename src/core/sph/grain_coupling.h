@@ -19,6 +19,7 @@
 
 #include <vector>
 
+#include "core/sph/capillary.h"
 #include "core/sph/cell_list.h"
 #include "core/sph/drag.h"
 #include "core/sph/kernels.h"
@@ -33,6 +34,7 @@ struct CouplingOptions {
   KernelKind kernel = KernelKind::Wendland;
   double hc = -1.0;     // coupling kernel smoothing length (the host may set it later: set_width)
   double epsmin = 0.37; // porosity floor (the authors' clamp)
+  CapillaryOptions capillary;  // the pores' own suction (capillary.h); off by default
 };
 
 // The coupled grains among the host's atoms: those with bit in AtomView::mask; their masses
@@ -46,8 +48,9 @@ struct GrainView {
 // restarts them, and the host communicates them between the passes).
 struct GrainArrays {
   double *porosity = nullptr;           // per fluid atom: from the grains' volumes
-  double *const *out = nullptr;         // per grain, kOutCols: fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz
-  double *const *reaction = nullptr;    // per grain, kReactionCols: f_j/S_j (3), chi beta/S_j, u_j (3)
+  double *const *out = nullptr;         // per grain, kOutCols: fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz,
+                                        // cfx cfy cfz (capillary)
+  double *const *reaction = nullptr;    // per grain, kReactionCols: f_j/S_j (3), chi beta/S_j, u_j (3), c_j (capillary)
   double *const *state = nullptr;       // per grain, kStateCols (see below)
 };
 
@@ -80,7 +83,8 @@ inline double immersion(double S, double S_wall) {
 
 class GrainCoupling {
  public:
-  static constexpr int kOutCols = 10, kReactionCols = 7;
+  static constexpr int kOutCols = 13, kReactionCols = 8;
+  static constexpr int kOutCapillary = 10, kReactionWetting = 7;
   // per grain state: the slip of the last fluid step and that step's number; with substeps
   // the sum of the grain's velocities since then and their count
   static constexpr int kSlip = 0, kSlipStep = 3, kVelocitySum = 4, kVelocityCount = 7, kStateCols = 8;
@@ -116,12 +120,17 @@ class GrainCoupling {
   // After the ghosts got the porosity and fsph: the Shepard sums at each local grain, its
   // drag and fluid force (eq. 13), added to f weighted, and its outputs and reaction
   // coefficients.
+  // With capillarity, each grain's wetting force (capillary.h) is added to its force and
+  // output, and its coefficient c_j to its reaction coefficients.
   GrainFigures grain_forces(const AtomView &atoms, const GrainView &grains, const SphModel &fluid,
                             const GrainArrays &arrays, const GrainStep &step) {
-    return (this->*grain_forces_)(atoms, grains, fluid, arrays, step);
+    GrainFigures figures = (this->*grain_forces_)(atoms, grains, fluid, arrays, step);
+    if (options_.capillary.on) (this->*capillary_grains_)(atoms, grains, arrays, step.weight, figures);
+    return figures;
   }
   // After the ghost grains got their reaction coefficients: the equal and opposite reaction
-  // on the local liquid (eq. 14), subtracted from f.
+  // on the local liquid (eq. 14), subtracted from f; with capillarity, the liquid's side of
+  // the wetting forces.
   void reaction(const AtomView &atoms, const double *const *reaction);
 
   // The smallest raw porosity 1 - sum_j W V_j over the local liquid at the last porosity pass
@@ -146,12 +155,21 @@ class GrainCoupling {
   GrainFigures grain_force_pass(const AtomView &atoms, const GrainView &grains, const SphModel &fluid,
                                 const GrainArrays &arrays, const GrainStep &step);
   template <class Drag> void select_force_pass();
+  using CapillaryGrainPass = void (GrainCoupling::*)(const AtomView &, const GrainView &, const GrainArrays &, double,
+                                                     GrainFigures &);
+  using CapillaryReactionPass = void (GrainCoupling::*)(const AtomView &, const double *const *);
+  template <class Kernel>
+  void capillary_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
+                            GrainFigures &figures);
+  template <class Kernel> void capillary_reaction_pass(const AtomView &atoms, const double *const *reaction);
   template <class Keep> void collect(const AtomView &atoms, int from, int to, Keep keep, FramePart part, double cell);
 
   CouplingOptions options_;
   double support_ = WendlandC2::support;
   PorosityPass porosity_ = nullptr;
   ForcePass grain_forces_ = nullptr;
+  CapillaryGrainPass capillary_grains_ = nullptr;
+  CapillaryReactionPass capillary_reaction_ = nullptr;
 
   // The frame: each part binned in a cell list and kept in its cell order. A grain's
   // candidates are then runs of consecutive slots (a row of cells each), and each pass first

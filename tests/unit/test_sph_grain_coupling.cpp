@@ -361,25 +361,26 @@ GrainCoupling capillary_coupling(double hc, double sigma, double angle, KernelKi
   o.capillary.sigma = sigma;
   o.capillary.angle = angle;
   GrainCoupling c;
-  c.configure(o);
+  c.configure(o, kRho0);
   return c;
 }
 
-// The wetting energy E = -sigma cos(theta) sum_j A_j S_j / (1 - S_wall,j) of the scene's
-// grains, S_j = sum_b V_b W_jb over the liquid and S_wall,j over the walls, with the walls'
-// shares of the given grains held (capillary.h); V_b = m_b/rho0 (the scene is at rho0).
-double wetting_energy(const Scene &s, double hc, double sigma_cos, KernelKind k, const std::vector<double> &s_wall) {
+// The wetting energy E = -sum_b v_b p_c(eps_b), p_c = sigma cos(theta) 6 (1 - eps)/(d eps),
+// of the scene's liquid (v_b = m_b/rho0) with eps_b = 1 - sum_j V_j W_bj over its grains (one
+// diameter d): capillary.h.
+double wetting_energy(const Scene &s, double hc, double sigma_cos, KernelKind k, double d) {
   double E = 0.0;
-  for (int j = 0; j < s.size(); j++) {
-    if (!(s.mask[j] & kGrainBit)) continue;
-    double S = 0.0;
-    for (int b = 0; b < s.size(); b++) {
-      if (!(s.mask[b] & kFluidBit) || (s.mask[b] & kWallBit)) continue;
+  for (int b = 0; b < s.size(); b++) {
+    if (!(s.mask[b] & kFluidBit) || (s.mask[b] & kWallBit)) continue;
+    double solid = 0.0;
+    for (int j = 0; j < s.size(); j++) {
+      if (!(s.mask[j] & kGrainBit)) continue;
       const double dx = s.xs[3 * b] - s.xs[3 * j], dy = s.xs[3 * b + 1] - s.xs[3 * j + 1],
                    dz = s.xs[3 * b + 2] - s.xs[3 * j + 2];
-      S += s.mass[b] / kRho0 * kernel_w(k, std::sqrt(dx * dx + dy * dy + dz * dz), 1.0 / hc);
+      solid += kPi / 6.0 * d * d * d * kernel_w(k, std::sqrt(dx * dx + dy * dy + dz * dz), 1.0 / hc);
     }
-    E -= sigma_cos * 4.0 * kPi * s.radius[j] * s.radius[j] * S / (1.0 - s_wall[j]);
+    const double eps = 1.0 - solid;
+    E -= s.mass[b] / kRho0 * capillary_pressure(sigma_cos, eps, d);
   }
   return E;
 }
@@ -387,6 +388,7 @@ double wetting_energy(const Scene &s, double hc, double sigma_cos, KernelKind k,
 // A liquid at rest (no slip, no SPH force) among random grains beside a wall: the only
 // forces are the wetting forces.
 struct WettingScene {
+  static constexpr double kD = 0.06;
   Scene s;
   std::vector<int> grains, liquid;
   WettingScene() {
@@ -397,7 +399,7 @@ struct WettingScene {
       for (int i = 0; i < 9; i++) s.fluid(-0.4 + i * dx, -0.4 + j * dx, -0.5, dx * dx * dx, kWallBit);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-0.3, 0.3);
-    for (int k = 0; k < 10; k++) grains.push_back(s.grain(u(rng), u(rng), k < 3 ? -0.42 : u(rng), 0.06));
+    for (int k = 0; k < 10; k++) grains.push_back(s.grain(u(rng), u(rng), k < 3 ? -0.42 : u(rng), kD));
     s.finish();
   }
 };
@@ -405,9 +407,9 @@ struct WettingScene {
 }  // namespace
 
 // The wetting force on each liquid atom and on each grain is minus the gradient of the
-// wetting energy (walls' shares held), for both kernels and a non-wetting angle too: checked
+// wetting energy, for both kernels and a non-wetting angle too (the walls take no part): checked
 // against central differences of E (step 1e-6 h_c: truncation ~1e-12 of the force, round-off
-// ~1e-9 of it; measured ~1e-9, tolerance 1e-6 of the largest force).
+// of E's sum over the step ~1e-8 of it; measured 1.8e-8, tolerance 1e-6 of the largest force).
 TEST(Capillary, WettingForcesAreTheGradientOfTheWettingEnergy) {
   for (KernelKind k : {KernelKind::Wendland, KernelKind::CubicSpline})
     for (double angle : {30.0, 120.0}) {
@@ -418,8 +420,6 @@ TEST(Capillary, WettingForcesAreTheGradientOfTheWettingEnergy) {
       s.porosity_pass(c);
       s.forces(c);
       c.reaction(s.atoms(), s.reaction.data());
-      std::vector<double> s_wall(s.size(), 0.0);
-      for (int j : w.grains) s_wall[j] = c.sums(j)[GrainCoupling::kSumWall];
       const double sigma_cos = sigma * std::cos(angle * kPi / 180.0);
       double fmax = 0.0, err = 0.0;
       for (int i = 0; i < s.size(); i++)
@@ -431,9 +431,9 @@ TEST(Capillary, WettingForcesAreTheGradientOfTheWettingEnergy) {
         for (int d = 0; d < 3; d++) {
           const double x0 = s.xs[3 * i + d];
           s.xs[3 * i + d] = x0 + step;
-          const double ep = wetting_energy(s, hc, sigma_cos, k, s_wall);
+          const double ep = wetting_energy(s, hc, sigma_cos, k, WettingScene::kD);
           s.xs[3 * i + d] = x0 - step;
-          const double em = wetting_energy(s, hc, sigma_cos, k, s_wall);
+          const double em = wetting_energy(s, hc, sigma_cos, k, WettingScene::kD);
           s.xs[3 * i + d] = x0;
           err = std::fmax(err, std::fabs(s.fs[3 * i + d] + (ep - em) / (2.0 * step)));
         }
@@ -497,13 +497,14 @@ TEST(Capillary, OffByDefault) {
 
 // The continuum limit: liquid filling a box whose upper part is a bed (grains on a simple
 // cubic lattice of spacing a, reaching past the liquid's top, so that the bed's only edge in
-// the liquid is its lower face). The wetting force per volume is sigma cos(theta) grad S_v,
-// so over a column of the liquid away from the bed's sides the force per area is
-// sigma cos(theta) S_v, S_v = A_j / a^3, into the bed: across the bed's edge in a bed of
-// porosity eps the liquid's pressure rises by p_c = sigma cos(theta) S_v / eps. The sum over
-// a column is a midpoint rule for the integral of d Phi/dz across the edge (Phi the grains'
-// kernel sum): measured 6.2e-5 at h_c = 3 dx (1.0e-3 at 2 dx), tolerance 2e-4.
-TEST(Capillary, ForcePerAreaAcrossTheEdgeOfABedIsTheSpecificSurfaceTimesSigmaCosTheta) {
+// the liquid is its lower face). The wetting force per liquid volume is grad p_c(eps), so
+// along a column of the liquid away from the bed's sides sum_b f_b,z dz / v_b is the rise of
+// p_c from the clear liquid (0) to the bed's, sigma cos(theta) 6 (1 - eps)/(d eps): the
+// pressure that the liquid in the bed stands above the clear liquid, whatever the kernel's
+// smoothing of the edge. The sum is a midpoint rule for that integral: measured 5.2e-5 at
+// h_c = 3 dx, tolerance 2e-4; and nothing sideways (the lattice is symmetric
+// about the column).
+TEST(Capillary, PressureRiseAcrossTheEdgeOfABedIsTheCapillaryPressure) {
   const double dx = 0.05, a = 0.05, hc = 0.15, d = 0.04, sigma = 0.072, angle = 40.0;
   Scene s;
   const int n = 25;  // liquid in [-0.6, 0.6]^3
@@ -517,19 +518,21 @@ TEST(Capillary, ForcePerAreaAcrossTheEdgeOfABedIsTheSpecificSurfaceTimesSigmaCos
   s.porosity_pass(c);
   s.forces(c);
   c.reaction(s.atoms(), s.reaction.data());
-  double fz = 0.0, fx = 0.0;
+  double rise = 0.0, sideways = 0.0, eps_bed = 0.0;
   int columns = 0;
   for (int b = 0; b < nliquid; b++) {
     const double x = s.xs[3 * b], y = s.xs[3 * b + 1];
     if (std::fabs(x) > 0.15 + 1e-9 || std::fabs(y) > 0.15 + 1e-9) continue;  // 0.45 from the sides, past the support 0.3
-    fz += s.fs[3 * b + 2];
-    fx += s.fs[3 * b];
+    const double v = s.mass[b] / kRho0;
+    rise += s.fs[3 * b + 2] * dx / v;
+    sideways += s.fs[3 * b] * dx / v;
     if (b < n * n) columns++;  // the bottom layer counts the columns
+    if (b >= (n - 1) * n * n) eps_bed += s.porosity[b];  // the top layer lies deep in the bed
   }
-  const double area = columns * dx * dx;
-  const double expect = sigma * std::cos(angle * kPi / 180.0) * kPi * d * d / (a * a * a);
-  std::printf("force per area %.6g, sigma cos(theta) S_v %.6g, relative error %.3g, sideways %.3g\n", fz / area,
-              expect, fz / area / expect - 1.0, fx / area / expect);
-  EXPECT_NEAR(fz / area / expect, 1.0, 2e-4);
-  EXPECT_LT(std::fabs(fx / area / expect), 1e-12);  // the lattice is symmetric about the column
+  eps_bed /= columns;
+  const double expect = capillary_pressure(sigma * std::cos(angle * kPi / 180.0), eps_bed, d);
+  std::printf("pressure rise %.6g, p_c(eps %.5f) %.6g, relative error %.3g, sideways %.3g\n", rise / columns,
+              eps_bed, expect, rise / columns / expect - 1.0, sideways / columns / expect);
+  EXPECT_NEAR(rise / columns / expect, 1.0, 2e-4);
+  EXPECT_LT(std::fabs(sideways / columns / expect), 1e-12);
 }

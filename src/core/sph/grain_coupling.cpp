@@ -8,8 +8,9 @@
 
 namespace fluids::sph {
 
-void GrainCoupling::configure(const CouplingOptions &options) {
+void GrainCoupling::configure(const CouplingOptions &options, double rho0) {
   options_ = options;
+  rho0_ = rho0;
   if (options_.kernel == KernelKind::CubicSpline) {
     support_ = CubicSpline::support;
     porosity_ = &GrainCoupling::porosity_pass<CubicSpline>;
@@ -354,40 +355,50 @@ void GrainCoupling::reaction(const AtomView &atoms, const double *const *reactio
   if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction);
 }
 
-// The grains' wetting energy E = -sigma cos(theta) sum_j A_j s_j, s_j = S_j / (1 - S_wall,j)
-// (capillary.h): liquid atom b feels -dE/dx_b = c_j V_b grad_b W_jb from grain j, and grain j
-// the sum of the opposites,
-//   f_j = -c_j sum_b V_b grad_b W_jb = c_j grad_j S_j,
-// which pulls it toward the liquid. S_wall,j is held fixed (the walls do not move, and it
-// changes only as the grain moves). The grain's force is added to its force (weighted like
-// its other fluid forces), to its total and capillary outputs, and c_j goes to the reaction
-// coefficients for the liquid's side. V_b and the positions are the grain-force pass's.
+// The wetting energy of the liquid in the bed (capillary.h): each liquid atom b of volume
+// v_b = m_b/rho0 at porosity eps_b wets the grains' surface v_b S_v/eps_b, so
+//   E = -sum_b v_b p_c(eps_b),   p_c(eps) = sigma cos(theta) 6 (1 - eps)/(d eps),
+// and with eps_b = 1 - sum_j V_j W_bj the force on b is
+//   f_b = -dE/dx_b = sum_j c_j (v_b/eps_b^2) grad_b W_bj,   c_j = sigma cos(theta) A_j,
+// A_j = pi d_j^2, and grain j feels the sum of the opposites (pairwise: momentum exact).
+// Where the porosity is at the floor epsmin it does not follow the grains and b feels
+// nothing. This pass: each liquid slot's v/eps^2 (the slots' porosity is this step's, the
+// ghosts' communicated), the grains' forces (added like their other fluid forces, to their
+// total and capillary outputs), and c_j for the liquid's side (reaction).
 template <class Kernel>
 void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays,
                                          double weight, GrainFigures &figures) {
   const int nlocal = atoms.nlocal, nslots = static_cast<int>(frame_.size());
   double *const *x = atoms.x, *const *f = atoms.f;
-  const double hinv = 1.0 / options_.hc;
+  const double hinv = 1.0 / options_.hc, inv_rho0 = 1.0 / rho0_;
   const double sigma_cos = options_.capillary.sigma * options_.capillary.cos_angle();
-  const double *q = frame_q_.data(), *fx = frame_x_.data();
+  const double epsmin = options_.epsmin;
+  // v/eps^2 per liquid slot (the walls' slots hold no liquid of their own)
+  const int nliquid = part_begin_[kLocalWall];
+  wetting_weight_.assign(nliquid, 0.0);
+  for (int s = 0; s < nliquid; s++) {
+    const int b = frame_[s];
+    const double eps = arrays.porosity[b];
+    if (eps > epsmin) wetting_weight_[s] = atoms.mass[b] * inv_rho0 / (eps * eps);
+  }
+  const double *vw = wetting_weight_.data(), *fx = frame_x_.data();
   const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
   const int *slot = pair_slot_.data();
   for (size_t g = 0; g < segments_.size(); g++) {
     const int j = segments_[g].grain;
     if (j >= nlocal) continue;
-    const double *acc = &grain_sums_[static_cast<size_t>(kSums) * j];
-    if (acc[0] < 1e-12) continue;  // dry: the force pass left no coefficient either
-    const double c = wetting_coefficient(sigma_cos, grains.radius[j], acc[kSumWall]);
+    if (grain_sums_[static_cast<size_t>(kSums) * j] < 1e-12) continue;  // dry: no coefficient either
+    const double c = sigma_cos * kPi * 4.0 * grains.radius[j] * grains.radius[j];
     const PairRange &range = pairs_[g];
     const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
-    double grad[3] = {0.0, 0.0, 0.0};  // sum_b V_b grad_j W_jb = grad_j S_j
+    double grad[3] = {0.0, 0.0, 0.0};  // sum_b (v_b/eps_b^2) grad_j W_jb
     for (int k = range.begin; k < range.walls; k++) {
       const int s = slot[k];
       const double dx = xj - fx[s], dy = yj - fy[s], dz = zj - fz[s];
-      const double vf = q[static_cast<size_t>(kFrameQ) * s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
-      grad[0] += vf * dx;
-      grad[1] += vf * dy;
-      grad[2] += vf * dz;
+      const double wf = vw[s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      grad[0] += wf * dx;
+      grad[1] += wf * dy;
+      grad[2] += wf * dz;
     }
     double *out = arrays.out[j];
     for (int d = 0; d < 3; d++) {
@@ -401,13 +412,13 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
   }
 }
 
-// The liquid's side of the wetting forces: f_a = c_j V_a grad_a W_aj from every grain j
-// (local and ghost) in reach of local liquid atom a.
+// The liquid's side of the wetting forces: f_a = c_j (v_a/eps_a^2) grad_a W_aj from every
+// grain j (local and ghost) in reach of local liquid atom a.
 template <class Kernel> void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double *const *reaction) {
   const int nslots = static_cast<int>(frame_.size());
   double *const *x = atoms.x, *const *f = atoms.f;
   const double hinv = 1.0 / options_.hc;
-  const double *q = frame_q_.data(), *fx = frame_x_.data();
+  const double *vw = wetting_weight_.data(), *fx = frame_x_.data();
   const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
   const int *slot = pair_slot_.data();
   for (size_t g = 0; g < segments_.size(); g++) {
@@ -418,12 +429,11 @@ template <class Kernel> void GrainCoupling::capillary_reaction_pass(const AtomVi
     for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
       const int s = slot[k];
       const double dx = fx[s] - xj, dy = fy[s] - yj, dz = fz[s] - zj;
-      const double cvf =
-          c * q[static_cast<size_t>(kFrameQ) * s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      const double cwf = c * vw[s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
       double *fa = f[frame_[s]];
-      fa[0] += cvf * dx;
-      fa[1] += cvf * dy;
-      fa[2] += cvf * dz;
+      fa[0] += cwf * dx;
+      fa[1] += cwf * dy;
+      fa[2] += cwf * dz;
     }
   }
 }

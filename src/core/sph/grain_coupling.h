@@ -91,8 +91,9 @@ class GrainCoupling {
   // the Shepard sums per local grain: S, eps S, (u S)[3], (g S)[3], S_wall
   static constexpr int kSums = 9, kSumWall = 8;
 
-  // Resolves the kernel and the drag x reaction passes.
-  void configure(const CouplingOptions &options);
+  // Resolves the kernel and the drag x reaction passes; rho0, the liquid's reference density,
+  // gives the liquid atoms' volumes m/rho0 for the capillary sub-model.
+  void configure(const CouplingOptions &options, double rho0 = 1.0);
   const CouplingOptions &options() const { return options_; }
   void set_width(double hc) { options_.hc = hc; }
   double hc() const { return options_.hc; }
@@ -212,6 +213,8 @@ class GrainCoupling {
   };
   std::vector<PairRange> pairs_;
   std::vector<double> grain_sums_;  // per local grain: kSums
+  double rho0_ = 1.0;
+  std::vector<double> wetting_weight_;  // capillary: per liquid slot v/eps^2 (0 at the porosity floor)
   double min_raw_porosity_ = 1.0;
 };
 

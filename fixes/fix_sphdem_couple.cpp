@@ -72,8 +72,28 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
         fail("keyword 'resolution_check' must be yes or no");
       resolution_check_ = !strcmp(arg[iarg + 1], "yes");
       iarg += 2;
+    } else if (!strcmp(key, "capillary")) {
+      // capillary no | capillary SIGMA ANGLE: the pores' wetting energy (docs/theory.md)
+      if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "no")) {
+        options_.capillary.on = false;
+        iarg += 2;
+        continue;
+      }
+      if (iarg + 2 >= narg) fail("keyword 'capillary' needs no, or the surface tension SIGMA (N/m) and the contact angle (degrees)");
+      options_.capillary.sigma = number(iarg + 1, key);
+      options_.capillary.angle = number(iarg + 2, key);
+      if (!(options_.capillary.sigma > 0.0)) fail("keyword 'capillary': the surface tension must be positive (got %s)", arg[iarg + 1]);
+      if (!(options_.capillary.angle >= 0.0 && options_.capillary.angle <= 180.0))
+        fail("keyword 'capillary': the contact angle must lie in [0,180] degrees (got %s)", arg[iarg + 2]);
+      options_.capillary.on = true;
+      iarg += 3;
     } else fail("unknown keyword '%s'", key);
   }
+  // The wetting forces act on the liquid through the reaction: without it the liquid would
+  // feel no suction and the grains alone would be pulled.
+  if (options_.capillary.on && !options_.two_way)
+    fail("keyword 'capillary' needs 'coupling two-way' (got one-way): the pores' suction acts on the liquid "
+         "through the reaction");
   if (!atom->radius_flag || !atom->rmass_flag) fail("needs atom_style granular (radius and mass)");
   core_.configure(options_);
 
@@ -142,7 +162,7 @@ void FixSphdemCouple::init() {
     MPI_Allreduce(&hloc, &hall, 1, MPI_DOUBLE, MPI_MAX, world);
     options_.hc = hall;
   }
-  core_.configure(options_);  // the drag law, reaction and kernel resolved for this run
+  core_.configure(options_, fluid_->model().rho0());  // the drag law, reaction and kernel resolved for this run
   check_grains(true);
 
   inserters_.clear();

@@ -8,6 +8,7 @@
     validation/run.py lb-sedimentation [--full] [--ranks N]
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
     validation/run.py mesh-hydrostatic [--ranks N]
+    validation/run.py sph-imbibition [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -28,6 +29,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import cpb  # noqa: E402
+import imbibition  # noqa: E402
 import poppy_seed  # noqa: E402
 import rti  # noqa: E402
 import shanchen  # noqa: E402
@@ -79,7 +81,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_mesh.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
-                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES))
+                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
@@ -120,6 +122,7 @@ def main():
                             (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
                             (lb_mesh, lambda c: {"full": args.full}),
                             (sph_mesh, lambda c: {}),
+                            (imbibition, lambda c: {}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

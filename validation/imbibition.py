@@ -2,9 +2,13 @@
 
 sph-imbibition  in.imbibition: a bed of grains d = 1 mm on a touching simple cubic lattice
                 (porosity eps = 1 - pi/6 = 0.476, pore throats 0.41 mm, finer than the
-                liquid's spacing of 0.5 mm) held above a reservoir, no gravity, a
-                water-glycerol mixture (rho 1220, sigma 0.065 N/m, theta 0). The penetration
-                h = (liquid volume above the bed's lower edge) / (eps A) against Washburn,
+                liquid's spacing of 0.5 mm), 6 x 6 x 17 grains, held above a reservoir, no
+                gravity, a water-glycerol-like liquid (rho 1220, mu 0.03, sigma 0.065 N/m,
+                theta 0). The reservoir is a floating slab drawn up into the bed as a whole,
+                so the liquid volume that has entered the bed is A times the rise of the
+                slab's free lower face z_low: the penetration is h = (z_low - z_low(0))/eps
+                (the liquid volume above the bed's edge, counted directly, moves in lattice
+                layers of dx/eps = 1.05 mm: reported, not fitted). Against Washburn,
                 h^2 = K t with K = 2 k p_c / (mu eps), p_c = sigma cos(theta) S_v / eps the
                 bed's capillary pressure (S_v = 6 (1 - eps)/d) and k the bed's permeability
                 under the drag law the coupling uses (Di Felice; docs/theory.md); K measured
@@ -85,7 +89,7 @@ def saturation_profile(dump, zb, ztop, width, eps=EPS, layer=2e-3):
     return out
 
 
-def imbibition(ranks=1, tend=1.0, mu=0.05, width=8, nbed=16, window=(6e-3, 11e-3), workdir=None, ndump=0,
+def imbibition(ranks=1, tend=0.7, mu=0.03, width=6, nbed=17, window=(8e-3, 12e-3), workdir=None, ndump=0,
                extra=None):
     """One run: Washburn's K from the front's speed over a window of penetrations h.
 
@@ -94,7 +98,9 @@ def imbibition(ranks=1, tend=1.0, mu=0.05, width=8, nbed=16, window=(6e-3, 11e-3
     smooths the bed's edge, where the grains see a porosity above the bed's and drag less,
     so the wetted length acts as h - delta; 1/v = 2 (h - delta)/K is a line in h whose slope
     2/K is the resistance of the uniform bed the front is entering, and delta its edge's
-    shortfall. K from that slope over the window (penetrations past 1.5 supports), within
+    shortfall. K from that slope over the window (past two supports from the edge, so that
+    the uniform bed lies between the edge's and the front's smoothing, and the front's
+    smoothing a support short of the bed's top), within
     20% of 2 k p_c/(mu eps), k from the drag law at the window's mean grain Reynolds number.
     Also reported: the plain fit of h^2 against t (which carries the edge's delta), and K
     with Kozeny-Carman's k."""
@@ -135,7 +141,7 @@ def imbibition(ranks=1, tend=1.0, mu=0.05, width=8, nbed=16, window=(6e-3, 11e-3
 
 
 def case(ranks=1):
-    return imbibition(ranks, ndump=4000)
+    return imbibition(ranks, ndump=6000)
 
 
 CASES = {"sph-imbibition": case}

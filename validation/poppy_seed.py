@@ -128,11 +128,13 @@ def surface_rise(rec, bed_top, within=FLAT_WITHIN):
     return out
 
 
-def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0):
-    """One rate; `substeps`: DEM steps per fluid step (0: in.cell's choice, floor(dtf/dtg))."""
+def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0,
+        sigma=0.0):
+    """One rate; `substeps`: DEM steps per fluid step (0: in.cell's choice, floor(dtf/dtg));
+    `sigma` > 0: the pores' capillary suction with that surface tension (contact angle 0)."""
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": mgrain, "dx": dx, "tinject": tinject, "tsettle": tsettle,
-                                   "ndump": ndump, "substeps": substeps},
+                                   "ndump": ndump, "substeps": substeps, "sigma": sigma},
                                   ranks=ranks, workdir=workdir, timeout=7200)
     rec, bed_top = read_record(wd)
     t = rec["t"][-1]
@@ -142,7 +144,8 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
     pictures = [str(render_cell.render(d)) for d in sorted(Path(wd).glob("cell.dat.*.dump"))]
     return {"case": "poppy-seed", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
-            "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "substeps": substeps_of(wd), "t": float(t), "bed_top": bed_top,
+            "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "substeps": substeps_of(wd), "sigma": sigma,
+            "t": float(t), "bed_top": bed_top,
             "injected_volume": float(rec["liquid_volume"][-1] + rec["removed_volume"][-1]), "q_t": qt,
             "seeds": int(rec["seeds"][-1]),
             "regime": classify(rec, bed_top, mgrain), "lifted_fraction": float(rec["lifted"].max()),

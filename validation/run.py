@@ -17,7 +17,7 @@
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
-    validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
+    validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
 """
@@ -105,6 +105,8 @@ def main():
     ap.add_argument("--substeps", type=int, default=None,
                     help="sps, poppy-seed: DEM steps per fluid step (fix sphdem/fluid substeps; "
                          "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
+    ap.add_argument("--sigma", type=float, default=None,
+                    help="poppy-seed: surface tension (N/m) of the pores' capillary suction (default off)")
     args = ap.parse_args()
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque", "ladd-settling") else {}),
@@ -114,7 +116,8 @@ def main():
                                 **({"dx": args.dx} if args.dx else {}),
                                 **({"workdir": args.workdir, "plot": args.plot, "jobs": args.jobs} if c == "poppy-seed-sweep" else {}),
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}),
-                                **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}))),
+                                **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}),
+                                **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
                             (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
                             (viscosity, lambda c: {"full": args.full}),

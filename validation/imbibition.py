@@ -27,7 +27,7 @@ EPS = 1.0 - math.pi / 6.0   # the touching simple cubic lattice
 DX = 5.0e-4                 # liquid spacing
 RHO = 1220.0
 SIGMA = 0.065
-NRES = 10                   # reservoir depth in liquid spacings: the bed's lower edge zb
+NRES = 24                   # reservoir depth in liquid spacings: the bed's lower edge zb
 ZB = NRES * DX
 TOLERANCE = 0.20            # the issue's
 

@@ -9,9 +9,9 @@ import imbibition
 
 
 def short_run(tmp_path, name, ranks=1, **var):
-    """in.imbibition at CI size (6 x 6 grains across, 8 layers, 12 ms): h(t) from the slab's free face."""
+    """in.imbibition at CI size (6 x 6 grains across, 8 layers, a 5 mm reservoir, 12 ms): h(t) from the slab's free face."""
     wd = tmp_path / name
-    variables = dict(dict(tend=0.012, width=6, nbed=8, mu=0.05), **var)
+    variables = dict(dict(tend=0.012, width=6, nbed=8, nres=10, mu=0.05), **var)
     _, proc, _ = run_liggghts(SCRIPTS / "imbibition" / "in.imbibition", variables, ranks=ranks, workdir=wd)
     t, mass, zlow = imbibition.read_record(wd / "imbibition.dat")
     assert np.all(np.isfinite(zlow)) and "nan" not in proc.stdout.lower()
@@ -34,7 +34,7 @@ def test_capillary_draws_the_liquid_into_the_dry_bed_on_one_and_two_ranks(tmp_pa
     assert np.max(m0) == 0.0  # no liquid above the bed's edge
     eps, pc = imbibition.EPS, imbibition.capillary_pressure()
     washburn = math.sqrt(imbibition.washburn_k(imbibition.permeability(1e-3, 0.05), 0.05) * t1[-1])
-    inertial = pc / (imbibition.RHO * imbibition.ZB) * t1[-1] ** 2 / 2 / eps
+    inertial = pc / (imbibition.RHO * 10 * imbibition.DX) * t1[-1] ** 2 / 2 / eps  # the slab of nres = 10 layers
     print(f"h at {t1[-1]:.4f} s: {h1[-1] * 1e3:.3f} mm (Washburn {washburn * 1e3:.3f}, inertial bound "
           f"{inertial * 1e3:.3f}); 2 ranks: largest difference {np.max(np.abs(h2 - h1)) / h1[-1]:.2e} of h")
     assert washburn < h1[-1] < inertial

@@ -107,17 +107,27 @@ def imbibition(ranks=1, tend=0.7, mu=0.03, width=6, nbed=17, window=(8e-3, 12e-3
     wd, proc, wall = run_liggghts(SCRIPTS / "imbibition" / "in.imbibition",
                                   dict(dict(tend=tend, mu=mu, width=width, nbed=nbed, ndump=ndump), **(extra or {})),
                                   ranks=ranks, workdir=workdir)
+    return analyse(wd, wall, ranks, tend, mu, width, nbed, window, ndump)
+
+
+def analyse(wd, wall, ranks, tend, mu, width, nbed, window, ndump):
+    """The result of a finished in.imbibition run in folder wd (see imbibition())."""
     t, mass, zlow = read_record(wd / "imbibition.dat")
     area = (width * D) ** 2
     h_counted = mass / RHO / (EPS * area)
     h = (zlow - zlow[0]) / EPS
-    v = np.gradient(h, t)
-    sel = (h >= window[0]) & (h <= window[1]) & (v > 0)
+    # the front's speed over 3 records each side (6 ms): the slab's lowest atom moves with
+    # the slab but wobbles about it by a fraction of a spacing
+    w = 3
+    v, hm = np.full_like(h, np.nan), np.full_like(h, np.nan)
+    v[w:-w] = (h[2 * w:] - h[:-2 * w]) / (t[2 * w:] - t[:-2 * w])
+    hm[w:-w] = 0.5 * (h[2 * w:] + h[:-2 * w])
+    sel = np.isfinite(v) & (hm >= window[0]) & (hm <= window[1]) & (v > 0)
     if sel.sum() < 5:
         return {"case": "sph-imbibition", "passed": False, "error": None, "tolerance": TOLERANCE,
                 "wall_s": round(wall, 2), "ranks": ranks, "resolution": DX, "h_end": float(h[-1]),
                 "note": f"the front did not cross the window {window} m", "_series": (t, h), "_workdir": str(wd)}
-    slope, offset = np.polyfit(h[sel], 1.0 / v[sel], 1)
+    slope, offset = np.polyfit(hm[sel], 1.0 / v[sel], 1)
     K_meas = 2.0 / slope
     delta = -offset / slope
     fit_h2 = np.polyfit(t[sel], h[sel] ** 2, 1)[0]
@@ -131,7 +141,7 @@ def imbibition(ranks=1, tend=0.7, mu=0.03, width=6, nbed=17, window=(8e-3, 12e-3
            "K_h2_fit": float(fit_h2), "K_kozeny_carman": float(washburn_k(kozeny_carman(), mu)),
            "p_c": capillary_pressure(), "permeability_drag_law": k_drag,
            "permeability_kozeny_carman": kozeny_carman(), "reynolds_mean": RHO * D * q_mean / mu, "mu": mu,
-           "h_window": [float(h[sel][0]), float(h[sel][-1])], "t_window": [float(t[sel][0]), float(t[sel][-1])],
+           "h_window": [float(hm[sel][0]), float(hm[sel][-1])], "t_window": [float(t[sel][0]), float(t[sel][-1])],
            "tend": tend, "h_end": float(h[-1]), "h_counted_end": float(h_counted[-1]),
            "_series": (t, h), "_workdir": str(wd)}
     if ndump:

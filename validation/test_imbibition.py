@@ -44,10 +44,10 @@ def test_capillary_draws_the_liquid_into_the_dry_bed_on_one_and_two_ranks(tmp_pa
 
 @pytest.mark.validation
 def test_imbibition_follows_washburn():
-    """sph-imbibition (18,700 steps, ~35 min on this busy 2-core machine): Washburn's K from the
-    front's speed within 20% of 2 k p_c / (mu eps) (the issue's tolerance; measured +3.8% over
-    h = 8-10 mm), and the wetted bed saturated: liquid over pore volume above 0.8 in the layers
-    behind the front (measured 0.99-1.03 at h = 8.3 mm)."""
+    """sph-imbibition (18,667 steps, 33 min on this busy 2-core machine): Washburn's K from the
+    front's speed within 20% of 2 k p_c / (mu eps) (the issue's tolerance; measured +4.0% over
+    h = 8-12 mm), and the wetted bed saturated: liquid over pore volume above 0.8 in the layers
+    behind the front (measured 0.995-1.21 at h = 13.3 mm)."""
     r = imbibition.case()
     print({k: v for k, v in r.items() if not k.startswith("_")})
     assert r["passed"], r

@@ -8,6 +8,7 @@
     validation/run.py lb-sedimentation [--full] [--ranks N]
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
     validation/run.py mesh-hydrostatic | mesh-couette [--ranks N]
+    validation/run.py sph-imbibition [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -16,7 +17,7 @@
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
-    validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
+    validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
 """
@@ -28,6 +29,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import cpb  # noqa: E402
+import imbibition  # noqa: E402
 import poppy_seed  # noqa: E402
 import rti  # noqa: E402
 import shanchen  # noqa: E402
@@ -79,7 +81,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_mesh.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
-                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES))
+                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
@@ -103,6 +105,8 @@ def main():
     ap.add_argument("--substeps", type=int, default=None,
                     help="sps, poppy-seed: DEM steps per fluid step (fix sphdem/fluid substeps; "
                          "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
+    ap.add_argument("--sigma", type=float, default=None,
+                    help="poppy-seed: surface tension (N/m) of the pores' capillary suction (default off)")
     args = ap.parse_args()
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque", "ladd-settling") else {}),
@@ -112,7 +116,8 @@ def main():
                                 **({"dx": args.dx} if args.dx else {}),
                                 **({"workdir": args.workdir, "plot": args.plot, "jobs": args.jobs} if c == "poppy-seed-sweep" else {}),
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}),
-                                **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}))),
+                                **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}),
+                                **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}))),
                             (cpb, lambda c: {"hd": args.resolution}),
                             (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
                             (viscosity, lambda c: {"full": args.full}),
@@ -120,6 +125,7 @@ def main():
                             (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
                             (lb_mesh, lambda c: {"full": args.full}),
                             (sph_mesh, lambda c: {}),
+                            (imbibition, lambda c: {}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

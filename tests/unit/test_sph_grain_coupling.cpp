@@ -349,3 +349,190 @@ TEST(GrainCoupling, ReactionBalancesTheGrainForces) {
     EXPECT_LT(err, 1e-13);
   }
 }
+
+namespace {
+
+GrainCoupling capillary_coupling(double hc, double sigma, double angle, KernelKind kernel = KernelKind::Wendland) {
+  CouplingOptions o;
+  o.hc = hc;
+  o.epsmin = 0.01;
+  o.kernel = kernel;
+  o.capillary.on = true;
+  o.capillary.sigma = sigma;
+  o.capillary.angle = angle;
+  GrainCoupling c;
+  c.configure(o, kRho0);
+  return c;
+}
+
+// The wetting energy E = -sum_b v_b p_c(eps_b), p_c = sigma cos(theta) 6 (1 - eps)/(d eps),
+// of the scene's liquid (v_b = m_b/rho0) with eps_b = 1 - sum_j V_j W_bj over its grains (one
+// diameter d): capillary.h.
+double wetting_energy(const Scene &s, double hc, double sigma_cos, KernelKind k, double d) {
+  double E = 0.0;
+  for (int b = 0; b < s.size(); b++) {
+    if (!(s.mask[b] & kFluidBit) || (s.mask[b] & kWallBit)) continue;
+    double solid = 0.0;
+    for (int j = 0; j < s.size(); j++) {
+      if (!(s.mask[j] & kGrainBit)) continue;
+      const double dx = s.xs[3 * b] - s.xs[3 * j], dy = s.xs[3 * b + 1] - s.xs[3 * j + 1],
+                   dz = s.xs[3 * b + 2] - s.xs[3 * j + 2];
+      solid += kPi / 6.0 * d * d * d * kernel_w(k, std::sqrt(dx * dx + dy * dy + dz * dz), 1.0 / hc);
+    }
+    const double eps = 1.0 - solid;
+    E -= s.mass[b] / kRho0 * capillary_pressure(sigma_cos, eps, d);
+  }
+  return E;
+}
+
+// A liquid at rest (no slip, no SPH force) among random grains beside a wall: the only
+// forces are the wetting forces.
+struct WettingScene {
+  static constexpr double kD = 0.06;
+  Scene s;
+  std::vector<int> grains, liquid;
+  WettingScene() {
+    const double dx = 0.1;
+    fluid_lattice(s, 9, dx);
+    for (int b = 0; b < s.size(); b++) liquid.push_back(b);
+    for (int j = 0; j < 9; j++)  // a wall plane below the liquid
+      for (int i = 0; i < 9; i++) s.fluid(-0.4 + i * dx, -0.4 + j * dx, -0.5, dx * dx * dx, kWallBit);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> u(-0.3, 0.3);
+    for (int k = 0; k < 10; k++) grains.push_back(s.grain(u(rng), u(rng), k < 3 ? -0.42 : u(rng), kD));
+    s.finish();
+  }
+};
+
+}  // namespace
+
+// The wetting force on each liquid atom and on each grain is minus the gradient of the
+// wetting energy, for both kernels and a non-wetting angle too (the walls take no part): checked
+// against central differences of E (step 1e-6 h_c: truncation ~1e-12 of the force, round-off
+// of E's sum over the step ~1e-8 of it; measured 1.8e-8, tolerance 1e-6 of the largest force).
+TEST(Capillary, WettingForcesAreTheGradientOfTheWettingEnergy) {
+  for (KernelKind k : {KernelKind::Wendland, KernelKind::CubicSpline})
+    for (double angle : {30.0, 120.0}) {
+      const double hc = 0.2, sigma = 0.07;
+      WettingScene w;
+      Scene &s = w.s;
+      GrainCoupling c = capillary_coupling(hc, sigma, angle, k);
+      s.porosity_pass(c);
+      s.forces(c);
+      c.reaction(s.atoms(), s.reaction.data());
+      const double sigma_cos = sigma * std::cos(angle * kPi / 180.0);
+      double fmax = 0.0, err = 0.0;
+      for (int i = 0; i < s.size(); i++)
+        for (int d = 0; d < 3; d++) fmax = std::fmax(fmax, std::fabs(s.fs[3 * i + d]));
+      std::vector<int> probe(w.grains);
+      for (int b = 0; b < static_cast<int>(w.liquid.size()); b += 37) probe.push_back(w.liquid[b]);
+      const double step = 1e-6 * hc;
+      for (int i : probe)
+        for (int d = 0; d < 3; d++) {
+          const double x0 = s.xs[3 * i + d];
+          s.xs[3 * i + d] = x0 + step;
+          const double ep = wetting_energy(s, hc, sigma_cos, k, WettingScene::kD);
+          s.xs[3 * i + d] = x0 - step;
+          const double em = wetting_energy(s, hc, sigma_cos, k, WettingScene::kD);
+          s.xs[3 * i + d] = x0;
+          err = std::fmax(err, std::fabs(s.fs[3 * i + d] + (ep - em) / (2.0 * step)));
+        }
+      std::printf("kernel %d, angle %.0f: largest wetting force %.4g, |f + dE/dx| / max %.3g\n", static_cast<int>(k),
+                  angle, fmax, err / fmax);
+      EXPECT_GT(fmax, 0.0);
+      EXPECT_LT(err / fmax, 1e-6);
+    }
+}
+
+// Pairwise and central: the wetting forces on the liquid and on the grains sum to zero (to
+// round-off: measured ~1e-16 of the largest force, tolerance 1e-13), and so do their torques
+// about the origin; the grains' totals are their capillary outputs.
+TEST(Capillary, WettingForcesExchangeMomentumExactly) {
+  WettingScene w;
+  Scene &s = w.s;
+  GrainCoupling c = capillary_coupling(0.2, 0.07, 0.0);
+  s.porosity_pass(c);
+  const GrainFigures fig = s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, scale = 0.0, on_grains[3] = {0, 0, 0};
+  for (int i = 0; i < s.size(); i++) {
+    const double *x = &s.xs[3 * i], *f = &s.fs[3 * i];
+    for (int d = 0; d < 3; d++) {
+      force[d] += f[d];
+      scale = std::fmax(scale, std::fabs(f[d]));
+    }
+    torque[0] += x[1] * f[2] - x[2] * f[1];
+    torque[1] += x[2] * f[0] - x[0] * f[2];
+    torque[2] += x[0] * f[1] - x[1] * f[0];
+  }
+  for (int j : w.grains)
+    for (int d = 0; d < 3; d++) {
+      EXPECT_DOUBLE_EQ(s.out[j][d], s.out[j][GrainCoupling::kOutCapillary + d]);  // no drag, no SPH force
+      EXPECT_DOUBLE_EQ(s.out[j][d], s.fs[3 * j + d]);
+      on_grains[d] += s.out[j][d];
+    }
+  for (int d = 0; d < 3; d++) {
+    EXPECT_LT(std::fabs(force[d]) / scale, 1e-13);
+    EXPECT_LT(std::fabs(torque[d]) / scale, 1e-13);
+    EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * scale);
+  }
+}
+
+// Capillarity off (the default) leaves the coupling as it was: no wetting coefficient, no
+// capillary output, the liquid at rest without force.
+TEST(Capillary, OffByDefault) {
+  WettingScene w;
+  Scene &s = w.s;
+  GrainCoupling c = coupling(0.2);
+  s.porosity_pass(c);
+  s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  for (int i = 0; i < s.size(); i++)
+    for (int d = 0; d < 3; d++) EXPECT_EQ(s.fs[3 * i + d], 0.0);
+  for (int j : w.grains) {
+    EXPECT_EQ(s.reaction[j][GrainCoupling::kReactionWetting], 0.0);
+    for (int d = 0; d < 3; d++) EXPECT_EQ(s.out[j][GrainCoupling::kOutCapillary + d], 0.0);
+  }
+}
+
+// The continuum limit: liquid filling a box whose upper part is a bed (grains on a simple
+// cubic lattice of spacing a, reaching past the liquid's top, so that the bed's only edge in
+// the liquid is its lower face). The wetting force per liquid volume is grad p_c(eps), so
+// along a column of the liquid away from the bed's sides sum_b f_b,z dz / v_b is the rise of
+// p_c from the clear liquid (0) to the bed's, sigma cos(theta) 6 (1 - eps)/(d eps): the
+// pressure that the liquid in the bed stands above the clear liquid, whatever the kernel's
+// smoothing of the edge. The sum is a midpoint rule for that integral: measured 5.2e-5 at
+// h_c = 3 dx, tolerance 2e-4; and nothing sideways (the lattice is symmetric
+// about the column).
+TEST(Capillary, PressureRiseAcrossTheEdgeOfABedIsTheCapillaryPressure) {
+  const double dx = 0.05, a = 0.05, hc = 0.15, d = 0.04, sigma = 0.072, angle = 40.0;
+  Scene s;
+  const int n = 25;  // liquid in [-0.6, 0.6]^3
+  fluid_lattice(s, n, dx);
+  const int nliquid = s.size();
+  for (int k = 0; k < 24; k++)  // the bed from z = 0.025 up to 1.175, across the box
+    for (int j = 0; j < n; j++)
+      for (int i = 0; i < n; i++) s.grain(-0.6 + i * a, -0.6 + j * a, 0.025 + k * a, d);
+  s.finish();
+  GrainCoupling c = capillary_coupling(hc, sigma, angle);
+  s.porosity_pass(c);
+  s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  double rise = 0.0, sideways = 0.0, eps_bed = 0.0;
+  int columns = 0;
+  for (int b = 0; b < nliquid; b++) {
+    const double x = s.xs[3 * b], y = s.xs[3 * b + 1];
+    if (std::fabs(x) > 0.15 + 1e-9 || std::fabs(y) > 0.15 + 1e-9) continue;  // 0.45 from the sides, past the support 0.3
+    const double v = s.mass[b] / kRho0;
+    rise += s.fs[3 * b + 2] * dx / v;
+    sideways += s.fs[3 * b] * dx / v;
+    if (b < n * n) columns++;  // the bottom layer counts the columns
+    if (b >= (n - 1) * n * n) eps_bed += s.porosity[b];  // the top layer lies deep in the bed
+  }
+  eps_bed /= columns;
+  const double expect = capillary_pressure(sigma * std::cos(angle * kPi / 180.0), eps_bed, d);
+  std::printf("pressure rise %.6g, p_c(eps %.5f) %.6g, relative error %.3g, sideways %.3g\n", rise / columns,
+              eps_bed, expect, rise / columns / expect - 1.0, sideways / columns / expect);
+  EXPECT_NEAR(rise / columns / expect, 1.0, 2e-4);
+  EXPECT_LT(std::fabs(sideways / columns / expect), 1e-12);
+}

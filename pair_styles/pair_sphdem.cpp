@@ -206,6 +206,10 @@ void PairSphdem::compute(int eflag, int vflag) {
   pairs.index_mask = NEIGHMASK;
   pairs.wall_pairs = walls.data();
   pairs.nwall_pairs = static_cast<int>(walls.size());
+  // the model re-sorts its frame of the pairs when this changes: -1 (re-sort) at a step
+  // LIGGGHTS built its list (ago 0), else the step of its last build (fluid substeps skip
+  // steps). Not neighbor->ncalls: a run's setup build is not counted there.
+  pairs.build = neighbor->ago == 0 ? -1 : neighbor->lastcall;
   fluids::sph::SphModel &model = fluid_->model();
   const fluids::sph::AtomView atoms = fluid_->atoms();
   model.smoothing_lengths(atoms);

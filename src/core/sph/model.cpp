@@ -80,40 +80,93 @@ void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) { (th
 
 void SphModel::forces(const AtomView &atoms, const PairLists &pairs) { (this->*forces_)(atoms, pairs); }
 
-// Copy what the loops read into one record per atom; State adds the values that the
-// state update derives after the density step (and refreshes h).
+namespace {
+// Points the records' fields into storage of `capacity` slots each.
+template <class Arrays> void point_into(Arrays &p, std::vector<double> &storage, size_t capacity) {
+  double **fields[] = {&p.x, &p.y, &p.z, &p.h, &p.hinv, &p.vx, &p.vy, &p.vz,
+                       &p.m, &p.vol, &p.rho, &p.rinv, &p.pterm, &p.cs, &p.p, &p.wall};
+  constexpr size_t nfields = sizeof(fields) / sizeof(fields[0]);
+  storage.assign(nfields * capacity, 0.0);
+  for (size_t k = 0; k < nfields; k++) *fields[k] = storage.data() + k * capacity;
+}
+}  // namespace
+
+// Atom i's record into slot k: what the density-rate sums read (State false), or the state
+// the force sums read on top (State true; Pressure: the pressure itself, for the difference
+// form), which the state update derived after the density step.
+template <bool State, bool Pressure> inline void SphModel::write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const {
+  const SphFields &fl = fields_;
+  p.wall[k] = atoms.wall(i) ? 1.0 : 0.0;
+  p.x[k] = atoms.x[i][0];
+  p.y[k] = atoms.x[i][1];
+  p.z[k] = atoms.x[i][2];
+  p.h[k] = fl.h[i];
+  p.hinv[k] = fl.hinv[i];
+  p.vx[k] = atoms.v[i][0];
+  p.vy[k] = atoms.v[i][1];
+  p.vz[k] = atoms.v[i][2];
+  p.m[k] = atoms.mass[i];
+  p.rho[k] = fl.rho[i];
+  p.vol[k] = p.m[k] / p.rho[k];
+  p.rinv[k] = 1.0 / p.rho[k];
+  if (State) {
+    p.pterm[k] = fl.pterm[i];
+    p.cs[k] = fl.csound[i];
+    // the pressure itself, for the difference form only (the state update sets it for
+    // local atoms; ghosts carry rho and eps)
+    if (Pressure) p.p[k] = i < atoms.nlocal ? fl.press[i] : eos().pressure(p.rho[k], fl.eps[i]);
+  }
+}
+
+// Copy what the loops read into one record per atom, in the host's order (for the wall
+// pairs and the difference form's list walk).
 template <bool State, bool Pressure> void SphModel::pack(const AtomView &atoms) {
   const int nall = atoms.nall;
-  if (static_cast<int>(packed_.size()) < nall) packed_.resize(std::max(nall, nmax_));
-  const SphFields &fl = fields_;
-  for (int i = 0; i < nall; i++) {
-    Packed &p = packed_[i];
-    p.wall = atoms.wall(i);
-    p.x = atoms.x[i][0];
-    p.y = atoms.x[i][1];
-    p.z = atoms.x[i][2];
-    p.h = fl.h[i];
-    p.hinv = fl.hinv[i];
-    if (!State) {
-      p.vx = atoms.v[i][0];
-      p.vy = atoms.v[i][1];
-      p.vz = atoms.v[i][2];
-      p.m = atoms.mass[i];
-      p.rho = fl.rho[i];
-    } else {
-      p.pterm = fl.pterm[i];
-      p.rho = fl.rho[i];
-      p.cs = fl.csound[i];
-      // the pressure itself, for the difference form only (the state update sets it for
-      // local atoms; ghosts carry rho and eps)
-      if (Pressure) p.p = i < atoms.nlocal ? fl.press[i] : eos().pressure(p.rho, fl.eps[i]);
-    }
+  if (packed_capacity_ < static_cast<size_t>(nall)) {
+    packed_capacity_ = std::max(nall, nmax_);
+    point_into(packed_, packed_storage_, packed_capacity_);
   }
+  for (int i = 0; i < nall; i++) write_record<State, Pressure>(packed_, i, atoms, i);
+}
+
+// The frame again when the host's list is another than the one it was sorted from; cells
+// of about one particle spacing keep each row of neighbours in a run.
+void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
+  FrameKey key;
+  key.build = pairs.build;
+  key.ilist = pairs.ilist;
+  key.inum = pairs.inum;
+  key.nlocal = atoms.nlocal;
+  key.nall = atoms.nall;
+  if (pairs.build >= 0 && key == frame_key_) return;
+  frame_key_ = key;
+  // cells of the liquid's rest spacing (m/rho0)^(1/3): a constant of the atoms, so that a
+  // restarted run sorts its frame as the run it continues
+  double mmax = 0.0;
+  for (int ii = 0; ii < pairs.inum; ii++) mmax = std::max(mmax, atoms.mass[pairs.ilist[ii]]);
+  const double spacing = mmax > 0.0 ? std::cbrt(mmax / rho0()) : 1.0;
+  frame_.build(atoms, pairs, spacing);
+  const size_t capacity = frame_.slots() + PairFrame::width;
+  if (framed_storage_.size() < sizeof(Packed) / sizeof(double) * capacity) point_into(framed_, framed_storage_, capacity);
+  // the padding after the last slot: finite values that masked lanes may read
+  for (int k = frame_.slots(); k < frame_.slots() + PairFrame::width; k++) {
+    framed_.h[k] = framed_.hinv[k] = framed_.m[k] = framed_.rho[k] = 1.0;
+    framed_.x[k] = framed_.y[k] = framed_.z[k] = framed_.vx[k] = framed_.vy[k] = framed_.vz[k] = 0.0;
+    framed_.rinv[k] = 1.0;
+    framed_.vol[k] = framed_.pterm[k] = framed_.cs[k] = framed_.p[k] = framed_.wall[k] = 0.0;
+  }
+  frame_sums_.assign(3 * capacity, 0.0);
+}
+
+// The records in the frame's slot order (once per sum, a copy of nslots records).
+template <bool State> void SphModel::pack_frame(const AtomView &atoms) {
+  const int ns = frame_.slots();
+  for (int s = 0; s < ns; s++) write_record<State, false>(framed_, s, atoms, frame_.atom(s));
 }
 
 namespace {
 // The separation a - b and whether it lies within the larger of the two supports
-// (s2: the support squared in units of h^2); both loops start each pair with it.
+// (s2: the support squared in units of h^2), for the difference form's moment sums.
 template <class P>
 inline bool in_support(const P &a, const P &b, double s2, double &dx, double &dy, double &dz, double &rsq) {
   dx = a.x - b.x;
@@ -123,75 +176,127 @@ inline bool in_support(const P &a, const P &b, double s2, double &dx, double &dy
   const double hm = a.h > b.h ? a.h : b.h;
   return rsq < s2 * hm * hm;
 }
+
+// The separation a - b and its square.
+template <class P> inline void separation(const P &a, const P &b, double &dx, double &dy, double &dz, double &rsq) {
+  dx = a.x - b.x;
+  dy = a.y - b.y;
+  dz = a.z - b.z;
+  rsq = dx * dx + dy * dy + dz * dz;
+}
+
+// The density-rate sums' terms of one pair, a's and b's: d rho/dt (before 1/Omega), the
+// Omega sum and the fill. Zero where the pair is not one of the sums' pairs (counts: 0),
+// without a branch, so that the list loop vectorises; beyond a kernel's support its terms
+// are zero already (the kernels cut at 2h without a branch: the terms are exact zeros of
+// either sign there), so the pair needs no support test.
+struct DensityTerms {
+  double drho_a, omega_a, fill_a, drho_b, omega_b, fill_b;
+};
+template <class Kernel, class P> inline DensityTerms density_terms(const P &a, const P &b, double counts) {
+  double dx, dy, dz, rsq;
+  separation(a, b, dx, dy, dz, rsq);
+  const bool in = counts != 0.0;
+  const double r = std::sqrt(rsq);
+  const double udotx = (a.vx - b.vx) * dx + (a.vy - b.vy) * dy + (a.vz - b.vz) * dz;
+  double gi, dhi, gj, dhj;
+  Kernel::grad_and_dh(r, a.hinv, gi, dhi);
+  Kernel::grad_and_dh(r, b.hinv, gj, dhj);
+  DensityTerms t;
+  t.drho_a = in ? b.m * udotx * gi : 0.0;
+  t.omega_a = in ? b.m * dhi : 0.0;
+  // W = h^-3 f(r/h) gives W = -(h dW/dh + r^2 F)/3: the fill costs no kernel call (its
+  // factor 1/3 is taken once per atom, when the sum is finished)
+  t.fill_a = in ? b.vol * -(a.h * dhi + rsq * gi) : 0.0;
+  t.drho_b = in ? a.m * udotx * gj : 0.0;
+  t.omega_b = in ? a.m * dhj : 0.0;
+  t.fill_b = in ? a.vol * -(b.h * dhj + rsq * gj) : 0.0;
+  return t;
+}
 }  // namespace
 
 // The loops visit the pairs of the half list between two mobile atoms or two boundary
 // particles (walls only meet each other there, in the Omega and fill sums, unless the host
 // leaves them out), then each mobile-boundary pair. Per-atom work runs over the fluid's
 // local atoms (listed or not).
+// The list's pairs go through the frame (pair_frame.h): for each owner, its chunks as
+// vectors of `width` consecutive slots, its own terms summed lane by lane, its partners'
+// added to the per-slot sums; then the sums of the local slots go to their atoms.
 template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, const PairLists &pairs) {
-  pack<false, false>(atoms);
-  const Packed *__restrict P = packed_.data();
+  update_frame(atoms, pairs);
+  pack_frame<false>(atoms);
+  if (pairs.nwall_pairs > 0) pack<false, false>(atoms);
   double *__restrict drho = fields_.drho.data();
   double *__restrict osum = fields_.omega_sum.data();
   double *__restrict fill = fields_.fill.data();
   const int nlocal = atoms.nlocal;
-  constexpr double s2 = Kernel::support * Kernel::support;
+  constexpr int width = PairFrame::width;
 
+  const double *h = fields_.h.data(), *hinv = fields_.hinv.data();
   for (int i = 0; i < nlocal; i++) {
     if (!atoms.fluid(i)) continue;
     drho[i] = 0.0;
-    osum[i] = P[i].m * Kernel::dw_dh(0.0, P[i].hinv);  // self term
+    osum[i] = atoms.mass[i] * Kernel::dw_dh(0.0, hinv[i]);  // self term
     fill[i] = 0.0;
   }
-  // one pair: i's sums into di, oi, fi; j's straight into its arrays when j is local
-  auto pair = [&](int i, int j, double &di, double &oi, double &fi) {
-    const Packed &a = P[i], &b = P[j];
-    double dx, dy, dz, rsq;
-    if (!in_support(a, b, s2, dx, dy, dz, rsq)) return;
-    const double r = std::sqrt(rsq);
-    const double udotx = (a.vx - b.vx) * dx + (a.vy - b.vy) * dy + (a.vz - b.vz) * dz;
-    double gi, dhi;
-    Kernel::grad_and_dh(r, a.hinv, gi, dhi);
-    di += b.m * udotx * gi;
-    oi += b.m * dhi;
-    // W = h^-3 f(r/h) gives W = -(h dW/dh + r^2 F)/3: the fill costs no kernel call
-    fi += b.m / b.rho * -(a.h * dhi + rsq * gi) / 3.0;
-    if (j < nlocal) {
-      double gj, dhj;
-      Kernel::grad_and_dh(r, b.hinv, gj, dhj);
-      drho[j] += a.m * udotx * gj;
-      osum[j] += a.m * dhj;
-      fill[j] += a.m / a.rho * -(b.h * dhj + rsq * gj) / 3.0;
+  const PackedArrays F = framed_;
+  const size_t capacity = frame_.slots() + width;
+  std::fill(frame_sums_.begin(), frame_sums_.begin() + 3 * capacity, 0.0);
+  double *__restrict sd = frame_sums_.data(), *__restrict so = sd + capacity, *__restrict sf = so + capacity;
+  for (int k = 0; k < frame_.owners(); k++) {
+    const int s = frame_.owner(k);
+    const Packed a = F[s];
+    double di[width] = {}, oi[width] = {}, fi[width] = {};
+    for (int c = frame_.chunk_begin(k); c < frame_.chunk_begin(k + 1); c++) {
+      const int start = frame_.chunk_start(c);
+      const double *lane = PairFrame::lanes(frame_.chunk_mask(c));
+      double *__restrict dj = sd + start, *__restrict oj = so + start, *__restrict fj = sf + start;
+#pragma omp simd
+      for (int l = 0; l < width; l++) {
+        const DensityTerms t = density_terms<Kernel>(a, F[start + l], lane[l]);
+        di[l] += t.drho_a;
+        oi[l] += t.omega_a;
+        fi[l] += t.fill_a;
+        dj[l] += t.drho_b;
+        oj[l] += t.omega_b;
+        fj[l] += t.fill_b;
+      }
     }
-  };
-  for (int ii = 0; ii < pairs.inum; ii++) {
-    const int i = pairs.ilist[ii];
-    const bool iwall = P[i].wall;
-    double di = 0.0, oi = 0.0, fi = 0.0;
-    const int *jlist = pairs.firstneigh[i];
-    const int jnum = pairs.numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & pairs.index_mask;
-      if (P[j].wall == iwall) pair(i, j, di, oi, fi);
+    for (int l = 0; l < width; l++) {
+      sd[s] += di[l];
+      so[s] += oi[l];
+      sf[s] += fi[l];
     }
-    drho[i] += di;
-    osum[i] += oi;
-    fill[i] += fi;
   }
+  for (int s = 0; s < frame_.slots(); s++) {
+    const int i = frame_.atom(s);
+    if (i >= nlocal) continue;
+    drho[i] += sd[s];
+    osum[i] += so[s];
+    fill[i] += sf[s];
+  }
+  const PackedArrays P = packed_;
   for (int k = 0; k < pairs.nwall_pairs; k++) {
     const AtomPair &w = pairs.wall_pairs[k];
-    pair(w.i, w.j, drho[w.i], osum[w.i], fill[w.i]);
+    const DensityTerms t = density_terms<Kernel>(P[w.i], P[w.j], 1.0);
+    drho[w.i] += t.drho_a;
+    osum[w.i] += t.omega_a;
+    fill[w.i] += t.fill_a;
+    if (w.j < nlocal) {
+      drho[w.j] += t.drho_b;
+      osum[w.j] += t.omega_b;
+      fill[w.j] += t.fill_b;
+    }
   }
   // d rho_a/dt = (1/Omega_a) sum_b m_b u_ab . grad W_ab(h_a); the neighbours' fill of the
   // kernel as a share of the room the particle itself leaves (1 in the bulk, 0 alone)
   const double *rho = fields_.rho.data();
   for (int i = 0; i < nlocal; i++) {
     if (!atoms.fluid(i)) continue;
-    double om = 1.0 + P[i].h / (3.0 * rho[i]) * osum[i];
+    double om = 1.0 + h[i] / (3.0 * rho[i]) * osum[i];
     if (om < 0.1) om = 0.1;
     drho[i] /= om;
-    fill[i] /= 1.0 - P[i].m / P[i].rho * Kernel::w(0.0, P[i].hinv);
+    fill[i] /= 3.0 * (1.0 - atoms.mass[i] / rho[i] * Kernel::w(0.0, hinv[i]));
   }
 }
 
@@ -242,83 +347,111 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
   return check;
 }
 
+namespace {
+// The pressure and viscous force of one pair, the one place that says what it is: the force
+// on a is m_a m_b (-s x_ab + qv u_ab) (f), b gets the opposite; s_sum is the sum form's
+// pressure factor alone (for the difference form's share), fbar the pair's mean kernel
+// gradient factor. Zero where the pair is not one of the sums' pairs (counts: 0), without a
+// branch, so that the list loop vectorises, and beyond both supports (the kernels' cut; in:
+// whether the pair is within them, tested for the difference form's sums only).
+struct ForceTerms {
+  double f[3];
+  double dx, dy, dz, s_sum, fbar;
+  bool in;
+};
+template <class Kernel, Viscosity V, PressureForm PF, class P>
+inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, double mu2, double alpha) {
+  ForceTerms t;
+  double rsq;
+  bool in = counts != 0.0;
+  if (PF == PressureForm::Difference) in = in_support(a, b, s2, t.dx, t.dy, t.dz, rsq) & in;
+  else separation(a, b, t.dx, t.dy, t.dz, rsq);
+  t.in = in;
+  const double dx = t.dx, dy = t.dy, dz = t.dz;
+  const double r = std::sqrt(rsq);
+  const double fi_k = Kernel::grad_factor(r, a.hinv), fj_k = Kernel::grad_factor(r, b.hinv);
+  // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
+  // (1/rho per atom: the loop multiplies instead of dividing)
+  t.s_sum = a.pterm * fi_k * (a.rho * b.rinv) + b.pterm * fj_k * (b.rho * a.rinv);
+  double s = PF == PressureForm::Difference ? 0.0 : t.s_sum;
+  const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
+  t.fbar = fbar;
+  const double ux = a.vx - b.vx, uy = a.vy - b.vy, uz = a.vz - b.vz;
+  double qv = 0.0;
+  if (V == Viscosity::Laminar) {
+    // Morris et al. (1997): 2 mu/(rho_a rho_b) (x_ab.grad W)/(r^2 + 0.01 h^2) u_ab
+    const double hbar = 0.5 * (a.h + b.h);
+    qv = mu2 * (a.rinv * b.rinv) * fbar * rsq / (rsq + 0.01 * hbar * hbar);
+  } else if (V == Viscosity::Stress) {
+    // The full viscous stress's dissipation (Monaghan & Gingold 1983, Espanol & Revenga 2003):
+    // 2 (d + 2) mu/(rho_a rho_b) (u_ab.x_ab)/(r^2 + 0.01 h^2) grad W-bar, along x_ab, which is
+    // nu (lap u + 2 grad div u) in full kernels and dissipates 2 mu e:e (+ mu (div u)^2), so a
+    // free surface is stress-free for potential flow (docs/theory.md); enters like a pressure.
+    const double hbar = 0.5 * (a.h + b.h);
+    const double udotx = ux * dx + uy * dy + uz * dz;
+    s -= 5.0 * mu2 * (a.rinv * b.rinv) * fbar * udotx / (rsq + 0.01 * hbar * hbar);
+  } else {
+    // Monaghan (1992, 1997): Pi_ab = -alpha v_sig w_ab / (2 rho_ab), w_ab = u_ab.x_ab/r < 0,
+    // v_sig = c_a + c_b - 2 w_ab; enters like a pressure term, for approaching pairs only.
+    const double udotx = ux * dx + uy * dy + uz * dz;
+    const double w = udotx / r;
+    const double vsig = a.cs + b.cs - 2.0 * w;
+    const double approaching = s + -alpha * vsig * w / (a.rho + b.rho) * fbar;
+    s = udotx < 0.0 ? approaching : s;
+  }
+  const double mm = a.m * b.m;
+  t.f[0] = in ? mm * (-s * dx + qv * ux) : 0.0;
+  t.f[1] = in ? mm * (-s * dy + qv * uy) : 0.0;
+  t.f[2] = in ? mm * (-s * dz + qv * uz) : 0.0;
+  return t;
+}
+}  // namespace
+
+// As the density-rate loop: the sum form's list pairs through the frame, vectorised; the
+// difference form, whose pairs also feed the two atoms' moment and gradient sums, in one
+// scalar walk of the host's list over the same force_terms(); the wall pairs scalar.
 template <class Kernel, Viscosity V, PressureForm PF>
 void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
-  pack<true, PF == PressureForm::Difference>(atoms);
+  constexpr bool diff = PF == PressureForm::Difference;
+  if (diff || pairs.nwall_pairs > 0) pack<true, diff>(atoms);
   double *const *f = atoms.f;
-  const Packed *__restrict P = packed_.data();
   double *const fsph = fields_.fsph.data();
   auto fs = [fsph](int i) { return fsph + 3 * static_cast<size_t>(i); };
   const double mu2 = 2.0 * options_.mu;
   const double alpha = options_.alpha;
   const int nlocal = atoms.nlocal;
   constexpr double s2 = Kernel::support * Kernel::support;
+  constexpr int width = PairFrame::width;
 
   for (int i = 0; i < nlocal; i++)
     if (atoms.fluid(i)) fs(i)[0] = fs(i)[1] = fs(i)[2] = 0.0;
   // Difference form: each atom's share w of it (1 in a full kernel, boundary particles
   // included, 0 at a free surface; the rest is the sum form) and its two sums, finished
   // after the pair loop
-  constexpr bool diff = PF == PressureForm::Difference;
   if (diff) {
     diff_.assign(nlocal, DifferenceSums());
     for (int i = 0; i < nlocal; i++)
       if (atoms.fluid(i)) diff_[i].share = difference_share(fields_.fill[i]);
   }
-  // one pair: the force on i into fi[3]; j gets the opposite when local (the difference
-  // form's pair terms go to the two atoms' own sums instead)
+  const PackedArrays P = packed_;
+  // one pair in the host's order: the force on i into fi[3]; j gets the opposite when local
+  // (the difference form's pair terms go to the two atoms' own sums instead)
   auto pair = [&](int i, int j, double *fi) {
-    const Packed &a = P[i], &b = P[j];
-    double dx, dy, dz, rsq;
-    if (!in_support(a, b, s2, dx, dy, dz, rsq)) return;
-    const double r = std::sqrt(rsq);
-    const double fi_k = Kernel::grad_factor(r, a.hinv), fj_k = Kernel::grad_factor(r, b.hinv);
-    // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
-    const double rr = a.rho / b.rho;
-    const double s_sum = a.pterm * fi_k * rr + b.pterm * fj_k / rr;
-    double s = diff ? 0.0 : s_sum;
-    const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
-    const double ux = a.vx - b.vx, uy = a.vy - b.vy, uz = a.vz - b.vz;
-    // The pair force on i is m_i m_j (-s x_ab + qv u_ab); j gets the opposite.
-    double qv = 0.0;
-    if (V == Viscosity::Laminar) {
-      // Morris et al. (1997): 2 mu/(rho_a rho_b) (x_ab.grad W)/(r^2 + 0.01 h^2) u_ab
-      const double hbar = 0.5 * (a.h + b.h);
-      qv = mu2 / (a.rho * b.rho) * fbar * rsq / (rsq + 0.01 * hbar * hbar);
-    } else if (V == Viscosity::Stress) {
-      // The full viscous stress's dissipation (Monaghan & Gingold 1983, Espanol & Revenga 2003):
-      // 2 (d + 2) mu/(rho_a rho_b) (u_ab.x_ab)/(r^2 + 0.01 h^2) grad W-bar, along x_ab, which is
-      // nu (lap u + 2 grad div u) in full kernels and dissipates 2 mu e:e (+ mu (div u)^2), so a
-      // free surface is stress-free for potential flow (docs/theory.md); enters like a pressure.
-      const double hbar = 0.5 * (a.h + b.h);
-      const double udotx = ux * dx + uy * dy + uz * dz;
-      s -= 5.0 * mu2 / (a.rho * b.rho) * fbar * udotx / (rsq + 0.01 * hbar * hbar);
-    } else {
-      // Monaghan (1992, 1997): Pi_ab = -alpha v_sig w_ab / (2 rho_ab), w_ab = u_ab.x_ab/r < 0,
-      // v_sig = c_a + c_b - 2 w_ab; enters like a pressure term.
-      const double udotx = ux * dx + uy * dy + uz * dz;
-      if (udotx < 0.0) {
-        const double w = udotx / r;
-        const double vsig = a.cs + b.cs - 2.0 * w;
-        s += -alpha * vsig * w / (a.rho + b.rho) * fbar;
-      }
-    }
-    const double mm = a.m * b.m;
-    const double fx = mm * (-s * dx + qv * ux);
-    const double fy = mm * (-s * dy + qv * uy);
-    const double fz = mm * (-s * dz + qv * uz);
-    fi[0] += fx;
-    fi[1] += fy;
-    fi[2] += fz;
+    const Packed a = P[i], b = P[j];
+    const ForceTerms t = force_terms<Kernel, V, PF>(a, b, s2, 1.0, mu2, alpha);
+    fi[0] += t.f[0];
+    fi[1] += t.f[1];
+    fi[2] += t.f[2];
     if (j < nlocal) {
       double *fj = fs(j);
-      fj[0] -= fx;
-      fj[1] -= fy;
-      fj[2] -= fz;
+      fj[0] -= t.f[0];
+      fj[1] -= t.f[1];
+      fj[2] -= t.f[2];
     }
-    if (diff) {
+    if (diff && t.in) {
+      const double dx = t.dx, dy = t.dy, dz = t.dz;
       // the sum form's pair force, by each atom's share of it
-      const double c = mm * s_sum;
+      const double c = a.m * b.m * t.s_sum;
       DifferenceSums &di = diff_[i];
       const double ci = c * (1.0 - di.share);
       fi[0] -= ci * dx;
@@ -326,7 +459,7 @@ void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
       fi[2] -= ci * dz;
       // moment and gradient sums; b's use x_ba and P_a - P_b, so the same vector
       const double dp = b.p - a.p;
-      const double wb = -b.m / b.rho * fbar, wa = -a.m / a.rho * fbar;
+      const double wb = -b.m / b.rho * t.fbar, wa = -a.m / a.rho * t.fbar;
       di.moment.add(wb, dx, dy, dz);
       di.grad[0] -= wb * dp * dx;
       di.grad[1] -= wb * dp * dy;
@@ -345,20 +478,62 @@ void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
       }
     }
   };
-  for (int ii = 0; ii < pairs.inum; ii++) {
-    const int i = pairs.ilist[ii];
-    const bool iwall = P[i].wall;
-    double fi[3] = {0.0, 0.0, 0.0};
-    const int *jlist = pairs.firstneigh[i];
-    const int jnum = pairs.numneigh[i];
-    for (int jj = 0; jj < jnum; jj++) {
-      const int j = jlist[jj] & pairs.index_mask;
-      if (P[j].wall == iwall) pair(i, j, fi);
+  if (diff) {
+    const int mask = pairs.index_mask;
+    for (int ii = 0; ii < pairs.inum; ii++) {
+      const int i = pairs.ilist[ii];
+      double fi[3] = {0.0, 0.0, 0.0};
+      const int *jlist = pairs.firstneigh[i];
+      const int jnum = pairs.numneigh[i];
+      for (int jj = 0; jj < jnum; jj++) {
+        const int j = jlist[jj] & mask;
+        if (P.wall[j] == P.wall[i]) pair(i, j, fi);
+      }
+      double *fsi = fs(i);
+      fsi[0] += fi[0];
+      fsi[1] += fi[1];
+      fsi[2] += fi[2];
     }
-    double *fsi = fs(i);
-    fsi[0] += fi[0];
-    fsi[1] += fi[1];
-    fsi[2] += fi[2];
+  } else {
+    update_frame(atoms, pairs);
+    pack_frame<true>(atoms);
+    const PackedArrays F = framed_;
+    const size_t capacity = frame_.slots() + width;
+    std::fill(frame_sums_.begin(), frame_sums_.begin() + 3 * capacity, 0.0);
+    double *__restrict sx = frame_sums_.data(), *__restrict sy = sx + capacity, *__restrict sz = sy + capacity;
+    for (int k = 0; k < frame_.owners(); k++) {
+      const int s = frame_.owner(k);
+      const Packed a = F[s];
+      double fx[width] = {}, fy[width] = {}, fz[width] = {};
+      for (int c = frame_.chunk_begin(k); c < frame_.chunk_begin(k + 1); c++) {
+        const int start = frame_.chunk_start(c);
+        const double *lane = PairFrame::lanes(frame_.chunk_mask(c));
+        double *__restrict jx = sx + start, *__restrict jy = sy + start, *__restrict jz = sz + start;
+#pragma omp simd
+        for (int l = 0; l < width; l++) {
+          const ForceTerms t = force_terms<Kernel, V, PF>(a, F[start + l], s2, lane[l], mu2, alpha);
+          fx[l] += t.f[0];
+          fy[l] += t.f[1];
+          fz[l] += t.f[2];
+          jx[l] -= t.f[0];
+          jy[l] -= t.f[1];
+          jz[l] -= t.f[2];
+        }
+      }
+      for (int l = 0; l < width; l++) {
+        sx[s] += fx[l];
+        sy[s] += fy[l];
+        sz[s] += fz[l];
+      }
+    }
+    for (int s = 0; s < frame_.slots(); s++) {
+      const int i = frame_.atom(s);
+      if (i >= nlocal) continue;
+      double *fsi = fs(i);
+      fsi[0] += sx[s];
+      fsi[1] += sy[s];
+      fsi[2] += sz[s];
+    }
   }
   for (int k = 0; k < pairs.nwall_pairs; k++) {
     const AtomPair &w = pairs.wall_pairs[k];

@@ -18,6 +18,7 @@
 
 #include "core/sph/eos.h"
 #include "core/sph/kernels.h"
+#include "core/sph/pair_frame.h"
 #include "core/sph/pressure_gradient.h"
 #include "core/sph/timestep.h"
 
@@ -68,6 +69,10 @@ struct PairLists {
   int index_mask = ~0;
   const AtomPair *wall_pairs = nullptr;
   int nwall_pairs = 0;
+  // Which build of the half list this is (e.g. the step the host built it at): the model
+  // re-sorts its frame of the pairs when it changes; -1 (just built, or unknown): at every
+  // call.
+  long long build = -1;
 };
 
 // When the fluid is evaluated against the DEM's steps. With substeps N the fluid's forces are
@@ -209,11 +214,21 @@ class SphModel {
   // (State true; Pressure: the pressure itself, for the difference form).
   template <bool State, bool Pressure> void pack(const AtomView &atoms);
 
-  // Per-atom values the pair loops read, packed per atom (local + ghost) so that one
-  // neighbour costs one or two cache lines instead of one line per array.
+  // Per-atom values the pair loops read, one record per atom (local + ghost). All doubles:
+  // the vectorised pair loops gather every field alike.
   struct Packed {
-    double x, y, z, h, vx, vy, vz, m, hinv, pterm, rho, cs, p;
-    bool wall;  // a boundary particle: its pairs with mobile fluid come from the wall pairs
+    double x, y, z, h, hinv, vx, vy, vz, m, vol, rho, rinv, pterm, cs, p;  // vol = m/rho, rinv = 1/rho
+    double wall;  // 1: a boundary particle (its pairs with mobile fluid come from the wall pairs)
+  };
+  // The records' storage, one array per field (structure of arrays, so that a vector of
+  // neighbours' fields is one gather with unit scale); operator[] reads one atom's record,
+  // of which the compiler loads only the fields a loop uses.
+  struct PackedArrays {
+    double *x, *y, *z, *h, *hinv, *vx, *vy, *vz, *m, *vol, *rho, *rinv, *pterm, *cs, *p, *wall;
+    Packed operator[](int i) const {
+      return {x[i], y[i], z[i],   h[i],  hinv[i], vx[i], vy[i], vz[i],
+              m[i], vol[i], rho[i], rinv[i], pterm[i], cs[i], p[i], wall[i]};
+    }
   };
   // The difference form's per-local-atom state: the atom's share of that form, the moment
   // matrix and the uncorrected gradient sum_b V_b (P_b - P_a) grad W.
@@ -229,7 +244,27 @@ class SphModel {
   SphFields fields_;
   StepClock clock_;
   int nmax_ = 0;
-  std::vector<Packed> packed_;
+  template <bool State, bool Pressure> void write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const;
+  std::vector<double> packed_storage_;  // the PackedArrays' fields, capacity each
+  PackedArrays packed_{};
+  size_t packed_capacity_ = 0;
+  // The list's pairs in cell-ordered chunks (pair_frame.h), the records in its slot order
+  // (with `width` padding slots after the last) and the partners' per-slot sums; the frame
+  // is re-sorted when the host's list changes (frame_key_).
+  struct FrameKey {
+    long long build = -2;
+    const int *ilist = nullptr;
+    int inum = -1, nlocal = -1, nall = -1;
+    bool operator==(const FrameKey &o) const {
+      return build == o.build && ilist == o.ilist && inum == o.inum && nlocal == o.nlocal && nall == o.nall;
+    }
+  };
+  void update_frame(const AtomView &atoms, const PairLists &pairs);
+  template <bool State> void pack_frame(const AtomView &atoms);
+  PairFrame frame_;
+  FrameKey frame_key_;
+  std::vector<double> framed_storage_, frame_sums_;
+  PackedArrays framed_{};
   std::vector<DifferenceSums> diff_;
 };
 

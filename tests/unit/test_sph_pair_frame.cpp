@@ -1,0 +1,165 @@
+// Unit tests of the SPH sums' pair frame (core/sph/pair_frame.h): every pair of the host's
+// half list kept exactly once, in aligned chunks; and the sums independent of the list's
+// order and of the pairs in its skin (beyond both supports), bit for bit, which a restarted
+// run needs to continue the run it was written from (LIGGGHTS rebuilds its list at the
+// restart, from other positions and maybe another cutoff).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <set>
+#include <utility>
+#include <vector>
+
+#include "core/sph/model.h"
+
+using namespace fluids::sph;
+
+namespace {
+
+constexpr double kRho0 = 1000.0, kDx = 1e-3;
+
+// A jittered simple cubic block of local atoms with a half list built in a given order.
+struct Block {
+  std::vector<double> xs, vs, fs, mass;
+  std::vector<double *> x, v, f;
+  std::vector<int> mask, ilist, numneigh, flat;
+  std::vector<int *> firstneigh;
+
+  explicit Block(int n, unsigned seed = 3) {
+    std::mt19937 gen(seed);
+    std::uniform_real_distribution<double> u(-0.2, 0.2);
+    for (int k = 0; k < n; k++)
+      for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) {
+          xs.insert(xs.end(), {(i + u(gen)) * kDx, (j + u(gen)) * kDx, (k + u(gen)) * kDx});
+          vs.insert(vs.end(), {1e-3 * u(gen), 1e-3 * u(gen), 1e-3 * u(gen)});
+          fs.insert(fs.end(), {0.0, 0.0, 0.0});
+          mass.push_back(kRho0 * kDx * kDx * kDx);
+          mask.push_back(1);
+        }
+    const int count = static_cast<int>(mass.size());
+    x.resize(count);
+    v.resize(count);
+    f.resize(count);
+    for (int i = 0; i < count; i++) {
+      x[i] = &xs[3 * i];
+      v[i] = &vs[3 * i];
+      f[i] = &fs[3 * i];
+    }
+  }
+  int size() const { return static_cast<int>(mass.size()); }
+  // the pairs within reach, each once (by the lower index), the atoms in ilist in
+  // `reversed` order and each atom's neighbours shuffled by `seed` (0: ascending)
+  void list(double reach, bool reversed, unsigned seed) {
+    const int n = size();
+    std::vector<std::vector<int>> near(n);
+    for (int i = 0; i < n; i++)
+      for (int j = i + 1; j < n; j++) {
+        double r2 = 0.0;
+        for (int d = 0; d < 3; d++) r2 += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
+        if (r2 < reach * reach) near[i].push_back(j);
+      }
+    std::mt19937 gen(seed);
+    if (seed) for (auto &l : near) std::shuffle(l.begin(), l.end(), gen);
+    ilist.resize(n);
+    numneigh.resize(n);
+    flat.clear();
+    for (int i = 0; i < n; i++) {
+      ilist[i] = reversed ? n - 1 - i : i;
+      numneigh[i] = static_cast<int>(near[i].size());
+      flat.insert(flat.end(), near[i].begin(), near[i].end());
+    }
+    firstneigh.resize(n);
+    for (int i = 0, offset = 0; i < n; offset += numneigh[i], i++) firstneigh[i] = flat.data() + offset;
+  }
+  AtomView atoms() const {
+    AtomView a;
+    a.nlocal = a.nall = size();
+    a.x = x.data();
+    a.v = v.data();
+    a.f = f.data();
+    a.mass = mass.data();
+    a.mask = mask.data();
+    a.fluid_bit = 1;
+    a.wall_bit = 2;
+    return a;
+  }
+  PairLists pairs() const {
+    PairLists p;
+    p.inum = size();
+    p.ilist = ilist.data();
+    p.numneigh = numneigh.data();
+    p.firstneigh = firstneigh.data();
+    return p;
+  }
+};
+
+SphModel fluid(Viscosity viscosity) {
+  SphOptions o;
+  o.eos.rho0 = kRho0;
+  o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+  o.mu = 1e-3;
+  o.viscosity = viscosity;
+  o.alpha = 0.1;
+  SphModel m;
+  m.configure(o);
+  return m;
+}
+
+}  // namespace
+
+TEST(PairFrame, KeepsEveryPairOnceInAlignedChunks) {
+  Block b(7);
+  b.list(3.3 * kDx, true, 5);
+  const AtomView atoms = b.atoms();
+  const PairLists pairs = b.pairs();
+  PairFrame frame;
+  frame.build(atoms, pairs, kDx);
+  std::set<std::pair<int, int>> listed, framed;
+  for (int i = 0; i < b.size(); i++)
+    for (int k = 0; k < b.numneigh[i]; k++) listed.insert({i, b.firstneigh[i][k]});
+  for (int k = 0; k < frame.owners(); k++)
+    for (int c = frame.chunk_begin(k); c < frame.chunk_begin(k + 1); c++) {
+      EXPECT_EQ(frame.chunk_start(c) % PairFrame::width, 0);
+      EXPECT_NE(frame.chunk_mask(c), 0);
+      for (int l = 0; l < PairFrame::width; l++) {
+        if (!(frame.chunk_mask(c) >> l & 1)) continue;
+        const int i = frame.atom(frame.owner(k)), j = frame.atom(frame.chunk_start(c) + l);
+        EXPECT_TRUE(framed.insert({std::min(i, j), std::max(i, j)}).second) << "pair " << i << " " << j << " twice";
+      }
+    }
+  EXPECT_EQ(framed, listed);
+  EXPECT_EQ(frame.pairs(), static_cast<long long>(listed.size()));
+}
+
+// The same atoms with the list cut at the support (3 dx at h = 1.5 dx) plus 0.15 dx, and at
+// 5.1 dx,
+// in reversed atom order with shuffled neighbours: the density rate, Omega and fill sums
+// and the forces are the same doubles (the extra pairs add exact zeros in the lanes their
+// slots give them).
+TEST(PairFrame, SumsDoNotDependOnTheListsOrderOrSkin) {
+  for (Viscosity visc : {Viscosity::Laminar, Viscosity::Artificial}) {
+    std::vector<double> out[2];
+    for (int variant = 0; variant < 2; variant++) {
+      Block b(8);
+      b.list((variant ? 5.1 : 3.15) * kDx, variant == 1, variant ? 11 : 0);
+      SphModel m = fluid(visc);
+      m.resize(b.size());
+      const AtomView atoms = b.atoms();
+      const PairLists pairs = b.pairs();
+      m.smoothing_lengths(atoms);
+      m.density_rate(atoms, pairs);
+      m.update_state(atoms, StepClock::Advance());
+      m.forces(atoms, pairs);
+      const SphFields &fl = m.fields();
+      for (int i = 0; i < b.size(); i++)
+        out[variant].insert(out[variant].end(), {fl.drho[i], fl.omega_sum[i], fl.fill[i], fl.fsph[3 * i],
+                                                 fl.fsph[3 * i + 1], fl.fsph[3 * i + 2]});
+    }
+    ASSERT_EQ(out[0].size(), out[1].size());
+    int differ = 0;
+    for (size_t k = 0; k < out[0].size(); k++) differ += out[0][k] != out[1][k];
+    EXPECT_EQ(differ, 0) << "of " << out[0].size() << " sums";
+  }
+}

@@ -44,8 +44,13 @@ void PairSphdem::allocate() {
 }
 
 // pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | stress | artificial ALPHA]
-//                   [pressure sum|difference]
+//                   [pressure sum|difference] [surface_tension SIGMA [contact_angle THETA]]
 void PairSphdem::settings(int narg, char **arg) {
+  // a repeated pair_style sphdem starts again from no surface tension
+  sigma_ = 0.0;
+  contact_angle_ = 90.0;
+  contact_angle_given_ = false;
+  const FluidsBundle::StyleArgs args(lmp, "Pair sphdem", narg, arg);
   for (int iarg = 0; iarg < narg;) {
     if (!strcmp(arg[iarg], "kernel")) {
       if (iarg + 1 >= narg) fail("keyword 'kernel' needs wendland or cubicspline");
@@ -73,8 +78,20 @@ void PairSphdem::settings(int narg, char **arg) {
       else if (!strcmp(arg[iarg + 1], "difference")) pressure_ = PressureForm::Difference;
       else fail("unknown pressure form '%s' (use sum or difference)", arg[iarg + 1]);
       iarg += 2;
+    } else if (!strcmp(arg[iarg], "surface_tension")) {
+      // N/m; the pair strength follows from it (core/sph/surface_tension.h)
+      sigma_ = args.positive(iarg + 1, "surface_tension");
+      iarg += 2;
+    } else if (!strcmp(arg[iarg], "contact_angle")) {
+      contact_angle_ = args.number(iarg + 1, "contact_angle");
+      if (contact_angle_ < 0.0 || contact_angle_ > 180.0)
+        fail("keyword 'contact_angle' must lie within 0 and 180 degrees (got %s)", arg[iarg + 1]);
+      contact_angle_given_ = true;
+      iarg += 2;
     } else fail("unknown keyword '%s'", arg[iarg]);
   }
+  if (contact_angle_given_ && sigma_ == 0.0)
+    fail("keyword 'contact_angle %g' needs 'surface_tension SIGMA' (the liquid's tension, N/m)", contact_angle_);
 }
 
 // pair_coeff I J: no per-type values; the fluid's properties belong to fix sphdem/fluid.
@@ -107,7 +124,10 @@ void PairSphdem::init_style() {
   options.viscosity = viscosity_;
   options.alpha = alpha_;
   options.pressure = pressure_;
+  options.sigma = sigma_;
+  options.contact_angle = contact_angle_;
   fluid_->model().configure(options);
+  if (sigma_ > 0.0) check_surface_tension();
   neighbor->request(this);  // half list, newton off
   membership_checked_ = false;
 }
@@ -173,6 +193,37 @@ void PairSphdem::check_membership() {
                    all[1], type_of[1], fluid_->id, when);
   membership_checked_ = true;
   membership_natoms_ = atom->natoms;
+}
+
+// Surface tension: a contact angle needs boundary particles to act on, and the cohesion's
+// range r_c = kappa dx (dx = cbrt(m/rho0) of the heaviest fluid atom) must lie within the
+// pair cutoff 2 hmax. Reports the resolved pair strength once.
+void PairSphdem::check_surface_tension() {
+  if (contact_angle_given_ && fluid_->boundary_groupbit() == 0)
+    fail("keyword 'contact_angle %g' acts on boundary particles, and fix sphdem/fluid %s has none "
+         "(its keyword 'boundary GROUP')", contact_angle_, fluid_->id);
+  double mmax = 0.0;
+  for (int i = 0; i < atom->nlocal; i++)
+    if (atom->mask[i] & fluid_->groupbit) mmax = std::fmax(mmax, atom->rmass[i]);
+  double all = 0.0;
+  MPI_Allreduce(&mmax, &all, 1, MPI_DOUBLE, MPI_MAX, world);
+  const fluids::sph::SurfaceTension &st = fluid_->model().surface_tension();
+  if (all <= 0.0) return;  // no fluid atoms yet (an inlet brings them): the range is checked by hmax
+  const double dx = std::cbrt(all / fluid_->model().rho0());
+  const double rc = st.kappa * dx;
+  if (rc > fluid_->cutoff() * (1.0 + 1e-12))
+    fail("keyword 'surface_tension %g': the cohesion reaches r_c = %g (%g x the spacing %g), beyond the pair "
+         "cutoff 2 hmax = %g; raise hmax of fix sphdem/fluid %s to at least %g",
+         sigma_, rc, st.kappa, dx, fluid_->cutoff(), fluid_->id, 0.5 * rc);
+  if (comm->me == 0) {
+    char line[400];
+    snprintf(line, sizeof(line),
+             "Pair sphdem: surface tension %g N/m, contact angle %g degrees on boundary particles: cohesion "
+             "range %g (%g x spacing %g), pair strength %g N (wall pairs x %g)\n",
+             sigma_, contact_angle_, rc, st.kappa, dx, st.strength_per_dx * dx, st.wall_factor);
+    if (screen) fputs(line, screen);
+    if (logfile) fputs(line, logfile);
+  }
 }
 
 double PairSphdem::init_one(int i, int j) {

@@ -31,6 +31,12 @@ void SphModel::configure(const SphOptions &options) {
   if (options_.kernel == KernelKind::Wendland) select_loops<WendlandC2>();
   else select_loops<CubicSpline>();
   update_state_ = options_.tension ? &SphModel::state_loop<true> : &SphModel::state_loop<false>;
+  // surface tension: a sub-model of its own, one more pass over the pairs when asked for
+  tension_ = SurfaceTension();
+  if (options_.sigma > 0.0) {
+    tension_.resolve(options_.sigma, std::cos(options_.contact_angle * M_PI / 180.0), support() * options_.hfactor);
+    cohesion_ = &SphModel::cohesion_forces;
+  } else cohesion_ = nullptr;
 }
 
 double SphModel::support() const {
@@ -78,7 +84,65 @@ void SphModel::smoothing_lengths(const AtomView &atoms) {
 
 void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) { (this->*density_rate_)(atoms, pairs); }
 
-void SphModel::forces(const AtomView &atoms, const PairLists &pairs) { (this->*forces_)(atoms, pairs); }
+void SphModel::forces(const AtomView &atoms, const PairLists &pairs) {
+  (this->*forces_)(atoms, pairs);
+  if (cohesion_) (this->*cohesion_)(atoms, pairs);
+}
+
+// Pairwise cohesion (surface_tension.h): over the same pairs as the other sums, mobile-mobile
+// at full strength, mobile-boundary at the wall factor; boundary-boundary pairs exchange none.
+void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
+  const int nall = atoms.nall, nlocal = atoms.nlocal;
+  if (static_cast<int>(cpacked_.size()) < nall) cpacked_.resize(std::max(nall, nmax_));
+  const double rho0inv = 1.0 / rho0();
+  for (int i = 0; i < nall; i++) {
+    CohesionPacked &p = cpacked_[i];
+    p.x = atoms.x[i][0];
+    p.y = atoms.x[i][1];
+    p.z = atoms.x[i][2];
+    p.dx = std::cbrt(atoms.mass[i] * rho0inv);
+    p.wall = atoms.wall(i);
+  }
+  const CohesionPacked *__restrict P = cpacked_.data();
+  double *const *f = atoms.f;
+  const SurfaceTension st = tension_;
+  const double kappa2 = st.kappa * st.kappa;
+  auto pair = [&](int i, int j, double scale, double *fi) {
+    const CohesionPacked &a = P[i], &b = P[j];
+    const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double d = 0.5 * (a.dx + b.dx);
+    if (rsq >= kappa2 * d * d || rsq == 0.0) return;
+    const double r = std::sqrt(rsq);
+    const double c = scale * st.force(r, d) / r;
+    fi[0] += c * dx;
+    fi[1] += c * dy;
+    fi[2] += c * dz;
+    if (j < nlocal) {
+      f[j][0] -= c * dx;
+      f[j][1] -= c * dy;
+      f[j][2] -= c * dz;
+    }
+  };
+  for (int ii = 0; ii < pairs.inum; ii++) {
+    const int i = pairs.ilist[ii];
+    if (P[i].wall) continue;
+    double fi[3] = {0.0, 0.0, 0.0};
+    const int *jlist = pairs.firstneigh[i];
+    const int jnum = pairs.numneigh[i];
+    for (int jj = 0; jj < jnum; jj++) {
+      const int j = jlist[jj] & pairs.index_mask;
+      if (!P[j].wall) pair(i, j, 1.0, fi);
+    }
+    f[i][0] += fi[0];
+    f[i][1] += fi[1];
+    f[i][2] += fi[2];
+  }
+  for (int k = 0; k < pairs.nwall_pairs; k++) {
+    const AtomPair &w = pairs.wall_pairs[k];
+    pair(w.i, w.j, st.wall_factor, f[w.i]);
+  }
+}
 
 // Copy what the loops read into one record per atom; State adds the values that the
 // state update derives after the density step (and refreshes h).

@@ -6,8 +6,8 @@
    - the per-atom fields of the fluid atoms, structure of arrays over local + ghost atoms,
    - the step clock of the fluid against the DEM's steps (substeps, the density step),
    - the steps: smoothing lengths, the density-rate and Omega sums, the state update (density
-     advance, porosity following, EOS), the pressure and viscous forces, the fluid's local
-     time-step figures.
+     advance, porosity following, EOS), the pressure and viscous forces, the cohesion forces
+     of surface tension (when asked for), the fluid's local time-step figures.
    The host hands it its atoms (AtomView) and its pair lists (a half neighbour list plus the
    fluid-boundary pairs); it keeps the host's business: arguments, communication, errors. */
 #ifndef FLUIDS_CORE_SPH_MODEL_H
@@ -19,6 +19,7 @@
 #include "core/sph/eos.h"
 #include "core/sph/kernels.h"
 #include "core/sph/pressure_gradient.h"
+#include "core/sph/surface_tension.h"
 #include "core/sph/timestep.h"
 
 namespace fluids::sph {
@@ -35,6 +36,9 @@ struct SphOptions {
   Viscosity viscosity = Viscosity::Laminar;
   double alpha = 0.0;     // artificial viscosity coefficient
   PressureForm pressure = PressureForm::Sum;
+  // surface tension (pair sphdem surface_tension, contact_angle): sigma 0 is none
+  double sigma = 0.0;
+  double contact_angle = 90.0;  // degrees, against boundary particles
 };
 
 // The host's atoms, local first then ghosts, in its own arrays (x, v, f: 3 per atom).
@@ -190,8 +194,14 @@ class SphModel {
   StateCheck update_state(const AtomView &atoms, StepClock::Advance advance) {
     return (this->*update_state_)(atoms, advance);
   }
-  // After the ghosts got the new state: pressure and viscous forces into fsph, added to f.
+  // After the ghosts got the new state: pressure and viscous forces into fsph, added to f;
+  // with surface tension, its cohesion forces added to f too (not to fsph, which is the
+  // liquid's stress divergence that fix sphdem/couple reads at the grains).
   void forces(const AtomView &atoms, const PairLists &pairs);
+  // The surface tension resolved in configure() (sigma 0: none).
+  const SurfaceTension &surface_tension() const { return tension_; }
+  // Cohesion forces alone, added to f (forces() calls it when sigma > 0).
+  void cohesion_forces(const AtomView &atoms, const PairLists &pairs);
 
   // The local figures of the stable step; weight: the steps the liquid's forces stand for.
   StepFigures step_figures(const AtomView &atoms, double weight) const;
@@ -224,7 +234,14 @@ class SphModel {
   };
 
   SphOptions options_;
-  Loop density_rate_ = nullptr, forces_ = nullptr;
+  Loop density_rate_ = nullptr, forces_ = nullptr, cohesion_ = nullptr;
+  SurfaceTension tension_;
+  // position, spacing cbrt(m/rho0) and wall flag per atom, for the cohesion loop
+  struct CohesionPacked {
+    double x, y, z, dx;
+    bool wall;
+  };
+  std::vector<CohesionPacked> cpacked_;
   StateLoop update_state_ = nullptr;
   SphFields fields_;
   StepClock clock_;

@@ -13,6 +13,7 @@
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
+    validation/run.py sph-laplace [--full] | sph-droplet-oscillation [--ranks N]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
@@ -33,6 +34,7 @@ import ladd  # noqa: E402
 import lb  # noqa: E402
 import lb_sedimentation  # noqa: E402
 import sps  # noqa: E402
+import surface_tension  # noqa: E402
 import viscosity  # noqa: E402
 
 
@@ -75,7 +77,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
-                    + sorted(shanchen.CASES))
+                    + sorted(shanchen.CASES) + sorted(surface_tension.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
@@ -114,6 +116,7 @@ def main():
                             (viscosity, lambda c: {"full": args.full}),
                             (lb_sedimentation, lambda c: {"full": args.full}),
                             (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
+                            (surface_tension, lambda c: {"full": args.full}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

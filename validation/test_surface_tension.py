@@ -1,0 +1,27 @@
+"""SPH surface tension (pair_style sphdem surface_tension, issue 21 section 2): what holds at a CI
+size. The bad-input cases are in test_errors.py; the droplet cases (sph-laplace,
+sph-droplet-oscillation in surface_tension.py) do not meet their tolerances yet and are run by
+`validation/run.py` only (docs/validation.md, "Surface tension")."""
+from common import run_liggghts
+from small_box import script
+
+import surface_tension
+
+
+def test_small_box_with_surface_tension_and_contact_angle_runs(tmp_path):
+    """The grain-and-liquid small box with surface tension and a contact angle on its floor of
+    boundary particles runs and reports the pair strength the mean-field relation gives:
+    s = sigma dx/(C kappa^5), C = pi/15680, kappa = 3, wall pairs at (1 + cos 60)/2 = 0.75."""
+    (tmp_path / "in.st").write_text(script(pair="sphdem viscosity laminar surface_tension 0.072 contact_angle 60"))
+    _, proc, _ = run_liggghts(tmp_path / "in.st", workdir=tmp_path)
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("Pair sphdem: surface tension"))
+    assert "0.072 N/m" in line and "contact angle 60" in line and "wall pairs x 0.75" in line, line
+
+
+def test_flat_layer_bulk_pressure_is_the_lattice_virial():
+    """A flat periodic layer (in.slab, 20 layers of the simple cubic lattice, dx = 0.1 mm,
+    sigma = 0.072): its core pressure is the EOS's answer to the cohesion's bulk virial on the
+    lattice, -(n/6) sum_r r F(r) = -0.5615 sigma/dx (0 in the continuum, by the profile's zero
+    third moment), i.e. 404.3 Pa. Measured: see FLAT_TOLERANCE."""
+    res = surface_tension.flat_layer()
+    assert abs(res["p_core"] / res["lattice_prediction"] - 1) < surface_tension.FLAT_TOLERANCE, res

@@ -1,13 +1,14 @@
 """Surface tension of the SPH liquid (pair_style sphdem surface_tension, pairwise cohesion:
 core/sph/surface_tension.h, docs/theory.md "Surface tension") on free droplets, no gravity.
 
-sph-laplace              resting droplets of three radii (in.droplet, vamp 0, strong viscosity)
-                         and a flat periodic layer (in.slab) at the same spacing: the jump of the
-                         core pressure across a curved surface, p_drop - p_flat, against
-                         2 sigma/R (R from the droplet's volume, N dx^3 = 4/3 pi R^3). The flat
-                         layer's core pressure is what the cohesion leaves in the bulk on the
-                         particles' arrangement; on the simple cubic lattice it is
-                         -(n/6) sum_r r F(r) = LATTICE_BULK sigma/dx (0 in the continuum).
+sph-laplace              resting droplets of three radii (in.droplet, vamp 0, strong viscosity):
+                         the core's mechanical pressure (virial.py: the EOS through the SPH pair
+                         forces plus the cohesion's virial) against 2 sigma/R (R from the
+                         droplet's volume, N dx^3 = 4/3 pi R^3). The earlier measure, core EOS
+                         pressure minus a flat periodic layer's (in.slab), is reported too
+                         (error_eos_minus_flat) but is wrong: the cohesion's bulk virial depends
+                         on the arrangement (-404 Pa on the lattice and in the layer's normal
+                         direction, -303..-314 Pa in the drops' cores), docs/validation.md.
 sph-droplet-oscillation  a droplet seeded with the l = 2 mode's potential flow (in.droplet,
                          vamp > 0, weak viscosity): the deformation <z^2> - (<x^2> + <y^2>)/2
                          against Rayleigh's omega^2 = 8 sigma/(rho R^3) and Lamb's decay 5 nu/R^2.
@@ -20,6 +21,7 @@ import math
 import numpy as np
 
 from common import SCRIPTS, run_liggghts
+import virial
 
 RHO0, SIGMA, DX = 1000.0, 0.072, 1e-4
 LATTICE_BULK = 0.5615      # -(n/6) sum_r r F(r) on the simple cubic lattice, in sigma/dx (r_c = 3 dx)
@@ -42,34 +44,79 @@ def _late_mean(t, y, frac=0.4):
     return float(np.mean(y[m])), float(np.ptp(y[m]))
 
 
-def flat_layer(ranks=1, tend=LAPLACE_TEND):
-    wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.slab", {"tend": tend, "dx": DX, "sigma": SIGMA},
-                                  ranks=ranks)
+NDUMP = 30                 # snapshots over the last 40% for the virial pressure (the ringing's phases)
+
+
+def _snapshots(wd):
+    return [virial.read_dump(f) for f in sorted(wd.glob("*.dump"), key=lambda f: int(f.name.split(".")[-2]))]
+
+
+def flat_layer(ranks=1, tend=LAPLACE_TEND, ndump=0, L=1e-3):
+    wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.slab", {"tend": tend, "dx": DX, "sigma": SIGMA,
+                                                                           "ndump": ndump, "L": L}, ranks=ranks)
     t, p = _record(wd / "slab.dat", (0, 1))
     mean, spread = _late_mean(t, p)
-    return {"p_core": mean, "p_spread": spread, "lattice_prediction": LATTICE_BULK * SIGMA / DX, "wall_s": round(wall, 2)}
+    res = {"p_core": mean, "p_spread": spread, "lattice_prediction": LATTICE_BULK * SIGMA / DX, "wall_s": round(wall, 2)}
+    if ndump:
+        # the whole layer's virial: sigma = (1/2) int (P_N - P_T) dz = V (P_zz - P_T)/(2 A) over all atoms
+        # (its core contributes too where the periodic box holds its lateral spacing); and the core's tensor
+        Lp = round(L / DX) * DX
+        whole, core = [], []
+        for snap in _snapshots(wd):
+            z = snap[:, 3]
+            half = (z.max() - z.min()) / 2
+            tw = virial.pressure_tensor(snap, lambda x: np.ones(len(x), bool), SIGMA, periodic=(Lp, Lp, None))
+            vol = float(np.sum(snap[:, 7] / snap[:, 8]))
+            whole.append(vol * (tw["total"][2, 2] - 0.5 * (tw["total"][0, 0] + tw["total"][1, 1])) / (2 * Lp * Lp))
+            tc = virial.pressure_tensor(snap, lambda x: np.abs(x[:, 2] - z.mean()) < half - 3.5 * DX, SIGMA,
+                                        periodic=(Lp, Lp, None))
+            core.append(np.diag(tc["total"]))
+        res.update({"sigma_virial": float(np.mean(whole)), "core_pressure_tensor_diag": np.mean(core, axis=0).tolist()})
+    return res
 
 
-def droplet(nr, ranks=1, tend=LAPLACE_TEND, vamp=0.0, mu=0.05, visc="laminar"):
+def droplet(nr, ranks=1, tend=LAPLACE_TEND, vamp=0.0, mu=0.05, visc="laminar", ndump=0, skin=3.5, keep_snapshots=False):
     wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.droplet",
                                   {"R": nr * DX, "dx": DX, "sigma": SIGMA, "tend": tend, "vamp": vamp, "mu": mu,
-                                   "visc": visc}, ranks=ranks)
+                                   "visc": visc, "ndump": ndump, "skin": skin}, ranks=ranks)
     t, p, x2, y2, z2, n = _record(wd / "droplet.dat", (0, 1, 3, 4, 5, 7))
     radius = (3 * n[-1] * DX ** 3 / (4 * math.pi)) ** (1 / 3)
-    return {"t": t, "p": p, "x2": x2, "y2": y2, "z2": z2, "radius": radius, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
+    res = {"t": t, "p": p, "x2": x2, "y2": y2, "z2": z2, "radius": radius, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
+    if ndump:
+        # the core's virial pressure (EOS through the SPH pair forces, plus the cohesion): the
+        # mechanical pressure that 2 sigma/R is about, whatever the cohesion's bulk virial is
+        parts = {"total": [], "sph": [], "cohesion": [], "eos_mean": []}
+        rc = radius - skin * DX
+        snaps = _snapshots(wd)
+        if keep_snapshots:
+            res["snapshots"] = snaps
+        for snap in snaps:
+            c = np.sum(snap[:, 1:4] * snap[:, 7:8], axis=0) / np.sum(snap[:, 7])
+            tens = virial.pressure_tensor(snap, lambda x: np.sum((x - c) ** 2, axis=1) < rc * rc, SIGMA)
+            for k in parts:
+                parts[k].append(tens[k] if k == "eos_mean" else np.trace(tens[k]) / 3)
+        res["virial"] = {k: float(np.mean(v)) for k, v in parts.items()}
+        res["virial_spread"] = float(np.ptp(parts["total"]))
+    return res
 
 
 def laplace_case(ranks=1, full=False):
     flat = flat_layer(ranks)
     runs = []
     for nr in (LAPLACE_RADII_FULL if full else LAPLACE_RADII):
-        d = droplet(nr, ranks)
+        d = droplet(nr, ranks, ndump=NDUMP)
         p, spread = _late_mean(d["t"], d["p"])
         exact = 2 * SIGMA / d["radius"]
         aniso = float(max(d["x2"][-1], d["y2"][-1], d["z2"][-1]) / min(d["x2"][-1], d["y2"][-1], d["z2"][-1]) - 1)
+        # the snapshots sample the breathing ringing (period ~2R/c) sparsely: the record's well
+        # sampled EOS mean plus the snapshots' mean virial-minus-EOS (the cohesion's slowly varying share)
+        pm = p + d["virial"]["total"] - d["virial"]["eos_mean"]
         runs.append({"R_dx": nr, "radius": d["radius"], "atoms": d["atoms"], "p_core": p, "p_spread": spread,
-                     "jump": p - flat["p_core"], "exact": exact, "error": (p - flat["p_core"]) / exact - 1,
-                     "error_raw": p / exact - 1, "shape_anisotropy": aniso, "wall_s": d["wall_s"]})
+                     "p_mechanical": pm, "p_mechanical_spread": d["virial_spread"],
+                     "cohesion_virial": d["virial"]["cohesion"], "sph_virial": d["virial"]["sph"],
+                     "exact": exact, "error": pm / exact - 1,
+                     "error_eos_minus_flat": (p - flat["p_core"]) / exact - 1,
+                     "shape_anisotropy": aniso, "wall_s": d["wall_s"]})
     err = max(abs(r["error"]) for r in runs)
     return {"case": "sph-laplace", "passed": bool(err <= LAPLACE_TOLERANCE), "error": err,
             "tolerance": LAPLACE_TOLERANCE, "ranks": ranks, "resolution": runs[-1]["R_dx"],

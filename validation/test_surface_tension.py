@@ -2,10 +2,14 @@
 size. The bad-input cases are in test_errors.py; the droplet cases (sph-laplace,
 sph-droplet-oscillation in surface_tension.py) do not meet their tolerances yet and are run by
 `validation/run.py` only (docs/validation.md, "Surface tension")."""
+import numpy as np
+import pytest
+
 from common import run_liggghts
 from small_box import script
 
 import surface_tension
+import virial
 
 
 def test_small_box_with_surface_tension_and_contact_angle_runs(tmp_path):
@@ -25,3 +29,16 @@ def test_flat_layer_bulk_pressure_is_the_lattice_virial():
     third moment), i.e. 404.3 Pa. Measured: see FLAT_TOLERANCE."""
     res = surface_tension.flat_layer()
     assert abs(res["p_core"] / res["lattice_prediction"] - 1) < surface_tension.FLAT_TOLERANCE, res
+
+
+@pytest.mark.validation
+def test_droplet_core_virial_pressure_is_the_stress_balance():
+    """The measurement sph-laplace now uses (validation/virial.py): the resting droplet's core
+    pressure from the atoms' virial (SPH pressure pairs + cohesion pairs + kinetic) against the
+    pressure jump that the same per-atom stresses carry across the surface by the radial
+    balance, 2 int (P_N - P_T)/r dr. Both are the mechanical pressure; they agree to the
+    ringing's share (measured R = 8 dx: 216 Pa mean against 222 Pa, 2.6%; tolerance 5%). The
+    droplet itself misses 2 sigma/R by +21% (docs/validation.md): not asserted here."""
+    d = surface_tension.droplet(8, ndump=6, keep_snapshots=True)
+    jumps = [virial.drop_tension(s, surface_tension.SIGMA)[2] for s in d["snapshots"]]
+    assert abs(d["virial"]["total"] / np.mean(jumps) - 1) < 0.05, (d["virial"], jumps)

@@ -668,6 +668,18 @@ int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
         buf[m++] = F.h[j];
         buf[m++] = F.csound[j];
       }
+      if (model_.needs_surface_normals()) {  // the colour gradient weighs by 1/Omega
+        m = 0;
+        for (int k = 0; k < n; k++) {
+          const int j = list[k];
+          buf[m++] = F.rho[j];
+          buf[m++] = F.pterm[j];
+          buf[m++] = F.h[j];
+          buf[m++] = F.csound[j];
+          buf[m++] = F.omega[j];
+        }
+        return 5;
+      }
       return 4;
     case COMM_FORCE:
       for (int k = 0; k < n; k++) {
@@ -675,6 +687,14 @@ int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
         buf[m++] = F.fsph[3 * j + 0];
         buf[m++] = F.fsph[3 * j + 1];
         buf[m++] = F.fsph[3 * j + 2];
+      }
+      return 3;
+    case COMM_NORMALS:
+      for (int k = 0; k < n; k++) {
+        const int j = list[k];
+        buf[m++] = F.normal[3 * j + 0];
+        buf[m++] = F.normal[3 * j + 1];
+        buf[m++] = F.normal[3 * j + 2];
       }
       return 3;
   }
@@ -695,13 +715,23 @@ void FixSphdemFluid::unpack_comm(int n, int first, double *buf) {
         F.hinv[i] = 1.0 / F.h[i];
       }
       break;
-    case COMM_STATE:
+    case COMM_STATE: {
+      const bool omega = model_.needs_surface_normals();
       for (int i = first; i < last; i++) {
         F.rho[i] = buf[m++];
         F.pterm[i] = buf[m++];
         F.h[i] = buf[m++];
         F.hinv[i] = 1.0 / F.h[i];
         F.csound[i] = buf[m++];
+        if (omega) F.omega[i] = buf[m++];
+      }
+      break;
+    }
+    case COMM_NORMALS:
+      for (int i = first; i < last; i++) {
+        F.normal[3 * i + 0] = buf[m++];
+        F.normal[3 * i + 1] = buf[m++];
+        F.normal[3 * i + 2] = buf[m++];
       }
       break;
     case COMM_FORCE:

@@ -56,7 +56,7 @@ class FixSphdemFluid : public Fix {
 
   // --- interface for pair_style sphdem and fix sphdem/couple -------------------
   // Ghost fields sent by forward communication, chosen by the caller.
-  enum CommMode { COMM_DENSITY, COMM_STATE, COMM_FORCE };
+  enum CommMode { COMM_DENSITY, COMM_STATE, COMM_FORCE, COMM_NORMALS };
   void communicate(CommMode mode);
   // Called by the pair style after the density-rate sums: advance the density if an
   // integration step is due (not during setup), then derive h, P, Omega, c locally;

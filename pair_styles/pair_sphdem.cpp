@@ -11,6 +11,7 @@
 
 #include "atom.h"
 #include "comm.h"
+#include "domain.h"
 #include "error.h"
 #include "style_args.h"
 #include "fix_sphdem_fluid.h"
@@ -44,12 +45,15 @@ void PairSphdem::allocate() {
 }
 
 // pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | stress | artificial ALPHA]
-//                   [pressure sum|difference] [surface_tension SIGMA [contact_angle THETA]]
+//                   [pressure sum|difference] [surface_tension SIGMA]
+//                   [tension_model csf|cohesion] [contact_angle THETA (cohesion)]
 void PairSphdem::settings(int narg, char **arg) {
   // a repeated pair_style sphdem starts again from no surface tension
   sigma_ = 0.0;
   contact_angle_ = 90.0;
   contact_angle_given_ = false;
+  tension_model_ = fluids::sph::TensionModel::Csf;
+  bool model_given = false;
   const FluidsBundle::StyleArgs args(lmp, "Pair sphdem", narg, arg);
   for (int iarg = 0; iarg < narg;) {
     if (!strcmp(arg[iarg], "kernel")) {
@@ -79,8 +83,16 @@ void PairSphdem::settings(int narg, char **arg) {
       else fail("unknown pressure form '%s' (use sum or difference)", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(arg[iarg], "surface_tension")) {
-      // N/m; the pair strength follows from it (core/sph/surface_tension.h)
+      // N/m: the CSF's coefficient itself (core/sph/csf.h), or the cohesion's pair strength
+      // follows from it (core/sph/surface_tension.h)
       sigma_ = args.positive(iarg + 1, "surface_tension");
+      iarg += 2;
+    } else if (!strcmp(arg[iarg], "tension_model")) {
+      if (iarg + 1 >= narg) fail("keyword 'tension_model' needs csf or cohesion");
+      if (!strcmp(arg[iarg + 1], "csf")) tension_model_ = fluids::sph::TensionModel::Csf;
+      else if (!strcmp(arg[iarg + 1], "cohesion")) tension_model_ = fluids::sph::TensionModel::Cohesion;
+      else fail("unknown tension_model '%s' (use csf or cohesion)", arg[iarg + 1]);
+      model_given = true;
       iarg += 2;
     } else if (!strcmp(arg[iarg], "contact_angle")) {
       contact_angle_ = args.number(iarg + 1, "contact_angle");
@@ -92,6 +104,13 @@ void PairSphdem::settings(int narg, char **arg) {
   }
   if (contact_angle_given_ && sigma_ == 0.0)
     fail("keyword 'contact_angle %g' needs 'surface_tension SIGMA' (the liquid's tension, N/m)", contact_angle_);
+  if (model_given && sigma_ == 0.0)
+    fail("keyword 'tension_model %s' needs 'surface_tension SIGMA' (the liquid's tension, N/m)",
+         tension_model_ == fluids::sph::TensionModel::Csf ? "csf" : "cohesion");
+  // the CSF has no wetting model yet (the contact angle at the triple line, docs/theory.md)
+  if (contact_angle_given_ && tension_model_ == fluids::sph::TensionModel::Csf)
+    fail("keyword 'contact_angle %g' acts through 'tension_model cohesion' only; the continuum surface force "
+         "(tension_model csf, the default) has no contact angle yet", contact_angle_);
 }
 
 // pair_coeff I J: no per-type values; the fluid's properties belong to fix sphdem/fluid.
@@ -126,6 +145,7 @@ void PairSphdem::init_style() {
   options.pressure = pressure_;
   options.sigma = sigma_;
   options.contact_angle = contact_angle_;
+  options.tension_model = tension_model_;
   fluid_->model().configure(options);
   if (sigma_ > 0.0) check_surface_tension();
   neighbor->request(this);  // half list, newton off
@@ -202,6 +222,31 @@ void PairSphdem::check_surface_tension() {
   if (contact_angle_given_ && fluid_->boundary_groupbit() == 0)
     fail("keyword 'contact_angle %g' acts on boundary particles, and fix sphdem/fluid %s has none "
          "(its keyword 'boundary GROUP')", contact_angle_, fluid_->id);
+  if (tension_model_ == fluids::sph::TensionModel::Csf) {
+    // the force acts at a free surface only: a liquid filling a periodic box has none, and
+    // would pay for the normals pass for nothing
+    if (domain->xperiodic && domain->yperiodic && domain->zperiodic) {
+      double vol = 0.0, all = 0.0;
+      for (int i = 0; i < atom->nlocal; i++)
+        if ((atom->mask[i] & fluid_->groupbit) && !(atom->mask[i] & fluid_->boundary_groupbit()))
+          vol += atom->rmass[i] / fluid_->model().rho0();
+      MPI_Allreduce(&vol, &all, 1, MPI_DOUBLE, MPI_SUM, world);
+      const double box = domain->xprd * domain->yprd * domain->zprd;
+      if (all >= 0.99 * box)
+        fail("keyword 'surface_tension %g': the liquid fills the periodic box (%.3g of its volume) and has no "
+             "free surface for the continuum surface force to act on; leave surface_tension out or give the "
+             "liquid a surface (a non-periodic direction or room in the box)",
+             sigma_, all / box);
+    }
+    if (comm->me == 0) {
+      char line[200];
+      snprintf(line, sizeof(line), "Pair sphdem: surface tension %g N/m, continuum surface force at the free surface\n",
+               sigma_);
+      if (screen) fputs(line, screen);
+      if (logfile) fputs(line, logfile);
+    }
+    return;
+  }
   double mmax = 0.0;
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & fluid_->groupbit) mmax = std::fmax(mmax, atom->rmass[i]);
@@ -264,6 +309,10 @@ void PairSphdem::compute(int eflag, int vflag) {
   model.density_rate(atoms, pairs);
   fluid_->update_state();
   fluid_->communicate(FixSphdemFluid::COMM_STATE);
+  if (model.needs_surface_normals()) {  // CSF: the normals, then the ghosts' normals
+    model.surface_normals(atoms, pairs);
+    fluid_->communicate(FixSphdemFluid::COMM_NORMALS);
+  }
   model.forces(atoms, pairs);
   fluid_->add_sph_seconds(MPI_Wtime() - t0);
 }

@@ -3,7 +3,7 @@
    terms, laminar (Morris 1997), stress (Monaghan & Gingold 1983) or artificial (Monaghan 1992) viscosity, and the pressure
    gradient in the symmetric sum form or the corrected difference form (full kernels; see
    core/sph/pressure_gradient.h), and optionally surface tension by pairwise cohesion with a
-   contact angle against boundary particles (core/sph/surface_tension.h). The sums are the fluid model's (core/sph/model.h), held by
+   contact angle against boundary particles (core/sph/surface_tension.h), or by a continuum surface force at the free surface (core/sph/csf.h). The sums are the fluid model's (core/sph/model.h), held by
    fix sphdem/fluid; this style chooses the kernel, viscosity and pressure forms by keyword
    (the model resolves them once, in init_style()), and hands the model LIGGGHTS's
    neighbour list and the fluid fix's fluid-boundary pairs. */
@@ -47,6 +47,7 @@ class PairSphdem : public Pair {
   double sigma_ = 0.0;           // surface tension, N/m (0: none)
   double contact_angle_ = 90.0;  // degrees, against the boundary particles
   bool contact_angle_given_ = false;
+  fluids::sph::TensionModel tension_model_ = fluids::sph::TensionModel::Csf;
   void check_surface_tension();
   FixSphdemFluid *fluid_ = nullptr;
   bool membership_checked_ = false;

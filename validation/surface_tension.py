@@ -1,14 +1,13 @@
-"""Surface tension of the SPH liquid (pair_style sphdem surface_tension, pairwise cohesion:
-core/sph/surface_tension.h, docs/theory.md "Surface tension") on free droplets, no gravity.
+"""Surface tension of the SPH liquid (pair_style sphdem surface_tension) on free droplets, no
+gravity. The default model is the continuum surface force (tension_model csf: core/sph/csf.h,
+docs/theory.md "Surface tension"); the pairwise cohesion (tension_model cohesion:
+core/sph/surface_tension.h) keeps its flat-layer and virial checks here.
 
 sph-laplace              resting droplets of three radii (in.droplet, vamp 0, strong viscosity):
-                         the core's mechanical pressure (virial.py: the EOS through the SPH pair
-                         forces plus the cohesion's virial) against 2 sigma/R (R from the
-                         droplet's volume, N dx^3 = 4/3 pi R^3). The earlier measure, core EOS
-                         pressure minus a flat periodic layer's (in.slab), is reported too
-                         (error_eos_minus_flat) but is wrong: the cohesion's bulk virial depends
-                         on the arrangement (-404 Pa on the lattice and in the layer's normal
-                         direction, -303..-314 Pa in the drops' cores), docs/validation.md.
+                         the core's pressure (the mean EOS pressure of r < R - 3.5 dx over the
+                         last 40% of the run) against 2 sigma/R (R from the droplet's volume,
+                         N dx^3 = 4/3 pi R^3). With the CSF the force is a body force at the
+                         surface, so the core's EOS pressure is its mechanical pressure.
 sph-droplet-oscillation  a droplet seeded with the l = 2 mode's potential flow (in.droplet,
                          vamp > 0, weak viscosity): the deformation <z^2> - (<x^2> + <y^2>)/2
                          against Rayleigh's omega^2 = 8 sigma/(rho R^3) and Lamb's decay 5 nu/R^2.
@@ -51,9 +50,10 @@ def _snapshots(wd):
     return [virial.read_dump(f) for f in sorted(wd.glob("*.dump"), key=lambda f: int(f.name.split(".")[-2]))]
 
 
-def flat_layer(ranks=1, tend=LAPLACE_TEND, ndump=0, L=1e-3):
+def flat_layer(ranks=1, tend=LAPLACE_TEND, ndump=0, L=1e-3, model="cohesion"):
     wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.slab", {"tend": tend, "dx": DX, "sigma": SIGMA,
-                                                                           "ndump": ndump, "L": L}, ranks=ranks)
+                                                                           "ndump": ndump, "L": L, "model": model},
+                                  ranks=ranks)
     t, p = _record(wd / "slab.dat", (0, 1))
     mean, spread = _late_mean(t, p)
     res = {"p_core": mean, "p_spread": spread, "lattice_prediction": LATTICE_BULK * SIGMA / DX, "wall_s": round(wall, 2)}
@@ -75,10 +75,11 @@ def flat_layer(ranks=1, tend=LAPLACE_TEND, ndump=0, L=1e-3):
     return res
 
 
-def droplet(nr, ranks=1, tend=LAPLACE_TEND, vamp=0.0, mu=0.05, visc="laminar", ndump=0, skin=3.5, keep_snapshots=False):
+def droplet(nr, ranks=1, tend=LAPLACE_TEND, vamp=0.0, mu=0.05, visc="laminar", ndump=0, skin=3.5, keep_snapshots=False,
+            model="csf"):
     wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.droplet",
                                   {"R": nr * DX, "dx": DX, "sigma": SIGMA, "tend": tend, "vamp": vamp, "mu": mu,
-                                   "visc": visc, "ndump": ndump, "skin": skin}, ranks=ranks)
+                                   "visc": visc, "ndump": ndump, "skin": skin, "model": model}, ranks=ranks)
     t, p, x2, y2, z2, n = _record(wd / "droplet.dat", (0, 1, 3, 4, 5, 7))
     radius = (3 * n[-1] * DX ** 3 / (4 * math.pi)) ** (1 / 3)
     res = {"t": t, "p": p, "x2": x2, "y2": y2, "z2": z2, "radius": radius, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
@@ -101,27 +102,22 @@ def droplet(nr, ranks=1, tend=LAPLACE_TEND, vamp=0.0, mu=0.05, visc="laminar", n
 
 
 def laplace_case(ranks=1, full=False):
-    flat = flat_layer(ranks)
     runs = []
     for nr in (LAPLACE_RADII_FULL if full else LAPLACE_RADII):
-        d = droplet(nr, ranks, ndump=NDUMP)
+        d = droplet(nr, ranks)
         p, spread = _late_mean(d["t"], d["p"])
         exact = 2 * SIGMA / d["radius"]
         aniso = float(max(d["x2"][-1], d["y2"][-1], d["z2"][-1]) / min(d["x2"][-1], d["y2"][-1], d["z2"][-1]) - 1)
-        # the snapshots sample the breathing ringing (period ~2R/c) sparsely: the record's well
-        # sampled EOS mean plus the snapshots' mean virial-minus-EOS (the cohesion's slowly varying share)
-        pm = p + d["virial"]["total"] - d["virial"]["eos_mean"]
         runs.append({"R_dx": nr, "radius": d["radius"], "atoms": d["atoms"], "p_core": p, "p_spread": spread,
-                     "p_mechanical": pm, "p_mechanical_spread": d["virial_spread"],
-                     "cohesion_virial": d["virial"]["cohesion"], "sph_virial": d["virial"]["sph"],
-                     "exact": exact, "error": pm / exact - 1,
-                     "error_eos_minus_flat": (p - flat["p_core"]) / exact - 1,
-                     "shape_anisotropy": aniso, "wall_s": d["wall_s"]})
+                     "exact": exact, "error": p / exact - 1, "shape_anisotropy": aniso, "wall_s": d["wall_s"]})
+    # a flat layer carries no capillary pressure: what the model leaves in a bulk by itself
+    flat = flat_layer(ranks, model="csf")
     err = max(abs(r["error"]) for r in runs)
     return {"case": "sph-laplace", "passed": bool(err <= LAPLACE_TOLERANCE), "error": err,
             "tolerance": LAPLACE_TOLERANCE, "ranks": ranks, "resolution": runs[-1]["R_dx"],
-            "resolution_meaning": "droplet radius in spacings (the largest)",
-            "wall_s": round(flat["wall_s"] + sum(r["wall_s"] for r in runs), 2), "flat_layer": flat, "runs": runs}
+            "resolution_meaning": "droplet radius in spacings (the largest)", "model": "csf",
+            "wall_s": round(flat["wall_s"] + sum(r["wall_s"] for r in runs), 2),
+            "flat_layer_p_core": flat["p_core"], "flat_layer_p_spread": flat["p_spread"], "runs": runs}
 
 
 def oscillation_case(ranks=1, full=False):

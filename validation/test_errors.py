@@ -77,7 +77,8 @@ CASES = [
      ["Fix sphdem/fluid (id fl)", "'guard'", "finite number", "'inf'"]),
     ("free surface nan", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 init hydrostatic nan 9.81"),
      ["Fix sphdem/fluid (id fl)", "'init hydrostatic'", "finite number", "'nan'"]),
-    # surface tension (pair_style sphdem surface_tension SIGMA contact_angle THETA)
+    # surface tension (pair_style sphdem surface_tension SIGMA [tension_model csf|cohesion]
+    # [contact_angle THETA])
     ("negative surface tension", dict(pair="sphdem surface_tension -0.072"),
      ["Pair sphdem", "'surface_tension'", "must be positive", "-0.072"]),
     ("surface tension not a number", dict(pair="sphdem surface_tension water"),
@@ -93,11 +94,23 @@ CASES = [
     ("contact angle without surface tension", dict(pair="sphdem contact_angle 60"),
      ["Pair sphdem", "'contact_angle 60'", "needs 'surface_tension SIGMA'"]),
     ("contact angle without boundary particles",
-     dict(pair="sphdem surface_tension 0.072 contact_angle 60",
+     dict(pair="sphdem surface_tension 0.072 tension_model cohesion contact_angle 60",
           fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 init hydrostatic 0.002 9.81"),
      ["Pair sphdem", "'contact_angle 60'", "boundary particles", "fix sphdem/fluid fl", "'boundary GROUP'"]),
-    ("cohesion beyond the pair cutoff", dict(pair="sphdem surface_tension 0.072", fluid=DEFAULTS_FLUID + " hmax 1e-4"),
+    ("cohesion beyond the pair cutoff", dict(pair="sphdem surface_tension 0.072 tension_model cohesion", fluid=DEFAULTS_FLUID + " hmax 1e-4"),
      ["Pair sphdem", "'surface_tension 0.072'", "beyond the pair cutoff", "raise hmax of fix sphdem/fluid fl"]),
+    ("zero surface tension", dict(pair="sphdem surface_tension 0"),
+     ["Pair sphdem", "'surface_tension'", "must be positive", "0"]),
+    ("infinite surface tension", dict(pair="sphdem surface_tension inf"),
+     ["Pair sphdem", "'surface_tension'", "finite number", "'inf'"]),
+    ("unknown tension model", dict(pair="sphdem surface_tension 0.072 tension_model vdw"),
+     ["Pair sphdem", "unknown tension_model 'vdw'", "csf or cohesion"]),
+    ("tension model without a value", dict(pair="sphdem surface_tension 0.072 tension_model"),
+     ["Pair sphdem", "'tension_model' needs csf or cohesion"]),
+    ("tension model without surface tension", dict(pair="sphdem tension_model csf"),
+     ["Pair sphdem", "'tension_model csf'", "needs 'surface_tension SIGMA'"]),
+    ("contact angle with the continuum surface force", dict(pair="sphdem surface_tension 0.072 contact_angle 60"),
+     ["Pair sphdem", "'contact_angle 60'", "'tension_model cohesion' only", "no contact angle yet"]),
     ("artificial viscosity nan", dict(pair="sphdem viscosity artificial nan"),
      ["Pair sphdem", "'viscosity artificial'", "finite number", "'nan'"]),
     ("epsmin inf", dict(couple="fl epsmin inf"),
@@ -163,6 +176,42 @@ def test_bad_input_is_reported(tmp_path, what, changes, words):
 @pytest.mark.parametrize("what,changes,words", [c for c in CASES if c[0] in TWO_RANKS], ids=TWO_RANKS)
 def test_bad_input_is_reported_on_two_ranks(tmp_path, what, changes, words):
     check_reported(tmp_path, what, changes, words, ranks=2)
+
+
+FILLED_PERIODIC_BOX = """
+atom_style   granular
+atom_modify  map array
+communicate  single vel yes
+boundary     p p p
+newton       off
+units        si
+region       box block 0 0.001 0 0.001 0 0.001 units box
+create_box   1 box
+lattice      sc 0.0001 origin 0.5 0.5 0.5
+create_atoms 1 box
+set          group all diameter 0.0001
+set          group all mass 1e-9
+pair_style   sphdem surface_tension 0.072
+pair_coeff   * *
+neighbor     0.00003 bin
+fix          fl all sphdem/fluid rho0 1000 mu 1e-3 soundspeed 5
+fix          move all nve
+timestep     1e-6
+run          2
+"""
+
+
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_surface_tension_without_a_free_surface_is_refused(tmp_path, ranks):
+    """The continuum surface force acts at a free surface: a liquid that fills a periodic box has
+    none, and surface_tension there is refused with what to change."""
+    (tmp_path / "in.filled").write_text(FILLED_PERIODIC_BOX)
+    _, proc, _ = run_liggghts(tmp_path / "in.filled", workdir=tmp_path, ranks=ranks, check=False, timeout=120)
+    line = error_line(proc.stdout + proc.stderr)
+    assert line is not None, (proc.stdout + proc.stderr)[-1500:]
+    for w in ("Pair sphdem", "'surface_tension 0.072'", "fills the periodic box (1 of its volume)", "no free surface"):
+        assert w in line, line
+    assert proc.returncode != 0
 
 
 def test_good_small_box_runs(tmp_path):

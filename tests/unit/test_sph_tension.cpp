@@ -98,6 +98,7 @@ SphModel water(double sigma, double theta = 90.0) {
   o.mu = 1e-3;
   o.sigma = sigma;
   o.contact_angle = theta;
+  o.tension_model = TensionModel::Cohesion;
   SphModel m;
   m.configure(o);
   return m;

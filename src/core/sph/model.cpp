@@ -9,6 +9,12 @@ namespace fluids::sph {
 
 template <class Kernel> void SphModel::select_loops() {
   density_rate_ = &SphModel::density_rate_loop<Kernel>;
+  surface_normals_ = csf_forces_ = nullptr;
+  if (options_.sigma > 0.0 && options_.tension_model == TensionModel::Csf) {
+    surface_normals_ = &SphModel::surface_normals_loop<Kernel>;
+    csf_forces_ = &SphModel::csf_force_loop<Kernel>;
+    csf_.profile.build<Kernel>();
+  }
   const bool sum = options_.pressure == PressureForm::Sum;
   switch (options_.viscosity) {
     case Viscosity::Laminar:
@@ -28,12 +34,14 @@ template <class Kernel> void SphModel::select_loops() {
 
 void SphModel::configure(const SphOptions &options) {
   options_ = options;
+  csf_ = Csf();
+  csf_.sigma = options_.tension_model == TensionModel::Csf ? options_.sigma : 0.0;
   if (options_.kernel == KernelKind::Wendland) select_loops<WendlandC2>();
   else select_loops<CubicSpline>();
   update_state_ = options_.tension ? &SphModel::state_loop<true> : &SphModel::state_loop<false>;
   // surface tension: a sub-model of its own, one more pass over the pairs when asked for
   tension_ = SurfaceTension();
-  if (options_.sigma > 0.0) {
+  if (options_.sigma > 0.0 && options_.tension_model == TensionModel::Cohesion) {
     tension_.resolve(options_.sigma, std::cos(options_.contact_angle * M_PI / 180.0), support() * options_.hfactor);
     cohesion_ = &SphModel::cohesion_forces;
   } else cohesion_ = nullptr;
@@ -50,6 +58,12 @@ void SphModel::resize(int nmax) {
                                  &f.csound, &f.omega_sum, &f.fill})
     a->resize(nmax);
   f.fsph.resize(3 * static_cast<size_t>(nmax));
+  if (csf_forces_) {
+    f.normal.resize(3 * static_cast<size_t>(nmax));
+    f.colour_grad.resize(3 * static_cast<size_t>(nmax));
+    f.colour.resize(nmax);
+    f.curvature.resize(nmax);
+  }
   for (int i = nmax_; i < nmax; i++) reset_atom(i);
   nmax_ = nmax;
 }
@@ -87,6 +101,127 @@ void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) { (th
 void SphModel::forces(const AtomView &atoms, const PairLists &pairs) {
   (this->*forces_)(atoms, pairs);
   if (cohesion_) (this->*cohesion_)(atoms, pairs);
+  if (csf_forces_) (this->*csf_forces_)(atoms, pairs);
+}
+
+// CSF, first pass (csf.h): the colour gradient g and the Shepard colour c of every local
+// mobile atom, over its liquid and boundary neighbours, and its outward normal.
+template <class Kernel> void SphModel::surface_normals_loop(const AtomView &atoms, const PairLists &pairs) {
+  SphFields &fl = fields_;
+  if (static_cast<int>(fl.normal.size()) < 3 * atoms.nall) {
+    fl.normal.resize(3 * static_cast<size_t>(std::max(atoms.nall, nmax_)));
+    fl.colour_grad.resize(3 * static_cast<size_t>(std::max(atoms.nall, nmax_)));
+    fl.colour.resize(std::max(atoms.nall, nmax_));
+    fl.curvature.resize(std::max(atoms.nall, nmax_));
+  }
+  const int nlocal = atoms.nlocal;
+  double *g = fl.colour_grad.data(), *c = fl.colour.data();
+  const double *rho = fl.rho.data(), *h = fl.h.data(), *hinv = fl.hinv.data(), *omega = fl.omega.data();
+  constexpr double s2 = Kernel::support * Kernel::support;
+  for (int i = 0; i < nlocal; i++) {
+    g[3 * i] = g[3 * i + 1] = g[3 * i + 2] = 0.0;
+    c[i] = atoms.mass[i] / rho[i] * Kernel::w(0.0, hinv[i]);
+  }
+  auto pair = [&](int i, int j) {
+    double dx = atoms.x[i][0] - atoms.x[j][0], dy = atoms.x[i][1] - atoms.x[j][1], dz = atoms.x[i][2] - atoms.x[j][2];
+    const double rsq = dx * dx + dy * dy + dz * dz;
+    const double hm = std::fmax(h[i], h[j]);
+    if (rsq >= s2 * hm * hm) return;
+    const double r = std::sqrt(rsq);
+    const double fbar = 0.5 * (Kernel::grad_factor(r, hinv[i]) / omega[i] + Kernel::grad_factor(r, hinv[j]) / omega[j]);
+    const double vi = atoms.mass[i] / rho[i], vj = atoms.mass[j] / rho[j];
+    if (atoms.mobile(i)) {
+      g[3 * i] += vj * fbar * dx;
+      g[3 * i + 1] += vj * fbar * dy;
+      g[3 * i + 2] += vj * fbar * dz;
+      c[i] += vj * Kernel::w(r, hinv[i]);
+    }
+    if (j < nlocal && atoms.mobile(j)) {
+      g[3 * j] -= vi * fbar * dx;
+      g[3 * j + 1] -= vi * fbar * dy;
+      g[3 * j + 2] -= vi * fbar * dz;
+      c[j] += vi * Kernel::w(r, hinv[j]);
+    }
+  };
+  for (int ii = 0; ii < pairs.inum; ii++) {
+    const int i = pairs.ilist[ii];
+    if (!atoms.mobile(i)) continue;  // boundary-boundary pairs carry no colour gradient
+    const int *jlist = pairs.firstneigh[i];
+    for (int jj = 0; jj < pairs.numneigh[i]; jj++) {
+      const int j = jlist[jj] & pairs.index_mask;
+      if (atoms.mobile(j)) pair(i, j);
+    }
+  }
+  for (int k = 0; k < pairs.nwall_pairs; k++) pair(pairs.wall_pairs[k].i, pairs.wall_pairs[k].j);
+  double *n = fl.normal.data();
+  for (int i = 0; i < nlocal; i++) {
+    n[3 * i] = n[3 * i + 1] = n[3 * i + 2] = 0.0;
+    if (!atoms.mobile(i)) continue;
+    const double gm = std::sqrt(g[3 * i] * g[3 * i] + g[3 * i + 1] * g[3 * i + 1] + g[3 * i + 2] * g[3 * i + 2]);
+    if (gm * h[i] <= Csf::normal_threshold) continue;
+    for (int k = 0; k < 3; k++) n[3 * i + k] = -g[3 * i + k] / gm;
+  }
+}
+
+// CSF, second pass (csf.h): after the ghosts got the normals, the curvature of every local
+// atom with a normal from its neighbours with normals, corrected to the interface, and the
+// force 2 sigma kappa V g added to f.
+template <class Kernel> void SphModel::csf_force_loop(const AtomView &atoms, const PairLists &pairs) {
+  SphFields &fl = fields_;
+  const int nlocal = atoms.nlocal;
+  const double *n = fl.normal.data(), *rho = fl.rho.data(), *h = fl.h.data(), *hinv = fl.hinv.data();
+  csums_.assign(nlocal, CurvatureSums{});
+  auto has_normal = [n](int i) { return n[3 * i] != 0.0 || n[3 * i + 1] != 0.0 || n[3 * i + 2] != 0.0; };
+  constexpr double s2 = Kernel::support * Kernel::support;
+  auto pair = [&](int i, int j) {
+    if (!has_normal(i) || !has_normal(j)) return;
+    const double x[3] = {atoms.x[i][0] - atoms.x[j][0], atoms.x[i][1] - atoms.x[j][1], atoms.x[i][2] - atoms.x[j][2]};
+    const double rsq = x[0] * x[0] + x[1] * x[1] + x[2] * x[2];
+    const double hm = std::fmax(h[i], h[j]);
+    if (rsq >= s2 * hm * hm) return;
+    const double r = std::sqrt(rsq);
+    const double fbar = 0.5 * (Kernel::grad_factor(r, hinv[i]) + Kernel::grad_factor(r, hinv[j]));
+    const double dn[3] = {n[3 * i] - n[3 * j], n[3 * i + 1] - n[3 * j + 1], n[3 * i + 2] - n[3 * j + 2]};
+    // the same tensors for both atoms (x_ba and n_b - n_a change sign together), weighted
+    // by the other's volume
+    auto add = [&](int a, double w) {
+      CurvatureSums &s = csums_[a];
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) s.M[3 * p + q] += w * dn[p] * x[q];
+      s.L[0] += w * x[0] * x[0];
+      s.L[1] += w * x[1] * x[1];
+      s.L[2] += w * x[2] * x[2];
+      s.L[3] += w * x[0] * x[1];
+      s.L[4] += w * x[0] * x[2];
+      s.L[5] += w * x[1] * x[2];
+    };
+    add(i, -atoms.mass[j] / rho[j] * fbar);
+    if (j < nlocal) add(j, -atoms.mass[i] / rho[i] * fbar);
+  };
+  for (int ii = 0; ii < pairs.inum; ii++) {
+    const int i = pairs.ilist[ii];
+    if (!atoms.mobile(i)) continue;
+    const int *jlist = pairs.firstneigh[i];
+    for (int jj = 0; jj < pairs.numneigh[i]; jj++) {
+      const int j = jlist[jj] & pairs.index_mask;
+      if (atoms.mobile(j)) pair(i, j);
+    }
+  }
+  // boundary particles have no normal: the wall pairs add nothing here
+  const double *g = fl.colour_grad.data(), *c = fl.colour.data();
+  double *curv = fl.curvature.data();
+  const double two_sigma = 2.0 * csf_.sigma;
+  for (int i = 0; i < nlocal; i++) {
+    curv[i] = 0.0;
+    if (!atoms.mobile(i) || !has_normal(i)) continue;
+    const double kappa = Csf::tangential_divergence(n + 3 * i, csums_[i].M, csums_[i].L);
+    const double k = Csf::interface_curvature(kappa, h[i] * csf_.profile.depth(c[i]));
+    curv[i] = k;
+    const double s = two_sigma * k * atoms.mass[i] / rho[i];
+    atoms.f[i][0] += s * g[3 * i];
+    atoms.f[i][1] += s * g[3 * i + 1];
+    atoms.f[i][2] += s * g[3 * i + 2];
+  }
 }
 
 // Pairwise cohesion (surface_tension.h): over the same pairs as the other sums, mobile-mobile

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <vector>
 
+#include "core/sph/csf.h"
 #include "core/sph/eos.h"
 #include "core/sph/kernels.h"
 #include "core/sph/pressure_gradient.h"
@@ -26,6 +27,9 @@ namespace fluids::sph {
 
 enum class Viscosity { Laminar, Stress, Artificial };
 enum class PressureForm { Sum, Difference };
+// surface tension's sub-model: a continuum surface force at the free surface (csf.h) or the
+// pairwise cohesion (surface_tension.h)
+enum class TensionModel { Csf, Cohesion };
 
 struct SphOptions {
   TaitEos eos;
@@ -38,7 +42,8 @@ struct SphOptions {
   PressureForm pressure = PressureForm::Sum;
   // surface tension (pair sphdem surface_tension, contact_angle): sigma 0 is none
   double sigma = 0.0;
-  double contact_angle = 90.0;  // degrees, against boundary particles
+  double contact_angle = 90.0;  // degrees, against boundary particles (cohesion only)
+  TensionModel tension_model = TensionModel::Csf;
 };
 
 // The host's atoms, local first then ghosts, in its own arrays (x, v, f: 3 per atom).
@@ -132,6 +137,11 @@ struct SphFields {
   std::vector<double> fsph;      // force of the SPH sums (pressure + viscosity), 3 per atom (x y z)
   std::vector<double> omega_sum; // sum_b m_b dW_ab/dh_a (local atoms)
   std::vector<double> fill;      // how full each local atom's kernel is (1 in the bulk)
+  // continuum surface force (csf.h), with surface tension csf only
+  std::vector<double> normal;    // outward unit normal (local + ghost), 0 0 0: none
+  std::vector<double> colour_grad;  // g, 3 per local atom
+  std::vector<double> colour;       // Shepard sum c per local atom
+  std::vector<double> curvature;    // the interface's curvature at each local atom (0: none)
 };
 
 // What update_state() found wrong, for the host's error.
@@ -202,6 +212,12 @@ class SphModel {
   const SurfaceTension &surface_tension() const { return tension_; }
   // Cohesion forces alone, added to f (forces() calls it when sigma > 0).
   void cohesion_forces(const AtomView &atoms, const PairLists &pairs);
+  // Continuum surface force: whether the model needs the normals pass; the pass (after the
+  // ghosts got the new state including Omega), whose normals the host sends to the ghosts
+  // before forces(), which adds the CSF force to f.
+  bool needs_surface_normals() const { return csf_forces_ != nullptr; }
+  const Csf &csf() const { return csf_; }
+  void surface_normals(const AtomView &atoms, const PairLists &pairs) { (this->*surface_normals_)(atoms, pairs); }
 
   // The local figures of the stable step; weight: the steps the liquid's forces stand for.
   StepFigures step_figures(const AtomView &atoms, double weight) const;
@@ -215,6 +231,8 @@ class SphModel {
   template <class Kernel, Viscosity V, PressureForm P> void force_loop(const AtomView &atoms, const PairLists &pairs);
   template <bool Tension> StateCheck state_loop(const AtomView &atoms, StepClock::Advance advance);
   template <class Kernel> void select_loops();
+  template <class Kernel> void surface_normals_loop(const AtomView &atoms, const PairLists &pairs);
+  template <class Kernel> void csf_force_loop(const AtomView &atoms, const PairLists &pairs);
   // What the density-rate sums read (State false), or the state the force sums read on top
   // (State true; Pressure: the pressure itself, for the difference form).
   template <bool State, bool Pressure> void pack(const AtomView &atoms);
@@ -236,6 +254,14 @@ class SphModel {
   SphOptions options_;
   Loop density_rate_ = nullptr, forces_ = nullptr, cohesion_ = nullptr;
   SurfaceTension tension_;
+  Csf csf_;
+  Loop surface_normals_ = nullptr, csf_forces_ = nullptr;
+  // the curvature's sums per local atom: M (3x3, row-major) and the symmetric L (csf.h)
+  struct CurvatureSums {
+    double M[9];
+    double L[6];
+  };
+  std::vector<CurvatureSums> csums_;
   // position, spacing cbrt(m/rho0) and wall flag per atom, for the cohesion loop
   struct CohesionPacked {
     double x, y, z, dx;

@@ -827,19 +827,19 @@ void FixSphdemFluid::report_derived() const {
   const fluids::sph::StepLimits &l = last_limits_;
   const double fluid_dt = clock().substeps * update->dt;
   // a limit that does not apply (no grains, no viscosity) is infinite or the 1e300 of "none"
-  char v[5][32];
-  const double values[5] = {l.courant, l.viscous, l.accel, l.drag, l.coupled_drag};
-  for (int k = 0; k < 5; k++) {
+  char v[6][32];
+  const double values[6] = {l.courant, l.viscous, l.accel, l.drag, l.coupled_drag, l.capillary};
+  for (int k = 0; k < 6; k++) {
     if (std::isfinite(values[k]) && values[k] < 1e299) snprintf(v[k], sizeof(v[k]), "%g", values[k]);
     else snprintf(v[k], sizeof(v[k]), "none");
   }
   char msg[900];
   snprintf(msg, sizeof(msg),
            "Fix sphdem/fluid (id %s): h_min %g, sound speed c0 %g (B %g, gamma %g), stable fluid step %g bound by "
-           "%s; limits: Courant %s, viscous %s, acceleration %s, drag relaxation %s, coupled drag %s; the fluid "
-           "step timestep x substeps = %g is %.0f%% of it\n",
+           "%s; limits: Courant %s, viscous %s, acceleration %s, drag relaxation %s, coupled drag %s, capillary %s; "
+           "the fluid step timestep x substeps = %g is %.0f%% of it\n",
            id, last_hmin_, model_.eos().sound_speed_ref(), model_.eos().B, model_.eos().gamma, last_stable_dt_, l.binding(), v[0], v[1], v[2],
-           v[3], v[4], fluid_dt, 100.0 * fluid_dt / last_stable_dt_);
+           v[3], v[4], v[5], fluid_dt, 100.0 * fluid_dt / last_stable_dt_);
   if (screen) fputs(msg, screen);
   if (logfile) fputs(msg, logfile);
 }

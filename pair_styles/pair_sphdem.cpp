@@ -107,10 +107,6 @@ void PairSphdem::settings(int narg, char **arg) {
   if (model_given && sigma_ == 0.0)
     fail("keyword 'tension_model %s' needs 'surface_tension SIGMA' (the liquid's tension, N/m)",
          tension_model_ == fluids::sph::TensionModel::Csf ? "csf" : "cohesion");
-  // the CSF has no wetting model yet (the contact angle at the triple line, docs/theory.md)
-  if (contact_angle_given_ && tension_model_ == fluids::sph::TensionModel::Csf)
-    fail("keyword 'contact_angle %g' acts through 'tension_model cohesion' only; the continuum surface force "
-         "(tension_model csf, the default) has no contact angle yet", contact_angle_);
 }
 
 // pair_coeff I J: no per-type values; the fluid's properties belong to fix sphdem/fluid.
@@ -146,6 +142,7 @@ void PairSphdem::init_style() {
   options.sigma = sigma_;
   options.contact_angle = contact_angle_;
   options.tension_model = tension_model_;
+  options.wetting = contact_angle_given_;
   fluid_->model().configure(options);
   if (sigma_ > 0.0) check_surface_tension();
   neighbor->request(this);  // half list, newton off
@@ -239,9 +236,10 @@ void PairSphdem::check_surface_tension() {
              sigma_, all / box);
     }
     if (comm->me == 0) {
-      char line[200];
-      snprintf(line, sizeof(line), "Pair sphdem: surface tension %g N/m, continuum surface force at the free surface\n",
-               sigma_);
+      char line[240], angle[96] = "";
+      if (contact_angle_given_) snprintf(angle, sizeof(angle), ", contact angle %g degrees on boundary particles", contact_angle_);
+      snprintf(line, sizeof(line), "Pair sphdem: surface tension %g N/m, continuum surface force at the free surface%s\n",
+               sigma_, angle);
       if (screen) fputs(line, screen);
       if (logfile) fputs(line, logfile);
     }

@@ -36,12 +36,12 @@ TEST(StepLimits, MinAndBindingNameTheSmallest) {
   sph::StepLimits l;
   // nothing set: all infinite, min is infinite
   EXPECT_TRUE(std::isinf(l.min()));
-  const double values[5] = {5.0, 4.0, 3.0, 2.0, 1.0};
-  const char *names[5] = {"Courant", "viscous", "acceleration", "drag relaxation", "coupled drag"};
-  for (int binding = 0; binding < 5; binding++) {
+  const double values[6] = {6.0, 5.0, 4.0, 3.0, 2.0, 1.0};
+  const char *names[6] = {"Courant", "viscous", "acceleration", "drag relaxation", "coupled drag", "capillary"};
+  for (int binding = 0; binding < 6; binding++) {
     sph::StepLimits s;
-    double *slot[5] = {&s.courant, &s.viscous, &s.accel, &s.drag, &s.coupled_drag};
-    for (int k = 0; k < 5; k++) *slot[k] = 10.0 + values[k];
+    double *slot[6] = {&s.courant, &s.viscous, &s.accel, &s.drag, &s.coupled_drag, &s.capillary};
+    for (int k = 0; k < 6; k++) *slot[k] = 10.0 + values[k];
     *slot[binding] = 0.5;  // this one binds
     EXPECT_EQ(s.min(), 0.5) << names[binding];
     EXPECT_EQ(std::string(s.binding()).rfind(names[binding], 0), 0u) << s.binding();
@@ -58,6 +58,11 @@ TEST(StepLimits, MinAndBindingNameTheSmallest) {
   EXPECT_STREQ(c.binding(), "drag relaxation (t_d/5)");
   c.coupled_drag = 1e-4;
   EXPECT_EQ(std::string(c.binding()).rfind("coupled drag (1/(beta", 0), 0u);
+  c.capillary = 1e-5;
+  EXPECT_STREQ(c.binding(), "capillary (0.25 sqrt(rho h^3/(2 pi sigma)))");
+  // water at h = 0.15 mm, sigma 0.072: 0.25 sqrt(1000 x 3.375e-12/(2 pi 0.072)) = 2.159e-5 s
+  EXPECT_NEAR(sph::capillary_limit(1.5e-4, 1000.0, 0.072), 2.1593e-5, 1e-9);
+  EXPECT_TRUE(std::isinf(sph::capillary_limit(1.5e-4, 1000.0, 0.0)));
   // a tie goes to the first in the order Courant, viscous, acceleration, drag, coupled drag
   sph::StepLimits t;
   t.viscous = t.drag = 2.0;

@@ -22,7 +22,15 @@
    curved; the interface's curvature is kappa/(1 + delta kappa/2) (a sphere's, exactly), with
    delta from the particle's Shepard sum c_a = sum_b V_b W_ab (self included) through the
    kernel's continuum profile across a flat surface, c(delta) = 1/2 + int_0^delta W_1D(z) dz
-   (CsfProfile). */
+   (CsfProfile).
+   Wetting (Breinlinger et al. 2013, their contact-angle condition): a particle whose kernel
+   reaches boundary particles has the wall's normal n_w = -g_w/|g_w| (g_w: g's share from
+   the boundary particles, pointing into the wall); its normal is replaced by the one the
+   contact angle theta (measured through the liquid) prescribes,
+       n = n_w cos theta + t sin theta,
+   t the unit projection of its own normal onto the wall's plane (away from the liquid, along
+   the wall). The curvature of the particles there then bends the free surface towards
+   theta. */
 #ifndef FLUIDS_CORE_SPH_CSF_H
 #define FLUIDS_CORE_SPH_CSF_H
 
@@ -71,9 +79,23 @@ struct CsfProfile {
 
 struct Csf {
   double sigma = 0.0;
+  bool wetting = false;  // impose the contact angle at boundary particles
+  double cos_theta = 0.0, sin_theta = 1.0;
   // |g| h below which a particle has no normal (Morris 2000's 0.01/h for the colour gradient)
   static constexpr double normal_threshold = 0.01;
   CsfProfile profile;
+  // The normal n (unit, outward) of a particle whose kernel reaches boundary particles, with
+  // g_w the boundary particles' share of its colour gradient: replaced by the contact angle's.
+  void impose_contact_angle(double n[3], const double gw[3], double h) const {
+    const double gwm = std::sqrt(gw[0] * gw[0] + gw[1] * gw[1] + gw[2] * gw[2]);
+    if (gwm * h <= normal_threshold) return;
+    const double nw[3] = {-gw[0] / gwm, -gw[1] / gwm, -gw[2] / gwm};
+    const double nn = n[0] * nw[0] + n[1] * nw[1] + n[2] * nw[2];
+    double t[3] = {n[0] - nn * nw[0], n[1] - nn * nw[1], n[2] - nn * nw[2]};
+    const double tm = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
+    if (tm < 1e-6) return;  // the surface parallel to the wall: no triple line here
+    for (int k = 0; k < 3; k++) n[k] = nw[k] * cos_theta + t[k] / tm * sin_theta;
+  }
   // the interface's curvature from the particle's normal divergence kappa at depth delta
   static double interface_curvature(double kappa, double delta) {
     return kappa / std::fmax(1.0 + 0.5 * delta * kappa, 0.25);

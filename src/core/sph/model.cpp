@@ -36,6 +36,9 @@ void SphModel::configure(const SphOptions &options) {
   options_ = options;
   csf_ = Csf();
   csf_.sigma = options_.tension_model == TensionModel::Csf ? options_.sigma : 0.0;
+  csf_.wetting = options_.wetting;
+  csf_.cos_theta = std::cos(options_.contact_angle * M_PI / 180.0);
+  csf_.sin_theta = std::sin(options_.contact_angle * M_PI / 180.0);
   if (options_.kernel == KernelKind::Wendland) select_loops<WendlandC2>();
   else select_loops<CubicSpline>();
   update_state_ = options_.tension ? &SphModel::state_loop<true> : &SphModel::state_loop<false>;
@@ -61,6 +64,7 @@ void SphModel::resize(int nmax) {
   if (csf_forces_) {
     f.normal.resize(3 * static_cast<size_t>(nmax));
     f.colour_grad.resize(3 * static_cast<size_t>(nmax));
+    f.wall_grad.resize(3 * static_cast<size_t>(nmax));
     f.colour.resize(nmax);
     f.curvature.resize(nmax);
   }
@@ -111,15 +115,17 @@ template <class Kernel> void SphModel::surface_normals_loop(const AtomView &atom
   if (static_cast<int>(fl.normal.size()) < 3 * atoms.nall) {
     fl.normal.resize(3 * static_cast<size_t>(std::max(atoms.nall, nmax_)));
     fl.colour_grad.resize(3 * static_cast<size_t>(std::max(atoms.nall, nmax_)));
+    fl.wall_grad.resize(3 * static_cast<size_t>(std::max(atoms.nall, nmax_)));
     fl.colour.resize(std::max(atoms.nall, nmax_));
     fl.curvature.resize(std::max(atoms.nall, nmax_));
   }
   const int nlocal = atoms.nlocal;
-  double *g = fl.colour_grad.data(), *c = fl.colour.data();
+  double *g = fl.colour_grad.data(), *gw = fl.wall_grad.data(), *c = fl.colour.data();
   const double *rho = fl.rho.data(), *h = fl.h.data(), *hinv = fl.hinv.data(), *omega = fl.omega.data();
   constexpr double s2 = Kernel::support * Kernel::support;
   for (int i = 0; i < nlocal; i++) {
     g[3 * i] = g[3 * i + 1] = g[3 * i + 2] = 0.0;
+    gw[3 * i] = gw[3 * i + 1] = gw[3 * i + 2] = 0.0;
     c[i] = atoms.mass[i] / rho[i] * Kernel::w(0.0, hinv[i]);
   }
   auto pair = [&](int i, int j) {
@@ -135,12 +141,22 @@ template <class Kernel> void SphModel::surface_normals_loop(const AtomView &atom
       g[3 * i + 1] += vj * fbar * dy;
       g[3 * i + 2] += vj * fbar * dz;
       c[i] += vj * Kernel::w(r, hinv[i]);
+      if (atoms.wall(j)) {
+        gw[3 * i] += vj * fbar * dx;
+        gw[3 * i + 1] += vj * fbar * dy;
+        gw[3 * i + 2] += vj * fbar * dz;
+      }
     }
     if (j < nlocal && atoms.mobile(j)) {
       g[3 * j] -= vi * fbar * dx;
       g[3 * j + 1] -= vi * fbar * dy;
       g[3 * j + 2] -= vi * fbar * dz;
       c[j] += vi * Kernel::w(r, hinv[j]);
+      if (atoms.wall(i)) {
+        gw[3 * j] -= vi * fbar * dx;
+        gw[3 * j + 1] -= vi * fbar * dy;
+        gw[3 * j + 2] -= vi * fbar * dz;
+      }
     }
   };
   for (int ii = 0; ii < pairs.inum; ii++) {
@@ -160,6 +176,7 @@ template <class Kernel> void SphModel::surface_normals_loop(const AtomView &atom
     const double gm = std::sqrt(g[3 * i] * g[3 * i] + g[3 * i + 1] * g[3 * i + 1] + g[3 * i + 2] * g[3 * i + 2]);
     if (gm * h[i] <= Csf::normal_threshold) continue;
     for (int k = 0; k < 3; k++) n[3 * i + k] = -g[3 * i + k] / gm;
+    if (csf_.wetting) csf_.impose_contact_angle(n + 3 * i, gw + 3 * i, h[i]);
   }
 }
 
@@ -607,6 +624,7 @@ StepLimits SphModel::step_limits(const StepFigures &all) const {
   lim.courant = courant_limit(all.hmin, all.vsig);
   lim.viscous = viscous_limit(all.hmin, options_.mu / rho0());
   lim.accel = accel_limit(all.hmin, all.amax);
+  lim.capillary = capillary_limit(all.hmin, rho0(), options_.sigma);
   return lim;
 }
 

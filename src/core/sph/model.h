@@ -42,7 +42,8 @@ struct SphOptions {
   PressureForm pressure = PressureForm::Sum;
   // surface tension (pair sphdem surface_tension, contact_angle): sigma 0 is none
   double sigma = 0.0;
-  double contact_angle = 90.0;  // degrees, against boundary particles (cohesion only)
+  double contact_angle = 90.0;  // degrees, against boundary particles
+  bool wetting = false;         // CSF: impose the contact angle at the triple line (csf.h)
   TensionModel tension_model = TensionModel::Csf;
 };
 
@@ -140,6 +141,7 @@ struct SphFields {
   // continuum surface force (csf.h), with surface tension csf only
   std::vector<double> normal;    // outward unit normal (local + ghost), 0 0 0: none
   std::vector<double> colour_grad;  // g, 3 per local atom
+  std::vector<double> wall_grad;    // g's share from boundary particles, 3 per local atom
   std::vector<double> colour;       // Shepard sum c per local atom
   std::vector<double> curvature;    // the interface's curvature at each local atom (0: none)
 };

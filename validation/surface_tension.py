@@ -76,10 +76,11 @@ def flat_layer(ranks=1, tend=LAPLACE_TEND, ndump=0, L=1e-3, model="cohesion"):
 
 
 def droplet(nr, ranks=1, tend=LAPLACE_TEND, vamp=0.0, mu=0.05, visc="laminar", ndump=0, skin=3.5, keep_snapshots=False,
-            model="csf"):
+            model="csf", trelax=0.0):
     wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.droplet",
                                   {"R": nr * DX, "dx": DX, "sigma": SIGMA, "tend": tend, "vamp": vamp, "mu": mu,
-                                   "visc": visc, "ndump": ndump, "skin": skin, "model": model}, ranks=ranks)
+                                   "visc": visc, "ndump": ndump, "skin": skin, "model": model, "trelax": trelax},
+                                  ranks=ranks)
     t, p, x2, y2, z2, n = _record(wd / "droplet.dat", (0, 1, 3, 4, 5, 7))
     radius = (3 * n[-1] * DX ** 3 / (4 * math.pi)) ** (1 / 3)
     res = {"t": t, "p": p, "x2": x2, "y2": y2, "z2": z2, "radius": radius, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
@@ -110,14 +111,11 @@ def laplace_case(ranks=1, full=False):
         aniso = float(max(d["x2"][-1], d["y2"][-1], d["z2"][-1]) / min(d["x2"][-1], d["y2"][-1], d["z2"][-1]) - 1)
         runs.append({"R_dx": nr, "radius": d["radius"], "atoms": d["atoms"], "p_core": p, "p_spread": spread,
                      "exact": exact, "error": p / exact - 1, "shape_anisotropy": aniso, "wall_s": d["wall_s"]})
-    # a flat layer carries no capillary pressure: what the model leaves in a bulk by itself
-    flat = flat_layer(ranks, model="csf")
     err = max(abs(r["error"]) for r in runs)
     return {"case": "sph-laplace", "passed": bool(err <= LAPLACE_TOLERANCE), "error": err,
             "tolerance": LAPLACE_TOLERANCE, "ranks": ranks, "resolution": runs[-1]["R_dx"],
             "resolution_meaning": "droplet radius in spacings (the largest)", "model": "csf",
-            "wall_s": round(flat["wall_s"] + sum(r["wall_s"] for r in runs), 2),
-            "flat_layer_p_core": flat["p_core"], "flat_layer_p_spread": flat["p_spread"], "runs": runs}
+            "wall_s": round(sum(r["wall_s"] for r in runs), 2), "runs": runs}
 
 
 def oscillation_case(ranks=1, full=False):
@@ -153,4 +151,39 @@ def oscillation_case(ranks=1, full=False):
             "deformation_amplitude_late": float(np.ptp(D[len(D) // 2:]))}
 
 
-CASES = {"sph-laplace": laplace_case, "sph-droplet-oscillation": oscillation_case}
+
+
+CONTACT_ANGLES, CONTACT_TOLERANCE = (60, 90, 120), 8.0  # degrees: the issue's
+CONTACT_R, CONTACT_TEND = 6, 0.015   # the start's hemisphere in dx; s (the capillary time sqrt(rho R^3/sigma) is 1.7 ms)
+
+
+def cap_angle(height, atoms):
+    """The contact angle of the spherical cap of this height and the atoms' volume N dx^3:
+    V = pi H^2 (3 R_c - H)/3 gives the cap's radius, cos theta = 1 - H/R_c."""
+    vol = atoms * DX ** 3
+    rc = (3 * vol / (math.pi * height ** 2) + height) / 3
+    return math.degrees(math.acos(max(-1.0, min(1.0, 1 - height / rc))))
+
+
+def sessile(theta, ranks=1, nr=CONTACT_R, tend=CONTACT_TEND):
+    wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.sessile",
+                                  {"R": nr * DX, "dx": DX, "sigma": SIGMA, "theta": theta, "tend": tend}, ranks=ranks)
+    t, H, n, a = _record(wd / "sessile.dat", (0, 1, 2, 4))
+    angles = np.array([cap_angle(h, k) for h, k in zip(H, n)])
+    mean, spread = _late_mean(t, angles)
+    base, _ = _late_mean(t, a)
+    return {"theta": theta, "measured": mean, "spread": spread, "error": mean - theta, "height": float(H[-1]),
+            "base_radius": base, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
+
+
+def contact_angle_case(ranks=1, full=False):
+    runs = [sessile(theta, ranks) for theta in CONTACT_ANGLES]
+    err = max(abs(r["error"]) for r in runs)
+    return {"case": "sph-contact-angle", "passed": bool(err <= CONTACT_TOLERANCE), "error": err,
+            "tolerance": CONTACT_TOLERANCE, "error_meaning": "degrees, the largest of the three", "ranks": ranks,
+            "resolution": CONTACT_R, "resolution_meaning": "start hemisphere's radius in spacings",
+            "wall_s": round(sum(r["wall_s"] for r in runs), 2), "runs": runs}
+
+
+CASES = {"sph-laplace": laplace_case, "sph-droplet-oscillation": oscillation_case,
+         "sph-contact-angle": contact_angle_case}

@@ -1,7 +1,8 @@
 """SPH surface tension (pair_style sphdem surface_tension, issue 21 section 2): what holds at a CI
-size. The bad-input cases are in test_errors.py; the droplet cases (sph-laplace,
-sph-droplet-oscillation in surface_tension.py) do not meet their tolerances yet and are run by
-`validation/run.py` only (docs/validation.md, "Surface tension")."""
+size. The bad-input cases are in test_errors.py; the full cases (sph-laplace over three radii,
+sph-droplet-oscillation, sph-contact-angle in surface_tension.py) run through `validation/run.py`
+(docs/validation.md, "Surface tension"). The continuum surface force (the default model) first,
+then the pairwise cohesion's checks."""
 import numpy as np
 import pytest
 
@@ -18,6 +19,40 @@ def test_small_box_with_the_continuum_surface_force_runs(tmp_path):
     (tmp_path / "in.st").write_text(script(pair="sphdem viscosity laminar surface_tension 0.072"))
     _, proc, _ = run_liggghts(tmp_path / "in.st", workdir=tmp_path)
     assert "Pair sphdem: surface tension 0.072 N/m, continuum surface force at the free surface" in proc.stdout
+
+
+def test_resting_droplet_core_pressure_is_laplace():
+    """A resting droplet of R = 8 dx (2,176 atoms, 20 ms, in.droplet): its core's mean pressure
+    over the last 40% against 2 sigma/R, R from its volume (179.1 Pa). Measured -0.06%; the
+    breathing ringing left in that window is 11 Pa peak to peak (6%), and 2% bounds its share of
+    the window's mean."""
+    d = surface_tension.droplet(8)
+    p, spread = surface_tension._late_mean(d["t"], d["p"])
+    exact = 2 * surface_tension.SIGMA / d["radius"]
+    assert abs(p / exact - 1) < 0.02, (p, exact, spread)
+
+
+def test_droplet_on_two_ranks_agrees_with_one():
+    """The continuum surface force across a rank boundary (ghost normals and Omega): a droplet of
+    R = 6 dx, 2 ms, seeded with the l = 2 flow so that it moves, on 1 and 2 ranks. The records
+    (core pressure, moments) agree to the round-off of the summation order, grown over 800 steps:
+    measured 6e-15 relative, 1e-12 allowed."""
+    one = surface_tension.droplet(6, ranks=1, tend=0.002, vamp=0.05, mu=0.005, visc="stress")
+    two = surface_tension.droplet(6, ranks=2, tend=0.002, vamp=0.05, mu=0.005, visc="stress")
+    for key in ("p", "x2", "z2"):
+        a, b = np.asarray(one[key]), np.asarray(two[key])
+        assert a.shape == b.shape
+        scale = np.max(np.abs(a))
+        assert np.max(np.abs(a - b)) < 1e-12 * scale, (key, np.max(np.abs(a - b)) / scale)
+
+
+def test_sessile_droplet_at_ninety_degrees():
+    """A hemisphere of R = 6 dx on three layers of boundary particles with contact_angle 90
+    (in.sessile, 8 ms): it stays a hemisphere; the cap angle from its height and volume, mean of
+    the last 40%, within the issue's 8 degrees of 90 (measured 88.97, -1.03 degrees; the
+    60 and 120 degree cases do not pass yet: docs/validation.md)."""
+    res = surface_tension.sessile(90, tend=0.008)
+    assert abs(res["error"]) < surface_tension.CONTACT_TOLERANCE, res
 
 
 def test_small_box_with_cohesion_and_contact_angle_runs(tmp_path):

@@ -83,12 +83,15 @@ struct Csf {
   double cos_theta = 0.0, sin_theta = 1.0;
   // |g| h below which a particle has no normal (Morris 2000's 0.01/h for the colour gradient)
   static constexpr double normal_threshold = 0.01;
+  // |g_w| h above which a particle lies on the wall (the first layer of liquid: on the simple
+  // cubic lattice |g_w| h = 0.64 there, 0.19 one layer up, 0.03 two up)
+  static constexpr double contact_threshold = 0.3;
   CsfProfile profile;
   // The normal n (unit, outward) of a particle whose kernel reaches boundary particles, with
   // g_w the boundary particles' share of its colour gradient: replaced by the contact angle's.
   void impose_contact_angle(double n[3], const double gw[3], double h) const {
     const double gwm = std::sqrt(gw[0] * gw[0] + gw[1] * gw[1] + gw[2] * gw[2]);
-    if (gwm * h <= normal_threshold) return;
+    if (gwm * h <= contact_threshold) return;
     const double nw[3] = {-gw[0] / gwm, -gw[1] / gwm, -gw[2] / gwm};
     const double nn = n[0] * nw[0] + n[1] * nw[1] + n[2] * nw[2];
     double t[3] = {n[0] - nn * nw[0], n[1] - nn * nw[1], n[2] - nn * nw[2]};

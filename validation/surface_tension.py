@@ -31,6 +31,9 @@ LAPLACE_RADII, LAPLACE_RADII_FULL = (8, 10, 12), (8, 12, 16)  # in dx
 LAPLACE_TOLERANCE = 0.05   # the issue's: 2 sigma/R within 5%
 LAPLACE_TEND = 0.02        # s: the start's ringing damped (mu 0.05: l = 2 decays at 5 nu/R^2 >= 170 /s)
 OSC_R, OSC_TOLERANCE = 10, 0.05
+# the lattice sphere's facets and breathing damped at 2000/s for 4 ms (e^-8) before the seed:
+# from the bare lattice start the R = 10 dx droplet's l = 2 amplitude grew instead of decaying
+OSC_TRELAX, OSC_PERIODS = 0.004, 4
 
 
 def _record(path, cols):
@@ -124,8 +127,11 @@ def oscillation_case(ranks=1, full=False):
     mu = 0.005
     decay_exact = 5 * mu / RHO0 / R ** 2
     vamp = 0.05 * omega0 * R  # pole speed: a 2.5% deformation
-    tend = 5 * 2 * math.pi / omega0
-    d = droplet(OSC_R, ranks, tend=tend, vamp=vamp, mu=mu, visc="stress")
+    tend = OSC_PERIODS * 2 * math.pi / omega0
+    d = droplet(OSC_R, ranks, tend=tend, vamp=vamp, mu=mu, visc="stress", trelax=OSC_TRELAX)
+    # Rayleigh's frequency for the droplet's own radius (its volume)
+    omega0 = math.sqrt(8 * SIGMA / (RHO0 * d["radius"] ** 3))
+    decay_exact = 5 * mu / RHO0 / d["radius"] ** 2
     t, D = d["t"], d["z2"] - 0.5 * (d["x2"] + d["y2"])
     y = D - np.mean(D[len(D) // 2:])
     cross = [t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1) if y[i] * y[i + 1] < 0]

@@ -3,6 +3,8 @@ size. The bad-input cases are in test_errors.py; the full cases (sph-laplace ove
 sph-droplet-oscillation, sph-contact-angle in surface_tension.py) run through `validation/run.py`
 (docs/validation.md, "Surface tension"). The continuum surface force (the default model) first,
 then the pairwise cohesion's checks."""
+import math
+
 import numpy as np
 import pytest
 
@@ -44,6 +46,27 @@ def test_droplet_on_two_ranks_agrees_with_one():
         assert a.shape == b.shape
         scale = np.max(np.abs(a))
         assert np.max(np.abs(a - b)) < 1e-12 * scale, (key, np.max(np.abs(a - b)) / scale)
+
+
+def test_droplet_l2_oscillation_at_ci_size():
+    """The l = 2 oscillation of a droplet of R = 8 dx (in.droplet: 4 ms damped relaxation of the
+    lattice start, then the mode's potential flow at 5% of omega0 R at the poles, mu 0.005 with
+    the stress viscosity, three Rayleigh periods): the mean half period from the deformation's
+    zero crossings against Rayleigh's omega^2 = 8 sigma/(rho R^3), within the issue's 5%
+    (measured +2.8%), and the amplitude decays (Lamb: at 5 nu/R^2 = 78 /s)."""
+    R = 8 * surface_tension.DX
+    w0 = math.sqrt(8 * surface_tension.SIGMA / (surface_tension.RHO0 * R ** 3))
+    d = surface_tension.droplet(8, tend=3 * 2 * math.pi / w0, vamp=0.05 * w0 * R, mu=0.005, visc="stress",
+                                trelax=surface_tension.OSC_TRELAX)
+    w0 = math.sqrt(8 * surface_tension.SIGMA / (surface_tension.RHO0 * d["radius"] ** 3))
+    t, D = d["t"], d["z2"] - 0.5 * (d["x2"] + d["y2"])
+    y = D - np.mean(D)
+    cross = [t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1) if y[i] * y[i + 1] < 0]
+    assert len(cross) >= 4, cross
+    omega = math.pi / np.mean(np.diff(cross))
+    assert abs(omega / w0 - 1) < surface_tension.OSC_TOLERANCE, (omega / w0, cross)
+    third = len(y) // 3
+    assert np.max(np.abs(y[-third:])) < np.max(np.abs(y[:third])), "the oscillation grows"
 
 
 def test_sessile_droplet_at_ninety_degrees():

@@ -38,9 +38,9 @@
 
 namespace fluids::sph {
 
-// The colour c across a flat free surface, against the depth delta/h of a point inside the
-// liquid (the liquid filling delta/h' > -delta/h): c = 1/2 at the interface, 1 at one support
-// deep. depth(c) inverts it (0 below c = 1/2, the support above its last entry).
+// The colour c of a point at depth delta below a flat free surface of a continuous liquid,
+// against delta/h: c = 1/2 at the interface, 1 at one support deep. depth(c) inverts it (0 below
+// c = 1/2, the support above its last entry).
 struct CsfProfile {
   static constexpr int n = 96;
   double support = 2.0;  // in units of h

@@ -694,6 +694,18 @@ int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
         buf[m++] = F.h[j];
         buf[m++] = F.csound[j];
       }
+      if (model_.needs_surface_normals()) {  // the colour gradient weighs by 1/Omega
+        m = 0;
+        for (int k = 0; k < n; k++) {
+          const int j = list[k];
+          buf[m++] = F.rho[j];
+          buf[m++] = F.pterm[j];
+          buf[m++] = F.h[j];
+          buf[m++] = F.csound[j];
+          buf[m++] = F.omega[j];
+        }
+        return 5;
+      }
       return 4;
     case COMM_FORCE:
       for (int k = 0; k < n; k++) {
@@ -701,6 +713,14 @@ int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
         buf[m++] = F.fsph[3 * j + 0];
         buf[m++] = F.fsph[3 * j + 1];
         buf[m++] = F.fsph[3 * j + 2];
+      }
+      return 3;
+    case COMM_NORMALS:
+      for (int k = 0; k < n; k++) {
+        const int j = list[k];
+        buf[m++] = F.normal[3 * j + 0];
+        buf[m++] = F.normal[3 * j + 1];
+        buf[m++] = F.normal[3 * j + 2];
       }
       return 3;
   }
@@ -721,13 +741,23 @@ void FixSphdemFluid::unpack_comm(int n, int first, double *buf) {
         F.hinv[i] = 1.0 / F.h[i];
       }
       break;
-    case COMM_STATE:
+    case COMM_STATE: {
+      const bool omega = model_.needs_surface_normals();
       for (int i = first; i < last; i++) {
         F.rho[i] = buf[m++];
         F.pterm[i] = buf[m++];
         F.h[i] = buf[m++];
         F.hinv[i] = 1.0 / F.h[i];
         F.csound[i] = buf[m++];
+        if (omega) F.omega[i] = buf[m++];
+      }
+      break;
+    }
+    case COMM_NORMALS:
+      for (int i = first; i < last; i++) {
+        F.normal[3 * i + 0] = buf[m++];
+        F.normal[3 * i + 1] = buf[m++];
+        F.normal[3 * i + 2] = buf[m++];
       }
       break;
     case COMM_FORCE:
@@ -823,19 +853,19 @@ void FixSphdemFluid::report_derived() const {
   const fluids::sph::StepLimits &l = last_limits_;
   const double fluid_dt = clock().substeps * update->dt;
   // a limit that does not apply (no grains, no viscosity) is infinite or the 1e300 of "none"
-  char v[5][32];
-  const double values[5] = {l.courant, l.viscous, l.accel, l.drag, l.coupled_drag};
-  for (int k = 0; k < 5; k++) {
+  char v[6][32];
+  const double values[6] = {l.courant, l.viscous, l.accel, l.drag, l.coupled_drag, l.capillary};
+  for (int k = 0; k < 6; k++) {
     if (std::isfinite(values[k]) && values[k] < 1e299) snprintf(v[k], sizeof(v[k]), "%g", values[k]);
     else snprintf(v[k], sizeof(v[k]), "none");
   }
   char msg[900];
   snprintf(msg, sizeof(msg),
            "Fix sphdem/fluid (id %s): h_min %g, sound speed c0 %g (B %g, gamma %g), stable fluid step %g bound by "
-           "%s; limits: Courant %s, viscous %s, acceleration %s, drag relaxation %s, coupled drag %s; the fluid "
-           "step timestep x substeps = %g is %.0f%% of it\n",
+           "%s; limits: Courant %s, viscous %s, acceleration %s, drag relaxation %s, coupled drag %s, capillary %s; "
+           "the fluid step timestep x substeps = %g is %.0f%% of it\n",
            id, last_hmin_, model_.eos().sound_speed_ref(), model_.eos().B, model_.eos().gamma, last_stable_dt_, l.binding(), v[0], v[1], v[2],
-           v[3], v[4], fluid_dt, 100.0 * fluid_dt / last_stable_dt_);
+           v[3], v[4], v[5], fluid_dt, 100.0 * fluid_dt / last_stable_dt_);
   if (screen) fputs(msg, screen);
   if (logfile) fputs(msg, logfile);
 }

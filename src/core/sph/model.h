@@ -6,8 +6,8 @@
    - the per-atom fields of the fluid atoms, structure of arrays over local + ghost atoms,
    - the step clock of the fluid against the DEM's steps (substeps, the density step),
    - the steps: smoothing lengths, the density-rate and Omega sums, the state update (density
-     advance, porosity following, EOS), the pressure and viscous forces, the fluid's local
-     time-step figures.
+     advance, porosity following, EOS), the pressure and viscous forces, the cohesion forces
+     of surface tension (when asked for), the fluid's local time-step figures.
    The host hands it its atoms (AtomView) and its pair lists (a half neighbour list plus the
    fluid-boundary pairs); it keeps the host's business: arguments, communication, errors. */
 #ifndef FLUIDS_CORE_SPH_MODEL_H
@@ -16,16 +16,21 @@
 #include <cmath>
 #include <vector>
 
+#include "core/sph/csf.h"
 #include "core/sph/eos.h"
 #include "core/sph/kernels.h"
 #include "core/sph/pair_frame.h"
 #include "core/sph/pressure_gradient.h"
+#include "core/sph/surface_tension.h"
 #include "core/sph/timestep.h"
 
 namespace fluids::sph {
 
 enum class Viscosity { Laminar, Stress, Artificial };
 enum class PressureForm { Sum, Difference };
+// surface tension's sub-model: a continuum surface force at the free surface (csf.h) or the
+// pairwise cohesion (surface_tension.h)
+enum class TensionModel { Csf, Cohesion };
 
 struct SphOptions {
   TaitEos eos;
@@ -36,6 +41,11 @@ struct SphOptions {
   Viscosity viscosity = Viscosity::Laminar;
   double alpha = 0.0;     // artificial viscosity coefficient
   PressureForm pressure = PressureForm::Sum;
+  // surface tension (pair sphdem surface_tension, contact_angle): sigma 0 is none
+  double sigma = 0.0;
+  double contact_angle = 90.0;  // degrees, against boundary particles
+  bool wetting = false;         // CSF: impose the contact angle at the triple line (csf.h)
+  TensionModel tension_model = TensionModel::Csf;
 };
 
 // The host's atoms, local first then ghosts, in its own arrays (x, v, f: 3 per atom).
@@ -133,6 +143,12 @@ struct SphFields {
   std::vector<double> fsph;      // force of the SPH sums (pressure + viscosity), 3 per atom (x y z)
   std::vector<double> omega_sum; // sum_b m_b dW_ab/dh_a (local atoms)
   std::vector<double> fill;      // how full each local atom's kernel is (1 in the bulk)
+  // continuum surface force (csf.h), with surface tension csf only
+  std::vector<double> normal;    // outward unit normal (local + ghost), 0 0 0: none
+  std::vector<double> colour_grad;  // g, 3 per local atom
+  std::vector<double> wall_grad;    // g's share from boundary particles, 3 per local atom
+  std::vector<double> colour;       // Shepard sum c per local atom
+  std::vector<double> curvature;    // the interface's curvature at each local atom (0: none)
 };
 
 // What update_state() found wrong, for the host's error.
@@ -195,8 +211,20 @@ class SphModel {
   StateCheck update_state(const AtomView &atoms, StepClock::Advance advance) {
     return (this->*update_state_)(atoms, advance);
   }
-  // After the ghosts got the new state: pressure and viscous forces into fsph, added to f.
+  // After the ghosts got the new state: pressure and viscous forces into fsph, added to f;
+  // with surface tension, its cohesion forces added to f too (not to fsph, which is the
+  // liquid's stress divergence that fix sphdem/couple reads at the grains).
   void forces(const AtomView &atoms, const PairLists &pairs);
+  // The surface tension resolved in configure() (sigma 0: none).
+  const SurfaceTension &surface_tension() const { return tension_; }
+  // Cohesion forces alone, added to f (forces() calls it when sigma > 0).
+  void cohesion_forces(const AtomView &atoms, const PairLists &pairs);
+  // Continuum surface force: whether the model needs the normals pass; the pass (after the
+  // ghosts got the new state including Omega), whose normals the host sends to the ghosts
+  // before forces(), which adds the CSF force to f.
+  bool needs_surface_normals() const { return csf_forces_ != nullptr; }
+  const Csf &csf() const { return csf_; }
+  void surface_normals(const AtomView &atoms, const PairLists &pairs) { (this->*surface_normals_)(atoms, pairs); }
 
   // The local figures of the stable step; weight: the steps the liquid's forces stand for.
   StepFigures step_figures(const AtomView &atoms, double weight) const;
@@ -210,6 +238,8 @@ class SphModel {
   template <class Kernel, Viscosity V, PressureForm P> void force_loop(const AtomView &atoms, const PairLists &pairs);
   template <bool Tension> StateCheck state_loop(const AtomView &atoms, StepClock::Advance advance);
   template <class Kernel> void select_loops();
+  template <class Kernel> void surface_normals_loop(const AtomView &atoms, const PairLists &pairs);
+  template <class Kernel> void csf_force_loop(const AtomView &atoms, const PairLists &pairs);
   // What the density-rate sums read (State false), or the state the force sums read on top
   // (State true; Pressure: the pressure itself, for the difference form).
   template <bool State, bool Pressure> void pack(const AtomView &atoms);
@@ -239,7 +269,22 @@ class SphModel {
   };
 
   SphOptions options_;
-  Loop density_rate_ = nullptr, forces_ = nullptr;
+  Loop density_rate_ = nullptr, forces_ = nullptr, cohesion_ = nullptr;
+  SurfaceTension tension_;
+  Csf csf_;
+  Loop surface_normals_ = nullptr, csf_forces_ = nullptr;
+  // the curvature's sums per local atom: M (3x3, row-major) and the symmetric L (csf.h)
+  struct CurvatureSums {
+    double M[9];
+    double L[6];
+  };
+  std::vector<CurvatureSums> csums_;
+  // position, spacing cbrt(m/rho0) and wall flag per atom, for the cohesion loop
+  struct CohesionPacked {
+    double x, y, z, dx;
+    bool wall;
+  };
+  std::vector<CohesionPacked> cpacked_;
   StateLoop update_state_ = nullptr;
   SphFields fields_;
   StepClock clock_;

@@ -1,0 +1,195 @@
+"""Surface tension of the SPH liquid (pair_style sphdem surface_tension) on free droplets, no
+gravity. The default model is the continuum surface force (tension_model csf: core/sph/csf.h,
+docs/theory.md "Surface tension"); the pairwise cohesion (tension_model cohesion:
+core/sph/surface_tension.h) keeps its flat-layer and virial checks here.
+
+sph-laplace              resting droplets of three radii (in.droplet, vamp 0, strong viscosity):
+                         the core's pressure (the mean EOS pressure of r < R - 3.5 dx over the
+                         last 40% of the run) against 2 sigma/R (R from the droplet's volume,
+                         N dx^3 = 4/3 pi R^3). With the CSF the force is a body force at the
+                         surface, so the core's EOS pressure is its mechanical pressure.
+sph-droplet-oscillation  a droplet seeded with the l = 2 mode's potential flow (in.droplet,
+                         vamp > 0, weak viscosity): the deformation <z^2> - (<x^2> + <y^2>)/2
+                         against Rayleigh's omega^2 = 8 sigma/(rho R^3) and Lamb's decay 5 nu/R^2.
+
+Each prints passed false where the measured error exceeds its tolerance (docs/validation.md,
+"Surface tension", holds the measurements and what limits them).
+"""
+import math
+
+import numpy as np
+
+from common import SCRIPTS, run_liggghts
+import virial
+
+RHO0, SIGMA, DX = 1000.0, 0.072, 1e-4
+LATTICE_BULK = 0.5615      # -(n/6) sum_r r F(r) on the simple cubic lattice, in sigma/dx (r_c = 3 dx)
+# Flat layer's core pressure against LATTICE_BULK sigma/dx (mean over the last 40%): measured
+# +0.07% (15 ms) and +0.27% (20 ms) while it rings by +-155 Pa; 1% bounds the phase of that ringing.
+FLAT_TOLERANCE = 0.01
+LAPLACE_RADII, LAPLACE_RADII_FULL = (8, 10, 12), (8, 12, 16)  # in dx
+LAPLACE_TOLERANCE = 0.05   # the issue's: 2 sigma/R within 5%
+LAPLACE_TEND = 0.02        # s: the start's ringing damped (mu 0.05: l = 2 decays at 5 nu/R^2 >= 170 /s)
+OSC_R, OSC_TOLERANCE = 10, 0.05
+# the lattice sphere's facets and breathing damped at 2000/s for 4 ms (e^-8) before the seed:
+# from the bare lattice start the R = 10 dx droplet's l = 2 amplitude grew instead of decaying
+OSC_TRELAX, OSC_PERIODS = 0.004, 4
+
+
+def _record(path, cols):
+    d = np.loadtxt(path, comments="#")
+    return [d[:, c] for c in cols]
+
+
+def _late_mean(t, y, frac=0.4):
+    m = t >= t[-1] * (1 - frac)
+    return float(np.mean(y[m])), float(np.ptp(y[m]))
+
+
+NDUMP = 30                 # snapshots over the last 40% for the virial pressure (the ringing's phases)
+
+
+def _snapshots(wd):
+    return [virial.read_dump(f) for f in sorted(wd.glob("*.dump"), key=lambda f: int(f.name.split(".")[-2]))]
+
+
+def flat_layer(ranks=1, tend=LAPLACE_TEND, ndump=0, L=1e-3, model="cohesion"):
+    wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.slab", {"tend": tend, "dx": DX, "sigma": SIGMA,
+                                                                           "ndump": ndump, "L": L, "model": model},
+                                  ranks=ranks)
+    t, p = _record(wd / "slab.dat", (0, 1))
+    mean, spread = _late_mean(t, p)
+    res = {"p_core": mean, "p_spread": spread, "lattice_prediction": LATTICE_BULK * SIGMA / DX, "wall_s": round(wall, 2)}
+    if ndump:
+        # the whole layer's virial: sigma = (1/2) int (P_N - P_T) dz = V (P_zz - P_T)/(2 A) over all atoms
+        # (its core contributes too where the periodic box holds its lateral spacing); and the core's tensor
+        Lp = round(L / DX) * DX
+        whole, core = [], []
+        for snap in _snapshots(wd):
+            z = snap[:, 3]
+            half = (z.max() - z.min()) / 2
+            tw = virial.pressure_tensor(snap, lambda x: np.ones(len(x), bool), SIGMA, periodic=(Lp, Lp, None))
+            vol = float(np.sum(snap[:, 7] / snap[:, 8]))
+            whole.append(vol * (tw["total"][2, 2] - 0.5 * (tw["total"][0, 0] + tw["total"][1, 1])) / (2 * Lp * Lp))
+            tc = virial.pressure_tensor(snap, lambda x: np.abs(x[:, 2] - z.mean()) < half - 3.5 * DX, SIGMA,
+                                        periodic=(Lp, Lp, None))
+            core.append(np.diag(tc["total"]))
+        res.update({"sigma_virial": float(np.mean(whole)), "core_pressure_tensor_diag": np.mean(core, axis=0).tolist()})
+    return res
+
+
+def droplet(nr, ranks=1, tend=LAPLACE_TEND, vamp=0.0, mu=0.05, visc="laminar", ndump=0, skin=3.5, keep_snapshots=False,
+            model="csf", trelax=0.0):
+    wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.droplet",
+                                  {"R": nr * DX, "dx": DX, "sigma": SIGMA, "tend": tend, "vamp": vamp, "mu": mu,
+                                   "visc": visc, "ndump": ndump, "skin": skin, "model": model, "trelax": trelax},
+                                  ranks=ranks)
+    t, p, x2, y2, z2, n = _record(wd / "droplet.dat", (0, 1, 3, 4, 5, 7))
+    radius = (3 * n[-1] * DX ** 3 / (4 * math.pi)) ** (1 / 3)
+    res = {"t": t, "p": p, "x2": x2, "y2": y2, "z2": z2, "radius": radius, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
+    if ndump:
+        # the core's virial pressure (EOS through the SPH pair forces, plus the cohesion): the
+        # mechanical pressure that 2 sigma/R is about, whatever the cohesion's bulk virial is
+        parts = {"total": [], "sph": [], "cohesion": [], "eos_mean": []}
+        rc = radius - skin * DX
+        snaps = _snapshots(wd)
+        if keep_snapshots:
+            res["snapshots"] = snaps
+        for snap in snaps:
+            c = np.sum(snap[:, 1:4] * snap[:, 7:8], axis=0) / np.sum(snap[:, 7])
+            tens = virial.pressure_tensor(snap, lambda x: np.sum((x - c) ** 2, axis=1) < rc * rc, SIGMA)
+            for k in parts:
+                parts[k].append(tens[k] if k == "eos_mean" else np.trace(tens[k]) / 3)
+        res["virial"] = {k: float(np.mean(v)) for k, v in parts.items()}
+        res["virial_spread"] = float(np.ptp(parts["total"]))
+    return res
+
+
+def laplace_case(ranks=1, full=False):
+    runs = []
+    for nr in (LAPLACE_RADII_FULL if full else LAPLACE_RADII):
+        d = droplet(nr, ranks)
+        p, spread = _late_mean(d["t"], d["p"])
+        exact = 2 * SIGMA / d["radius"]
+        aniso = float(max(d["x2"][-1], d["y2"][-1], d["z2"][-1]) / min(d["x2"][-1], d["y2"][-1], d["z2"][-1]) - 1)
+        runs.append({"R_dx": nr, "radius": d["radius"], "atoms": d["atoms"], "p_core": p, "p_spread": spread,
+                     "exact": exact, "error": p / exact - 1, "shape_anisotropy": aniso, "wall_s": d["wall_s"]})
+    err = max(abs(r["error"]) for r in runs)
+    return {"case": "sph-laplace", "passed": bool(err <= LAPLACE_TOLERANCE), "error": err,
+            "tolerance": LAPLACE_TOLERANCE, "ranks": ranks, "resolution": runs[-1]["R_dx"],
+            "resolution_meaning": "droplet radius in spacings (the largest)", "model": "csf",
+            "wall_s": round(sum(r["wall_s"] for r in runs), 2), "runs": runs}
+
+
+def oscillation_case(ranks=1, full=False):
+    R = OSC_R * DX
+    omega0 = math.sqrt(8 * SIGMA / (RHO0 * R ** 3))
+    mu = 0.005
+    decay_exact = 5 * mu / RHO0 / R ** 2
+    vamp = 0.05 * omega0 * R  # pole speed: a 2.5% deformation
+    tend = OSC_PERIODS * 2 * math.pi / omega0
+    d = droplet(OSC_R, ranks, tend=tend, vamp=vamp, mu=mu, visc="stress", trelax=OSC_TRELAX)
+    # Rayleigh's frequency for the droplet's own radius (its volume)
+    omega0 = math.sqrt(8 * SIGMA / (RHO0 * d["radius"] ** 3))
+    decay_exact = 5 * mu / RHO0 / d["radius"] ** 2
+    t, D = d["t"], d["z2"] - 0.5 * (d["x2"] + d["y2"])
+    y = D - np.mean(D[len(D) // 2:])
+    cross = [t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1) if y[i] * y[i + 1] < 0]
+    if len(cross) >= 3:
+        period = 2 * float(np.mean(np.diff(cross)))
+        omega = 2 * math.pi / period
+        err = abs(omega / omega0 - 1)
+    else:
+        period, omega, err = None, None, float("inf")
+    # decay: the envelope of |y| between crossings
+    peaks = []
+    for a, b in zip(cross[:-1], cross[1:]):
+        m = (t >= a) & (t <= b)
+        if m.any():
+            k = np.argmax(np.abs(y[m]))
+            peaks.append((t[m][k], abs(y[m][k])))
+    decay = -float(np.polyfit([p[0] for p in peaks], np.log([p[1] for p in peaks]), 1)[0]) if len(peaks) >= 3 else None
+    return {"case": "sph-droplet-oscillation", "passed": bool(err <= OSC_TOLERANCE), "error": err,
+            "tolerance": OSC_TOLERANCE, "ranks": ranks, "resolution": OSC_R,
+            "resolution_meaning": "droplet radius in spacings", "wall_s": d["wall_s"], "omega": omega,
+            "omega_rayleigh": omega0, "crossings": len(cross), "decay_rate": decay, "decay_lamb": decay_exact,
+            "deformation_start": float(D[0]), "deformation_mean_late": float(np.mean(D[len(D) // 2:])),
+            "deformation_amplitude_late": float(np.ptp(D[len(D) // 2:]))}
+
+
+
+
+CONTACT_ANGLES, CONTACT_TOLERANCE = (60, 90, 120), 8.0  # degrees: the issue's
+CONTACT_R, CONTACT_TEND = 6, 0.015   # the start's hemisphere in dx; s (the capillary time sqrt(rho R^3/sigma) is 1.7 ms)
+
+
+def cap_angle(height, atoms):
+    """The contact angle of the spherical cap of this height and the atoms' volume N dx^3:
+    V = pi H^2 (3 R_c - H)/3 gives the cap's radius, cos theta = 1 - H/R_c."""
+    vol = atoms * DX ** 3
+    rc = (3 * vol / (math.pi * height ** 2) + height) / 3
+    return math.degrees(math.acos(max(-1.0, min(1.0, 1 - height / rc))))
+
+
+def sessile(theta, ranks=1, nr=CONTACT_R, tend=CONTACT_TEND):
+    wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.sessile",
+                                  {"R": nr * DX, "dx": DX, "sigma": SIGMA, "theta": theta, "tend": tend}, ranks=ranks)
+    t, H, n, a = _record(wd / "sessile.dat", (0, 1, 2, 4))
+    angles = np.array([cap_angle(h, k) for h, k in zip(H, n)])
+    mean, spread = _late_mean(t, angles)
+    base, _ = _late_mean(t, a)
+    return {"theta": theta, "measured": mean, "spread": spread, "error": mean - theta, "height": float(H[-1]),
+            "base_radius": base, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
+
+
+def contact_angle_case(ranks=1, full=False):
+    runs = [sessile(theta, ranks) for theta in CONTACT_ANGLES]
+    err = max(abs(r["error"]) for r in runs)
+    return {"case": "sph-contact-angle", "passed": bool(err <= CONTACT_TOLERANCE), "error": err,
+            "tolerance": CONTACT_TOLERANCE, "error_meaning": "degrees, the largest of the three", "ranks": ranks,
+            "resolution": CONTACT_R, "resolution_meaning": "start hemisphere's radius in spacings",
+            "wall_s": round(sum(r["wall_s"] for r in runs), 2), "runs": runs}
+
+
+CASES = {"sph-laplace": laplace_case, "sph-droplet-oscillation": oscillation_case,
+         "sph-contact-angle": contact_angle_case}

@@ -1,0 +1,111 @@
+"""SPH surface tension (pair_style sphdem surface_tension, issue 21 section 2): what holds at a CI
+size. The bad-input cases are in test_errors.py; the full cases (sph-laplace over three radii,
+sph-droplet-oscillation, sph-contact-angle in surface_tension.py) run through `validation/run.py`
+(docs/validation.md, "Surface tension"). The continuum surface force (the default model) first,
+then the pairwise cohesion's checks."""
+import math
+
+import numpy as np
+import pytest
+
+from common import run_liggghts
+from small_box import script
+
+import surface_tension
+import virial
+
+
+def test_small_box_with_the_continuum_surface_force_runs(tmp_path):
+    """The grain-and-liquid small box (a floor of boundary particles, a grain, gravity) with the
+    default surface-tension model, the continuum surface force, runs and says so."""
+    (tmp_path / "in.st").write_text(script(pair="sphdem viscosity laminar surface_tension 0.072"))
+    _, proc, _ = run_liggghts(tmp_path / "in.st", workdir=tmp_path)
+    assert "Pair sphdem: surface tension 0.072 N/m, continuum surface force at the free surface" in proc.stdout
+
+
+def test_resting_droplet_core_pressure_is_laplace():
+    """A resting droplet of R = 8 dx (2,176 atoms, 20 ms, in.droplet): its core's mean pressure
+    over the last 40% against 2 sigma/R, R from its volume (179.1 Pa). Measured -0.06%; the
+    breathing ringing left in that window is 11 Pa peak to peak (6%), and 2% bounds its share of
+    the window's mean."""
+    d = surface_tension.droplet(8)
+    p, spread = surface_tension._late_mean(d["t"], d["p"])
+    exact = 2 * surface_tension.SIGMA / d["radius"]
+    assert abs(p / exact - 1) < 0.02, (p, exact, spread)
+
+
+def test_droplet_on_two_ranks_agrees_with_one():
+    """The continuum surface force across a rank boundary (ghost normals and Omega): a droplet of
+    R = 6 dx, 2 ms, seeded with the l = 2 flow so that it moves, on 1 and 2 ranks. The records
+    (core pressure, moments) agree to the round-off of the summation order, grown over 800 steps:
+    measured 6e-15 relative, 1e-12 allowed."""
+    one = surface_tension.droplet(6, ranks=1, tend=0.002, vamp=0.05, mu=0.005, visc="stress")
+    two = surface_tension.droplet(6, ranks=2, tend=0.002, vamp=0.05, mu=0.005, visc="stress")
+    for key in ("p", "x2", "z2"):
+        a, b = np.asarray(one[key]), np.asarray(two[key])
+        assert a.shape == b.shape
+        scale = np.max(np.abs(a))
+        assert np.max(np.abs(a - b)) < 1e-12 * scale, (key, np.max(np.abs(a - b)) / scale)
+
+
+def test_droplet_l2_oscillation_at_ci_size():
+    """The l = 2 oscillation of a droplet of R = 8 dx (in.droplet: 4 ms damped relaxation of the
+    lattice start, then the mode's potential flow at 5% of omega0 R at the poles, mu 0.005 with
+    the stress viscosity, three Rayleigh periods): the mean half period from the deformation's
+    zero crossings against Rayleigh's omega^2 = 8 sigma/(rho R^3), within the issue's 5%
+    (measured +2.8%), and the amplitude decays (Lamb: at 5 nu/R^2 = 78 /s)."""
+    R = 8 * surface_tension.DX
+    w0 = math.sqrt(8 * surface_tension.SIGMA / (surface_tension.RHO0 * R ** 3))
+    d = surface_tension.droplet(8, tend=3 * 2 * math.pi / w0, vamp=0.05 * w0 * R, mu=0.005, visc="stress",
+                                trelax=surface_tension.OSC_TRELAX)
+    w0 = math.sqrt(8 * surface_tension.SIGMA / (surface_tension.RHO0 * d["radius"] ** 3))
+    t, D = d["t"], d["z2"] - 0.5 * (d["x2"] + d["y2"])
+    y = D - np.mean(D)
+    cross = [t[i] - y[i] * (t[i + 1] - t[i]) / (y[i + 1] - y[i]) for i in range(len(y) - 1) if y[i] * y[i + 1] < 0]
+    assert len(cross) >= 4, cross
+    omega = math.pi / np.mean(np.diff(cross))
+    assert abs(omega / w0 - 1) < surface_tension.OSC_TOLERANCE, (omega / w0, cross)
+    third = len(y) // 3
+    assert np.max(np.abs(y[-third:])) < np.max(np.abs(y[:third])), "the oscillation grows"
+
+
+def test_sessile_droplet_at_ninety_degrees():
+    """A hemisphere of R = 6 dx on three layers of boundary particles with contact_angle 90
+    (in.sessile, 8 ms): it stays a hemisphere; the cap angle from its height and volume, mean of
+    the last 40%, within the issue's 8 degrees of 90 (measured 88.97, -1.03 degrees; the
+    60 and 120 degree cases do not pass yet: docs/validation.md)."""
+    res = surface_tension.sessile(90, tend=0.008)
+    assert abs(res["error"]) < surface_tension.CONTACT_TOLERANCE, res
+
+
+def test_small_box_with_cohesion_and_contact_angle_runs(tmp_path):
+    """The grain-and-liquid small box with the pairwise cohesion and a contact angle on its floor
+    of boundary particles runs and reports the pair strength the mean-field relation gives:
+    s = sigma dx/(C kappa^5), C = pi/15680, kappa = 3, wall pairs at (1 + cos 60)/2 = 0.75."""
+    (tmp_path / "in.st").write_text(script(pair="sphdem viscosity laminar surface_tension 0.072 "
+                                                "tension_model cohesion contact_angle 60"))
+    _, proc, _ = run_liggghts(tmp_path / "in.st", workdir=tmp_path)
+    line = next(l for l in proc.stdout.splitlines() if l.startswith("Pair sphdem: surface tension"))
+    assert "0.072 N/m" in line and "contact angle 60" in line and "wall pairs x 0.75" in line, line
+
+
+def test_flat_layer_bulk_pressure_is_the_lattice_virial():
+    """A flat periodic layer (in.slab, 20 layers of the simple cubic lattice, dx = 0.1 mm,
+    sigma = 0.072): its core pressure is the EOS's answer to the cohesion's bulk virial on the
+    lattice, -(n/6) sum_r r F(r) = -0.5615 sigma/dx (0 in the continuum, by the profile's zero
+    third moment), i.e. 404.3 Pa. Measured: see FLAT_TOLERANCE."""
+    res = surface_tension.flat_layer()
+    assert abs(res["p_core"] / res["lattice_prediction"] - 1) < surface_tension.FLAT_TOLERANCE, res
+
+
+@pytest.mark.validation
+def test_droplet_core_virial_pressure_is_the_stress_balance():
+    """The measurement sph-laplace now uses (validation/virial.py): the resting droplet's core
+    pressure from the atoms' virial (SPH pressure pairs + cohesion pairs + kinetic) against the
+    pressure jump that the same per-atom stresses carry across the surface by the radial
+    balance, 2 int (P_N - P_T)/r dr. Both are the mechanical pressure; they agree to the
+    ringing's share (measured R = 8 dx: 216 Pa mean against 222 Pa, 2.6%; tolerance 5%). The
+    droplet itself misses 2 sigma/R by +21% (docs/validation.md): not asserted here."""
+    d = surface_tension.droplet(8, ndump=6, keep_snapshots=True, model="cohesion")
+    jumps = [virial.drop_tension(s, surface_tension.SIGMA)[2] for s in d["snapshots"]]
+    assert abs(d["virial"]["total"] / np.mean(jumps) - 1) < 0.05, (d["virial"], jumps)

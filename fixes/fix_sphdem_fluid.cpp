@@ -856,12 +856,16 @@ void FixSphdemFluid::refresh_output(int n) {
 void FixSphdemFluid::copy_arrays(int i, int j, int) { model_.copy_atom(i, j); }
 
 // The density is the evolved state; the porosity of the last density step goes with it
-// (the next step's porosity following needs it); everything else is derived each step.
+// (the next step's porosity following needs it), and so do the last force evaluation's
+// pressure gradient and difference share (the pressure diffusion's next step reads them);
+// everything else is derived each step.
 int FixSphdemFluid::pack_exchange(int i, double *buf) {
   fluids::sph::SphFields &F = model_.fields();
   buf[0] = F.rho[i];
   buf[1] = F.eps_prev[i];
-  return 2;
+  buf[2] = F.diff_share[i];
+  for (int c = 0; c < 3; c++) buf[3 + c] = F.grad_p[3 * static_cast<size_t>(i) + c];
+  return 6;
 }
 int FixSphdemFluid::unpack_exchange(int nlocal, double *buf) {
   fluids::sph::SphFields &F = model_.fields();
@@ -869,7 +873,9 @@ int FixSphdemFluid::unpack_exchange(int nlocal, double *buf) {
   F.eps_prev[nlocal] = buf[1];
   F.drho[nlocal] = 0.0;
   F.eps[nlocal] = 1.0;
-  return 2;
+  F.diff_share[nlocal] = buf[2];
+  for (int c = 0; c < 3; c++) F.grad_p[3 * static_cast<size_t>(nlocal) + c] = buf[3 + c];
+  return 6;
 }
 
 // Per atom: the density, and the porosity at the last density step (with substeps that may

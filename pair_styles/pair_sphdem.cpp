@@ -44,7 +44,7 @@ void PairSphdem::allocate() {
 }
 
 // pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | stress | artificial ALPHA]
-//                   [pressure sum|difference]
+//                   [pressure sum|difference] [diffusion DELTA]
 void PairSphdem::settings(int narg, char **arg) {
   for (int iarg = 0; iarg < narg;) {
     if (!strcmp(arg[iarg], "kernel")) {
@@ -73,8 +73,17 @@ void PairSphdem::settings(int narg, char **arg) {
       else if (!strcmp(arg[iarg + 1], "difference")) pressure_ = PressureForm::Difference;
       else fail("unknown pressure form '%s' (use sum or difference)", arg[iarg + 1]);
       iarg += 2;
+    } else if (!strcmp(arg[iarg], "diffusion")) {
+      if (iarg + 1 >= narg) fail("keyword 'diffusion' needs the coefficient DELTA");
+      diffusion_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).number(iarg + 1, "diffusion");
+      // past ~1 the explicit diffusion outruns the acoustic step (its rate ~10 delta c0/h)
+      if (diffusion_ < 0.0 || diffusion_ > 1.0) fail("keyword 'diffusion' must be in [0, 1] (got %s)", arg[iarg + 1]);
+      iarg += 2;
     } else fail("unknown keyword '%s'", arg[iarg]);
   }
+  // the diffusion reads the difference form's corrected gradient; the sum form has none
+  if (diffusion_ > 0.0 && pressure_ != PressureForm::Difference)
+    fail("keyword 'diffusion' %g needs 'pressure difference' (it corrects that form's odd-even mode)", diffusion_);
 }
 
 // pair_coeff I J: no per-type values; the fluid's properties belong to fix sphdem/fluid.
@@ -107,6 +116,7 @@ void PairSphdem::init_style() {
   options.viscosity = viscosity_;
   options.alpha = alpha_;
   options.pressure = pressure_;
+  options.diffusion = diffusion_;
   fluid_->model().configure(options);
   neighbor->request(this);  // half list, newton off
   membership_checked_ = false;

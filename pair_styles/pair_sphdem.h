@@ -42,6 +42,7 @@ class PairSphdem : public Pair {
   fluids::sph::KernelKind kernel_ = fluids::sph::KernelKind::Wendland;
   fluids::sph::Viscosity viscosity_ = fluids::sph::Viscosity::Laminar;
   double alpha_ = 0.0;  // artificial viscosity coefficient
+  double diffusion_ = 0.0;  // pressure diffusion delta (difference form), 0: off
   fluids::sph::PressureForm pressure_ = fluids::sph::PressureForm::Sum;
   FixSphdemFluid *fluid_ = nullptr;
   bool membership_checked_ = false;

@@ -286,3 +286,89 @@ TEST(SphModel, StepClockAdvancesOverTheFluidStep) {
   EXPECT_EQ(clock.density_step, 3);
   EXPECT_EQ(clock.since_density_step, 0.0);
 }
+
+namespace {
+// The difference form with pressure diffusion delta (core/sph/pressure_diffusion.cpp), atoms at
+// rest with the pressure p(x) set through their densities (mass rho dx^3: the lattice's volume
+// each); two evaluations, so that the second's density rate reads the first's gradient. At rest
+// continuity gives nothing: the density rate is the diffusion's alone.
+template <class Pressure>
+SphModel diffused(Cloud &c, double delta, Pressure p) {
+  SphOptions o = water(Viscosity::Laminar, PressureForm::Difference).options();
+  o.diffusion = delta;
+  SphModel model;
+  model.configure(o);
+  model.resize(c.size());
+  for (int i = 0; i < c.size(); i++) {
+    model.fields().rho[i] = model.eos().density_at_pressure(p(&c.xs[3 * i]), 1.0);
+    c.mass[i] = model.fields().rho[i] * kDx * kDx * kDx;
+  }
+  evaluate(model, c);
+  evaluate(model, c);
+  return model;
+}
+}  // namespace
+
+// A linear pressure field (about water's hydrostatic gradient) on a jittered lattice: the
+// diffusion's bracket (P_b - P_a) + grad P_a . x_ab vanishes pair by pair where grad P_a is
+// the corrected gradient, so a resting column is left at rest. Bounded by 1e-9 of the rate
+// that the same amplitude (G dx) gets as an odd-even mode (round-off of ~100 Pa differences
+// through the EOS: measured ~1e-12).
+TEST(SphModel, PressureDiffusionLeavesALinearFieldAlone) {
+  const int n = 9;
+  const double G = -1.0e4, delta = 0.1;
+  Cloud lin = lattice(n, 0.2, 5);
+  const int a = centre_atom(n);
+  const double za = lin.xs[3 * a + 2];
+  SphModel model = diffused(lin, delta, [&](const double *x) { return G * (x[2] - za); });
+  Cloud alt = lattice(n);
+  SphModel mode = diffused(alt, delta, [&](const double *x) {
+    return G * kDx * (static_cast<int>(std::lround(x[2] / kDx)) % 2 ? 1.0 : -1.0);
+  });
+  ASSERT_GT(model.fields().diff_share[a], 0.0);  // the jittered bulk atom's kernel is full
+  const double scale = std::fabs(mode.fields().drho[a]);
+  double worst = 0.0;
+  for (int i = 0; i < lin.size(); i++)
+    if (model.fields().diff_share[i] > 0.0) worst = std::fmax(worst, std::fabs(model.fields().drho[i]));
+  std::printf("  linear field: largest |d rho/dt| / odd-even rate = %.2e\n", worst / scale);
+  EXPECT_LT(worst, 1e-9 * scale);
+}
+
+// The odd-even mode P = P0 (-1)^k on a regular lattice, a null mode of the difference form's
+// gradient (the corrected gradient there is zero, measured below): the diffusion is the SPH
+// Laplacian, d P_a/dt = delta c0 sum_b hbar V_b (-2 F_ab)(P_b - P_a), pulling P_a toward
+// its neighbours. Against that sum evaluated here, to round-off (1e-9); its damping rate is
+// (Nyquist wavenumber h)^2 = (1.5 pi)^2 = 22 times delta c0/h for the continuum Laplacian, and
+// the kernel's Laplacian sees a third of it at that scale: measured 6.46 delta c0/h, within
+// 6-7 (the figure docs/theory.md quotes).
+TEST(SphModel, PressureDiffusionDampsTheOddEvenMode) {
+  const int n = 9;
+  const double P0 = 1.0, delta = 0.01;
+  Cloud c = lattice(n);
+  auto sign = [](const double *x) { return static_cast<int>(std::lround(x[2] / kDx)) % 2 ? 1.0 : -1.0; };
+  SphModel model = diffused(c, delta, [&](const double *x) { return P0 * sign(x); });
+  const int a = centre_atom(n);
+  const SphFields &f = model.fields();
+  EXPECT_NEAR(f.grad_p[3 * a + 2], 0.0, 1e-9 * P0 / kDx);  // invisible to the gradient
+  const double c0 = model.eos().sound_speed_ref();
+  double expected = 0.0;  // d P_a / dt
+  for (int b = 0; b < c.size(); b++) {
+    if (b == a) continue;
+    double r2 = 0.0;
+    for (int d = 0; d < 3; d++) r2 += (c.x[a][d] - c.x[b][d]) * (c.x[a][d] - c.x[b][d]);
+    const double r = std::sqrt(r2);
+    if (r >= 2.0 * std::fmax(f.h[a], f.h[b])) continue;
+    const double F = 0.5 * (WendlandC2::grad_factor(r, f.hinv[a]) + WendlandC2::grad_factor(r, f.hinv[b]));
+    expected += delta * c0 * 0.5 * (f.h[a] + f.h[b]) * c.mass[b] / f.rho[b] * -2.0 * F *
+                (model.eos().pressure(f.rho[b], 1.0) - model.eos().pressure(f.rho[a], 1.0));
+  }
+  const double cs = model.eos().sound_speed(f.rho[a], 1.0);
+  const double measured = f.drho[a] * cs * cs;
+  const double pa = model.eos().pressure(f.rho[a], 1.0);
+  const double factor = -measured / pa / (delta * c0 / f.h[a]);
+  std::printf("  odd-even mode: dP/dt / expected - 1 = %.2e, damping rate = %.2f delta c0/h\n",
+              measured / expected - 1.0, factor);
+  EXPECT_NEAR(measured, expected, 1e-9 * std::fabs(expected));
+  EXPECT_GT(factor, 6.0);
+  EXPECT_LT(factor, 7.0);
+}

@@ -9,6 +9,7 @@ namespace fluids::sph {
 
 template <class Kernel> void SphModel::select_loops() {
   density_rate_ = &SphModel::density_rate_loop<Kernel>;
+  diffusion_ = options_.diffusion > 0.0 ? &SphModel::pressure_diffusion_loop<Kernel> : nullptr;
   const bool sum = options_.pressure == PressureForm::Sum;
   switch (options_.viscosity) {
     case Viscosity::Laminar:
@@ -41,9 +42,10 @@ void SphModel::resize(int nmax) {
   if (nmax <= nmax_) return;
   SphFields &f = fields_;
   for (std::vector<double> *a : {&f.rho, &f.drho, &f.press, &f.h, &f.hinv, &f.pterm, &f.omega, &f.eps, &f.eps_prev,
-                                 &f.csound, &f.omega_sum, &f.fill})
+                                 &f.csound, &f.omega_sum, &f.fill, &f.diff_share})
     a->resize(nmax);
   f.fsph.resize(3 * static_cast<size_t>(nmax));
+  f.grad_p.resize(3 * static_cast<size_t>(nmax));
   for (int i = nmax_; i < nmax; i++) reset_atom(i);
   nmax_ = nmax;
 }
@@ -59,14 +61,19 @@ void SphModel::reset_atom(int i) {
   f.omega[i] = f.eps[i] = f.eps_prev[i] = 1.0;
   f.csound[i] = 0.0;
   f.fsph[3 * i] = f.fsph[3 * i + 1] = f.fsph[3 * i + 2] = 0.0;
+  f.grad_p[3 * i] = f.grad_p[3 * i + 1] = f.grad_p[3 * i + 2] = 0.0;
+  f.diff_share[i] = 0.0;
 }
 
 void SphModel::copy_atom(int from, int to) {
   SphFields &f = fields_;
   for (std::vector<double> *a : {&f.rho, &f.drho, &f.press, &f.h, &f.hinv, &f.pterm, &f.omega, &f.eps, &f.eps_prev,
-                                 &f.csound})
+                                 &f.csound, &f.diff_share})
     (*a)[to] = (*a)[from];
-  for (int c = 0; c < 3; c++) f.fsph[3 * to + c] = f.fsph[3 * from + c];
+  for (int c = 0; c < 3; c++) {
+    f.fsph[3 * to + c] = f.fsph[3 * from + c];
+    f.grad_p[3 * to + c] = f.grad_p[3 * from + c];
+  }
 }
 
 void SphModel::smoothing_lengths(const AtomView &atoms) {
@@ -76,7 +83,10 @@ void SphModel::smoothing_lengths(const AtomView &atoms) {
   }
 }
 
-void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) { (this->*density_rate_)(atoms, pairs); }
+void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) {
+  (this->*density_rate_)(atoms, pairs);
+  if (diffusion_) (this->*diffusion_)(atoms, pairs);
+}
 
 void SphModel::forces(const AtomView &atoms, const PairLists &pairs) { (this->*forces_)(atoms, pairs); }
 
@@ -367,10 +377,15 @@ void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
   if (diff)
     for (int i = 0; i < nlocal; i++) {
       DifferenceSums &di = diff_[i];
+      fields_.diff_share[i] = 0.0;
       if (!atoms.fluid(i) || di.share == 0.0) continue;
       // -m_a/rho_a grad P_a, the corrected gradient by the atom's share
       double *g = di.grad;
-      di.moment.solve(g);
+      if (di.moment.solve(g)) {
+        // kept for the pressure diffusion at the next density step
+        fields_.diff_share[i] = di.share;
+        for (int c = 0; c < 3; c++) fields_.grad_p[3 * static_cast<size_t>(i) + c] = g[c];
+      }
       const double c = -di.share * atoms.mass[i] / fields_.rho[i];
       double *fsi = fs(i);
       fsi[0] += c * g[0];

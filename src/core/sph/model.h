@@ -35,6 +35,9 @@ struct SphOptions {
   Viscosity viscosity = Viscosity::Laminar;
   double alpha = 0.0;     // artificial viscosity coefficient
   PressureForm pressure = PressureForm::Sum;
+  // Pressure diffusion in the continuity equation (difference form only; 0: off): its
+  // coefficient delta in units of h c0 (pressure_diffusion.cpp, docs/theory.md).
+  double diffusion = 0.0;
 };
 
 // The host's atoms, local first then ghosts, in its own arrays (x, v, f: 3 per atom).
@@ -128,6 +131,11 @@ struct SphFields {
   std::vector<double> fsph;      // force of the SPH sums (pressure + viscosity), 3 per atom (x y z)
   std::vector<double> omega_sum; // sum_b m_b dW_ab/dh_a (local atoms)
   std::vector<double> fill;      // how full each local atom's kernel is (1 in the bulk)
+  // What the pressure diffusion reads of the last force evaluation (local atoms): the
+  // corrected pressure gradient (3 per atom) and the difference form's share there, 0 where
+  // the gradient was not corrected or is not known (a new or arrived atom).
+  std::vector<double> grad_p;
+  std::vector<double> diff_share;
 };
 
 // What update_state() found wrong, for the host's error.
@@ -208,6 +216,8 @@ class SphModel {
   // What the density-rate sums read (State false), or the state the force sums read on top
   // (State true; Pressure: the pressure itself, for the difference form).
   template <bool State, bool Pressure> void pack(const AtomView &atoms);
+  // Adds the pressure diffusion's share of d rho/dt (pressure_diffusion.cpp).
+  template <class Kernel> void pressure_diffusion_loop(const AtomView &atoms, const PairLists &pairs);
 
   // Per-atom values the pair loops read, packed per atom (local + ghost) so that one
   // neighbour costs one or two cache lines instead of one line per array.
@@ -224,13 +234,14 @@ class SphModel {
   };
 
   SphOptions options_;
-  Loop density_rate_ = nullptr, forces_ = nullptr;
+  Loop density_rate_ = nullptr, forces_ = nullptr, diffusion_ = nullptr;
   StateLoop update_state_ = nullptr;
   SphFields fields_;
   StepClock clock_;
   int nmax_ = 0;
   std::vector<Packed> packed_;
   std::vector<DifferenceSums> diff_;
+  std::vector<double> diffusion_p_, diffusion_rate_;  // the diffusion's pressures and dP/dt
 };
 
 }  // namespace fluids::sph

@@ -11,6 +11,7 @@
 #include "comm.h"
 #include "error.h"
 #include "style_args.h"
+#include "core/sph/self_induced.h"
 #include "fix_insert_pack.h"
 #include "fix_sphdem_fluid.h"
 #include "partner_fix.h"
@@ -165,13 +166,16 @@ void FixSphdemCouple::init() {
 // far) and during a run when grains may have arrived: the error then names the step.
 void FixSphdemCouple::check_grains(bool at_init) {
   grains_checked_ = fluid_->coupled_grains();
-  double loc[2] = {0.0, 0.0}, all[2];  // largest grain diameter, grains in the fluid group
+  // largest grain diameter, grains in the fluid group, largest relaxation time rho_p d^2 (/18 mu)
+  double loc[3] = {0.0, 0.0, 0.0}, all[3];
   for (int i = 0; i < atom->nlocal; i++)
     if (atom->mask[i] & groupbit) {
-      loc[0] = std::fmax(loc[0], 2.0 * atom->radius[i]);
+      const double d = 2.0 * atom->radius[i];
+      loc[0] = std::fmax(loc[0], d);
       if (atom->mask[i] & fluid_->groupbit) loc[1] = 1.0;
+      if (d > 0.0) loc[2] = std::fmax(loc[2], atom->rmass[i] / (M_PI / 6.0 * d * d * d) * d * d);
     }
-  MPI_Allreduce(loc, all, 2, MPI_DOUBLE, MPI_MAX, world);
+  MPI_Allreduce(loc, all, 3, MPI_DOUBLE, MPI_MAX, world);
   const double dmax = all[0];
   char when[128] = "";
   if (!at_init)
@@ -188,15 +192,24 @@ void FixSphdemCouple::check_grains(bool at_init) {
          "or add 'resolution_check no' to accept the error",
          hc, 2.0 * dmax, dmax, when);
   // Two-way: the reaction, spread over the coupling kernel, drags the fluid at the grain
-  // along; measured ~3% (3 d/h_c)^3 of the slip for a settling grain (docs/validation.md).
-  if (options_.two_way && dmax > 0.0 && hc < 5.0 * dmax && !warned_dilute_) {
+  // along. An isolated grain's error after 10 relaxation times, from the kernel's viscous
+  // time against that span (core/sph/self_induced.h, docs/theory.md): ~3% (3 d/h_c)^3 in
+  // water, ~0.23 d/h_c in a gas, where h_c would have to be ~23 d for 1%.
+  const double mu = fluid_->model().mu(), nu = mu / fluid_->model().rho0();
+  const double t_relax = mu > 0.0 ? all[2] / (18.0 * mu) : 0.0;
+  const double t_window = 10.0 * t_relax;
+  const double self_error = dmax > 0.0 && mu > 0.0 ? fluids::sph::self_induced_error(dmax, hc, nu, t_window) : 0.0;
+  if (options_.two_way && self_error > kSelfInducedLimit && !warned_dilute_) {
     warned_dilute_ = true;  // once per fix, not at every run nor at every insertion
     if (comm->me == 0) {
-      char msg[640];
+      const double hc_needed = fluids::sph::coupling_width_for(dmax, hc, nu, t_window, kSelfInducedLimit);
+      char msg[900];
       snprintf(msg, sizeof(msg),
-               "Fix sphdem/couple (id %s): two-way coupling with hc = %g < 5 d = %g (d = %g)%s: an isolated grain "
-               "drags the fluid it feels along, slip low by about %.1f%%; use hc >= 5 d for dilute grains",
-               id, hc, 5.0 * dmax, dmax, when, 3.0 * std::pow(3.0 * dmax / hc, 3));
+               "Fix sphdem/couple (id %s): two-way coupling with hc = %g (d = %g)%s: an isolated grain drags the "
+               "fluid it feels along and settles about %.1f%% fast by 10 t_d (t_d = %g s; the kernel's viscous time "
+               "hc^2/nu = %g s): use hc >= %g = %.1f d for %.0f%%, or 'coupling one-way' for dilute grains",
+               id, hc, dmax, when, 100.0 * self_error, t_relax, hc * hc / nu, hc_needed, hc_needed / dmax,
+               100.0 * kSelfInducedLimit);
       error->warning(FLERR, msg);
     }
   }

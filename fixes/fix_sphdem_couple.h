@@ -99,6 +99,8 @@ class FixSphdemCouple : public Fix {
   double max_fluid_speed_ = 0.0, min_eps_ = 1.0;
   double drag_rate_max_ = 0.0;  // largest beta (1/m_p + (1-eps)/(eps rho_f V_p)) of the last step
   bool warned_dilute_ = false;
+  // the isolated grain's self-induced error above which two-way coupling warns (the SPS 1%)
+  static constexpr double kSelfInducedLimit = 0.01;
 
   // Checks that follow the grains: the grains' size against hc (and that none is in the
   // fluid group), at init over the grains present and again during a run whenever the

@@ -45,7 +45,7 @@ def test_grain_too_large_for_hc_arriving_late_is_an_error(tmp_path, ranks):
 
 
 def test_two_way_warning_for_late_grains_prints_once(tmp_path):
-    """d = 0.1 mm grains (2 d <= hc = 0.3 mm < 5 d), one inserted every 10 steps from step 5:
+    """d = 0.1 mm grains (2 d <= hc = 0.3 mm, 3 d), one inserted every 10 steps from step 5:
     the run goes on, with the dilute-coupling warning once, naming the step of the first."""
     # insert/rate/region: 1 grain per 10 steps of 10 us (1e4 per s), 3 in all
     proc, out = run(tmp_path, steps="40", extra=insert("5e-5", style="insert/rate/region", target="",
@@ -54,7 +54,11 @@ def test_two_way_warning_for_late_grains_prints_once(tmp_path):
     assert out.count("inserted 1 particle templates") >= 2, out[-2000:]
     warnings = [l for l in out.splitlines() if "two-way coupling with hc" in l]
     assert len(warnings) == 1, warnings
-    for w in ["Fix sphdem/couple (id cpl)", "hc = 0.0003 < 5 d = 0.0005", "d = 0.0001", "at step 5"]:
+    # hc = 3 d in water: the isolated grain's self-induced error by 10 t_d, 0.23 (d/hc)
+    # (1 - exp(-nu t/(0.39 hc^2))) = 2.5% (measured 2.51%, docs/validation.md), and the width
+    # for 1%, 4.2 d
+    for w in ["Fix sphdem/couple (id cpl)", "hc = 0.0003 (d = 0.0001)", "at step 5", "about 2.5% fast",
+              "use hc >= 0.00042"]:
         assert w in warnings[0], f"'{w}' missing from {warnings[0]}"
 
 

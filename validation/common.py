@@ -64,9 +64,12 @@ def error_of(tmp_path, text):
     return line
 
 
-def fit_growth(t, a, t_from):
-    """Slope of ln|a| from t_from on (least squares): a growth rate, or minus a decay rate."""
+def fit_growth(t, a, t_from, t_to=None):
+    """Slope of ln|a| from t_from on, up to t_to if given (least squares): a growth rate, or
+    minus a decay rate."""
     m = (t >= t_from) & (np.abs(a) > 0)
+    if t_to is not None:
+        m &= t <= t_to
     return float(np.polyfit(t[m], np.log(np.abs(a[m])), 1)[0])
 
 

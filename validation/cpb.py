@@ -54,9 +54,11 @@ def drag_coefficient(re):
     return (0.63 + 4.8 / math.sqrt(re)) ** 2
 
 
-def terminal_velocity(eps):
-    """Di Felice terminal velocity of a block of porosity eps (bisection in log Re)."""
-    ar = D ** 3 * (RHO_P / RHO_F - 1) * G / NU ** 2
+def terminal_velocity(eps, rho_f=RHO_F, mu=MU):
+    """Di Felice terminal velocity of a block of porosity eps in the fluid (rho_f, mu)
+    (bisection in log Re)."""
+    nu = mu / rho_f
+    ar = D ** 3 * (RHO_P / rho_f - 1) * G / nu ** 2
     lo, hi = 1e-8, 1e4
     for _ in range(200):
         re = math.sqrt(lo * hi)
@@ -64,34 +66,36 @@ def terminal_velocity(eps):
             hi = re
         else:
             lo = re
-    return math.sqrt(lo * hi) * NU / D
+    return math.sqrt(lo * hi) * nu / D
 
 
-def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15, substeps=1):
-    """One periodic block: the superficial slip averaged from 5 t_d on, against the Di Felice
-    solution for the realised lattice porosity. `substeps`: fluid steps of that many DEM steps."""
+def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15, substeps=1, rhof=RHO_F, mu=MU, **extra_vars):
+    """One periodic block in the fluid (rhof, mu): the superficial slip averaged from 5 t_d on,
+    against the Di Felice solution for the realised lattice porosity. `substeps`: fluid steps
+    of that many DEM steps; extra_vars: more in.cpb variables (csound)."""
     if eps >= 1.0:
-        return single_grain(hd, ranks, workdir)
+        return single_grain(hd, ranks, workdir, rhof, mu, **extra_vars)
     wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.cpb", {"eps": eps, "hd": hd, "nrun": nrun,
-                                                              "substeps": substeps},
+                                                              "substeps": substeps, "rhof": rhof, "mu": mu,
+                                                              **extra_vars},
                                   ranks=ranks, workdir=workdir)
     eps_block = realised_porosity(proc.stdout)
     data = np.loadtxt(wd / "cpb_velocity.dat", comments="#")
-    t, us = data[:, 0] / T_D, data[:, 3]
+    t, us = data[:, 0] / sps.relaxation_time(mu), data[:, 3]
     window = t >= 5
     u = float(us[window].mean())
-    return result("cpb", u, eps, eps_block, hd, ranks, wall, BLOCK_TOLERANCE,
+    return result("cpb", u, eps, eps_block, hd, ranks, wall, BLOCK_TOLERANCE, rhof, mu,
                   block_velocity=float(data[window, 1].mean()), fluid_velocity=float(data[window, 2].mean()))
 
 
-def result(case, u, eps_asked, eps, hd, ranks, wall, tolerance, **extra):
+def result(case, u, eps_asked, eps, hd, ranks, wall, tolerance, rhof=RHO_F, mu=MU, **extra):
     """The JSON line of one block: its terminal velocity against the Di Felice solution."""
-    exact = terminal_velocity(eps)
+    exact = terminal_velocity(eps, rhof, mu)
     err = u / exact - 1
     return {"case": case, "passed": bool(abs(err) <= tolerance), "error": abs(err), "tolerance": tolerance,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
             "eps_asked": eps_asked, "eps": eps, "terminal_velocity": u, "terminal_velocity_expected": exact,
-            "signed_error": err, **extra}
+            "signed_error": err, "rhof": rhof, "mu": mu, **extra}
 
 
 def realised_porosity(stdout):
@@ -112,11 +116,12 @@ def slab(eps, hd=2.0, ranks=1, workdir=None, nramp=12, nmeasure=12):
     return result("cpb-slab", float(v[window].mean()), eps, eps_block, hd, ranks, wall, SLAB_TOLERANCE)
 
 
-def single_grain(hd, ranks, workdir):
+def single_grain(hd, ranks, workdir, rhof=RHO_F, mu=MU, **extra_vars):
     """eps = 1: one grain, Di Felice drag, coupling width 5 d (docs/validation.md: an
     isolated grain needs it in two-way coupling); its velocity at 10 t_d is terminal."""
-    res = sps.run("two-way", "difelice", hd, ranks, workdir=workdir, hcfactor=max(1.0, 5.0 / hd))
-    return result("cpb", res["v_end"], 1.0, 1.0, hd, ranks, res["wall_s"], SINGLE_GRAIN_TOLERANCE)
+    res = sps.run("two-way", "difelice", hd, ranks, workdir=workdir, hcfactor=max(1.0, 5.0 / hd), rhof=rhof, mu=mu,
+                  **extra_vars)
+    return result("cpb", res["v_end"], 1.0, 1.0, hd, ranks, res["wall_s"], SINGLE_GRAIN_TOLERANCE, rhof, mu)
 
 
 def summary(case, rows, hd, ranks):
@@ -128,9 +133,9 @@ def summary(case, rows, hd, ranks):
                                         "tolerance", "wall_s")} for r in rows]}
 
 
-def sweep(hd=2.0, ranks=1, eps_set=EPS_SET):
-    """All porosities at one resolution."""
-    return summary("cpb", [run(e, hd, ranks) for e in eps_set], hd, ranks)
+def sweep(hd=2.0, ranks=1, eps_set=EPS_SET, **fluid):
+    """All porosities at one resolution; fluid: rhof, mu (and csound) for another fluid."""
+    return summary("cpb", [run(e, hd, ranks, **fluid) for e in eps_set], hd, ranks)
 
 
 def slab_sweep(hd=2.0, ranks=1, eps_set=(0.7, 0.9)):

@@ -97,10 +97,11 @@ def _root(k, buoyancy, a1, a2, nu1, nu2):
     return math.sqrt(lo * hi)
 
 
-def layer_growth_rate(eps, k, krieger=True):
-    """The suspension layer's growth rate: Krieger viscosity or the water's."""
-    mu2 = krieger_viscosity(eps) if krieger else MU
-    return growth_rate(k, RHO_F, mixture_density(eps), MU, mu2)
+def layer_growth_rate(eps, k, krieger=True, rho_f=RHO_F, mu=MU):
+    """The suspension layer's growth rate in a liquid (rho_f, mu): Krieger viscosity or the
+    liquid's."""
+    mu2 = krieger_viscosity(eps, mu) if krieger else mu
+    return growth_rate(k, rho_f, mixture_density(eps, rho_f), mu, mu2)
 
 
 def parse_header(stdout):
@@ -119,27 +120,34 @@ def start(suspended, workdir=None, tend=0.01):
             "max_speed": max(r[names.index("fl[2]")] for r in rows)}
 
 
-def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, **extra_vars):
-    """in.rti's growth rate against the viscous relation; the record (t, A, W rows) as
-    "_series". fit=False: the record only, for a span too short to fit."""
-    variables = {"eps": eps, "hd": hd, "tend": tend, **extra_vars}
+FIT_UNTIL = 0.06  # the fit's window ends here (k A ~ 0.03), whatever the span run
+
+
+def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F, mu=MU, fit_until=FIT_UNTIL,
+        **extra_vars):
+    """in.rti's growth rate in the liquid (rhof, mu) against the viscous relation, fitted up to
+    fit_until; the record (t, A, W rows) as "_series". fit=False: the record only, for a span
+    too short to fit."""
+    variables = {"eps": eps, "hd": hd, "tend": tend, "rhof": rhof, "mu": mu, **extra_vars}
     wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.rti", variables, ranks=ranks, workdir=workdir)
     eps_layer, k = parse_header(proc.stdout)
     data = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
     if not fit:
         return {"case": "rti", "wall_s": round(wall, 2), "ranks": ranks, "_series": data}
     t, a = data[:, 0], data[:, 1]
-    n_krieger = layer_growth_rate(eps_layer, k)
-    n_water = layer_growth_rate(eps_layer, k, krieger=False)
+    n_krieger = layer_growth_rate(eps_layer, k, rho_f=rhof, mu=mu)
+    n_water = layer_growth_rate(eps_layer, k, krieger=False, rho_f=rhof, mu=mu)
     # the seed is the inviscid eigenmode: allow one inviscid e-folding time to settle
-    n_inviscid = math.sqrt(G * k * (mixture_density(eps_layer) - RHO_F) / (mixture_density(eps_layer) + RHO_F))
-    n = fit_growth(t, a, 1.0 / n_inviscid)
+    rho_m = mixture_density(eps_layer, rhof)
+    n_inviscid = math.sqrt(G * k * (rho_m - rhof) / (rho_m + rhof))
+    n = fit_growth(t, a, 1.0 / n_inviscid, fit_until)
     err = n / n_krieger - 1
     return {"case": "rti", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
             "eps": eps_layer, "k": k, "growth_rate": n, "growth_rate_expected": n_krieger,
             "growth_rate_water_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err,
-            "_series": data}
+            "rhof": rhof, "mu": mu, "t_end": float(t[-1]), "fit_until": fit_until,
+            "amplitude_finite": bool(np.all(np.isfinite(data))), "_series": data}
 
 
 # Tolerance for rti-fluid: measured 44.6-44.9 /s from 40 or 50 ms to 80 ms against 43.5 /s

@@ -4,6 +4,9 @@
 
     validation/run.py sps [--coupling one-way|two-way] [--drag stokes|difelice]
                           [--resolution H_OVER_D] [--ranks N] [--hc HC_OVER_D] [--demo]
+    sps, cpb, rti also take the fluid: [--rhof KG_M3] [--mu PA_S] [--csound M_S]
+    (default water; e.g. water-glycerol --rhof 1150 --mu 8.9e-3 --csound 30 for sps;
+    docs/validation.md, "Other fluids")
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
     validation/run.py lb-sedimentation [--full] [--ranks N]
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
@@ -11,7 +14,7 @@
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
-    validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
+    validation/run.py rti [--resolution H_OVER_D] [--ranks N] [--tend S] [--diffusion DELTA] | rti-fluid [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
@@ -103,7 +106,17 @@ def main():
     ap.add_argument("--substeps", type=int, default=None,
                     help="sps, poppy-seed: DEM steps per fluid step (fix sphdem/fluid substeps; "
                          "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
+    ap.add_argument("--rhof", type=float, default=None, help="sps, cpb, rti: the fluid's density, kg/m3 (default water)")
+    ap.add_argument("--mu", type=float, default=None, help="sps, cpb, rti: the fluid's viscosity, Pa s (default water)")
+    ap.add_argument("--csound", type=float, default=None,
+                    help="sps, cpb, rti: the numerical sound speed, m/s (the scripts' defaults: 3, 3, 1.5); a viscous "
+                         "liquid's short t_d needs a faster one (the step resolves t_d/25)")
+    ap.add_argument("--tend", type=float, default=None, help="rti: simulated span, s (default 0.06)")
+    ap.add_argument("--diffusion", type=float, default=None, help="rti, rti-fluid: pair_style sphdem diffusion DELTA")
     args = ap.parse_args()
+    # the fluid and the other script options that sps, cpb and rti share
+    fluid = {k: v for k, v in (("rhof", args.rhof), ("mu", args.mu), ("csound", args.csound)) if v is not None}
+    rti_extra = {k: v for k, v in (("tend", args.tend), ("diffusion", args.diffusion)) if v is not None}
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque", "ladd-settling") else {}),
                             (poppy_seed, lambda c: {} if c == "poppy-seed-quick" else dict(
@@ -113,8 +126,9 @@ def main():
                                 **({"workdir": args.workdir, "plot": args.plot, "jobs": args.jobs} if c == "poppy-seed-sweep" else {}),
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}),
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}))),
-                            (cpb, lambda c: {"hd": args.resolution}),
-                            (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
+                            (cpb, lambda c: dict({"hd": args.resolution}, **(fluid if c == "cpb" else {}))),
+                            (rti, lambda c: ({"diffusion": args.diffusion} if args.diffusion is not None else {})
+                             if c == "rti-fluid" else dict({"hd": args.resolution}, **fluid, **rti_extra)),
                             (viscosity, lambda c: {"full": args.full}),
                             (lb_sedimentation, lambda c: {"full": args.full}),
                             (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
@@ -129,7 +143,7 @@ def main():
             return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution
     res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor,
-                  substeps=args.substeps or 1)
+                  substeps=args.substeps or 1, **fluid)
     if args.demo:
         demo_report(res)
     print(json.dumps(summary(res)))

@@ -19,28 +19,37 @@ TOLERANCE = 0.01  # the paper's 0.3-1% after the onset, for h/d >= 2 (issue 2)
 HYDRO_TOLERANCE = 0.01  # pressure within 1% of rho g depth
 
 
-def difelice_force(v):
+def relaxation_time(mu=MU):
+    """t_d = rho_p d^2/(18 mu): the grain's Stokes relaxation time (added mass out)."""
+    return RHO_P * D * D / (18 * mu)
+
+
+def stokes_terminal_velocity(rho_f=RHO_F, mu=MU):
+    return (RHO_P - rho_f) * G * D * D / (18 * mu)
+
+
+def difelice_force(v, rho_f=RHO_F, mu=MU):
     """Di Felice drag on an isolated grain (eps = 1) falling at speed v >= 0."""
     if v <= 0:
         return 0.0
-    re = RHO_F * D * v / MU
+    re = rho_f * D * v / mu
     cd = (0.63 + 4.8 / math.sqrt(re)) ** 2
-    return 0.5 * RHO_F * math.pi * D * D / 4 * cd * v * v
+    return 0.5 * rho_f * math.pi * D * D / 4 * cd * v * v
 
 
-def exact_velocity(t, drag):
+def exact_velocity(t, drag, rho_f=RHO_F, mu=MU):
     t = np.asarray(t, dtype=float)
     if drag == "stokes":
-        return U_T * (1 - np.exp(-t / T_D))
+        return stokes_terminal_velocity(rho_f, mu) * (1 - np.exp(-t / relaxation_time(mu)))
     # Di Felice: RK4 on a fine grid, then interpolate.
     vol = math.pi * D ** 3 / 6
     m = RHO_P * vol
-    weight = (RHO_P - RHO_F) * vol * G
+    weight = (RHO_P - rho_f) * vol * G
     tmax = float(np.max(t)) if t.size else 0.0
     n = 20000
     dt = tmax / n if tmax > 0 else 1.0
     ts, vs, v = [0.0], [0.0], 0.0
-    rhs = lambda u: (weight - difelice_force(u)) / m
+    rhs = lambda u: (weight - difelice_force(u, rho_f, mu)) / m
     for k in range(n):
         k1 = rhs(v); k2 = rhs(v + 0.5 * dt * k1); k3 = rhs(v + 0.5 * dt * k2); k4 = rhs(v + dt * k3)
         v += dt * (k1 + 2 * k2 + 2 * k3 + k4) / 6
@@ -49,8 +58,11 @@ def exact_velocity(t, drag):
 
 
 def run(coupling="two-way", drag="stokes", hd=2.0, ranks=1, workdir=None, tsettle=None, csound=None, hcfactor=1.0,
-        substeps=1):
-    variables = {"hd": hd, "coupling": coupling, "drag": drag, "hcfactor": hcfactor, "substeps": substeps}
+        substeps=1, rhof=RHO_F, mu=MU, **extra_vars):
+    """in.sps in the liquid (rhof, mu): the grain's velocity against the exact solution."""
+    variables = {"hd": hd, "coupling": coupling, "drag": drag, "hcfactor": hcfactor, "substeps": substeps,
+                 "rhof": rhof, "mu": mu, **extra_vars}
+    t_d = relaxation_time(mu)
     if tsettle is not None:
         variables["tsettle"] = tsettle
     if csound is not None:
@@ -60,18 +72,19 @@ def run(coupling="two-way", drag="stokes", hd=2.0, ranks=1, workdir=None, tsettl
     wd, _, wall = run_liggghts(SCRIPTS / "sedimentation" / "in.sps", variables, ranks=ranks, workdir=workdir)
     data = np.loadtxt(wd / "sps_velocity.dat", comments="#")
     t, vz, uf = data[:, 0], -data[:, 1], data[:, 2]
-    exact = exact_velocity(t, drag)
-    window = (t >= T_D * (1 - 1e-9)) & (t <= 10 * T_D * (1 + 1e-9))
+    exact = exact_velocity(t, drag, rhof, mu)
+    window = (t >= t_d * (1 - 1e-9)) & (t <= 10 * t_d * (1 + 1e-9))
     rel = np.abs(vz[window] - exact[window]) / exact[window]
     error = float(rel.max())
-    u_ref = float(exact_velocity([10 * T_D], drag)[0])
+    u_ref = float(exact_velocity([10 * t_d], drag, rhof, mu)[0])
     residual = float(uf[0]) / u_ref  # fluid speed at the grain at release, over u_t
-    hydro = hydrostatic_error(wd / "sps_hydrostatic.dump", hd)
+    hydro = hydrostatic_error(wd / "sps_hydrostatic.dump", hd, rhof)
     passed = error <= TOLERANCE and hydro <= HYDRO_TOLERANCE
     return {
         "case": "sps", "passed": bool(passed), "error": error, "tolerance": TOLERANCE,
         "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd,
         "coupling": coupling, "drag": drag, "resolution_meaning": "h/d", "hc_over_h": hcfactor, "substeps": substeps,
+        "rhof": rhof, "mu": mu, "t_d": t_d,
         "residual_fluid_speed_over_ut": residual, "hydrostatic_error": hydro,
         "v_end": float(vz[window][-1]), "v_exact_end": float(exact[window][-1]),
         "workdir": str(wd),
@@ -79,7 +92,7 @@ def run(coupling="two-way", drag="stokes", hd=2.0, ranks=1, workdir=None, tsettl
     }
 
 
-def hydrostatic_error(dump_path, hd):
+def hydrostatic_error(dump_path, hd, rho_f=RHO_F):
     """Largest relative deviation of P from rho_f g depth, deeper than 2h below the surface
     and 2h above the floor (kernel support); the settled fluid at release."""
     lines = open(dump_path).read().splitlines()
@@ -89,4 +102,4 @@ def hydrostatic_error(dump_path, hd):
     h = hd * D
     depth = H_WATER - z
     sel = (depth > 2 * h) & (z > 2 * h)
-    return float(np.max(np.abs(p[sel] - RHO_F * G * depth[sel]) / (RHO_F * G * depth[sel])))
+    return float(np.max(np.abs(p[sel] - rho_f * G * depth[sel]) / (rho_f * G * depth[sel])))

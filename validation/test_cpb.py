@@ -33,6 +33,20 @@ def test_dense_block_settles_at_the_di_felice_velocity():
     assert abs(grains + fluid) <= 1e-6 * fluid, (grains, fluid)
 
 
+def test_dense_block_in_water_glycerol():
+    """The paper's water-glycerol (1150 kg/m3, 8.9e-3 Pa s) at eps = 0.6 (0.618), nrun 15:
+    within cpb.BLOCK_TOLERANCE of the Di Felice solution for that fluid (8.909e-5 m/s, Re =
+    1.2e-3); measured +3.3e-4. The sound speed 10 m/s keeps the step at t_d/26 as in water
+    (t_d = 0.156 ms; at 3 m/s the coupled-drag guard stops the run at step 1, 2e-5 > 1.88e-5 s)."""
+    res = cpb.run(0.6, hd=2.0, rhof=1150.0, mu=8.9e-3, csound=10.0)
+    assert res["passed"], res
+    assert res["terminal_velocity_expected"] == pytest.approx(8.909e-5, rel=1e-3)
+    # the same momentum balance as in water: zero total momentum
+    grains = (1 - res["eps"]) * cpb.RHO_P * res["block_velocity"]
+    fluid = res["eps"] * 1150.0 * res["fluid_velocity"]
+    assert abs(grains + fluid) <= 1e-6 * fluid, (grains, fluid)
+
+
 @pytest.mark.validation
 @pytest.mark.parametrize("hd", [2.0, 6.0])
 def test_block_sweep(hd):

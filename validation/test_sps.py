@@ -75,3 +75,40 @@ def test_sps_h_over_d_2(tmp_path, coupling, drag, hc_over_d):
     assert res["error"] <= sps.TOLERANCE, res
     assert res["residual_fluid_speed_over_ut"] < 0.01, res
     assert res["hydrostatic_error"] <= sps.HYDRO_TOLERANCE, res
+
+
+# Water-glycerol as the paper ran it (1150 kg/m3, 8.9e-3 Pa s): t_d = 0.156 ms and
+# u_t = 8.27e-4 m/s, ten times smaller than in water, so the step must resolve the shorter
+# t_d as it does in water (t_d/dt = 26: c = 30 m/s at h/d = 6; at the default 3 m/s the step
+# is t_d/2.6, the drag relaxation guard stops it, and at 6 m/s the onset is 3.5% off).
+GLYCEROL = {"rhof": 1150.0, "mu": 8.9e-3, "csound": 30.0}
+
+
+@pytest.mark.parametrize("coupling,drag", [("two-way", "stokes"), ("one-way", "stokes"), ("two-way", "difelice")])
+def test_sps_in_water_glycerol(tmp_path, coupling, drag):
+    """The paper's 1% in the viscous liquid (measured 0.91%, 0.93%, 0.86%, the onset's; at
+    10 t_d +0.51% two-way against +0.16% one-way: the difference is the grain's own reaction,
+    0.31% by core/sph/self_induced.h at h_c = 6 d)."""
+    res = sps.run(coupling, drag, 6.0, workdir=tmp_path, **GLYCEROL)
+    assert res["error"] <= sps.TOLERANCE, res
+    assert res["residual_fluid_speed_over_ut"] < 0.01, res
+    assert res["hydrostatic_error"] <= sps.HYDRO_TOLERANCE, res
+
+
+def test_two_way_in_air_warns_with_what_to_change(tmp_path):
+    """Air (1.18 kg/m3, 1.86e-5 Pa s): the kernel's viscous time h_c^2/nu = 23 ms is a third
+    of t_d = 75 ms, so the grain's own reaction reaches its steady share, 0.23 d/h_c = 3.8%
+    at h_c = 6 d (the issue's measurement: 3.8% Stokes); the coupling says so and names
+    h_c = 22.9 d for 1%, or one-way coupling. (The fall itself is not run: 10 t_d at
+    u_t = 0.73 m/s is half a metre, 90 columns.) Water at the same h_c: 0.36%, no warning."""
+    from common import SCRIPTS, run_liggghts
+    short = {"hd": 6.0, "tsettle": 2e-4, "nrelax": 0.002}
+    _, air, _ = run_liggghts(SCRIPTS / "sedimentation" / "in.sps", dict(short, rhof=1.18, mu=1.86e-5),
+                             workdir=tmp_path / "air")
+    warnings = [l for l in air.stdout.splitlines() if "two-way coupling with hc" in l]
+    assert len(warnings) == 1, air.stdout[-2000:]
+    for w in ["Fix sphdem/couple (id cpl)", "hc = 0.0006 (d = 0.0001)", "about 3.8% fast", "t_d = 0.0746",
+              "hc >= 0.0022", "= 22.9 d for 1%", "'coupling one-way'"]:
+        assert w in warnings[0], (w, warnings[0])
+    _, water, _ = run_liggghts(SCRIPTS / "sedimentation" / "in.sps", short, workdir=tmp_path / "water")
+    assert "two-way coupling with hc" not in water.stdout

@@ -33,8 +33,8 @@ variable hydro    index sps_hydrostatic.dump
 # --- physical parameters (SI) ---
 variable d        equal 1.0e-4          # grain diameter
 variable rhop     equal 2500.0          # grain density
-variable rhof     equal 1000.0          # water
-variable mu       equal 8.9e-4
+variable rhof     index 1000.0          # the fluid: water by default (-var rhof, -var mu)
+variable mu       index 8.9e-4
 variable g        equal 9.81
 variable L        equal 0.004           # column width (periodic)
 variable H        equal 0.006           # water depth

@@ -145,7 +145,7 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F,
     return {"case": "rti", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
             "eps": eps_layer, "k": k, "growth_rate": n, "growth_rate_expected": n_krieger,
-            "growth_rate_water_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err,
+            "growth_rate_water_viscosity": n_water, "growth_rate_liquid_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err,
             "rhof": rhof, "mu": mu, "t_end": float(t[-1]), "fit_until": fit_until,
             "amplitude_finite": bool(np.all(np.isfinite(data))), "_series": data}
 

@@ -3,6 +3,7 @@ import math
 import re
 
 import numpy as np
+import pytest
 
 import poppy_seed
 
@@ -145,3 +146,48 @@ def test_levels_plot_joins_continued_records(tmp_path):
     out, t = poppy_seed.plot_levels([first, (second, 0.015)], tmp_path / "levels.png", bed_top=0.0148)
     assert out.exists() and out.stat().st_size > 1000
     assert np.allclose(t, [0.0, 0.01, 0.015, 0.025, 0.035])
+
+
+def _finite_and_held(res, rec, through=False):
+    """Nothing NaN, every seed still in the cell, and the liquid all fed: the inlet's fed volume
+    is Q t to one layer of the orifice's 4 columns (the feed rounds to whole layers), and the
+    cell holds it to one layer, or (through: a jet that reached the outlet) the cell and the
+    outlet's removed volume together do."""
+    assert all(np.all(np.isfinite(col)) for col in rec.values()), res
+    assert np.all(rec["seeds"] == rec["seeds"][0]), res
+    assert rec["seed_rmax"].max() < poppy_seed.R_CELL and rec["seed_zmax"].max() < poppy_seed.H_CELL, res
+    layer = 4 * (5e-4) ** 3
+    assert abs(rec["fed_volume"][-1] - res["q_t"]) <= layer, res
+    if through:
+        assert rec["removed_volume"][-1] > layer, res
+        assert abs(rec["liquid_volume"][-1] + rec["removed_volume"][-1] - rec["fed_volume"][-1]) <= layer, res
+    else:
+        assert abs(rec["liquid_volume"][-1] - rec["fed_volume"][-1]) <= layer, res
+
+
+def test_fast_jet_into_a_thin_dry_bed(tmp_path):
+    """Hard case, CI size: 600 ml/min (12.7 m/s through the orifice, c = 127 m/s) into the
+    0.5 g bed (619 seeds, top ~2.6 mm) for 4 ms: liquid entering dry pores at 12.7/eps m/s and
+    hundreds of seeds in one coupling support (h_c = 2 d = 2.2 mm). Stable: nothing NaN, no seed
+    leaves the cell, the feed is Q t, and the jet goes through the bed (liquid on the axis two
+    seed diameters above it) and on to the outlet 30 mm up within 4 ms (12.7 m/s: 2.4 ms), which
+    takes a third of the liquid (measured: 2.55e-8 of 3.99e-8 m3 left in the cell)."""
+    res = poppy_seed.run(Q=600.0, mgrain=0.5, tinject=0.004, tsettle=0.1, ndump=0, workdir=tmp_path)
+    rec, _ = poppy_seed.read_record(tmp_path)
+    _finite_and_held(res, rec, through=True)
+    assert res["t"] > 0.0039, res  # the whole span ran
+    assert res["jet_height"] > res["bed_top"] + 2 * 1.1e-3, res
+
+
+@pytest.mark.validation
+def test_fast_jet_into_the_4g_dry_bed(tmp_path):
+    """The issue's hard case at full bed: 600 ml/min into 4 g (4,948 seeds, top 14.8 mm, ~70
+    seeds in one coupling support) for 6 ms (the jet reaches the bed's top at ~7 ms at dx
+    0.7 mm, docs/validation.md). ~15 min on a shared core, most of it the dry pour and settle.
+    Stable: nothing NaN, no seed lost, the feed Q t and in the cell (measured: 5.6 ms run, fed
+    +0.41% of Q t, jet 13.7 mm under the 14.8 mm top, 1.3% of the seeds lifted)."""
+    res = poppy_seed.run(Q=600.0, mgrain=4.0, tinject=0.006, ndump=0, workdir=tmp_path)
+    rec, _ = poppy_seed.read_record(tmp_path)
+    _finite_and_held(res, rec)
+    assert res["t"] > 0.005, res  # adapt may end the span a little short (measured 5.6 ms)
+    assert res["seeds"] == 4948, res

@@ -103,3 +103,22 @@ def test_suspension_starts_in_equilibrium(tmp_path):
     ringing = w / (rti.RHO_F * 1.5)  # in.rti's sound speed 1.5 m/s
     assert plain["max_speed"] > 0.75 * ringing, plain
     assert held["max_speed"] < 0.5 * ringing, held
+
+
+def test_pressure_diffusion_is_the_same_on_two_ranks(tmp_path):
+    """pair_style sphdem diffusion: each atom's term uses its own gradient of the last force
+    evaluation (it travels with exchanged atoms) and its neighbours' pressures (ghosts carry
+    rho and eps), so a decomposition changes only the order of the sums. in.rti_fluid with
+    diffusion 0.001 for 10 ms on 1 and 2 ranks: the wave's amplitudes agree to 1e-9 of their
+    largest value at every output step (measured 8e-14 and 3e-13: round-off)."""
+    from common import SCRIPTS, run_liggghts
+    series = []
+    for ranks in (1, 2):
+        wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti_fluid", {"tend": 0.01, "diffusion": 0.001}, ranks=ranks,
+                                workdir=tmp_path / f"np{ranks}")
+        series.append(np.loadtxt(wd / "rti_fluid.dat", comments="#"))
+    one, two = series
+    assert one.shape == two.shape and len(one) >= 15 and np.all(np.isfinite(two)), (one.shape, two.shape)
+    for col in (1, 2):
+        scale = np.abs(one[:, col]).max()
+        assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)

@@ -45,14 +45,16 @@ import viscosity  # noqa: E402
 
 def demo_report(res):
     t, v, exact = res.pop("_series")
-    print("Single-particle sedimentation in SPH water (d = 100 um, rho_p = 2500 kg/m3)")
+    t_d, u_t = res["t_d"], sps.stokes_terminal_velocity(res["rhof"], res["mu"])
+    print(f"Single-particle sedimentation in SPH fluid rho_f = {res['rhof']:g} kg/m3, mu = {res['mu']:g} Pa s "
+          "(d = 100 um, rho_p = 2500 kg/m3)")
     print(f"  coupling {res['coupling']}, drag {res['drag']}, h/d = {res['resolution']}")
-    print(f"  t_d = {sps.T_D:.4e} s, u_t = {sps.U_T:.4e} m/s")
+    print(f"  t_d = {t_d:.4e} s, u_t = {u_t:.4e} m/s")
     print("    t/t_d    v_grain (m/s)   exact (m/s)   rel. error")
     import numpy as np
     for k in (1, 2, 3, 5, 10):
-        i = int(np.argmin(np.abs(t - k * sps.T_D)))
-        print(f"    {t[i]/sps.T_D:5.2f}    {v[i]:.5e}    {exact[i]:.5e}    {abs(v[i]-exact[i])/exact[i]:.2%}")
+        i = int(np.argmin(np.abs(t - k * t_d)))
+        print(f"    {t[i]/t_d:5.2f}    {v[i]:.5e}    {exact[i]:.5e}    {abs(v[i]-exact[i])/exact[i]:.2%}")
     print(f"  largest error over [t_d, 10 t_d]: {res['error']:.2%} (tolerance {res['tolerance']:.0%})")
     print(f"  fluid speed at the grain at release: {res['residual_fluid_speed_over_ut']:.2%} of u_t")
     print(f"  hydrostatic pressure error: {res['hydrostatic_error']:.2%}")
@@ -62,8 +64,8 @@ def demo_report(res):
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, ax = plt.subplots(figsize=(6, 4))
-        ax.plot(t / sps.T_D, v / sps.U_T, label="SPH-DEM")
-        ax.plot(t / sps.T_D, exact / sps.U_T, "--", label="exact")
+        ax.plot(t / t_d, v / u_t, label="SPH-DEM")
+        ax.plot(t / t_d, exact / u_t, "--", label="exact")
         ax.set_xlabel("t / t_d"); ax.set_ylabel("v / u_t"); ax.legend(); ax.grid(alpha=0.3)
         ax.set_title(f"SPS, {res['coupling']}, {res['drag']}, h/d = {res['resolution']}")
         out = Path.cwd() / "sps_velocity.png"

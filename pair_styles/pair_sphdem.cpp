@@ -45,11 +45,12 @@ void PairSphdem::allocate() {
 }
 
 // pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | stress | artificial ALPHA]
-//                   [pressure sum|difference] [surface_tension SIGMA]
+//                   [pressure sum|difference] [diffusion DELTA] [surface_tension SIGMA]
 //                   [tension_model csf|cohesion] [contact_angle THETA (cohesion)]
 void PairSphdem::settings(int narg, char **arg) {
-  // a repeated pair_style sphdem starts again from no surface tension
+  // a repeated pair_style sphdem starts again from no surface tension and no diffusion
   sigma_ = 0.0;
+  diffusion_ = 0.0;
   contact_angle_ = 90.0;
   contact_angle_given_ = false;
   tension_model_ = fluids::sph::TensionModel::Csf;
@@ -100,6 +101,12 @@ void PairSphdem::settings(int narg, char **arg) {
         fail("keyword 'contact_angle' must lie within 0 and 180 degrees (got %s)", arg[iarg + 1]);
       contact_angle_given_ = true;
       iarg += 2;
+    } else if (!strcmp(arg[iarg], "diffusion")) {
+      if (iarg + 1 >= narg) fail("keyword 'diffusion' needs the coefficient DELTA");
+      diffusion_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).number(iarg + 1, "diffusion");
+      // past ~1 the explicit diffusion outruns the acoustic step (its rate ~10 delta c0/h)
+      if (diffusion_ < 0.0 || diffusion_ > 1.0) fail("keyword 'diffusion' must be in [0, 1] (got %s)", arg[iarg + 1]);
+      iarg += 2;
     } else fail("unknown keyword '%s'", arg[iarg]);
   }
   if (contact_angle_given_ && sigma_ == 0.0)
@@ -107,6 +114,9 @@ void PairSphdem::settings(int narg, char **arg) {
   if (model_given && sigma_ == 0.0)
     fail("keyword 'tension_model %s' needs 'surface_tension SIGMA' (the liquid's tension, N/m)",
          tension_model_ == fluids::sph::TensionModel::Csf ? "csf" : "cohesion");
+  // the diffusion reads the difference form's corrected gradient; the sum form has none
+  if (diffusion_ > 0.0 && pressure_ != PressureForm::Difference)
+    fail("keyword 'diffusion' %g needs 'pressure difference' (it corrects that form's odd-even mode)", diffusion_);
 }
 
 // pair_coeff I J: no per-type values; the fluid's properties belong to fix sphdem/fluid.
@@ -143,6 +153,7 @@ void PairSphdem::init_style() {
   options.contact_angle = contact_angle_;
   options.tension_model = tension_model_;
   options.wetting = contact_angle_given_;
+  options.diffusion = diffusion_;
   fluid_->model().configure(options);
   if (sigma_ > 0.0) check_surface_tension();
   neighbor->request(this);  // half list, newton off

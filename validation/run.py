@@ -4,6 +4,9 @@
 
     validation/run.py sps [--coupling one-way|two-way] [--drag stokes|difelice]
                           [--resolution H_OVER_D] [--ranks N] [--hc HC_OVER_D] [--demo]
+    sps, cpb, rti also take the fluid: [--rhof KG_M3] [--mu PA_S] [--csound M_S]
+    (default water; e.g. water-glycerol --rhof 1150 --mu 8.9e-3 --csound 30 for sps;
+    docs/validation.md, "Other fluids")
     validation/run.py lb-poiseuille | lb-couette | lb-taylor-green | lb-mass | lb-stability [--ranks N]
     validation/run.py lb-sedimentation [--full] [--ranks N]
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
@@ -12,7 +15,7 @@
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
-    validation/run.py rti [--resolution H_OVER_D] [--ranks N] | rti-fluid [--ranks N]
+    validation/run.py rti [--resolution H_OVER_D] [--ranks N] [--tend S] [--diffusion DELTA] | rti-fluid [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
@@ -46,14 +49,16 @@ import viscosity  # noqa: E402
 
 def demo_report(res):
     t, v, exact = res.pop("_series")
-    print("Single-particle sedimentation in SPH water (d = 100 um, rho_p = 2500 kg/m3)")
+    t_d, u_t = res["t_d"], sps.stokes_terminal_velocity(res["rhof"], res["mu"])
+    print(f"Single-particle sedimentation in SPH fluid rho_f = {res['rhof']:g} kg/m3, mu = {res['mu']:g} Pa s "
+          "(d = 100 um, rho_p = 2500 kg/m3)")
     print(f"  coupling {res['coupling']}, drag {res['drag']}, h/d = {res['resolution']}")
-    print(f"  t_d = {sps.T_D:.4e} s, u_t = {sps.U_T:.4e} m/s")
+    print(f"  t_d = {t_d:.4e} s, u_t = {u_t:.4e} m/s")
     print("    t/t_d    v_grain (m/s)   exact (m/s)   rel. error")
     import numpy as np
     for k in (1, 2, 3, 5, 10):
-        i = int(np.argmin(np.abs(t - k * sps.T_D)))
-        print(f"    {t[i]/sps.T_D:5.2f}    {v[i]:.5e}    {exact[i]:.5e}    {abs(v[i]-exact[i])/exact[i]:.2%}")
+        i = int(np.argmin(np.abs(t - k * t_d)))
+        print(f"    {t[i]/t_d:5.2f}    {v[i]:.5e}    {exact[i]:.5e}    {abs(v[i]-exact[i])/exact[i]:.2%}")
     print(f"  largest error over [t_d, 10 t_d]: {res['error']:.2%} (tolerance {res['tolerance']:.0%})")
     print(f"  fluid speed at the grain at release: {res['residual_fluid_speed_over_ut']:.2%} of u_t")
     print(f"  hydrostatic pressure error: {res['hydrostatic_error']:.2%}")
@@ -63,8 +68,8 @@ def demo_report(res):
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
         fig, ax = plt.subplots(figsize=(6, 4))
-        ax.plot(t / sps.T_D, v / sps.U_T, label="SPH-DEM")
-        ax.plot(t / sps.T_D, exact / sps.U_T, "--", label="exact")
+        ax.plot(t / t_d, v / u_t, label="SPH-DEM")
+        ax.plot(t / t_d, exact / u_t, "--", label="exact")
         ax.set_xlabel("t / t_d"); ax.set_ylabel("v / u_t"); ax.legend(); ax.grid(alpha=0.3)
         ax.set_title(f"SPS, {res['coupling']}, {res['drag']}, h/d = {res['resolution']}")
         out = Path.cwd() / "sps_velocity.png"
@@ -110,7 +115,17 @@ def main():
                          "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
     ap.add_argument("--sigma", type=float, default=None,
                     help="poppy-seed: surface tension (N/m) of the pores' capillary suction (default off)")
+    ap.add_argument("--rhof", type=float, default=None, help="sps, cpb, rti: the fluid's density, kg/m3 (default water)")
+    ap.add_argument("--mu", type=float, default=None, help="sps, cpb, rti: the fluid's viscosity, Pa s (default water)")
+    ap.add_argument("--csound", type=float, default=None,
+                    help="sps, cpb, rti: the numerical sound speed, m/s (the scripts' defaults: 3, 3, 1.5); a viscous "
+                         "liquid's short t_d needs a faster one (the step resolves t_d/25)")
+    ap.add_argument("--tend", type=float, default=None, help="rti: simulated span, s (default 0.06)")
+    ap.add_argument("--diffusion", type=float, default=None, help="rti, rti-fluid: pair_style sphdem diffusion DELTA")
     args = ap.parse_args()
+    # the fluid and the other script options that sps, cpb and rti share
+    fluid = {k: v for k, v in (("rhof", args.rhof), ("mu", args.mu), ("csound", args.csound)) if v is not None}
+    rti_extra = {k: v for k, v in (("tend", args.tend), ("diffusion", args.diffusion)) if v is not None}
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque", "ladd-settling") else {}),
                             (poppy_seed, lambda c: {} if c == "poppy-seed-quick" else dict(
@@ -121,8 +136,9 @@ def main():
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}),
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}),
                                 **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}))),
-                            (cpb, lambda c: {"hd": args.resolution}),
-                            (rti, lambda c: {} if c == "rti-fluid" else {"hd": args.resolution}),
+                            (cpb, lambda c: dict({"hd": args.resolution}, **(fluid if c == "cpb" else {}))),
+                            (rti, lambda c: ({"diffusion": args.diffusion} if args.diffusion is not None else {})
+                             if c == "rti-fluid" else dict({"hd": args.resolution}, **fluid, **rti_extra)),
                             (viscosity, lambda c: {"full": args.full}),
                             (lb_sedimentation, lambda c: {"full": args.full}),
                             (shanchen, lambda c: {"full": args.full} if c in ("sc-laplace", "sc-contact-angle") else {}),
@@ -139,7 +155,7 @@ def main():
             return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution
     res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor,
-                  substeps=args.substeps or 1)
+                  substeps=args.substeps or 1, **fluid)
     if args.demo:
         demo_report(res)
     print(json.dumps(summary(res)))

@@ -46,6 +46,9 @@ struct SphOptions {
   double contact_angle = 90.0;  // degrees, against boundary particles
   bool wetting = false;         // CSF: impose the contact angle at the triple line (csf.h)
   TensionModel tension_model = TensionModel::Csf;
+  // Pressure diffusion in the continuity equation (difference form only; 0: off): its
+  // coefficient delta in units of h c0 (pressure_diffusion.cpp, docs/theory.md).
+  double diffusion = 0.0;
 };
 
 // The host's atoms, local first then ghosts, in its own arrays (x, v, f: 3 per atom).
@@ -149,6 +152,11 @@ struct SphFields {
   std::vector<double> wall_grad;    // g's share from boundary particles, 3 per local atom
   std::vector<double> colour;       // Shepard sum c per local atom
   std::vector<double> curvature;    // the interface's curvature at each local atom (0: none)
+  // What the pressure diffusion reads of the last force evaluation (local atoms): the
+  // corrected pressure gradient (3 per atom) and the difference form's share there, 0 where
+  // the gradient was not corrected or is not known (a new or arrived atom).
+  std::vector<double> grad_p;
+  std::vector<double> diff_share;
 };
 
 // What update_state() found wrong, for the host's error.
@@ -243,6 +251,8 @@ class SphModel {
   // What the density-rate sums read (State false), or the state the force sums read on top
   // (State true; Pressure: the pressure itself, for the difference form).
   template <bool State, bool Pressure> void pack(const AtomView &atoms);
+  // Adds the pressure diffusion's share of d rho/dt (pressure_diffusion.cpp).
+  template <class Kernel> void pressure_diffusion_loop(const AtomView &atoms, const PairLists &pairs);
 
   // Per-atom values the pair loops read, one record per atom (local + ghost). All doubles:
   // the vectorised pair loops gather every field alike.
@@ -269,7 +279,7 @@ class SphModel {
   };
 
   SphOptions options_;
-  Loop density_rate_ = nullptr, forces_ = nullptr, cohesion_ = nullptr;
+  Loop density_rate_ = nullptr, forces_ = nullptr, cohesion_ = nullptr, diffusion_ = nullptr;
   SurfaceTension tension_;
   Csf csf_;
   Loop surface_normals_ = nullptr, csf_forces_ = nullptr;
@@ -311,6 +321,7 @@ class SphModel {
   std::vector<double> framed_storage_, frame_sums_;
   PackedArrays framed_{};
   std::vector<DifferenceSums> diff_;
+  std::vector<double> diffusion_p_, diffusion_rate_;  // the diffusion's pressures and dP/dt
 };
 
 }  // namespace fluids::sph

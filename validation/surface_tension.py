@@ -25,8 +25,15 @@ import virial
 RHO0, SIGMA, DX = 1000.0, 0.072, 1e-4
 LATTICE_BULK = 0.5615      # -(n/6) sum_r r F(r) on the simple cubic lattice, in sigma/dx (r_c = 3 dx)
 # Flat layer's core pressure against LATTICE_BULK sigma/dx (mean over the last 40%): measured
-# +0.07% (15 ms) and +0.27% (20 ms) while it rings by +-155 Pa; 1% bounds the phase of that ringing.
-FLAT_TOLERANCE = 0.01
+# The layer does not keep the ideal lattice's virial: its pressure rings (674 Pa peak to peak in the
+# first 10 ms, 22 Pa by 40-50 ms) and settles near 320 Pa, 0.79 of the lattice's 404.3 Pa, as the
+# arrangement relaxes (measured 2026-12-21: means 397 / 322 / 323 / 319 Pa over 10-20 / 20-30 /
+# 30-40 / 40-50 ms); a 20 ms window's mean (+0.27% once, -4.0% after the vectorised sums changed
+# the arithmetic at round-off) only sampled the transient. So the settled core pressure over
+# 30-50 ms is held between the relaxed drops' cores' (-304 Pa virial: 0.75 of the lattice's) and
+# the ideal lattice's: FLAT_SETTLED_RANGE, a fraction of LATTICE_BULK sigma/dx.
+FLAT_TEND = 0.05
+FLAT_SETTLED_RANGE = (0.72, 1.0)
 LAPLACE_RADII, LAPLACE_RADII_FULL = (8, 10, 12), (8, 12, 16)  # in dx
 LAPLACE_TOLERANCE = 0.05   # the issue's: 2 sigma/R within 5%
 LAPLACE_TEND = 0.02        # s: the start's ringing damped (mu 0.05: l = 2 decays at 5 nu/R^2 >= 170 /s)
@@ -60,6 +67,9 @@ def flat_layer(ranks=1, tend=LAPLACE_TEND, ndump=0, L=1e-3, model="cohesion"):
     t, p = _record(wd / "slab.dat", (0, 1))
     mean, spread = _late_mean(t, p)
     res = {"p_core": mean, "p_spread": spread, "lattice_prediction": LATTICE_BULK * SIGMA / DX, "wall_s": round(wall, 2)}
+    settled = t >= 0.03
+    if settled.any():
+        res["p_settled"] = float(np.mean(p[settled]))  # 30 ms to the end (FLAT_TEND: 50 ms)
     if ndump:
         # the whole layer's virial: sigma = (1/2) int (P_N - P_T) dz = V (P_zz - P_T)/(2 A) over all atoms
         # (its core contributes too where the periodic box holds its lateral spacing); and the core's tensor

@@ -674,6 +674,26 @@ void FixSphdemFluid::communicate(CommMode mode) {
   comm->forward_comm_fix(this);
 }
 
+// A per-atom 3-vector in the forward communication's buffer, and back.
+static int pack_vec3(const std::vector<double> &v, int n, const int *list, double *buf) {
+  int m = 0;
+  for (int k = 0; k < n; k++) {
+    const double *p = &v[3 * list[k]];
+    buf[m++] = p[0];
+    buf[m++] = p[1];
+    buf[m++] = p[2];
+  }
+  return 3;
+}
+
+static void unpack_vec3(std::vector<double> &v, int n, int first, const double *buf) {
+  for (int i = first, m = 0; i < first + n; i++, m += 3) {
+    v[3 * i + 0] = buf[m + 0];
+    v[3 * i + 1] = buf[m + 1];
+    v[3 * i + 2] = buf[m + 2];
+  }
+}
+
 int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
   fluids::sph::SphFields &F = model_.fields();
   int m = 0;
@@ -686,43 +706,22 @@ int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
         buf[m++] = atom->rmass[j];
       }
       return 3;
-    case COMM_STATE:
+    case COMM_STATE: {
+      const bool omega = model_.needs_surface_normals();  // the colour gradient weighs by 1/Omega
       for (int k = 0; k < n; k++) {
         const int j = list[k];
         buf[m++] = F.rho[j];
         buf[m++] = F.pterm[j];
         buf[m++] = F.h[j];
         buf[m++] = F.csound[j];
+        if (omega) buf[m++] = F.omega[j];
       }
-      if (model_.needs_surface_normals()) {  // the colour gradient weighs by 1/Omega
-        m = 0;
-        for (int k = 0; k < n; k++) {
-          const int j = list[k];
-          buf[m++] = F.rho[j];
-          buf[m++] = F.pterm[j];
-          buf[m++] = F.h[j];
-          buf[m++] = F.csound[j];
-          buf[m++] = F.omega[j];
-        }
-        return 5;
-      }
-      return 4;
+      return omega ? 5 : 4;
+    }
     case COMM_FORCE:
-      for (int k = 0; k < n; k++) {
-        const int j = list[k];
-        buf[m++] = F.fsph[3 * j + 0];
-        buf[m++] = F.fsph[3 * j + 1];
-        buf[m++] = F.fsph[3 * j + 2];
-      }
-      return 3;
+      return pack_vec3(F.fsph, n, list, buf);
     case COMM_NORMALS:
-      for (int k = 0; k < n; k++) {
-        const int j = list[k];
-        buf[m++] = F.normal[3 * j + 0];
-        buf[m++] = F.normal[3 * j + 1];
-        buf[m++] = F.normal[3 * j + 2];
-      }
-      return 3;
+      return pack_vec3(F.normal, n, list, buf);
   }
   return 0;
 }
@@ -754,18 +753,10 @@ void FixSphdemFluid::unpack_comm(int n, int first, double *buf) {
       break;
     }
     case COMM_NORMALS:
-      for (int i = first; i < last; i++) {
-        F.normal[3 * i + 0] = buf[m++];
-        F.normal[3 * i + 1] = buf[m++];
-        F.normal[3 * i + 2] = buf[m++];
-      }
+      unpack_vec3(F.normal, n, first, buf);
       break;
     case COMM_FORCE:
-      for (int i = first; i < last; i++) {
-        F.fsph[3 * i + 0] = buf[m++];
-        F.fsph[3 * i + 1] = buf[m++];
-        F.fsph[3 * i + 2] = buf[m++];
-      }
+      unpack_vec3(F.fsph, n, first, buf);
       break;
   }
 }

@@ -39,25 +39,34 @@ def thermo(stdout):
     return np.array(rows)
 
 
-def run(ranks=2, tend=0.15, workdir=None):
+def run(ranks=2, tend=0.15, workdir=None, variables=None):
+    """Run in.mixer for tend seconds (thermo at every LB step, VTK at the end only) and check
+    its balances; `variables` adds -var settings (save, resume: a restart in workdir)."""
     wd = Path(workdir or tempfile.mkdtemp(prefix="fluids_mixer_"))
     wd.mkdir(parents=True, exist_ok=True)
     for stl in ("vessel.stl", "impeller.stl"):
         shutil.copy(SCENE / stl, wd / stl)
-    # thermo at every LB step (every 20 DEM steps) for the impulse sums; VTK at the end only
     nsteps = round(tend / 5e-5)
-    _, proc, wall = run_liggghts(SCENE / "in.mixer", {"tend": tend, "nthermo": 20, "nvtk": nsteps}, ranks=ranks,
-                                 workdir=wd)
-    a = thermo(proc.stdout)
+    _, proc, wall = run_liggghts(SCENE / "in.mixer", {"tend": tend, "nthermo": 20, "nvtk": nsteps, **(variables or {})},
+                                 ranks=ranks, workdir=wd)
+    return dict(balances(proc.stdout, wd), ranks=ranks, tend=tend, wall_s=wall)
+
+
+def balances(stdout, wd):
+    """The balances of one run from its thermo (one row per LB step) and its last VTK and
+    grains' state in wd; 'rows' holds the thermo rows."""
+    a = thermo(stdout)
     c = {name: a[:, k] for k, name in enumerate(COLUMNS)}
-    after = a[:, 0] > 0  # the first row is before the grains are inserted
+    last = int(a[-1, 0])
+    after = a[:, 0] > a[0, 0]  # the first row is before the first LB step (and the grains' insertion)
     created = c["mgrains"] + c["mmesh"]
+    created = created - created[0]  # a continued run starts from the restart's record
     mass_drift = float(np.abs((c["mass"] - created) - c["mass"][0]).max() / c["mass"][0])
     p = a[:, 4:7]
     force = a[:, 7:10] + a[:, 10:13] + a[:, 14:17]  # on vessel, impeller, grains: taken from the fluid
     total = p + np.cumsum(force * DT_LB, axis=0)
     momentum_drift = float(np.abs(total[after] - total[after][0]).max() / np.abs(p).max())
-    grains = np.loadtxt(wd / f"grains_{nsteps}.txt", skiprows=9, ndmin=2)
+    grains = np.loadtxt(wd / f"grains_{last}.txt", skiprows=9, ndmin=2)
     x, y, z, rad = grains[:, 1], grains[:, 2], grains[:, 3], grains[:, 4]
     # a grain may press into the wall by its contact overlap (Hertz, E 5e6: ~1e-5 m here)
     overlap = 5e-5
@@ -69,13 +78,13 @@ def run(ranks=2, tend=0.15, workdir=None):
     X, Y = np.meshgrid(-0.022 + (np.arange(nx) + 0.5) * dx, -0.022 + (np.arange(ny) + 0.5) * dx)
     outside_xy = np.hypot(X, Y) > VESSEL_R + dx  # a spacing beyond the vessel wall
     outside_fluid = int(sum(np.count_nonzero((field["solid"][k] == 0) & outside_xy) for k in range(nz)))
-    half = a[:, 0] > a[-1, 0] / 2
+    half = a[:, 0] > (a[0, 0] + a[-1, 0]) / 2
     return {
-        "case": "mixer", "ranks": ranks, "tend": tend, "grains": int(c["atoms"][-1]),
+        "case": "mixer", "grains": int(c["atoms"][-1]),
         "grains_inserted": len(grains), "mass_drift": mass_drift, "momentum_drift": momentum_drift,
         "grains_inside": inside, "fluid_nodes_outside": outside_fluid,
         "impeller_torque_mean": float(np.mean(c["Tiz"][half])), "max_speed": float(c["umax"].max()),
-        "wall_s": wall,
+        "rows": a,
     }
 
 
@@ -84,7 +93,9 @@ def main():
     ap.add_argument("--ranks", type=int, default=2)
     ap.add_argument("--tend", type=float, default=0.15)
     args = ap.parse_args()
-    print(json.dumps(run(args.ranks, args.tend)))
+    r = run(args.ranks, args.tend)
+    r.pop("rows")
+    print(json.dumps(r))
 
 
 if __name__ == "__main__":

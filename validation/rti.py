@@ -34,7 +34,9 @@ from common import SCRIPTS, fit_growth, run_liggghts, thermo_rows
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
 # Tolerance from the numbers: in.rti as it stands (the default local reaction, the start in
-# equilibrium, `suspended yes`) measures n = 39.86 /s against 39.32 (Krieger), +1.4% (318 s on a
+# equilibrium, `suspended yes`, the grains' contacts resolved, E = 1e4) measures n = 39.25 /s
+# against 39.32 (Krieger), -0.19%; with the stiff contact it had before (E = 1e7, one step per
+# contact: the top layer's touches from 44 ms on kicked the grains) +1.4%, 39.86 /s (318 s on a
 # shared core). The fit window moves the rate by +-0.75% (39.1-39.7 /s over windows from 22 ms
 # to 50-60 ms, with or without `tension no`, measured with the published reaction, fix
 # sphdem/couple `reaction mean`, 39.5 /s over the default window; the start without
@@ -123,6 +125,14 @@ def start(suspended, workdir=None, tend=0.01):
 FIT_UNTIL = 0.06  # the fit's window ends here (k A ~ 0.03), whatever the span run
 
 
+def run_health(data):
+    """in.rti's record beside the wave (columns 4 and 5): the largest departure of a grain's
+    vertical velocity from the grains' mean and the liquid's largest speed, over the run."""
+    if data.shape[1] < 5:
+        return {}
+    return {"grain_speed_departure_max": float(np.max(data[:, 3])), "liquid_speed_max": float(np.max(data[:, 4]))}
+
+
 def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F, mu=MU, fit_until=FIT_UNTIL,
         **extra_vars):
     """in.rti's growth rate in the liquid (rhof, mu) against the viscous relation, fitted up to
@@ -133,7 +143,7 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F,
     eps_layer, k = parse_header(proc.stdout)
     data = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
     if not fit:
-        return {"case": "rti", "wall_s": round(wall, 2), "ranks": ranks, "_series": data}
+        return {"case": "rti", "wall_s": round(wall, 2), "ranks": ranks, **run_health(data), "_series": data}
     t, a = data[:, 0], data[:, 1]
     n_krieger = layer_growth_rate(eps_layer, k, rho_f=rhof, mu=mu)
     n_water = layer_growth_rate(eps_layer, k, krieger=False, rho_f=rhof, mu=mu)
@@ -142,12 +152,13 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F,
     n_inviscid = math.sqrt(G * k * (rho_m - rhof) / (rho_m + rhof))
     n = fit_growth(t, a, 1.0 / n_inviscid, fit_until)
     err = n / n_krieger - 1
+    health = run_health(data)
     return {"case": "rti", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
             "eps": eps_layer, "k": k, "growth_rate": n, "growth_rate_expected": n_krieger,
             "growth_rate_water_viscosity": n_water, "growth_rate_liquid_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err,
             "rhof": rhof, "mu": mu, "t_end": float(t[-1]), "fit_until": fit_until,
-            "amplitude_finite": bool(np.all(np.isfinite(data))), "_series": data}
+            "amplitude_finite": bool(np.all(np.isfinite(data))), **health, "_series": data}
 
 
 # Tolerance for rti-fluid: measured 44.6-44.9 /s from 40 or 50 ms to 80 ms against 43.5 /s

@@ -122,3 +122,37 @@ def test_pressure_diffusion_is_the_same_on_two_ranks(tmp_path):
     for col in (1, 2):
         scale = np.abs(one[:, col]).max()
         assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)
+
+
+
+def _health_ratio(series, column, before=(0.01, 0.04), after=(0.04, None)):
+    """The largest value of a health column of in.rti's record (3: a grain's vertical velocity
+    departure from the grains' mean, 4: the liquid's largest speed) after the top layer's
+    first contacts (~43 ms) over its largest before them."""
+    t = series[:, 0]
+    early = (t >= before[0]) & (t < before[1])
+    late = t >= after[0]
+    if after[1] is not None:
+        late &= t <= after[1]
+    return float(series[late, column].max() / series[early, column].max())
+
+
+def test_top_layer_contacts_are_resolved(tmp_path):
+    """in.rti's grain contacts: the top grain layer, in a half-empty coupling kernel
+    (porosity 0.84 against 0.79), settles faster than the next and touches it at ~43 ms.
+    With the default E = 1e4 the Hertz contact lasts 10-16 steps and the touch is gentle:
+    over 40-60 ms the largest departure of a grain's vertical velocity from the grains' mean
+    stays within 1.3x, and the liquid's largest speed within 1.5x, of their largest values
+    over 10-40 ms (measured 1.10x and 1.0x). With E = 1e7 the contact lasts ~1 step, which
+    velocity Verlet does not resolve, and each touch kicks grains: 3.9x by 49 ms (and the
+    liquid 6.8x by 59 ms, 11x by 62 ms; that run fails at 68 ms), so the grain bound tells the
+    two apart. Half the wavelength (2 mm wide, the same layers and spacings), 60 and 50 ms."""
+    from common import SCRIPTS, run_liggghts
+    soft = rti.run(workdir=tmp_path / "e4", width=2e-3, tend=0.06, fit=False)["_series"]
+    assert soft[-1, 0] >= 0.0595 and np.all(np.isfinite(soft)), soft[-3:]
+    assert _health_ratio(soft, 3) <= 1.3, soft
+    assert _health_ratio(soft, 4) <= 1.5, soft
+    wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"width": 2e-3, "tend": 0.05, "E": 1e7},
+                            workdir=tmp_path / "e7")
+    stiff = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
+    assert _health_ratio(stiff, 3) > 1.3, stiff

@@ -112,3 +112,34 @@ def test_two_way_in_air_warns_with_what_to_change(tmp_path):
         assert w in warnings[0], (w, warnings[0])
     _, water, _ = run_liggghts(SCRIPTS / "sedimentation" / "in.sps", short, workdir=tmp_path / "water")
     assert "two-way coupling with hc" not in water.stdout
+
+
+def test_grain_in_air_follows_the_derived_self_induced_slip(tmp_path):
+    """Air (1.18 kg/m3, 1.86e-5 Pa s), h/d = h_c/d = 6, for the 0.3 t_d (22 ms) that the 6 mm
+    column allows before the grain nears the floor. One-way coupling follows the exact Stokes
+    fall within 0.15% over 0.1-0.3 t_d (measured -0.11% to -0.04%: the onset's lag). Two-way
+    minus one-way is the grain's own reaction read back, which validation/self_induced.py
+    derives with no fitted constant (the unsteady Stokes response of the periodic column to
+    the reaction spread over the kernel, filtered by the grain's relaxation): 0.060, 0.189,
+    0.354% at 0.1, 0.2, 0.3 t_d against 0.067, 0.193, 0.312% measured. Within 20% of the
+    derived value (measured +12%, +2%, -12%; the derivation leaves out the floor and the
+    free surface, 1.2 mm above the grain at release, whose share grows as the flow spreads)."""
+    import self_induced
+    from common import SCRIPTS, run_liggghts
+    rho_f, mu = 1.18, 1.86e-5
+    t_d = sps.relaxation_time(mu)
+    at = np.array([0.1, 0.2, 0.3])
+    fall = {}
+    for coupling in ("one-way", "two-way"):
+        wd, _, _ = run_liggghts(SCRIPTS / "sedimentation" / "in.sps",
+                                {"hd": 6.0, "rhof": rho_f, "mu": mu, "nrelax": 0.31, "coupling": coupling},
+                                workdir=tmp_path / coupling)
+        data = np.loadtxt(wd / "sps_velocity.dat", comments="#")
+        assert data[-1, 0] >= 0.3 * t_d, data[-3:]
+        fall[coupling] = np.interp(at * t_d, data[:, 0], -data[:, 1])
+    exact = sps.exact_velocity(at * t_d, "stokes", rho_f, mu)
+    one_way = fall["one-way"] / exact - 1
+    assert np.all(np.abs(one_way) <= 0.0015), one_way
+    own = (fall["two-way"] - fall["one-way"]) / exact
+    derived, _ = self_induced.grain_error(sps.D, 6 * sps.D, rho_f, mu, at)
+    assert np.all(np.abs(own / derived - 1) <= 0.2), (own, derived)

@@ -1,0 +1,81 @@
+"""The self-induced slip of an isolated grain under two-way coupling, derived (docs/theory.md,
+"Self-induced velocity ... the constants derived"): the reaction F(t) spread over the coupling
+kernel W(h_c) moves an incompressible fluid at rest, and the grain reads the fluid back
+through the same kernel. Per unit force the read-back velocity after an impulse is
+
+    K(tau) = (1/rho_f) sum over k of W^(k)^2 (1 - (k.z/|k|)^2) exp(-nu k^2 tau)
+
+(the unsteady Stokes response: the projection keeps the solenoidal part; W^ the kernel's
+Fourier transform). The column is periodic in x and y (width L: the sum runs over
+k_x, k_y = 2 pi (i, j)/L) and unbounded in z (an integral over k_z); the floor and the
+free surface are left out. A vertical force uniform in x and y is pure pressure (k along z:
+the projection is zero), so the mean flow takes no part. The grain's force on the fluid is
+its drag, F(t) = 3 pi mu d u_t (1 - exp(-t/t_d)), and the grain follows the induced
+velocity through its own relaxation t_d, so its velocity error is
+u_self filtered by exp(-t/t_d)/t_d. No constant is fitted."""
+import math
+
+import numpy as np
+
+
+def wendland_transform(k, h):
+    """Fourier transform of the Wendland C2 kernel (support 2h) at wavenumbers k."""
+    r = np.linspace(0.0, 2.0 * h, 801)
+    q = r / h
+    w = 21.0 / (256.0 * math.pi * h ** 3) * (2.0 - q) ** 4 * (1.0 + 2.0 * q)
+    kr = np.outer(k, r)
+    sinc = np.sinc(kr / math.pi)  # sin(kr)/(kr)
+    return np.trapezoid(4.0 * math.pi * w * r * r * sinc, r, axis=1)
+
+
+def impulse_response(hc, width, nu, taus, kmax_h=8.0, nkz=600):
+    """K(tau) * rho_f at the times taus for the column of periodic width `width`."""
+    kmax = kmax_h / hc
+    n = int(kmax * width / (2.0 * math.pi)) + 1
+    kz = np.linspace(0.0, kmax, nkz)
+    table_k = np.linspace(0.0, 1.5 * kmax, 2000)
+    table_w = wendland_transform(table_k, hc)
+    taus = np.asarray(taus, dtype=float)
+    out = np.zeros(len(taus))
+    for i in range(n + 1):
+        for j in range(n + 1):
+            kp2 = (2.0 * math.pi / width) ** 2 * (i * i + j * j)
+            if kp2 == 0.0 or kp2 > kmax * kmax:
+                continue
+            images = (1 if i == 0 else 2) * (1 if j == 0 else 2)  # +-i, +-j
+            k2 = kp2 + kz * kz
+            w2 = np.interp(np.sqrt(k2), table_k, table_w) ** 2
+            weight = w2 * kp2 / k2
+            # both signs of k_z: twice the half line; dk_z/(2 pi) per unit length, 1/L^2 per area
+            out += images * 2.0 * np.trapezoid(weight[None, :] * np.exp(-nu * np.outer(taus, k2)), kz, axis=1)
+    return out / (2.0 * math.pi * width * width)
+
+
+def grain_error(d, hc, rho_f, mu, t_over_td, rho_p=2500.0, width=4e-3):
+    """The grain's relative velocity error (two-way over the exact Stokes fall) and the
+    read-back velocity over the exact velocity, at the times t_over_td (in t_d)."""
+    nu = mu / rho_f
+    t_d = rho_p * d * d / (18.0 * mu)
+    t_end = float(np.max(t_over_td)) * t_d
+    taus = np.concatenate([[0.0], np.geomspace(1e-6 * t_end, t_end, 200)])
+    response = impulse_response(hc, width, nu, taus)
+    t = np.linspace(0.0, t_end, 300)
+    u_self = np.zeros_like(t)  # over u_t
+    for m in range(1, len(t)):
+        s = np.linspace(0.0, t[m], 400)
+        u_self[m] = np.trapezoid((1.0 - np.exp(-s / t_d)) * np.interp(t[m] - s, taus, response), s)
+    u_self *= 3.0 * math.pi * mu * d / rho_f
+    lag = np.zeros_like(t)
+    for m in range(1, len(t)):
+        lag[m] = np.trapezoid(u_self[:m + 1] * np.exp(-(t[m] - t[:m + 1]) / t_d), t[:m + 1]) / t_d
+    exact = 1.0 - np.exp(-t / t_d)
+    want = np.asarray(t_over_td, dtype=float) * t_d
+    safe = np.where(exact > 0, exact, 1.0)
+    return np.interp(want, t, lag / safe), np.interp(want, t, u_self / safe)
+
+
+if __name__ == "__main__":
+    for name, rho_f, mu in (("water", 1000.0, 8.9e-4), ("water-glycerol", 1150.0, 8.9e-3), ("air", 1.18, 1.86e-5)):
+        for hcd in (2, 3, 5, 6):
+            e, _ = grain_error(1e-4, hcd * 1e-4, rho_f, mu, [10.0])
+            print(f"{name:15s} h_c = {hcd} d: grain {100 * e[0]:.2f}% fast at 10 t_d")

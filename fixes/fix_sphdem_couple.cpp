@@ -97,6 +97,13 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
         fail("keyword 'capillary': the contact angle must lie in [0,180] degrees (got %s)", arg[iarg + 2]);
       options_.capillary.on = true;
       iarg += 3;
+    } else if (!strcmp(key, "relative_permeability")) {
+      // relative_permeability no | irmay: the drag of partly wetted grains (docs/theory.md)
+      if (iarg + 1 >= narg) fail("keyword 'relative_permeability' needs no or irmay");
+      if (!strcmp(arg[iarg + 1], "irmay")) options_.relative_permeability = true;
+      else if (!strcmp(arg[iarg + 1], "no")) options_.relative_permeability = false;
+      else fail("keyword 'relative_permeability' must be no or irmay (got '%s')", arg[iarg + 1]);
+      iarg += 2;
     } else fail("unknown keyword '%s'", key);
   }
   // The wetting forces act on the liquid through the reaction: without it the liquid would
@@ -383,7 +390,7 @@ void FixSphdemCouple::post_force(int) {
   if (!pairs_current()) compute_porosity();
   // dry, this only clears the grains' fluid forces and the outputs (no pairs)
   const fluids::sph::GrainStep step{update->ntimestep, fluid_->substeps(),
-                                    static_cast<double>(fluid_->fluid_weight())};
+                                    static_cast<double>(fluid_->fluid_weight()), update->dt};
   const fluids::sph::GrainFigures local = core_.grain_forces(atoms(), grains(), fluid_->model(), arrays(), step);
   MPI_Allreduce(local.total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
   // one reduction for the three extremes (the smallest porosity as the largest -eps)

@@ -87,6 +87,11 @@ CASES = [
      ["Fix sphdem/couple (id cpl)", "'capillary'", "finite number", "'nan'"]),
     ("capillary angle inf", dict(couple="fl capillary 0.07 inf"),
      ["Fix sphdem/couple (id cpl)", "'capillary'", "finite number", "'inf'"]),
+    # the drag of partly wetted grains (fix sphdem/couple relative_permeability no|irmay)
+    ("unknown relative permeability", dict(couple="fl relative_permeability corey"),
+     ["Fix sphdem/couple (id cpl)", "'relative_permeability'", "no or irmay", "corey"]),
+    ("relative permeability without a form", dict(couple="fl relative_permeability"),
+     ["Fix sphdem/couple (id cpl)", "'relative_permeability' needs no or irmay"]),
     # non-finite numbers: StyleArgs::number() refuses them for every keyword
     ("infinite coupling width", dict(couple="fl hc inf"),
      ["Fix sphdem/couple (id cpl)", "'hc'", "finite number", "'inf'"]),

@@ -536,3 +536,117 @@ TEST(Capillary, PressureRiseAcrossTheEdgeOfABedIsTheCapillaryPressure) {
   EXPECT_NEAR(rise / columns / expect, 1.0, 2e-4);
   EXPECT_LT(std::fabs(sideways / columns / expect), 1e-12);
 }
+
+// --- the drag's relative permeability at partial saturation (relative_drag) ---
+
+namespace {
+
+GrainCoupling relperm_coupling(double hc, bool on) {
+  CouplingOptions o;
+  o.hc = hc;
+  o.drag = DragKind::DiFelice;
+  o.epsmin = 0.01;
+  o.relative_permeability = on;
+  GrainCoupling c;
+  c.configure(o);
+  return c;
+}
+
+// A liquid block with grains inside it (wetted fully) and at its top face (partly wetted),
+// the liquid moving past them.
+struct SaturationScene {
+  Scene s;
+  std::vector<int> grains;
+  SaturationScene() {
+    fluid_lattice(s, 13, 0.1, 0.013);
+    for (double z : {0.0, 0.3, 0.55, 0.7})  // chi: 1, 1, 0.87, 0.36
+      grains.push_back(s.grain(0.05, -0.02, z, 0.1));
+    s.finish();
+    for (int b = 0; b < s.size(); b++)
+      if (!(s.mask[b] & kGrainBit)) {
+        s.v[b][0] = 0.02;
+        s.v[b][2] = -0.01;
+      }
+  }
+};
+
+}  // namespace
+
+// Irmay's k_r = s^3: the grain's drag coefficient is beta/chi where it was chi beta, so a
+// partly wetted grain drags 1/chi^2 as hard and a fully wetted one exactly as before (to
+// the bit); off by default.
+TEST(RelativePermeability, PartlyWettedGrainsDragOneOverChiSquaredAsHard) {
+  EXPECT_FALSE(CouplingOptions{}.relative_permeability);
+  SaturationScene a, b;
+  GrainCoupling off = relperm_coupling(0.2, false), on = relperm_coupling(0.2, true);
+  a.s.porosity_pass(off);
+  b.s.porosity_pass(on);
+  a.s.forces(off, 10);
+  b.s.forces(on, 10);  // dt 0: no bound on the rate
+  double chimin = 1.0;
+  for (int j : a.grains) {
+    const double *sums = off.sums(j);
+    const double chi = immersion(sums[0], sums[GrainCoupling::kSumWall]);
+    chimin = std::fmin(chimin, chi);
+    for (int k = 0; k < 3; k++) {
+      const double drag_off = a.s.out[j][3 + k], drag_on = b.s.out[j][3 + k];
+      if (chi >= 1.0) EXPECT_EQ(drag_on, drag_off);
+      else EXPECT_NEAR(drag_on, drag_off / (chi * chi), 1e-13 * std::fabs(drag_off / (chi * chi)));
+    }
+    std::printf("grain at chi %.4f: drag x %.4f\n", chi, b.s.out[j][3] / a.s.out[j][3]);
+  }
+  EXPECT_LT(chimin, 0.5);  // the scene has a grain mostly out of the liquid
+}
+
+// With the step's bound: no grain's relaxation rate passes kHeldRate/dt (the largest sits on
+// it), the grains below the bound drag as without it, and the reaction still returns the
+// grains' forces to the liquid exactly.
+TEST(RelativePermeability, HeldRateBoundsTheStiffnessAndKeepsMomentum) {
+  SaturationScene free_, held;
+  GrainCoupling c0 = relperm_coupling(0.2, true), c1 = relperm_coupling(0.2, true);
+  free_.s.porosity_pass(c0);
+  held.s.porosity_pass(c1);
+  const GrainFigures f0 = free_.s.forces(c0, 10);
+  // a step at which the fastest grain's rate would be 4x the bound
+  const double dt = 4.0 * kHeldRate / f0.rate;
+  const GrainFigures f1 = c1.grain_forces(held.s.atoms(), held.s.grains(), held.s.model, held.s.arrays(),
+                                          GrainStep{10, 1, 1.0, dt});
+  EXPECT_NEAR(f1.rate, kHeldRate / dt, 1e-12 * f1.rate);
+  int bounded = 0;
+  for (int j : held.grains) {
+    const double *o = held.s.out[j], *o0 = free_.s.out[j];
+    const double ratio = o[3] / o0[3];
+    EXPECT_LE(ratio, 1.0 + 1e-14);
+    if (ratio < 1.0 - 1e-12) bounded++;
+  }
+  EXPECT_GE(bounded, 1);
+  std::vector<double> before(held.s.fs);
+  c1.reaction(held.s.atoms(), held.s.reaction.data());
+  double on_fluid[3] = {0, 0, 0}, on_grains[3] = {0, 0, 0}, scale = 0.0;
+  for (int b = 0; b < held.s.size(); b++)
+    if (!(held.s.mask[b] & kGrainBit))
+      for (int k = 0; k < 3; k++) on_fluid[k] += held.s.fs[3 * b + k] - before[3 * b + k];
+  for (int j : held.grains)
+    for (int k = 0; k < 3; k++) {
+      on_grains[k] += held.s.out[j][k];
+      scale += std::fabs(held.s.out[j][k]);
+    }
+  for (int k = 0; k < 3; k++) EXPECT_LT(std::fabs(on_fluid[k] + on_grains[k]), 1e-13 * scale);
+}
+
+// relative_drag itself: beta/chi below the bound; on it, the rate is kHeldRate/dt and the
+// coefficient stays finite as chi -> 0 (it goes to zero with the liquid there).
+TEST(RelativePermeability, RelativeDragFormula) {
+  const double beta = 4e-5, eps = 0.4, rho_f = 1000.0, V = 7e-10, m = 8e-7;
+  double rate = 0.0;
+  const double g = relative_drag(beta, 0.5, eps, rho_f, V, m, 0.0, rate);
+  EXPECT_DOUBLE_EQ(g, beta / 0.5);
+  EXPECT_DOUBLE_EQ(rate, g * (1.0 / m + (1.0 - eps) / (0.5 * eps * rho_f * V)));
+  double last = 1e300;
+  for (double chi : {1e-2, 1e-4, 1e-6}) {
+    const double gh = relative_drag(beta, chi, eps, rho_f, V, m, 1e-5, rate);
+    EXPECT_DOUBLE_EQ(rate, kHeldRate / 1e-5);
+    EXPECT_LT(gh, last);
+    last = gh;
+  }
+}

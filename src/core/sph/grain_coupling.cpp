@@ -293,8 +293,12 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     const double beta = Drag::beta({eps, slip_mag, d, mu, rho_f});
     const double volume = (4.0 / 3.0) * kPi * radius[j] * radius[j] * radius[j];
     const double chi = immersion(S, acc[kWall]);
+    // the drag coefficient: chi beta, or at partial saturation with the relative permeability
+    double gamma = chi * beta, held_rate = 0.0;
+    if (options_.relative_permeability)
+      gamma = relative_drag(beta, chi, eps, rho_f, volume, rmass[j], step.dt * step.substeps, held_rate);
     for (int c = 0; c < 3; c++) {
-      const double drag = chi * beta * slip[c];
+      const double drag = gamma * slip[c];
       const double fc = chi * volume * g[c] + drag;
       f[j][c] += weight * fc;
       out[c] = fc;
@@ -305,13 +309,15 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
       total[c] += fc;
     }
     // with the mean reaction (eq. 14 as published) the liquid's own slip has no coefficient
-    reaction[3] = LocalReaction ? chi * beta * inv : 0.0;
+    reaction[3] = LocalReaction ? gamma * inv : 0.0;
     out[6] = eps;
     // Relative velocity of the grain and the liquid in its pores relaxes at
     // beta (1/m_p + 1/m_f), m_f = eps rho_f V_p/(1 - eps) the liquid per grain in a uniform
     // pack (the reaction's row sum over the liquid: n beta / (eps rho_f), n = (1-eps)/V_p).
     // In a dense pack the liquid's side dominates: 5.8x the grain's at eps 0.3, rho_p 2500.
-    rate = std::fmax(rate, chi * beta * (1.0 / rmass[j] + (1.0 - eps) / (eps * rho_f * volume)));
+    rate = std::fmax(rate, options_.relative_permeability
+                               ? held_rate
+                               : chi * beta * (1.0 / rmass[j] + (1.0 - eps) / (eps * rho_f * volume)));
     umax = std::fmax(umax, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
     emin = std::fmin(emin, eps);
   }

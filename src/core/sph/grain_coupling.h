@@ -35,6 +35,9 @@ struct CouplingOptions {
   double hc = -1.0;     // coupling kernel smoothing length (the host may set it later: set_width)
   double epsmin = 0.37; // porosity floor (the authors' clamp)
   CapillaryOptions capillary;  // the pores' own suction (capillary.h); off by default
+  // The drag at partial saturation (relative_drag below): Irmay's relative permeability
+  // k_r = s^3, s the wetted fraction of the grain's kernel; off by default
+  bool relative_permeability = false;
 };
 
 // The coupled grains among the host's atoms: those with bit in AtomView::mask; their masses
@@ -59,6 +62,7 @@ struct GrainStep {
   long long step = 0;   // the DEM step
   int substeps = 1;     // the fluid's substeps (its step is substeps DEM steps)
   double weight = 1.0;  // the DEM steps the grains' fluid force stands for
+  double dt = 0.0;      // the timestep (s); the fluid's is substeps of it (bounds relative_drag)
 };
 
 // This rank's figures of the grain-force pass; the host reduces them over its ranks.
@@ -79,6 +83,29 @@ inline double immersion(double S, double S_wall) {
   if (room <= 1e-12) return S > 0.0 ? 1.0 : 0.0;
   const double chi = S / room;
   return chi > 1.0 ? 1.0 : chi;
+}
+
+// Drag coefficient of a grain whose kernel is wetted by the fraction s = chi (docs/theory.md,
+// "Relative permeability"): in Darcy's law for a partly saturated bed the liquid's drag per
+// bulk volume is the saturated one times s^2/k_r(s); Irmay's k_r = s^3 (Kozeny's hydraulic
+// radius of the liquid's share s of the pores, the grains' whole surface wetted) makes it
+// 1/s. The coupling's drag per bulk volume is chi beta per grain, so the grain's coefficient
+// is chi beta/chi^2 = beta/chi. Liquid at low saturation is then held: its relaxation rate to
+// the grains' velocity, r = gamma (1/m_p + (1 - eps)/(chi eps rho_f V_p)) (the grain and the
+// liquid chi eps rho_f V_p/(1 - eps) of its kernel), grows like 1/chi^2, and beyond
+// r dt = kHeldRate the liquid comes to the grains' velocity within a few steps whatever the
+// rate; there the coefficient is held at r dt = kHeldRate, half the explicit drag's stability
+// bound with the half-step slip extrapolation (r dt < 1). Returns gamma, and the rate in `rate`.
+constexpr double kHeldRate = 0.5;
+inline double relative_drag(double beta, double chi, double eps, double rho_f, double volume, double grain_mass,
+                            double dt, double &rate) {
+  double gamma = beta / chi;
+  rate = gamma * (1.0 / grain_mass + (1.0 - eps) / (chi * eps * rho_f * volume));
+  if (dt > 0.0 && rate * dt > kHeldRate) {
+    gamma *= kHeldRate / (rate * dt);
+    rate = kHeldRate / dt;
+  }
+  return gamma;
 }
 
 class GrainCoupling {

@@ -25,8 +25,9 @@ R_CELL, H_CELL = 11.5e-3, 30.0e-3
 TOLERANCE = 0.01  # issue: injected volume within 1% of Q t
 
 
-def quick(ranks=1, workdir=None, Q=100.0, mesh=False):
-    """mesh: the liquid's walls from the cell's STL (in.cell's cellmesh 1) instead of regions."""
+def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, angle=0.0):
+    """mesh: the liquid's walls from the cell's STL (in.cell's cellmesh 1) instead of regions;
+    tension, sigma and angle: in.cell's resolved surface tension and the pores' suction."""
     import tempfile
     wd = Path(workdir or tempfile.mkdtemp(prefix="fluids_cell_"))
     wd.mkdir(parents=True, exist_ok=True)
@@ -37,7 +38,8 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False):
         make_cell_stl.make_stl.write(wd / "cell.stl", make_cell_stl.cell(R_CELL * 1e3, H_CELL * 1e3, 0.5, 1.5))
         extra = {"cellmesh": 1, "cellstl": "cell.stl"}
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
-                                  {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02, **extra},
+                                  {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02, "tension": tension,
+                                   "sigma": sigma, "angle": angle, **extra},
                                   ranks=ranks, workdir=wd, timeout=1800)
     rec, _ = read_record(wd)
     t, inside, fed, removed, seeds = (rec[c][-1] for c in ("t", "liquid_volume", "fed_volume", "removed_volume",
@@ -52,7 +54,8 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False):
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": 5e-4, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "t": t, "injected_volume": inside + removed, "fed_volume": fed, "q_t": qt,
             "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite,
-            "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "_record": {k: v.tolist() for k, v in rec.items()}}
+            "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "tension": tension, "sigma": sigma,
+            "angle": angle, "cost": cost_split(wd), "_record": {k: v.tolist() for k, v in rec.items()}}
 
 
 def walls_of(stdout):
@@ -146,23 +149,171 @@ def surface_rise(rec, bed_top, within=FLAT_WITHIN):
     return out
 
 
+# The issue's criterion for the wetted region at 100 ml/min: liquid over pore volume above
+# 0.8 behind the front, and the front advancing at the pace of a saturated one (the level at
+# Q/(A eps) once it is flat) within 20%.
+SATURATED = 0.8
+FRONT_PACE_WITHIN = 0.2
+RHO_LIQUID = 997.0  # in.cell's rhof: a liquid atom's volume is its mass over it
+# The share of the liquid inside the front, and how far behind the front the saturation is
+# taken: the front of liquid in a bed of 1.1 mm seeds is rough on the scale of a seed.
+FRONT_SHARE = 0.9
+BEHIND = 1.1e-3
+
+
+class PoreGrid:
+    """The dry bed's pores on a regular grid of points (spacing `step`) in the cell below
+    `top`: each point is solid when it lies inside a seed. Pore volumes of regions are then
+    counts of open points times step^3 (exact as step -> 0; at 0.2 mm the volume of a 1.1 mm
+    seed is resolved to ~1%, and a region of many seeds to much better)."""
+
+    def __init__(self, seeds, diameter, top, step=2e-4, r_cell=R_CELL):
+        n = int(np.ceil(r_cell / step))
+        axis = (np.arange(-n, n) + 0.5) * step
+        zs = (np.arange(int(np.ceil(top / step))) + 0.5) * step
+        gx, gy = np.meshgrid(axis, axis, indexing="ij")
+        inside = gx ** 2 + gy ** 2 < r_cell ** 2
+        solid = np.zeros((2 * n, 2 * n, len(zs)), dtype=bool)
+        radius = 0.5 * diameter
+        reach = int(np.ceil(radius / step)) + 1
+        off = np.arange(-reach, reach + 1)
+        ox, oy, oz = np.meshgrid(off, off, off, indexing="ij")
+        ox, oy, oz = ox.ravel(), oy.ravel(), oz.ravel()
+        for x, y, z in np.asarray(seeds, dtype=float).reshape(-1, 3):
+            i = np.floor((x + n * step) / step).astype(int) + ox
+            j = np.floor((y + n * step) / step).astype(int) + oy
+            k = np.floor(z / step).astype(int) + oz
+            ok = (i >= 0) & (i < 2 * n) & (j >= 0) & (j < 2 * n) & (k >= 0) & (k < len(zs))
+            i, j, k = i[ok], j[ok], k[ok]
+            near = (axis[i] - x) ** 2 + (axis[j] - y) ** 2 + (zs[k] - z) ** 2 < radius ** 2
+            solid[i[near], j[near], k[near]] = True
+        open_ = ~solid & inside[:, :, None]
+        ii, jj, kk = np.nonzero(open_)
+        # each open point's distance from the orifice (the floor's centre)
+        self.distance = np.sqrt(axis[ii] ** 2 + axis[jj] ** 2 + zs[kk] ** 2)
+        self.cell = step ** 3
+        self.top = top
+        self.porosity = open_.sum() / max(inside.sum() * len(zs), 1)
+
+    def pores_within(self, r):
+        """Pore volume of the bed within distance r of the orifice."""
+        return float(np.count_nonzero(self.distance < r)) * self.cell
+
+    def radius_holding(self, volume):
+        """The distance from the orifice within which the bed's pores hold `volume`: where a
+        saturated front would stand with that much liquid in the bed."""
+        d = np.sort(self.distance)
+        k = int(np.ceil(volume / self.cell))
+        return float(d[min(max(k - 1, 0), len(d) - 1)]) if len(d) else 0.0
+
+
+def saturation_front(grid, liquid, volumes, share=FRONT_SHARE, behind=BEHIND):
+    """The wetted region around the orifice in one snapshot: liquid atoms at `liquid` (N x 3)
+    carrying `volumes` (mass / rho_liquid). The front is the distance from the orifice within
+    which `share` of the liquid in the bed lies; the saturation behind it is the liquid volume
+    over the pore volume (grid) within front - `behind`. Also where that front would stand if
+    the liquid filled the pores from the orifice out (grid.radius_holding of the same share):
+    the two agree for a saturated region of any shape about the orifice. Liquid above the dry
+    bed's top is not in the bed and not counted."""
+    liquid = np.asarray(liquid, dtype=float).reshape(-1, 3)
+    volumes = np.asarray(volumes, dtype=float)
+    in_bed = liquid[:, 2] < grid.top
+    r = np.sqrt((liquid[in_bed] ** 2).sum(axis=1))
+    v = volumes[in_bed]
+    out = {"front": 0.0, "saturation": None, "saturated_front": 0.0, "bed_liquid": float(v.sum())}
+    if v.sum() <= 0.0:
+        return out
+    order = np.argsort(r)
+    cum = np.cumsum(v[order])
+    front = float(r[order][np.searchsorted(cum, share * cum[-1])])
+    out["front"] = front
+    out["saturated_front"] = grid.radius_holding(share * v.sum())
+    inner = front - behind
+    pores = grid.pores_within(inner)
+    if inner > 0.0 and pores > 0.0:
+        out["saturation"] = float(v[r < inner].sum() / pores)
+    return out
+
+
+def front_pace(times, fronts, saturated_fronts):
+    """How fast the front advances against a saturated front holding the same liquid: the
+    slope of the measured front's distance over the slope of the saturated front's, by least
+    squares over the snapshots (1 for a saturated front; the level's Q/(A eps) once flat)."""
+    t = np.asarray(times, dtype=float)
+    if len(t) < 2:
+        return None
+    a = np.polyfit(t, np.asarray(fronts, dtype=float), 1)[0]
+    b = np.polyfit(t, np.asarray(saturated_fronts, dtype=float), 1)[0]
+    return float(a / b) if b > 0 else None
+
+
+def injection_clock(workdir):
+    """The injection's thermo rows (step, time since the inlet opened) from the log: the
+    rows after in.cell's "CELL: dry bed top" line under the header "Step v_t ..."."""
+    lines = (Path(workdir) / "log.liggghts").read_text().splitlines()
+    start = next(i for i, l in enumerate(lines) if l.startswith("CELL: dry bed top"))
+    steps, times, on = [], [], False
+    for l in lines[start:]:
+        f = l.split()
+        if f[:2] == ["Step", "v_t"]:
+            on = True
+        elif on:
+            try:
+                steps.append(int(f[0])), times.append(float(f[1]))
+            except (ValueError, IndexError):
+                on = False
+    return np.array(steps), np.array(times)
+
+
+def wetting_history(workdir, bed_top, grain=1.1e-3):
+    """saturation_front of each of in.cell's snapshots (cell.dat.STEP.dump, with the atoms'
+    mass), on the pores of the first snapshot's bed (the seeds barely move before they are
+    immersed). Returns rows of t, front, saturation and saturated front, and front_pace over
+    them."""
+    dumps = sorted(Path(workdir).glob("cell.dat.*.dump"), key=lambda p: int(p.name.split(".")[2]))
+    clock_steps, clock_t = injection_clock(workdir)
+    rows, grid = [], None
+    for path in dumps:
+        step, cols = render_cell.read_dump(path)
+        if "mass" not in cols:
+            return {"rows": [], "pace": None}
+        seeds = cols["type"] == 1
+        if grid is None:
+            grid = PoreGrid(np.c_[cols["x"], cols["y"], cols["z"]][seeds], grain, bed_top)
+        wet = cols["type"] == 2
+        res = saturation_front(grid, np.c_[cols["x"], cols["y"], cols["z"]][wet], cols["mass"][wet] / RHO_LIQUID)
+        rows.append({"t": float(np.interp(step, clock_steps, clock_t)), **res})
+    wet_rows = [r for r in rows if r["saturation"] is not None]
+    pace = front_pace([r["t"] for r in wet_rows], [r["front"] for r in wet_rows],
+                      [r["saturated_front"] for r in wet_rows]) if len(wet_rows) >= 2 else None
+    return {"rows": rows, "pace": pace, "bed_porosity": None if grid is None else float(grid.porosity)}
+
+
 def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0,
-        sigma=0.0):
+        sigma=0.0, angle=0.0, tension=0.0, relperm="no", wetting=False):
     """One rate; `substeps`: DEM steps per fluid step (0: in.cell's choice, floor(dtf/dtg));
-    `sigma` > 0: the pores' capillary suction with that surface tension (contact angle 0)."""
+    `sigma` > 0: the pores' capillary suction with that surface tension and contact `angle`
+    (degrees); `tension` > 0: the resolved free surface's tension (pair sphdem
+    surface_tension, N/m); `relperm`: the drag of partly wetted seeds (no or irmay); `wetting`: the saturation behind the front and the front's pace
+    from the snapshots (wetting_history)."""
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": mgrain, "dx": dx, "tinject": tinject, "tsettle": tsettle,
-                                   "ndump": ndump, "substeps": substeps, "sigma": sigma},
+                                   "ndump": ndump, "substeps": substeps, "sigma": sigma, "angle": angle,
+                                   "tension": tension, "relperm": relperm},
                                   ranks=ranks, workdir=workdir, timeout=7200)
     rec, bed_top = read_record(wd)
     t = rec["t"][-1]
     qt = Q * 1e-6 / 60 * t
     err = (rec["liquid_volume"][-1] + rec["removed_volume"][-1]) / qt - 1
     rise = surface_rise(rec, bed_top)
+    wet = wetting_history(wd, bed_top) if wetting else {"rows": [], "pace": None}
     pictures = [str(render_cell.render(d)) for d in sorted(Path(wd).glob("cell.dat.*.dump"))]
     return {"case": "poppy-seed", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "substeps": substeps_of(wd), "sigma": sigma,
+            "angle": angle, "tension": tension, "relperm": relperm, "wetting": wet["rows"], "front_pace": wet["pace"],
+            "saturation_behind_front": wet["rows"][-1]["saturation"] if wet["rows"] else None,
+            "cost": cost_split(wd),
             "t": float(t), "bed_top": bed_top,
             "injected_volume": float(rec["liquid_volume"][-1] + rec["removed_volume"][-1]), "q_t": qt,
             "seeds": int(rec["seeds"][-1]),
@@ -173,6 +324,36 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
             "rise_flat_from": rise["t_flat"], "rise_flat_span": rise["flat_span"], "rise_rate": rise["rate"],
             "rise_linearity_r2": rise["r2"], "rise_flatness": rise["flatness"], "pictures": pictures,
             "workdir": str(wd)}
+
+
+def cost_split(workdir):
+    """The injection run's cost: fix sphdem/fluid's printed split (SPH sums, grain coupling)
+    and LIGGGHTS's loop time and its timing breakdown (Pair, Neigh, Comm, Outpt, Other), all
+    from the log's last run, in seconds, and their shares of the loop."""
+    import re
+    text = (Path(workdir) / "log.liggghts").read_text()
+    out = {}
+    m = re.findall(r"Fix sphdem/fluid \(id \w+\): (\d+) steps, SPH sums ([0-9.]+) s, grain coupling ([0-9.]+) s", text)
+    if m:
+        out.update(steps=int(m[-1][0]), sph=float(m[-1][1]), coupling=float(m[-1][2]))
+    loops = re.findall(r"Loop time of ([0-9.eE+-]+) on", text)
+    if loops:
+        out["loop"] = float(loops[-1])
+    last = text.rfind("Loop time of")
+    for name in ("Pair", "Neigh", "Comm", "Outpt", "Other"):
+        t = re.search(rf"^{name}\s+time \(%\) = ([0-9.eE+-]+)", text[last:], re.M) if last >= 0 else None
+        if t:
+            out[name.lower()] = float(t.group(1))
+    if {"loop", "sph", "coupling", "pair", "neigh", "comm"} <= set(out):
+        # shares of the loop, as `make bench` splits the cell (validation/bench.py): the DEM
+        # contacts are the pair time less the SPH sums (pair sphdem's share of it)
+        loop = out["loop"]
+        shares = {"sph": out["sph"] / loop, "coupling": out["coupling"] / loop,
+                  "dem_contact": max(out["pair"] - out["sph"], 0.0) / loop, "neighbour": out["neigh"] / loop,
+                  "comm": out["comm"] / loop}
+        shares["rest"] = 1.0 - sum(shares.values())
+        out["shares"] = {k: round(v, 3) for k, v in shares.items()}
+    return out
 
 
 # The sweep's resolution and the injection span of each rate (s). At dx = 0.7 mm a

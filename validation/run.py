@@ -21,7 +21,8 @@
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
     validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle [--ranks N]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
-    validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--ranks N]
+    validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--angle DEG]
+                                [--tension N_PER_M] [--relperm no|irmay] [--wetting] [--ndump N] [--workdir DIR] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
 """
@@ -115,6 +116,15 @@ def main():
                          "sps default 1, poppy-seed default in.cell's floor(dtf/dtg))")
     ap.add_argument("--sigma", type=float, default=None,
                     help="poppy-seed: surface tension (N/m) of the pores' capillary suction (default off)")
+    ap.add_argument("--angle", type=float, default=0.0,
+                    help="poppy-seed: contact angle (degrees) on the seeds of the pores' suction (default 0)")
+    ap.add_argument("--tension", type=float, default=0.0,
+                    help="poppy-seed: resolved surface tension (N/m), pair sphdem surface_tension (default off)")
+    ap.add_argument("--wetting", action="store_true",
+                    help="poppy-seed: the saturation behind the front and the front's pace from the snapshots")
+    ap.add_argument("--relperm", default="no", choices=["no", "irmay"],
+                    help="poppy-seed: the drag of partly wetted seeds (fix sphdem/couple relative_permeability)")
+    ap.add_argument("--ndump", type=int, default=10, help="poppy-seed: snapshots during the injection (default 10)")
     ap.add_argument("--rhof", type=float, default=None, help="sps, cpb, rti: the fluid's density, kg/m3 (default water)")
     ap.add_argument("--mu", type=float, default=None, help="sps, cpb, rti: the fluid's viscosity, Pa s (default water)")
     ap.add_argument("--csound", type=float, default=None,
@@ -135,7 +145,10 @@ def main():
                                 **({"workdir": args.workdir, "plot": args.plot, "jobs": args.jobs} if c == "poppy-seed-sweep" else {}),
                                 **({"Q": args.flow_rate} if c == "poppy-seed" else {}),
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}),
-                                **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}))),
+                                **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}),
+                                **({"angle": args.angle, "tension": args.tension, "wetting": args.wetting,
+                                    "relperm": args.relperm,
+                                    "ndump": args.ndump, "workdir": args.workdir} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: dict({"hd": args.resolution}, **(fluid if c == "cpb" else {}))),
                             (rti, lambda c: ({"diffusion": args.diffusion} if args.diffusion is not None else {})
                              if c == "rti-fluid" else dict({"hd": args.resolution}, **fluid, **rti_extra)),

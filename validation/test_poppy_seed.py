@@ -211,3 +211,50 @@ def test_fast_jet_into_the_4g_dry_bed(tmp_path):
     _finite_and_held(res, rec)
     assert res["t"] > 0.005, res  # adapt may end the span a little short (measured 5.6 ms)
     assert res["seeds"] == 4948, res
+
+
+def _cubic_bed(d=1.1e-3, top=13.2e-3):
+    """Seeds of diameter d touching on a simple cubic lattice inside the cell up to `top`:
+    porosity 1 - pi/6 = 0.4764 away from the side wall."""
+    n = int(poppy_seed.R_CELL / d) + 1
+    k = np.arange(-n, n + 1) * d
+    x, y, z = np.meshgrid(k, k, np.arange(int(top / d)) * d + 0.5 * d, indexing="ij")
+    seeds = np.c_[x.ravel(), y.ravel(), z.ravel()]
+    keep = np.hypot(seeds[:, 0], seeds[:, 1]) < poppy_seed.R_CELL - 0.5 * d
+    return seeds[keep]
+
+
+def test_saturation_front_of_a_saturated_dome_and_a_spray():
+    """The measure of the wetted region (saturation behind the front, the front against a
+    saturated one) on made-up snapshots in a simple cubic bed of 1.1 mm seeds (porosity
+    1 - pi/6 = 0.4764; the grid's pores of a 5 mm hemisphere about the orifice: eps within 3%).
+    A hemisphere of liquid atoms on a lattice of dx = 0.25 mm whose liquid fills that
+    hemisphere's pores is saturated: 1 within 3% (the bed's planes of seeds at fixed heights
+    against the inner hemisphere's radius: its pores scatter by a few %), and its front stands
+    where a saturated front holding its liquid would (2%). The same liquid spread as a spray over a sphere of twice the radius fills an eighth
+    of those pores: saturation 1/8 within the same 3%, front 2x the saturated one.
+    front_pace: a front that follows the saturated one exactly has pace 1; one twice as far
+    out at every time, pace 2."""
+    seeds = _cubic_bed()
+    grid = poppy_seed.PoreGrid(seeds, 1.1e-3, 13.2e-3)
+    eps = 1 - np.pi / 6
+    # the pores of a hemisphere of 5 mm about the orifice, away from the side wall's gap
+    hemisphere = 2 / 3 * np.pi * 5e-3 ** 3
+    assert abs(grid.pores_within(5e-3) / hemisphere / eps - 1.0) < 0.03, grid.pores_within(5e-3) / hemisphere
+    dx, radius = 2.5e-4, 5e-3
+    k = (np.arange(-20, 21) + 0.5) * dx
+    x, y, z = np.meshgrid(k, k, k[k > 0], indexing="ij")
+    atoms = np.c_[x.ravel(), y.ravel(), z.ravel()]
+    dome = atoms[np.linalg.norm(atoms, axis=1) < radius]
+    vol = np.full(len(dome), grid.pores_within(radius) / len(dome))  # the liquid fills the dome's pores
+    res = poppy_seed.saturation_front(grid, dome, vol)
+    assert abs(res["saturation"] - 1.0) < 0.03, res
+    assert abs(res["front"] / res["saturated_front"] - 1.0) < 0.02, res
+    spray = 2 * dome
+    res = poppy_seed.saturation_front(grid, spray, vol)
+    assert abs(res["saturation"] / 0.125 - 1.0) < 0.03, res
+    assert abs(res["front"] / res["saturated_front"] - 2.0) < 0.04, res
+    t = np.linspace(0.01, 0.1, 5)
+    sat = 5e-3 * (t / 0.1) ** (1 / 3)
+    assert abs(poppy_seed.front_pace(t, sat, sat) - 1.0) < 1e-12
+    assert abs(poppy_seed.front_pace(t, 2 * sat, sat) - 2.0) < 1e-12

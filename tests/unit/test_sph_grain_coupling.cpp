@@ -572,10 +572,11 @@ struct SaturationScene {
 
 }  // namespace
 
-// Irmay's k_r = s^3: the grain's drag coefficient is beta/chi where it was chi beta, so a
-// partly wetted grain drags 1/chi^2 as hard and a fully wetted one exactly as before (to
-// the bit); off by default.
-TEST(RelativePermeability, PartlyWettedGrainsDragOneOverChiSquaredAsHard) {
+// Irmay's k_r = s^3: the grain's drag coefficient is chi beta/s^2 where it was chi beta, s
+// the saturation of the pores next to the grain (a kernel of width min(d, h_c)), so a grain
+// at the liquid's edge drags 1/s^2 as hard and one in the bulk exactly as before (to the
+// bit: s = 1 there); off by default. s itself against a direct sum over the scene.
+TEST(RelativePermeability, GrainsAtTheLiquidsEdgeDragOneOverSSquaredAsHard) {
   EXPECT_FALSE(CouplingOptions{}.relative_permeability);
   SaturationScene a, b;
   GrainCoupling off = relperm_coupling(0.2, false), on = relperm_coupling(0.2, true);
@@ -583,19 +584,60 @@ TEST(RelativePermeability, PartlyWettedGrainsDragOneOverChiSquaredAsHard) {
   b.s.porosity_pass(on);
   a.s.forces(off, 10);
   b.s.forces(on, 10);  // dt 0: no bound on the rate
-  double chimin = 1.0;
-  for (int j : a.grains) {
-    const double *sums = off.sums(j);
-    const double chi = immersion(sums[0], sums[GrainCoupling::kSumWall]);
-    chimin = std::fmin(chimin, chi);
+  double smin = 1.0;
+  for (int j : b.grains) {
+    const double sat = on.saturation(j);
+    double direct = 0.0;  // no walls here: s = min(1, sum_b V_b W(r, d))
+    for (int k = 0; k < b.s.size(); k++)
+      if (b.s.mask[k] & kFluidBit) {
+        const double r = std::sqrt(std::pow(b.s.x[k][0] - b.s.x[j][0], 2) + std::pow(b.s.x[k][1] - b.s.x[j][1], 2) +
+                                   std::pow(b.s.x[k][2] - b.s.x[j][2], 2));
+        direct += b.s.mass[k] / kRho0 * WendlandC2::w(r, 1.0 / (2.0 * b.s.radius[j]));
+      }
+    EXPECT_NEAR(sat, std::fmin(direct, 1.0), 1e-14);
+    smin = std::fmin(smin, sat);
     for (int k = 0; k < 3; k++) {
       const double drag_off = a.s.out[j][3 + k], drag_on = b.s.out[j][3 + k];
-      if (chi >= 1.0) EXPECT_EQ(drag_on, drag_off);
-      else EXPECT_NEAR(drag_on, drag_off / (chi * chi), 1e-13 * std::fabs(drag_off / (chi * chi)));
+      if (sat >= 1.0) EXPECT_EQ(drag_on, drag_off);
+      else EXPECT_NEAR(drag_on, drag_off / (sat * sat), 1e-13 * std::fabs(drag_off / (sat * sat)));
     }
-    std::printf("grain at chi %.4f: drag x %.4f\n", chi, b.s.out[j][3] / a.s.out[j][3]);
+    const double *sums = off.sums(j);
+    std::printf("grain at chi %.4f, s %.4f: drag x %.4f\n", immersion(sums[0], sums[GrainCoupling::kSumWall]), sat,
+                b.s.out[j][3] / a.s.out[j][3]);
   }
-  EXPECT_LT(chimin, 0.5);  // the scene has a grain mostly out of the liquid
+  EXPECT_LT(smin, 0.5);  // the scene has a grain mostly out of the liquid
+}
+
+// A saturated bulb smaller than the coupling's kernel: its grains' kernels are partly wetted
+// (chi < 1) but the pores next to the grain in its middle are full (s = 1 to the lattice's
+// quadrature of the kernel, h_s = 4 dx: 1e-3), and that grain drags as without the
+// sub-model (within the same 1e-3, twice: 1/s^2).
+TEST(RelativePermeability, ASaturatedBulbSmallerThanTheKernelIsSaturated) {
+  const double dx = 0.025, d = 0.1, hc = 0.4;  // bulb radius 0.25, the pores' kernel reaches 0.2
+  Scene s;
+  for (int k = -10; k <= 10; k++)
+    for (int j = -10; j <= 10; j++)
+      for (int i = -10; i <= 10; i++)
+        if (i * i + j * j + k * k <= 100) s.fluid(i * dx + 0.003, j * dx - 0.002, k * dx + 0.001, dx * dx * dx);
+  const int g = s.grain(0.0, 0.0, 0.0, d);
+  s.finish();
+  for (int b = 0; b < s.size(); b++)
+    if (b != g) s.v[b][0] = 0.01;
+  GrainCoupling off = relperm_coupling(hc, false), on = relperm_coupling(hc, true);
+  Scene t = s;
+  t.finish();
+  for (int b = 0; b < t.size(); b++)
+    if (b != g) t.v[b][0] = 0.01;
+  s.porosity_pass(off);
+  t.porosity_pass(on);
+  s.forces(off, 10);
+  t.forces(on, 10);
+  const double chi = immersion(off.sums(g)[0], off.sums(g)[GrainCoupling::kSumWall]);
+  std::printf("bulb of radius 0.25 in a kernel of support 0.8: chi %.4f, s %.6f, drag x %.6f\n", chi,
+              on.saturation(g), t.out[g][3] / s.out[g][3]);
+  EXPECT_LT(chi, 0.9);
+  EXPECT_GT(on.saturation(g), 0.999);
+  EXPECT_LT(std::fabs(t.out[g][3] / s.out[g][3] - 1.0), 2e-3);
 }
 
 // With the step's bound: no grain's relaxation rate passes kHeldRate/dt (the largest sits on
@@ -634,19 +676,17 @@ TEST(RelativePermeability, HeldRateBoundsTheStiffnessAndKeepsMomentum) {
   for (int k = 0; k < 3; k++) EXPECT_LT(std::fabs(on_fluid[k] + on_grains[k]), 1e-13 * scale);
 }
 
-// relative_drag itself: beta/chi below the bound; on it, the rate is kHeldRate/dt and the
-// coefficient stays finite as chi -> 0 (it goes to zero with the liquid there).
+// relative_drag itself: chi beta/s^2 below the bound; on it, the rate is kHeldRate/dt and
+// the coefficient stays finite as s -> 0 (dry pores next to the grain: the held rate).
 TEST(RelativePermeability, RelativeDragFormula) {
-  const double beta = 4e-5, eps = 0.4, rho_f = 1000.0, V = 7e-10, m = 8e-7;
+  const double beta = 4e-5, chi = 0.5, eps = 0.4, rho_f = 1000.0, V = 7e-10, m = 8e-7;
   double rate = 0.0;
-  const double g = relative_drag(beta, 0.5, eps, rho_f, V, m, 0.0, rate);
-  EXPECT_DOUBLE_EQ(g, beta / 0.5);
-  EXPECT_DOUBLE_EQ(rate, g * (1.0 / m + (1.0 - eps) / (0.5 * eps * rho_f * V)));
-  double last = 1e300;
-  for (double chi : {1e-2, 1e-4, 1e-6}) {
-    const double gh = relative_drag(beta, chi, eps, rho_f, V, m, 1e-5, rate);
+  const double g = relative_drag(chi * beta, 0.5, chi, eps, rho_f, V, m, 0.0, rate);
+  EXPECT_DOUBLE_EQ(g, chi * beta / 0.25);
+  EXPECT_DOUBLE_EQ(rate, g * (1.0 / m + (1.0 - eps) / (chi * eps * rho_f * V)));
+  for (double s : {1e-2, 1e-4, 0.0}) {
+    const double gh = relative_drag(chi * beta, s, chi, eps, rho_f, V, m, 1e-5, rate);
     EXPECT_DOUBLE_EQ(rate, kHeldRate / 1e-5);
-    EXPECT_LT(gh, last);
-    last = gh;
+    EXPECT_TRUE(std::isfinite(gh) && gh > 0.0);
   }
 }

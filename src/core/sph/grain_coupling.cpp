@@ -16,11 +16,13 @@ void GrainCoupling::configure(const CouplingOptions &options, double rho0) {
     porosity_ = &GrainCoupling::porosity_pass<CubicSpline>;
     capillary_grains_ = &GrainCoupling::capillary_grain_pass<CubicSpline>;
     capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<CubicSpline>;
+    saturation_ = &GrainCoupling::saturation_pass<CubicSpline>;
   } else {
     support_ = WendlandC2::support;
     porosity_ = &GrainCoupling::porosity_pass<WendlandC2>;
     capillary_grains_ = &GrainCoupling::capillary_grain_pass<WendlandC2>;
     capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<WendlandC2>;
+    saturation_ = &GrainCoupling::saturation_pass<WendlandC2>;
   }
   if (options_.drag == DragKind::DiFelice) select_force_pass<DiFeliceDrag>();
   else select_force_pass<StokesDrag>();
@@ -296,7 +298,8 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     // the drag coefficient: chi beta, or at partial saturation with the relative permeability
     double gamma = chi * beta, held_rate = 0.0;
     if (options_.relative_permeability)
-      gamma = relative_drag(beta, chi, eps, rho_f, volume, rmass[j], step.dt * step.substeps, held_rate);
+      gamma = relative_drag(gamma, saturation_s_[j], chi, eps, rho_f, volume, rmass[j], step.dt * step.substeps,
+                            held_rate);
     for (int c = 0; c < 3; c++) {
       const double drag = gamma * slip[c];
       const double fc = chi * volume * g[c] + drag;
@@ -327,6 +330,44 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
   figures.rate = rate;
   figures.emin = emin;
   return figures;
+}
+
+// The saturation of the pores next to each local grain j (relative_permeability): in a kernel
+// of width h_s = min(d_j, h_c), whose support 2 d_j reaches the grain's first shell of
+// neighbours and their pores, s_j = S_s/(1 - S_s,wall) clamped to [0, 1] with
+// S_s = sum_b V_b W(r_jb, h_s) over the liquid and S_s,wall over the wet walls (as chi, at
+// the pores' scale rather than the coupling's). The coupling width is the grain's kernel for
+// the averages; a bulb of saturated liquid smaller than it fills its kernels only partly
+// (chi < 1) though its pores are full, and the saturation must say full there.
+template <class Kernel>
+void GrainCoupling::saturation_pass(const AtomView &atoms, const GrainView &grains, const SphModel &model) {
+  const int nlocal = atoms.nlocal, nslots = static_cast<int>(frame_.size());
+  double *const *x = atoms.x;
+  const double *rho = model.fields().rho.data(), *mass = atoms.mass;
+  const double *fx = frame_x_.data();
+  const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
+  const int *slot = pair_slot_.data();
+  saturation_s_.assign(nlocal, 0.0);
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    if (j >= nlocal) continue;
+    const double hs = std::fmin(2.0 * grains.radius[j], options_.hc), hinv = 1.0 / hs;
+    const double reach2 = Kernel::support * Kernel::support * hs * hs;
+    const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
+    const PairRange &range = pairs_[g];
+    double liquid = 0.0, wall = 0.0;
+    for (int k = range.begin; k < range.end; k++) {
+      const int s = slot[k];
+      const double dx = xj - fx[s], dy = yj - fy[s], dz = zj - fz[s];
+      const double r2 = dx * dx + dy * dy + dz * dz;
+      if (r2 >= reach2) continue;
+      const int b = frame_[s];
+      const double vw = mass[b] / rho[b] * Kernel::w(std::sqrt(r2), hinv);
+      if (k < range.walls) liquid += vw;
+      else wall += vw;
+    }
+    saturation_s_[j] = immersion(liquid, wall);
+  }
 }
 
 // Equal and opposite reaction (eq. 14), with the drag taken on each liquid atom's own slip:

@@ -85,21 +85,25 @@ inline double immersion(double S, double S_wall) {
   return chi > 1.0 ? 1.0 : chi;
 }
 
-// Drag coefficient of a grain whose kernel is wetted by the fraction s = chi (docs/theory.md,
-// "Relative permeability"): in Darcy's law for a partly saturated bed the liquid's drag per
-// bulk volume is the saturated one times s^2/k_r(s); Irmay's k_r = s^3 (Kozeny's hydraulic
-// radius of the liquid's share s of the pores, the grains' whole surface wetted) makes it
-// 1/s. The coupling's drag per bulk volume is chi beta per grain, so the grain's coefficient
-// is chi beta/chi^2 = beta/chi. Liquid at low saturation is then held: its relaxation rate to
-// the grains' velocity, r = gamma (1/m_p + (1 - eps)/(chi eps rho_f V_p)) (the grain and the
-// liquid chi eps rho_f V_p/(1 - eps) of its kernel), grows like 1/chi^2, and beyond
+// Drag coefficient of a grain in liquid of saturation s (docs/theory.md, "Relative
+// permeability"): in Darcy's law for a partly saturated bed the liquid's drag per bulk volume
+// is the saturated one times s^2/k_r(s); Irmay's k_r = s^3 (Kozeny's hydraulic radius of the
+// liquid's share s of the pores, the grains' whole surface wetted) makes it 1/s, i.e. 1/s^2
+// per unit of liquid. The coupling's drag is chi beta per grain (chi the wetted fraction of
+// its kernel: the saturated drag per unit of liquid), so the grain's coefficient is
+// chi beta/s^2, with s the saturation of the pores next to the grain (GrainCoupling's
+// saturation pass). Liquid at low saturation is then held: its relaxation rate to the
+// grains' velocity, r = gamma (1/m_p + (1 - eps)/(chi eps rho_f V_p)) (the grain and the
+// liquid chi eps rho_f V_p/(1 - eps) of its kernel), grows like 1/s^2, and beyond
 // r dt = kHeldRate the liquid comes to the grains' velocity within a few steps whatever the
 // rate; there the coefficient is held at r dt = kHeldRate, half the explicit drag's stability
 // bound with the half-step slip extrapolation (r dt < 1). Returns gamma, and the rate in `rate`.
 constexpr double kHeldRate = 0.5;
-inline double relative_drag(double beta, double chi, double eps, double rho_f, double volume, double grain_mass,
-                            double dt, double &rate) {
-  double gamma = beta / chi;
+constexpr double kDrySaturation = 1e-9;  // below it the pores next to a grain hold no liquid
+inline double relative_drag(double chi_beta, double s, double chi, double eps, double rho_f, double volume,
+                            double grain_mass, double dt, double &rate) {
+  const double sat = s > kDrySaturation ? s : kDrySaturation;
+  double gamma = chi_beta / (sat * sat);
   rate = gamma * (1.0 / grain_mass + (1.0 - eps) / (chi * eps * rho_f * volume));
   if (dt > 0.0 && rate * dt > kHeldRate) {
     gamma *= kHeldRate / (rate * dt);
@@ -152,6 +156,7 @@ class GrainCoupling {
   // output, and its coefficient c_j to its reaction coefficients.
   GrainFigures grain_forces(const AtomView &atoms, const GrainView &grains, const SphModel &fluid,
                             const GrainArrays &arrays, const GrainStep &step) {
+    if (options_.relative_permeability) (this->*saturation_)(atoms, grains, fluid);
     GrainFigures figures = (this->*grain_forces_)(atoms, grains, fluid, arrays, step);
     if (options_.capillary.on) (this->*capillary_grains_)(atoms, grains, arrays, step.weight, figures);
     return figures;
@@ -169,6 +174,10 @@ class GrainCoupling {
   // Smallest drag relaxation limit t_d/5 over the local grains, t_d = rho_p d^2/(18 mu).
   double drag_time_limit(const AtomView &atoms, const GrainView &grains, double mu) const;
 
+  // With relative_permeability: the saturation of the pores next to local grain j at the
+  // last grain-force pass, the liquid's share of the room that is not wall in a kernel of
+  // width min(d_j, h_c) (its nearest neighbours' pores).
+  double saturation(int j) const { return saturation_s_[j]; }
   // The Shepard sums of local grain j from the last grain-force pass (kSums values).
   const double *sums(int j) const { return &grain_sums_[static_cast<size_t>(kSums) * j]; }
   double memory_usage() const;
@@ -190,6 +199,8 @@ class GrainCoupling {
   void capillary_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
                             GrainFigures &figures);
   template <class Kernel> void capillary_reaction_pass(const AtomView &atoms, const double *const *reaction);
+  using SaturationPass = void (GrainCoupling::*)(const AtomView &, const GrainView &, const SphModel &);
+  template <class Kernel> void saturation_pass(const AtomView &atoms, const GrainView &grains, const SphModel &fluid);
   template <class Keep> void collect(const AtomView &atoms, int from, int to, Keep keep, FramePart part, double cell);
 
   CouplingOptions options_;
@@ -198,6 +209,8 @@ class GrainCoupling {
   ForcePass grain_forces_ = nullptr;
   CapillaryGrainPass capillary_grains_ = nullptr;
   CapillaryReactionPass capillary_reaction_ = nullptr;
+  SaturationPass saturation_ = nullptr;
+  std::vector<double> saturation_s_;  // relative_permeability: per local grain, its pores' saturation
 
   // The frame: each part binned in a cell list and kept in its cell order. A grain's
   // candidates are then runs of consecutive slots (a row of cells each), and each pass first

@@ -25,9 +25,10 @@ R_CELL, H_CELL = 11.5e-3, 30.0e-3
 TOLERANCE = 0.01  # issue: injected volume within 1% of Q t
 
 
-def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, angle=0.0):
+def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, angle=0.0, relperm="no"):
     """mesh: the liquid's walls from the cell's STL (in.cell's cellmesh 1) instead of regions;
-    tension, sigma and angle: in.cell's resolved surface tension and the pores' suction."""
+    tension, sigma, angle and relperm: in.cell's resolved surface tension, the pores' suction
+    and the drag of partly wetted seeds."""
     import tempfile
     wd = Path(workdir or tempfile.mkdtemp(prefix="fluids_cell_"))
     wd.mkdir(parents=True, exist_ok=True)
@@ -39,7 +40,7 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, an
         extra = {"cellmesh": 1, "cellstl": "cell.stl"}
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02, "tension": tension,
-                                   "sigma": sigma, "angle": angle, **extra},
+                                   "sigma": sigma, "angle": angle, "relperm": relperm, **extra},
                                   ranks=ranks, workdir=wd, timeout=1800)
     rec, _ = read_record(wd)
     t, inside, fed, removed, seeds = (rec[c][-1] for c in ("t", "liquid_volume", "fed_volume", "removed_volume",
@@ -55,7 +56,7 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, an
             "flow_rate_ml_min": Q, "t": t, "injected_volume": inside + removed, "fed_volume": fed, "q_t": qt,
             "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite,
             "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "tension": tension, "sigma": sigma,
-            "angle": angle, "cost": cost_split(wd), "_record": {k: v.tolist() for k, v in rec.items()}}
+            "angle": angle, "relperm": relperm, "cost": cost_split(wd), "_record": {k: v.tolist() for k, v in rec.items()}}
 
 
 def walls_of(stdout):

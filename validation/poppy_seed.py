@@ -250,19 +250,21 @@ def front_pace(times, fronts, saturated_fronts):
 
 def injection_clock(workdir):
     """The injection's thermo rows (step, time since the inlet opened) from the log: the
-    rows after in.cell's "CELL: dry bed top" line under the header "Step v_t ..."."""
+    rows after in.cell's "CELL: dry bed top" line under the header "Step t ..."."""
     lines = (Path(workdir) / "log.liggghts").read_text().splitlines()
     start = next(i for i, l in enumerate(lines) if l.startswith("CELL: dry bed top"))
     steps, times, on = [], [], False
     for l in lines[start:]:
         f = l.split()
-        if f[:2] == ["Step", "v_t"]:
+        if f[:2] == ["Step", "t"]:
             on = True
         elif on:
-            try:
+            if l.startswith("Loop time"):
+                break
+            try:  # thermo rows; other lines (warnings, the fixes' notes) pass
                 steps.append(int(f[0])), times.append(float(f[1]))
             except (ValueError, IndexError):
-                on = False
+                pass
     return np.array(steps), np.array(times)
 
 

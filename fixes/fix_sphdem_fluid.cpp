@@ -151,9 +151,18 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       o.tension = !strcmp(arg[iarg + 1], "yes");
       iarg += 2;
     }
+    else if (!strcmp(key, "unfilled")) {
+      if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no")))
+        fail("keyword 'unfilled' takes yes or no (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
+      o.unfilled = !strcmp(arg[iarg + 1], "yes");
+      iarg += 2;
+    }
     else fail("unknown keyword '%s'", key);
   }
   if (!have_rho0) fail("keyword 'rho0' is required");
+  // the unfilled share is what the floor of tension no takes; with tension the density
+  // itself goes below eps rho0
+  if (o.unfilled && o.tension) fail("keyword 'unfilled yes' needs 'tension no' (got tension yes)");
   if (hydro_suspended_ && !(hydro_pending_ && hydro_g_ > 0.0))
     fail("keyword 'suspended yes' adds the grains' weight to the hydrostatic start: it needs 'init hydrostatic ZSURF G'");
   if (mu < 0.0) fail("keyword 'mu' is required (dynamic viscosity)");
@@ -921,7 +930,8 @@ int FixSphdemFluid::pack_exchange(int i, double *buf) {
   buf[1] = F.eps_prev[i];
   buf[2] = F.diff_share[i];
   for (int c = 0; c < 3; c++) buf[3 + c] = F.grad_p[3 * static_cast<size_t>(i) + c];
-  return 6;
+  buf[6] = F.unfilled[i];
+  return 7;
 }
 int FixSphdemFluid::unpack_exchange(int nlocal, double *buf) {
   fluids::sph::SphFields &F = model_.fields();
@@ -931,17 +941,19 @@ int FixSphdemFluid::unpack_exchange(int nlocal, double *buf) {
   F.eps[nlocal] = 1.0;
   F.diff_share[nlocal] = buf[2];
   for (int c = 0; c < 3; c++) F.grad_p[3 * static_cast<size_t>(nlocal) + c] = buf[3 + c];
-  return 6;
+  F.unfilled[nlocal] = buf[6];
+  return 7;
 }
 
-// Per atom: the density, and the porosity at the last density step (with substeps that may
-// be some steps back: the porosity following spans the whole fluid step).
+// Per atom: the density, the porosity at the last density step (with substeps that may
+// be some steps back: the porosity following spans the whole fluid step) and the unfilled share.
 int FixSphdemFluid::pack_restart(int i, double *buf) {
   fluids::sph::SphFields &F = model_.fields();
-  buf[0] = 3;
+  buf[0] = 4;
   buf[1] = F.rho[i];
   buf[2] = F.eps_prev[i];
-  return 3;
+  buf[3] = F.unfilled[i];
+  return 4;
 }
 void FixSphdemFluid::unpack_restart(int nlocal, int nth) {
   fluids::sph::SphFields &F = model_.fields();
@@ -951,6 +963,7 @@ void FixSphdemFluid::unpack_restart(int nlocal, int nth) {
   F.rho[nlocal] = extra[nlocal][m + 1];
   // 0: not known (a file without it), setup takes the porosity of then
   F.eps_prev[nlocal] = extra[nlocal][m] >= 3 ? extra[nlocal][m + 2] : 0.0;
+  F.unfilled[nlocal] = extra[nlocal][m] >= 4 ? extra[nlocal][m + 3] : 0.0;
   hydro_pending_ = false;  // the restart holds the state; do not re-initialise it
 }
 // Substeps: the last fluid step and its time, so that a run continued from a restart written
@@ -971,8 +984,8 @@ void FixSphdemFluid::restart(char *buf) {
   clock().since_density_step = list[1];
 }
 
-int FixSphdemFluid::size_restart(int) { return 3; }
-int FixSphdemFluid::maxsize_restart() { return 3; }
+int FixSphdemFluid::size_restart(int) { return 4; }
+int FixSphdemFluid::maxsize_restart() { return 4; }
 
 // the model's 15 fields (10 per-atom values, fsph, the Omega and fill sums) and the output
 double FixSphdemFluid::memory_usage() { return static_cast<double>(nmax_) * (15 + kOutputCols) * sizeof(double); }

@@ -25,7 +25,7 @@ R_CELL, H_CELL = 11.5e-3, 30.0e-3
 TOLERANCE = 0.01  # issue: injected volume within 1% of Q t
 
 
-def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, angle=0.0, relperm="no"):
+def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, angle=0.0, relperm="no", unfilled="no"):
     """mesh: the liquid's walls from the cell's STL (in.cell's cellmesh 1) instead of regions;
     tension, sigma, angle and relperm: in.cell's resolved surface tension, the pores' suction
     and the drag of partly wetted seeds."""
@@ -40,7 +40,7 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, an
         extra = {"cellmesh": 1, "cellstl": "cell.stl"}
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": 0.5, "tsettle": 0.1, "tinject": 0.02, "tension": tension,
-                                   "sigma": sigma, "angle": angle, "relperm": relperm, **extra},
+                                   "sigma": sigma, "angle": angle, "relperm": relperm, "unfilled": unfilled, **extra},
                                   ranks=ranks, workdir=wd, timeout=1800)
     rec, _ = read_record(wd)
     t, inside, fed, removed, seeds = (rec[c][-1] for c in ("t", "liquid_volume", "fed_volume", "removed_volume",
@@ -56,7 +56,7 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, an
             "flow_rate_ml_min": Q, "t": t, "injected_volume": inside + removed, "fed_volume": fed, "q_t": qt,
             "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite,
             "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "tension": tension, "sigma": sigma,
-            "angle": angle, "relperm": relperm, "cost": cost_split(wd), "_record": {k: v.tolist() for k, v in rec.items()}}
+            "angle": angle, "relperm": relperm, "unfilled": unfilled, "cost": cost_split(wd), "_record": {k: v.tolist() for k, v in rec.items()}}
 
 
 def walls_of(stdout):
@@ -293,16 +293,17 @@ def wetting_history(workdir, bed_top, grain=1.1e-3):
 
 
 def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0,
-        sigma=0.0, angle=0.0, tension=0.0, relperm="no", wetting=False):
+        sigma=0.0, angle=0.0, tension=0.0, relperm="no", unfilled="no", wetting=False):
     """One rate; `substeps`: DEM steps per fluid step (0: in.cell's choice, floor(dtf/dtg));
     `sigma` > 0: the pores' capillary suction with that surface tension and contact `angle`
     (degrees); `tension` > 0: the resolved free surface's tension (pair sphdem
-    surface_tension, N/m); `relperm`: the drag of partly wetted seeds (no or irmay); `wetting`: the saturation behind the front and the front's pace
+    surface_tension, N/m); `relperm`: the drag of partly wetted seeds (no or irmay);
+    `unfilled`: the liquid keeps its pores' unfilled share (fix sphdem/fluid, yes or no); `wetting`: the saturation behind the front and the front's pace
     from the snapshots (wetting_history)."""
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": mgrain, "dx": dx, "tinject": tinject, "tsettle": tsettle,
                                    "ndump": ndump, "substeps": substeps, "sigma": sigma, "angle": angle,
-                                   "tension": tension, "relperm": relperm},
+                                   "tension": tension, "relperm": relperm, "unfilled": unfilled},
                                   ranks=ranks, workdir=workdir, timeout=7200)
     rec, bed_top = read_record(wd)
     t = rec["t"][-1]
@@ -314,7 +315,7 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
     return {"case": "poppy-seed", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "substeps": substeps_of(wd), "sigma": sigma,
-            "angle": angle, "tension": tension, "relperm": relperm, "wetting": wet["rows"], "front_pace": wet["pace"],
+            "angle": angle, "tension": tension, "relperm": relperm, "unfilled": unfilled, "wetting": wet["rows"], "front_pace": wet["pace"],
             "saturation_behind_front": wet["rows"][-1]["saturation"] if wet["rows"] else None,
             "cost": cost_split(wd),
             "t": float(t), "bed_top": bed_top,

@@ -22,7 +22,8 @@
     validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle [--ranks N]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--angle DEG]
-                                [--tension N_PER_M] [--relperm no|irmay] [--wetting] [--ndump N] [--workdir DIR] [--ranks N]
+                                [--tension N_PER_M] [--relperm no|irmay]
+                                [--unfilled no|yes] [--wetting] [--ndump N] [--workdir DIR] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
 """
@@ -124,6 +125,8 @@ def main():
                     help="poppy-seed: the saturation behind the front and the front's pace from the snapshots")
     ap.add_argument("--relperm", default="no", choices=["no", "irmay"],
                     help="poppy-seed: the drag of partly wetted seeds (fix sphdem/couple relative_permeability)")
+    ap.add_argument("--unfilled", default="no", choices=["no", "yes"],
+                    help="poppy-seed: the liquid keeps its pores' unfilled share (fix sphdem/fluid unfilled)")
     ap.add_argument("--ndump", type=int, default=10, help="poppy-seed: snapshots during the injection (default 10)")
     ap.add_argument("--rhof", type=float, default=None, help="sps, cpb, rti: the fluid's density, kg/m3 (default water)")
     ap.add_argument("--mu", type=float, default=None, help="sps, cpb, rti: the fluid's viscosity, Pa s (default water)")
@@ -147,7 +150,7 @@ def main():
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}),
                                 **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}),
                                 **({"angle": args.angle, "tension": args.tension, "wetting": args.wetting,
-                                    "relperm": args.relperm,
+                                    "relperm": args.relperm, "unfilled": args.unfilled,
                                     "ndump": args.ndump, "workdir": args.workdir} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: dict({"hd": args.resolution}, **(fluid if c == "cpb" else {}))),
                             (rti, lambda c: ({"diffusion": args.diffusion} if args.diffusion is not None else {})

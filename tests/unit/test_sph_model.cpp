@@ -304,3 +304,44 @@ TEST(SphModel, PressureDiffusionDampsTheOddEvenMode) {
   EXPECT_GT(factor, 6.0);
   EXPECT_LT(factor, 7.0);
 }
+
+// tension no with `unfilled`: a lone atom (eps 1, floor rho0) that continuity expands by 30%
+// stays at the floor (P = 0) and keeps 0.3 rho0 unfilled; liquid coming back first fills
+// that share (0.2 rho0: still at the floor, P = 0, 0.1 unfilled) and only then raises the
+// density and the pressure (another 0.2 rho0: rho = 1.1 rho0). Without it the floor forgets
+// the expansion and the same return gives 1.2 rho0 at once.
+TEST(SphModel, UnfilledPoresFillBeforeThePressureRises) {
+  for (bool keep : {true, false}) {
+    Cloud c;
+    c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx);
+    SphOptions o;
+    o.eos.rho0 = kRho0;
+    o.eos.gamma = 7.0;
+    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+    o.tension = false;
+    o.unfilled = keep;
+    SphModel m;
+    m.configure(o);
+    m.resize(c.size());
+    c.finish(3.0 * kDx);
+    const AtomView atoms = c.atoms();
+    m.smoothing_lengths(atoms);
+    m.update_state(atoms, StepClock::Advance());
+    SphFields &f = m.fields();
+    const double dt = 1e-4;
+    StepClock::Advance step;
+    step.due = true;
+    step.dt = dt;
+    const double rates[3] = {-0.3, 0.2, 0.2};
+    const double rho_keep[3] = {1.0, 1.0, 1.1}, unfilled_keep[3] = {0.3, 0.1, 0.0};
+    const double rho_forget[3] = {1.0, 1.2, 1.4};
+    for (int k = 0; k < 3; k++) {
+      f.drho[0] = rates[k] * kRho0 / dt;
+      m.update_state(atoms, step);
+      EXPECT_NEAR(f.rho[0], (keep ? rho_keep[k] : rho_forget[k]) * kRho0, 1e-9 * kRho0) << keep << " " << k;
+      EXPECT_NEAR(f.unfilled[0], keep ? unfilled_keep[k] * kRho0 : 0.0, 1e-9 * kRho0) << keep << " " << k;
+      if (f.rho[0] <= kRho0) EXPECT_EQ(f.press[0], 0.0);
+      else EXPECT_GT(f.press[0], 0.0);
+    }
+  }
+}

@@ -59,7 +59,7 @@ void SphModel::resize(int nmax) {
   if (nmax <= nmax_) return;
   SphFields &f = fields_;
   for (std::vector<double> *a : {&f.rho, &f.drho, &f.press, &f.h, &f.hinv, &f.pterm, &f.omega, &f.eps, &f.eps_prev,
-                                 &f.csound, &f.omega_sum, &f.fill, &f.diff_share})
+                                 &f.csound, &f.omega_sum, &f.fill, &f.diff_share, &f.unfilled})
     a->resize(nmax);
   f.fsph.resize(3 * static_cast<size_t>(nmax));
   if (csf_forces_) {
@@ -87,12 +87,13 @@ void SphModel::reset_atom(int i) {
   f.fsph[3 * i] = f.fsph[3 * i + 1] = f.fsph[3 * i + 2] = 0.0;
   f.grad_p[3 * i] = f.grad_p[3 * i + 1] = f.grad_p[3 * i + 2] = 0.0;
   f.diff_share[i] = 0.0;
+  f.unfilled[i] = 0.0;
 }
 
 void SphModel::copy_atom(int from, int to) {
   SphFields &f = fields_;
   for (std::vector<double> *a : {&f.rho, &f.drho, &f.press, &f.h, &f.hinv, &f.pterm, &f.omega, &f.eps, &f.eps_prev,
-                                 &f.csound, &f.diff_share})
+                                 &f.csound, &f.diff_share, &f.unfilled})
     (*a)[to] = (*a)[from];
   for (int c = 0; c < 3; c++) {
     f.fsph[3 * to + c] = f.fsph[3 * from + c];
@@ -526,10 +527,18 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
   }
 }
 
-// Tension false ('tension no'): the liquid too is floored at eps rho0.
+// Tension false ('tension no'): the liquid too is floored at eps rho0. With `unfilled` the
+// density continuity takes below the floor is kept (u = unfilled): with the virtual density
+// rv = rho - u after the step (what continuity alone would give), rho = max(rv, floor) and
+// u = max(0, floor - rv). An atom spread into dry pores (a spray) stays at the floor (P = 0)
+// as before, but when liquid comes back into its kernel continuity first fills the pores it
+// left empty (u back to 0) and only then raises the pressure (docs/theory.md, "Unfilled
+// pores").
 template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, StepClock::Advance advance) {
   SphFields &fl = fields_;
   double *rho = fl.rho.data(), *eps = fl.eps.data(), *eps_prev = fl.eps_prev.data();
+  double *unfilled = fl.unfilled.data();
+  const bool keep_unfilled = !Tension && options_.unfilled;
   const double *fill = fl.fill.data(), *omega_sum = fl.omega_sum.data();
   const TaitEos &eos = options_.eos;
   StateCheck check;
@@ -544,13 +553,21 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
       // volume follows the pores directly; a full kernel is left to continuity alone.
       if (eps_prev[i] > 0.0 && eps[i] != eps_prev[i]) {
         const double empty = std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
-        rho[i] *= std::pow(eps[i] / eps_prev[i], empty);
+        const double follow = std::pow(eps[i] / eps_prev[i], empty);
+        rho[i] *= follow;
+        if (keep_unfilled) unfilled[i] *= follow;  // the virtual density follows alike
       }
       eps_prev[i] = eps[i];
     }
     // Fixed boundary particles are never in tension: fluid leaving a wall (the rim of an
     // inlet, a jet lifting off) would otherwise expand them without bound and suck it back.
-    if ((!Tension || atoms.wall(i)) && rho[i] < eps[i] * eos.rho0) rho[i] = eps[i] * eos.rho0;
+    if (keep_unfilled && !atoms.wall(i)) {
+      const double floor = eps[i] * eos.rho0, virtual_rho = rho[i] - unfilled[i];
+      rho[i] = virtual_rho > floor ? virtual_rho : floor;
+      unfilled[i] = virtual_rho > floor ? 0.0 : floor - virtual_rho;
+    } else if ((!Tension || atoms.wall(i)) && rho[i] < eps[i] * eos.rho0) {
+      rho[i] = eps[i] * eos.rho0;
+    }
     if (!(rho[i] > 0.0) || !std::isfinite(rho[i])) {
       check.bad = i;
       break;

@@ -37,6 +37,10 @@ struct SphOptions {
   double mu = 0.0;        // dynamic viscosity
   double hfactor = 1.5;   // h = hfactor (m/rho)^(1/3)
   bool tension = true;    // false: the liquid is never stretched below eps rho0
+  // with tension false: what continuity takes below eps rho0 is kept as the unfilled share
+  // of the atom's pores (SphFields::unfilled), which must be filled again before it builds
+  // pressure (fix sphdem/fluid `unfilled yes`, docs/theory.md)
+  bool unfilled = false;
   KernelKind kernel = KernelKind::Wendland;
   Viscosity viscosity = Viscosity::Laminar;
   double alpha = 0.0;     // artificial viscosity coefficient
@@ -142,6 +146,7 @@ struct SphFields {
   std::vector<double> omega;     // variable-h correction Omega
   std::vector<double> eps;       // porosity (1 without two-way coupling)
   std::vector<double> eps_prev;  // porosity at the last density step (0: not known)
+  std::vector<double> unfilled;  // `unfilled`: density below the floor eps rho0 that continuity took (>= 0)
   std::vector<double> csound;    // local sound speed
   std::vector<double> fsph;      // force of the SPH sums (pressure + viscosity), 3 per atom (x y z)
   std::vector<double> omega_sum; // sum_b m_b dW_ab/dh_a (local atoms)

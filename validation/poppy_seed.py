@@ -214,8 +214,9 @@ def saturation_front(grid, liquid, volumes, share=FRONT_SHARE, behind=BEHIND):
     which `share` of the liquid in the bed lies; the saturation behind it is the liquid volume
     over the pore volume (grid) within front - `behind`. Also where that front would stand if
     the liquid filled the pores from the orifice out (grid.radius_holding of the same share):
-    the two agree for a saturated region of any shape about the orifice. Liquid above the dry
-    bed's top is not in the bed and not counted."""
+    the two agree for a saturated dome about the orifice (a ball clipped by the cell; once
+    the liquid stands as a level across the cell, surface_rise measures its rise). Liquid
+    above the dry bed's top is not in the bed and not counted."""
     liquid = np.asarray(liquid, dtype=float).reshape(-1, 3)
     volumes = np.asarray(volumes, dtype=float)
     in_bed = liquid[:, 2] < grid.top
@@ -268,11 +269,20 @@ def injection_clock(workdir):
     return np.array(steps), np.array(times)
 
 
+def clock_time(step, steps, times):
+    """The time of `step` from the thermo rows (steps, times); past the last row (a log not
+    yet flushed, a run stopped) at the last rows' pace."""
+    if len(steps) >= 2 and step > steps[-1]:
+        return float(times[-1] + (step - steps[-1]) * (times[-1] - times[-2]) / (steps[-1] - steps[-2]))
+    return float(np.interp(step, steps, times))
+
+
 def wetting_history(workdir, bed_top, grain=1.1e-3):
     """saturation_front of each of in.cell's snapshots (cell.dat.STEP.dump, with the atoms'
     mass), on the pores of the first snapshot's bed (the seeds barely move before they are
-    immersed). Returns rows of t, front, saturation and saturated front, and front_pace over
-    them."""
+    immersed). Returns rows of t, front, saturation, saturated front and their ratio (1 for
+    a saturated dome: the front stands where Q t/eps of pores puts it), and front_pace over
+    the rows whose front is still inside the bed."""
     dumps = sorted(Path(workdir).glob("cell.dat.*.dump"), key=lambda p: int(p.name.split(".")[2]))
     clock_steps, clock_t = injection_clock(workdir)
     rows, grid = [], None
@@ -285,8 +295,12 @@ def wetting_history(workdir, bed_top, grain=1.1e-3):
             grid = PoreGrid(np.c_[cols["x"], cols["y"], cols["z"]][seeds], grain, bed_top)
         wet = cols["type"] == 2
         res = saturation_front(grid, np.c_[cols["x"], cols["y"], cols["z"]][wet], cols["mass"][wet] / RHO_LIQUID)
-        rows.append({"t": float(np.interp(step, clock_steps, clock_t)), **res})
-    wet_rows = [r for r in rows if r["saturation"] is not None]
+        rows.append({"t": clock_time(step, clock_steps, clock_t), **res,
+                     "front_ratio": res["front"] / res["saturated_front"] if res["saturated_front"] > 0 else None})
+    # the pace while the front is a dome inside the bed (once it meets the bed's top or the
+    # side wall the liquid's distances stop measuring its advance; the level's rise does)
+    reach = min(bed_top, R_CELL) - BEHIND
+    wet_rows = [r for r in rows if r["saturation"] is not None and r["front"] < reach]
     pace = front_pace([r["t"] for r in wet_rows], [r["front"] for r in wet_rows],
                       [r["saturated_front"] for r in wet_rows]) if len(wet_rows) >= 2 else None
     return {"rows": rows, "pace": pace, "bed_porosity": None if grid is None else float(grid.porosity)}

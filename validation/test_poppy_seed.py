@@ -23,16 +23,23 @@ def test_quick_cell_on_one_and_two_ranks(tmp_path):
     assert a["seeds"] == b["seeds"]
 
 
-def test_quick_cell_with_tension_suction_and_relative_permeability(tmp_path):
+def test_quick_cell_with_the_wetting_submodels_on_one_and_two_ranks(tmp_path):
     """The CI span with the wetting sub-models on: the resolved surface tension (pair sphdem
-    surface_tension 0.072, water), the pores' suction (capillary 0.072 at 45 degrees) and
-    the partly wetted seeds' drag (relative_permeability irmay). The same checks as the
-    plain span (Q t within 1%, no seed leaves, nothing NaN), and the whole 20 ms ran: the
-    held drag's rate (half the step's) leaves the coupling's step limit at twice the step,
-    so `adapt` (0.8 of the stable step) does not cut the step and end the span early."""
-    res = poppy_seed.quick(workdir=tmp_path, tension=0.072, sigma=0.072, angle=45.0, relperm="irmay")
-    assert res["passed"], res
-    assert res["t"] > 0.0195, res
+    surface_tension 0.072, water), the pores' suction (capillary 0.072 at 45 degrees), the
+    drag in partly saturated pores (relative_permeability irmay) and the pores' unfilled
+    share (unfilled yes). The plain span's checks (Q t within 1%, no seed leaves, nothing
+    NaN), and the whole 20 ms ran: the held drag's rate (half the step's) leaves the
+    coupling's step limit at twice the step, so `adapt` (0.8 of the stable step) does not
+    cut the step and end the span early. On 2 ranks the same, and the fed volumes agree
+    within the 1% of Q t of the plain span's two beds (test_quick_cell_on_one_and_two_ranks:
+    the rank counts settle slightly different beds)."""
+    kw = dict(tension=0.072, sigma=0.072, angle=45.0, relperm="irmay", unfilled="yes")
+    a = poppy_seed.quick(workdir=tmp_path / "np1", **kw)
+    assert a["passed"] and a["t"] > 0.0195, a
+    b = poppy_seed.quick(ranks=2, workdir=tmp_path / "np2", **kw)
+    assert b["passed"] and b["t"] > 0.0195, b
+    assert abs(a["fed_volume"] - b["fed_volume"]) <= 0.01 * a["q_t"]
+    assert a["seeds"] == b["seeds"]
 
 
 def test_thin_bed_is_pierced_and_pictured(tmp_path):
@@ -277,17 +284,19 @@ def test_saturation_front_of_a_saturated_dome_and_a_spray():
 @pytest.mark.validation
 def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
     """The issue's criterion at 100 ml/min in the 4 g bed: the wetted region saturated (liquid
-    over pore volume above 0.8 behind the front) and the front advancing at the pace of a
-    saturated front holding the same liquid within 20% (the level's Q/(A eps) once it is
-    flat; before, the dome's radius (3 Q t/(2 pi eps))^(1/3)). With the resolved surface
-    tension (water, 0.072 N/m), the pores' suction (0.072 N/m at 45 degrees) and the partly
-    wetted seeds' drag (relative_permeability irmay); 0.15 s of injection, six snapshots,
+    over pore volume above 0.8 behind the front) and the front where, and advancing as fast
+    as, a saturated front holding the same liquid would, within 20% (the level's Q/(A eps)
+    once it is flat; before, the dome's radius (3 Q t/(2 pi eps))^(1/3)). With the resolved surface
+    tension (water, 0.072 N/m), the pores' suction (0.072 N/m at 45 degrees), the drag in
+    partly saturated pores (relative_permeability irmay) and the pores' unfilled share
+    (unfilled yes); 0.15 s of injection, six snapshots,
     the saturation from the second on (the first, at 25 ms, is a bulb of ~4 mm, a few seeds
     across). Hours on this machine (docs/validation.md)."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.15, ndump=6, sigma=0.072, angle=45.0, tension=0.072,
-                         relperm="irmay", wetting=True, workdir=tmp_path)
+                         relperm="irmay", unfilled="yes", wetting=True, workdir=tmp_path)
     rows = [r for r in res["wetting"] if r["saturation"] is not None]
     assert len(rows) >= 5, res["wetting"]
     for r in rows[1:]:
         assert r["saturation"] > poppy_seed.SATURATED, rows
+        assert abs(r["front_ratio"] - 1.0) <= poppy_seed.FRONT_PACE_WITHIN, rows
     assert abs(res["front_pace"] - 1.0) <= poppy_seed.FRONT_PACE_WITHIN, (res["front_pace"], rows)

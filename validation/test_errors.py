@@ -25,6 +25,10 @@ CASES = [
      ["Fix sphdem/fluid (id fl)", "'adapt'", "1.5"]),
     ("tension neither yes nor no", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 tension maybe"),
      ["Fix sphdem/fluid (id fl)", "'tension'", "maybe"]),
+    ("unfilled neither yes nor no", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 tension no unfilled some"),
+     ["Fix sphdem/fluid (id fl)", "'unfilled'", "some"]),
+    ("unfilled with tension", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 tension yes unfilled yes"),
+     ["Fix sphdem/fluid (id fl)", "'unfilled yes' needs 'tension no'", "tension yes"]),
     ("fluid fix on the grains", dict(fluidgroup="all"),
      ["Fix sphdem/couple (id cpl)", "fluid fix fl is on group 'all'", "grains of group 'grain'"]),
     ("h below 2 d", dict(diameter="2e-4"),
@@ -87,6 +91,11 @@ CASES = [
      ["Fix sphdem/couple (id cpl)", "'capillary'", "finite number", "'nan'"]),
     ("capillary angle inf", dict(couple="fl capillary 0.07 inf"),
      ["Fix sphdem/couple (id cpl)", "'capillary'", "finite number", "'inf'"]),
+    # the drag of partly wetted grains (fix sphdem/couple relative_permeability no|irmay)
+    ("unknown relative permeability", dict(couple="fl relative_permeability corey"),
+     ["Fix sphdem/couple (id cpl)", "'relative_permeability'", "no or irmay", "corey"]),
+    ("relative permeability without a form", dict(couple="fl relative_permeability"),
+     ["Fix sphdem/couple (id cpl)", "'relative_permeability' needs no or irmay"]),
     # non-finite numbers: StyleArgs::number() refuses them for every keyword
     ("infinite coupling width", dict(couple="fl hc inf"),
      ["Fix sphdem/couple (id cpl)", "'hc'", "finite number", "'inf'"]),

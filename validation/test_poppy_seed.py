@@ -23,6 +23,25 @@ def test_quick_cell_on_one_and_two_ranks(tmp_path):
     assert a["seeds"] == b["seeds"]
 
 
+def test_quick_cell_with_the_wetting_submodels_on_one_and_two_ranks(tmp_path):
+    """The CI span with the wetting sub-models on: the resolved surface tension (pair sphdem
+    surface_tension 0.072, water), the pores' suction (capillary 0.072 at 45 degrees), the
+    drag in partly saturated pores (relative_permeability irmay) and the pores' unfilled
+    share (unfilled yes). The plain span's checks (Q t within 1%, no seed leaves, nothing
+    NaN), and the whole 20 ms ran: the held drag's rate (half the step's) leaves the
+    coupling's step limit at twice the step, so `adapt` (0.8 of the stable step) does not
+    cut the step and end the span early. On 2 ranks the same, and the fed volumes agree
+    within the 1% of Q t of the plain span's two beds (test_quick_cell_on_one_and_two_ranks:
+    the rank counts settle slightly different beds)."""
+    kw = dict(tension=0.072, sigma=0.072, angle=45.0, relperm="irmay", unfilled="yes")
+    a = poppy_seed.quick(workdir=tmp_path / "np1", **kw)
+    assert a["passed"] and a["t"] > 0.0195, a
+    b = poppy_seed.quick(ranks=2, workdir=tmp_path / "np2", **kw)
+    assert b["passed"] and b["t"] > 0.0195, b
+    assert abs(a["fed_volume"] - b["fed_volume"]) <= 0.01 * a["q_t"]
+    assert a["seeds"] == b["seeds"]
+
+
 def test_thin_bed_is_pierced_and_pictured(tmp_path):
     """The sweep's machinery on a bed too thin to hold a jet: 0.5 g (two to three layers of
     seeds, top at ~3 mm) under 100 ml/min, 6 ms. The inflow leaves the orifice at 2.1 m/s;
@@ -211,3 +230,73 @@ def test_fast_jet_into_the_4g_dry_bed(tmp_path):
     _finite_and_held(res, rec)
     assert res["t"] > 0.005, res  # adapt may end the span a little short (measured 5.6 ms)
     assert res["seeds"] == 4948, res
+
+
+def _cubic_bed(d=1.1e-3, top=13.2e-3):
+    """Seeds of diameter d touching on a simple cubic lattice inside the cell up to `top`:
+    porosity 1 - pi/6 = 0.4764 away from the side wall."""
+    n = int(poppy_seed.R_CELL / d) + 1
+    k = np.arange(-n, n + 1) * d
+    x, y, z = np.meshgrid(k, k, np.arange(int(top / d)) * d + 0.5 * d, indexing="ij")
+    seeds = np.c_[x.ravel(), y.ravel(), z.ravel()]
+    keep = np.hypot(seeds[:, 0], seeds[:, 1]) < poppy_seed.R_CELL - 0.5 * d
+    return seeds[keep]
+
+
+def test_saturation_front_of_a_saturated_dome_and_a_spray():
+    """The measure of the wetted region (saturation behind the front, the front against a
+    saturated one) on made-up snapshots in a simple cubic bed of 1.1 mm seeds (porosity
+    1 - pi/6 = 0.4764; the grid's pores of a 5 mm hemisphere about the orifice: eps within 3%).
+    A hemisphere of liquid atoms on a lattice of dx = 0.25 mm whose liquid fills that
+    hemisphere's pores is saturated: 1 within 3% (the bed's planes of seeds at fixed heights
+    against the inner hemisphere's radius: its pores scatter by a few %), and its front stands
+    where a saturated front holding its liquid would (2%); measured: pores 1.015 eps,
+    saturation 0.984, front 0.998 of the saturated one. The same liquid spread as a spray over
+    a sphere of twice the radius fills an eighth of those pores: saturation 1/8 within the same
+    3% (measured 0.1252), front 2x the saturated one (1.996).
+    front_pace: a front that follows the saturated one exactly has pace 1; one twice as far
+    out at every time, pace 2."""
+    seeds = _cubic_bed()
+    grid = poppy_seed.PoreGrid(seeds, 1.1e-3, 13.2e-3)
+    eps = 1 - np.pi / 6
+    # the pores of a hemisphere of 5 mm about the orifice, away from the side wall's gap
+    hemisphere = 2 / 3 * np.pi * 5e-3 ** 3
+    assert abs(grid.pores_within(5e-3) / hemisphere / eps - 1.0) < 0.03, grid.pores_within(5e-3) / hemisphere
+    dx, radius = 2.5e-4, 5e-3
+    k = (np.arange(-20, 21) + 0.5) * dx
+    x, y, z = np.meshgrid(k, k, k[k > 0], indexing="ij")
+    atoms = np.c_[x.ravel(), y.ravel(), z.ravel()]
+    dome = atoms[np.linalg.norm(atoms, axis=1) < radius]
+    vol = np.full(len(dome), grid.pores_within(radius) / len(dome))  # the liquid fills the dome's pores
+    res = poppy_seed.saturation_front(grid, dome, vol)
+    assert abs(res["saturation"] - 1.0) < 0.03, res
+    assert abs(res["front"] / res["saturated_front"] - 1.0) < 0.02, res
+    spray = 2 * dome
+    res = poppy_seed.saturation_front(grid, spray, vol)
+    assert abs(res["saturation"] / 0.125 - 1.0) < 0.03, res
+    assert abs(res["front"] / res["saturated_front"] - 2.0) < 0.04, res
+    t = np.linspace(0.01, 0.1, 5)
+    sat = 5e-3 * (t / 0.1) ** (1 / 3)
+    assert abs(poppy_seed.front_pace(t, sat, sat) - 1.0) < 1e-12
+    assert abs(poppy_seed.front_pace(t, 2 * sat, sat) - 2.0) < 1e-12
+
+
+@pytest.mark.validation
+def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
+    """The issue's criterion at 100 ml/min in the 4 g bed: the wetted region saturated (liquid
+    over pore volume above 0.8 behind the front) and the front where, and advancing as fast
+    as, a saturated front holding the same liquid would, within 20% (the level's Q/(A eps)
+    once it is flat; before, the dome's radius (3 Q t/(2 pi eps))^(1/3)). With the resolved surface
+    tension (water, 0.072 N/m), the pores' suction (0.072 N/m at 45 degrees), the drag in
+    partly saturated pores (relative_permeability irmay) and the pores' unfilled share
+    (unfilled yes); 0.15 s of injection, six snapshots,
+    the saturation from the second on (the first, at 25 ms, is a bulb of ~4 mm, a few seeds
+    across). Hours on this machine (docs/validation.md)."""
+    res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.15, ndump=6, sigma=0.072, angle=45.0, tension=0.072,
+                         relperm="irmay", unfilled="yes", wetting=True, workdir=tmp_path)
+    rows = [r for r in res["wetting"] if r["saturation"] is not None]
+    assert len(rows) >= 5, res["wetting"]
+    for r in rows[1:]:
+        assert r["saturation"] > poppy_seed.SATURATED, rows
+        assert abs(r["front_ratio"] - 1.0) <= poppy_seed.FRONT_PACE_WITHIN, rows
+    assert abs(res["front_pace"] - 1.0) <= poppy_seed.FRONT_PACE_WITHIN, (res["front_pace"], rows)

@@ -99,3 +99,9 @@ if(FLUIDS_BUILD_TESTS)
   include(GoogleTest)
   gtest_discover_tests(core_tests)
 endif()
+
+# The SPH sums' cost per pair outside any host (docs/validation.md, benchmarks); a tool, not
+# a test.
+add_executable(sph_sums_bench tests/bench/sph_sums_bench.cpp)
+target_link_libraries(sph_sums_bench PRIVATE fluids_core)
+set_target_properties(sph_sums_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

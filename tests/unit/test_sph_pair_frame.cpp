@@ -163,3 +163,53 @@ TEST(PairFrame, SumsDoNotDependOnTheListsOrderOrSkin) {
     EXPECT_EQ(differ, 0) << "of " << out[0].size() << " sums";
   }
 }
+
+// Between builds the loops walk the pruned chunks (those with a lane within the kernels'
+// reach plus the allowances for motion and growth): the same doubles as walking every built
+// chunk, while the atoms move within the allowance (no new prune) and after they moved or
+// their kernels widened beyond it (pruned again).
+TEST(PairFrame, PrunedChunksGiveTheSameSums) {
+  Block b(8);
+  b.list(3.3 * kDx, false, 0);  // the support 3 dx (h = 1.5 dx) plus a skin of 0.3 dx
+  const int n = b.size();
+  SphModel pruned = fluid(Viscosity::Artificial), full = fluid(Viscosity::Artificial);
+  full.set_frame_pruning(false);
+  for (SphModel *m : {&pruned, &full}) m->resize(n);
+  std::mt19937 gen(17);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  // the moves: none, 0.005 dx per component (within the 0.02 dx allowance), 0.03 dx (beyond
+  // it), then the density 3% lower (h 1% wider: 0.015 dx, beyond the growth allowance)
+  const double moves[] = {0.0, 0.005, 0.03, 0.0};
+  const long long prunes_after[] = {1, 1, 2, 3};
+  for (int step = 0; step < 4; step++) {
+    for (int i = 0; i < n; i++)
+      for (int d = 0; d < 3; d++) b.x[i][d] += moves[step] * kDx * u(gen);
+    std::vector<double> out[2];
+    int k = 0;
+    for (SphModel *m : {&pruned, &full}) {
+      if (step == 3)
+        for (int i = 0; i < n; i++) m->fields().rho[i] = 0.97 * kRho0;
+      PairLists pairs = b.pairs();
+      pairs.build = 0;  // the same list throughout
+      const AtomView atoms = b.atoms();
+      std::fill(b.fs.begin(), b.fs.end(), 0.0);
+      m->smoothing_lengths(atoms);
+      m->density_rate(atoms, pairs);
+      m->update_state(atoms, StepClock::Advance());
+      m->forces(atoms, pairs);
+      const SphFields &fl = m->fields();
+      for (int i = 0; i < n; i++)
+        out[k].insert(out[k].end(), {fl.drho[i], fl.omega_sum[i], fl.fill[i], fl.fsph[3 * i], fl.fsph[3 * i + 1],
+                                     fl.fsph[3 * i + 2]});
+      k++;
+    }
+    int differ = 0;
+    for (size_t q = 0; q < out[0].size(); q++) differ += out[0][q] != out[1][q];
+    EXPECT_EQ(differ, 0) << "of " << out[0].size() << " sums at step " << step;
+    EXPECT_EQ(pruned.prunes(), prunes_after[step]) << "step " << step;
+    // the skin's chunks left out (this small jittered block keeps 84-86% of them, its edges
+    // and the jitter filling chunks that the bench lattice leaves out)
+    EXPECT_LT(pruned.frame().chunks(), 0.9 * pruned.frame().built_chunks()) << "step " << step;
+    EXPECT_EQ(full.frame().chunks(), full.frame().built_chunks());
+  }
+}

@@ -372,6 +372,8 @@ void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
   for (int ii = 0; ii < pairs.inum; ii++) mmax = std::max(mmax, atoms.mass[pairs.ilist[ii]]);
   const double spacing = mmax > 0.0 ? std::cbrt(mmax / rho0()) : 1.0;
   frame_.build(atoms, pairs, spacing);
+  frame_spacing_ = spacing;
+  prune_due_ = true;
   const size_t capacity = frame_.slots() + PairFrame::width;
   if (framed_storage_.size() < sizeof(Packed) / sizeof(double) * capacity) point_into(framed_, framed_storage_, capacity);
   // the padding after the last slot: finite values that masked lanes may read
@@ -382,12 +384,51 @@ void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
     framed_.vol[k] = framed_.pterm[k] = framed_.cs[k] = framed_.p[k] = framed_.wall[k] = 0.0;
   }
   frame_sums_.assign(3 * capacity, 0.0);
+  prune_x_.assign(3 * capacity, 0.0);
 }
 
-// The records in the frame's slot order (once per sum, a copy of nslots records).
+// The records in the frame's slot order (once per sum, a copy of nslots records), and the
+// pruned chunks checked against the atoms' motion and widths.
 template <bool State> void SphModel::pack_frame(const AtomView &atoms) {
   const int ns = frame_.slots();
   for (int s = 0; s < ns; s++) write_record<State, false>(framed_, s, atoms, frame_.atom(s));
+  const size_t capacity = ns + PairFrame::width;
+  const double *x0 = prune_x_.data(), *y0 = x0 + capacity, *z0 = y0 + capacity;
+  const PackedArrays F = framed_;
+  double hmax = 0.0, moved2 = 0.0;
+  for (int s = 0; s < ns; s++) {
+    const double dx = F.x[s] - x0[s], dy = F.y[s] - y0[s], dz = F.z[s] - z0[s];
+    moved2 = std::fmax(moved2, dx * dx + dy * dy + dz * dz);
+    hmax = std::fmax(hmax, F.h[s]);
+  }
+  keep_pruned(hmax, moved2);
+}
+
+namespace {
+// The pruned frame's allowances, in units of the rest spacing: how far an atom may move
+// (the bench box's atoms move 0.003 spacings a step: a prune every ~7 steps) and how much
+// wider than at the prune a kernel may grow (h ~ rho^(-1/3): 1% in density is 0.005
+// spacings at h = 1.5 spacings). Each costs twice itself in the pruning radius.
+constexpr double kPruneMove = 0.02, kPruneGrowth = 0.01;
+}  // namespace
+
+void SphModel::keep_pruned(double hmax, double moved2) {
+  if (!prune_due_ && (!pruning_ || (hmax <= prune_h_ && moved2 <= prune_move_ * prune_move_))) return;
+  prune_due_ = false;
+  if (!pruning_) {
+    frame_.prune(framed_.x, framed_.y, framed_.z, HUGE_VAL);
+    return;
+  }
+  prunes_++;
+  prune_h_ = hmax + kPruneGrowth * frame_spacing_;
+  prune_move_ = kPruneMove * frame_spacing_;
+  const size_t capacity = frame_.slots() + PairFrame::width;
+  std::copy(framed_.x, framed_.x + capacity, prune_x_.begin());
+  std::copy(framed_.y, framed_.y + capacity, prune_x_.begin() + capacity);
+  std::copy(framed_.z, framed_.z + capacity, prune_x_.begin() + 2 * capacity);
+  // the reach for h up to prune_h_ (its relative 1e-12: the kernels' cut at q = 2 is
+  // reached through a rounded 1/h), plus both atoms' allowed motion
+  frame_.prune(framed_.x, framed_.y, framed_.z, support() * prune_h_ * (1.0 + 1e-12) + 2.0 * prune_move_);
 }
 
 namespace {

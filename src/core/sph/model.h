@@ -239,6 +239,15 @@ class SphModel {
   // The fluid's limits from the figures of all ranks (the grains' limits are the coupling's).
   StepLimits step_limits(const StepFigures &all) const;
 
+  // The sums' pair frame (pair_frame.h) and how often it was pruned, for diagnostics.
+  const PairFrame &frame() const { return frame_; }
+  long long prunes() const { return prunes_; }
+  // Off: the loops walk every built chunk (the same sums: tests and benchmarks compare).
+  void set_frame_pruning(bool on) {
+    pruning_ = on;
+    prune_due_ = true;
+  }
+
  private:
   using Loop = void (SphModel::*)(const AtomView &, const PairLists &);
   using StateLoop = StateCheck (SphModel::*)(const AtomView &, StepClock::Advance);
@@ -316,8 +325,19 @@ class SphModel {
   };
   void update_frame(const AtomView &atoms, const PairLists &pairs);
   template <bool State> void pack_frame(const AtomView &atoms);
+  // The frame's pruned chunks stand while no atom moved farther than prune_move_ from its
+  // position at the prune (prune_x_: x, y, z arrays in slot order) and no h grew past
+  // prune_h_: a pair left out was then farther apart than the kernel's reach for
+  // prune_h_ plus twice prune_move_, so it still lies beyond both supports. Else (or after
+  // a build) the frame is pruned again, at the widest h now plus a growth allowance.
+  void keep_pruned(double hmax, double moved2);
   PairFrame frame_;
   FrameKey frame_key_;
+  double frame_spacing_ = 1.0;
+  std::vector<double> prune_x_;
+  double prune_h_ = 0.0, prune_move_ = 0.0;
+  bool prune_due_ = true, pruning_ = true;
+  long long prunes_ = 0;
   std::vector<double> framed_storage_, frame_sums_;
   PackedArrays framed_{};
   std::vector<DifferenceSums> diff_;

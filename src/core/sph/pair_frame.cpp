@@ -111,6 +111,39 @@ void PairFrame::build(const AtomView &atoms, const PairLists &pairs, double spac
     }
   }
   owner_chunks_.push_back(static_cast<int>(chunk_start_.size()));
+  built_owner_ = owner_;
+  built_owner_chunks_ = owner_chunks_;
+  built_start_ = chunk_start_;
+  built_mask_ = chunk_mask_;
+}
+
+void PairFrame::prune(const double *x, const double *y, const double *z, double radius) {
+  const double r2 = radius * radius;
+  owner_.clear();
+  owner_chunks_.clear();
+  chunk_start_.clear();
+  chunk_mask_.clear();
+  for (size_t k = 0; k < built_owner_.size(); k++) {
+    const int s = built_owner_[k];
+    const double xs = x[s], ys = y[s], zs = z[s];
+    const int first = static_cast<int>(chunk_start_.size());
+    for (int c = built_owner_chunks_[k]; c < built_owner_chunks_[k + 1]; c++) {
+      const int start = built_start_[c];
+      const std::uint8_t bits = built_mask_[c];
+      unsigned near = 0;
+      for (int l = 0; l < width; l++) {
+        const double dx = x[start + l] - xs, dy = y[start + l] - ys, dz = z[start + l] - zs;
+        near |= static_cast<unsigned>(dx * dx + dy * dy + dz * dz < r2) << l;
+      }
+      if (!(near & bits)) continue;
+      chunk_start_.push_back(start);
+      chunk_mask_.push_back(bits);
+    }
+    if (static_cast<int>(chunk_start_.size()) == first) continue;
+    owner_.push_back(s);
+    owner_chunks_.push_back(first);
+  }
+  owner_chunks_.push_back(static_cast<int>(chunk_start_.size()));
 }
 
 }  // namespace fluids::sph

@@ -12,7 +12,14 @@
    the partners among them. A pair
    loop reads the owner's record once and each chunk's `width` records as vectors, computes
    both atoms' terms with the masked lanes at exactly zero, and adds the partners' terms to
-   per-slot sums with vector stores (the slots of one chunk are distinct). Host-free. */
+   per-slot sums with vector stores (the slots of one chunk are distinct).
+
+   Between two builds the loops walk a pruned subset (prune()): the chunks with a lane within
+   a radius a little beyond the kernels' reach at the positions of the prune. The host's list
+   reaches its cutoff plus a skin (60% of the bench box's listed pairs lie within the
+   support); a chunk whose lanes all lie beyond both atoms' supports adds exact zeros, so
+   leaving it out changes no sum, and the model prunes again before any atom could have
+   moved into reach (SphModel::keep_pruned). Host-free. */
 #ifndef FLUIDS_CORE_SPH_PAIR_FRAME_H
 #define FLUIDS_CORE_SPH_PAIR_FRAME_H
 
@@ -47,10 +54,15 @@ class PairFrame {
   // loop's and are left out, as the loops always did); spacing: the cell size (a constant
   // of the run, so that the order is the same whenever the frame is built).
   void build(const AtomView &atoms, const PairLists &pairs, double spacing);
+  // The chunks the loops walk: of the built ones, those with a listed lane nearer than
+  // radius at the positions x, y, z (slot order, `width` padding slots after the last).
+  // After build(), until the first prune: all of them.
+  void prune(const double *x, const double *y, const double *z, double radius);
 
   int slots() const { return static_cast<int>(atom_.size()); }
   int atom(int slot) const { return atom_[slot]; }  // host index of a slot
-  // the owners (slots, ascending) and each one's chunks [chunk_begin(k), chunk_begin(k + 1))
+  // the owners (slots, ascending) and each one's chunks [chunk_begin(k), chunk_begin(k + 1)),
+  // of the pruned set
   int owners() const { return static_cast<int>(owner_.size()); }
   int owner(int k) const { return owner_[k]; }
   int chunk_begin(int k) const { return owner_chunks_[k]; }
@@ -61,10 +73,14 @@ class PairFrame {
   static const double *lanes(std::uint8_t bits) { return chunk_lanes.v[bits]; }
   long long pairs() const { return npairs_; }
   int chunks() const { return static_cast<int>(chunk_start_.size()); }
+  int built_chunks() const { return static_cast<int>(built_start_.size()); }
 
  private:
   std::vector<int> atom_, slot_of_, owner_, owner_chunks_, chunk_start_;
   std::vector<std::uint8_t> chunk_mask_;
+  // the chunks as built, which prune() selects from
+  std::vector<int> built_owner_, built_owner_chunks_, built_start_;
+  std::vector<std::uint8_t> built_mask_;
   std::vector<int> count_, partners_;
   std::vector<std::pair<long long, int>> keyed_;
   long long npairs_ = 0;

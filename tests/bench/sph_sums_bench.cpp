@@ -1,0 +1,184 @@
+// The SPH sums' cost per listed pair on a synthetic periodic lattice (the bench box's
+// spacing, h and skin: input_scripts/bench/in.box_sphdem), outside any host: the density-rate
+// and force passes of SphModel timed alone (the minimum over repeated evaluations), the
+// frame's build, and its chunks' lanes. Not a test: a tool for docs/validation.md's figures.
+//   build/bin/sph_sums_bench [n (14)] [repeats (200)] [kernel: wendland|cubicspline] [noprune]
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "core/sph/model.h"
+
+using namespace fluids::sph;
+
+namespace {
+
+constexpr double kRho0 = 1000.0, kDx = 1e-3, kH = 1.5 * kDx;
+// the pair cutoff 2 hmax (hmax 1.01 h) plus LIGGGHTS's skin 0.2 h, as the bench box
+constexpr double kReach = 2.0 * 1.01 * kH + 0.2 * kH;
+
+struct Box {
+  int nlocal = 0, nall = 0;
+  std::vector<double> xs, vs, fs, mass;
+  std::vector<double *> x, v, f;
+  std::vector<int> mask, image, ilist, numneigh, flat;
+  std::vector<int *> firstneigh;
+  long long listed = 0;
+
+  // n^3 local atoms (jittered lattice, the bench's velocity field), their periodic images
+  // within the reach as ghosts, and LAMMPS's half list without newton: each local pair
+  // once, every local-ghost pair from the local side
+  explicit Box(int n) {
+    std::mt19937 gen(7);
+    std::uniform_real_distribution<double> u(-0.05, 0.05);
+    const double L = n * kDx;
+    for (int k = 0; k < n; k++)
+      for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++) {
+          const double p[3] = {(i + 0.5 + u(gen)) * kDx, (j + 0.5 + u(gen)) * kDx, (k + 0.5 + u(gen)) * kDx};
+          add(p, {0.01 * std::sin(2 * M_PI * p[1] / L), 0.01 * std::sin(2 * M_PI * p[2] / L), 0.0}, -1);
+        }
+    nlocal = static_cast<int>(mass.size());
+    for (int a = 0; a < nlocal; a++)
+      for (int sx = -1; sx <= 1; sx++)
+        for (int sy = -1; sy <= 1; sy++)
+          for (int sz = -1; sz <= 1; sz++) {
+            if (!sx && !sy && !sz) continue;
+            const double p[3] = {xs[3 * a] + sx * L, xs[3 * a + 1] + sy * L, xs[3 * a + 2] + sz * L};
+            bool near = true;
+            for (int d = 0; d < 3; d++) near = near && p[d] > -kReach && p[d] < L + kReach;
+            if (near) add(p, {vs[3 * a], vs[3 * a + 1], vs[3 * a + 2]}, a);
+          }
+    nall = static_cast<int>(mass.size());
+    x.resize(nall);
+    v.resize(nall);
+    f.resize(nall);
+    for (int i = 0; i < nall; i++) {
+      x[i] = &xs[3 * i];
+      v[i] = &vs[3 * i];
+      f[i] = &fs[3 * i];
+    }
+    std::vector<std::vector<int>> near(nlocal);
+    for (int i = 0; i < nlocal; i++)
+      for (int j = i + 1; j < nall; j++) {
+        double r2 = 0.0;
+        for (int d = 0; d < 3; d++) r2 += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
+        if (r2 < kReach * kReach) near[i].push_back(j);
+      }
+    for (int i = 0; i < nlocal; i++) {
+      ilist.push_back(i);
+      numneigh.push_back(static_cast<int>(near[i].size()));
+      flat.insert(flat.end(), near[i].begin(), near[i].end());
+      listed += near[i].size();
+    }
+    for (int i = 0, offset = 0; i < nlocal; offset += numneigh[i], i++) firstneigh.push_back(flat.data() + offset);
+  }
+  void add(const double *p, std::initializer_list<double> vel, int of) {
+    xs.insert(xs.end(), p, p + 3);
+    vs.insert(vs.end(), vel);
+    fs.insert(fs.end(), {0.0, 0.0, 0.0});
+    mass.push_back(kRho0 * kDx * kDx * kDx);
+    mask.push_back(1);
+    image.push_back(of);
+  }
+  AtomView atoms() const {
+    AtomView a;
+    a.nlocal = nlocal;
+    a.nall = nall;
+    a.x = x.data();
+    a.v = v.data();
+    a.f = f.data();
+    a.mass = mass.data();
+    a.mask = mask.data();
+    a.fluid_bit = 1;
+    a.wall_bit = 2;
+    return a;
+  }
+  PairLists pairs(long long build) const {
+    PairLists p;
+    p.inum = nlocal;
+    p.ilist = ilist.data();
+    p.numneigh = numneigh.data();
+    p.firstneigh = firstneigh.data();
+    p.build = build;
+    return p;
+  }
+  // the host's forward communication: each ghost takes its image's fields
+  void communicate(SphModel &m) const {
+    SphFields &fl = m.fields();
+    for (int g = nlocal; g < nall; g++) {
+      const int a = image[g];
+      for (std::vector<double> *field : {&fl.rho, &fl.h, &fl.hinv, &fl.pterm, &fl.omega, &fl.eps, &fl.csound, &fl.press})
+        (*field)[g] = (*field)[a];
+    }
+  }
+};
+
+template <class F> double min_seconds(int repeats, F &&f) {
+  double best = 1e300;
+  for (int r = 0; r < repeats; r++) {
+    const auto t0 = std::chrono::steady_clock::now();
+    f();
+    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+  }
+  return best;
+}
+
+}  // namespace
+
+int main(int argc, char **argv) {
+  const int n = argc > 1 ? std::atoi(argv[1]) : 14;
+  const int repeats = argc > 2 ? std::atoi(argv[2]) : 200;
+  const bool cubic = argc > 3 && !std::strcmp(argv[3], "cubicspline");
+  const bool pruning = !(argc > 4 && !std::strcmp(argv[4], "noprune"));
+  Box box(n);
+  SphOptions o;
+  o.eos.rho0 = kRho0;
+  o.eos.B = TaitEos::B_from_sound_speed(kRho0, 1.0, 7.0);
+  o.hfactor = kH / kDx;
+  o.kernel = cubic ? KernelKind::CubicSpline : KernelKind::Wendland;
+  o.viscosity = Viscosity::Artificial;
+  o.alpha = 0.1;
+  SphModel m;
+  m.configure(o);
+  m.resize(box.nall);
+  m.set_frame_pruning(pruning);
+  const AtomView atoms = box.atoms();
+  m.smoothing_lengths(atoms);
+  box.communicate(m);
+  m.density_rate(atoms, box.pairs(-1));
+  m.update_state(atoms, StepClock::Advance());
+  box.communicate(m);
+  const PairLists pairs = box.pairs(0);
+  m.forces(atoms, pairs);
+  const double t_density = min_seconds(repeats, [&] { m.density_rate(atoms, pairs); });
+  const double t_forces = min_seconds(repeats, [&] { m.forces(atoms, pairs); });
+  const double t_build = min_seconds(std::max(1, repeats / 20), [&] { m.density_rate(atoms, box.pairs(-1)); }) - t_density;
+  const PairFrame &fr = m.frame();
+  long long lanes_used = 0, within = 0;
+  for (int k = 0; k < fr.owners(); k++)
+    for (int c = fr.chunk_begin(k); c < fr.chunk_begin(k + 1); c++) {
+      lanes_used += __builtin_popcount(fr.chunk_mask(c));
+      for (int l = 0; l < PairFrame::width; l++) {
+        if (!(fr.chunk_mask(c) >> l & 1)) continue;
+        const double *a = box.x[fr.atom(fr.owner(k))], *b = box.x[fr.atom(fr.chunk_start(c) + l)];
+        const double r2 = (a[0] - b[0]) * (a[0] - b[0]) + (a[1] - b[1]) * (a[1] - b[1]) + (a[2] - b[2]) * (a[2] - b[2]);
+        const double hm = std::max(m.fields().h[fr.atom(fr.owner(k))], m.fields().h[fr.atom(fr.chunk_start(c) + l)]);
+        within += r2 < 4.0 * hm * hm;
+      }
+    }
+  const double lanes = static_cast<double>(fr.chunks()) * PairFrame::width;
+  std::printf("{\"kernel\": \"%s\", \"pruning\": %d, \"local\": %d, \"ghosts\": %d, \"listed_pairs\": %lld, \"pairs_within_support\": %lld, "
+              "\"built_chunks\": %d, \"walked_chunks\": %d, \"lanes_with_pair\": %.3f, \"lanes_within_support\": %.3f, "
+              "\"density_ns_per_listed_pair\": %.2f, \"forces_ns_per_listed_pair\": %.2f, "
+              "\"density_ns_per_chunk\": %.2f, \"forces_ns_per_chunk\": %.2f, \"build_ms\": %.2f}\n",
+              cubic ? "cubicspline" : "wendland", pruning, box.nlocal, box.nall - box.nlocal, box.listed, within, fr.built_chunks(),
+              fr.chunks(), lanes_used / lanes, within / lanes, 1e9 * t_density / box.listed, 1e9 * t_forces / box.listed,
+              1e9 * t_density / fr.chunks(), 1e9 * t_forces / fr.chunks(), 1e3 * t_build);
+  return 0;
+}

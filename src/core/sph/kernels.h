@@ -4,6 +4,9 @@
      w(r, hinv)            the kernel value W
      grad_factor(r, hinv)  F with grad_a W_ab = F * (x_a - x_b)  (F = W'(r)/r)
      dw_dh(r, hinv)        dW/dh at fixed r, for the variable-h correction Omega
+   and, for the pair loops, the same two split into a per-atom factor and a function of
+   q = r/h alone (grad_factor = grad_scale(hinv) grad_shape(q), dw_dh = dh_scale(hinv)
+   dh_shape(q)), so that a pair pays only for the function of q.
    Kernels are plain structs with static inline functions so that the pair loops,
    templated on the kernel, inline them: no virtual call per pair. */
 #ifndef FLUIDS_CORE_SPH_KERNELS_H
@@ -54,6 +57,21 @@ struct WendlandC2 {
     grad = -10.0 * t3n * hinv;
     dh = -t3n * (3.0 * t * (1.0 + 2.0 * q) - 10.0 * q * q);
   }
+  static inline double grad_scale(double hinv) { return -10.0 * norm * hinv * hinv * hinv * hinv * hinv; }
+  static inline double dh_scale(double hinv) { return -norm * hinv * hinv * hinv * hinv; }
+  // grad_factor / grad_scale = (2-q)^3; dw_dh / dh_scale = (2-q)^3 (3 (2-q)(1+2q) - 10 q^2),
+  // the bracket expanded to 6 + 9q - 16q^2; both 0 beyond the support (t = 0), branch-free
+  static inline double grad_shape(double q) {
+    double t = 2.0 - q;
+    t = t > 0.0 ? t : 0.0;
+    return t * t * t;
+  }
+  static inline void grad_and_dh_shapes(double q, double &grad, double &dh) {
+    double t = 2.0 - q;
+    t = t > 0.0 ? t : 0.0;
+    grad = t * t * t;
+    dh = grad * ((-16.0 * q + 9.0) * q + 6.0);
+  }
 };
 
 // Cubic B-spline M4 (Monaghan & Lattanzio 1985), sigma = 1/(pi h^3):
@@ -86,6 +104,13 @@ struct CubicSpline {
   static inline void grad_and_dh(double r, double hinv, double &grad, double &dh) {
     grad = grad_factor(r, hinv);
     dh = dw_dh(r, hinv);
+  }
+  static inline double grad_scale(double hinv) { return norm * hinv * hinv * hinv * hinv * hinv; }
+  static inline double dh_scale(double hinv) { return -norm * hinv * hinv * hinv * hinv; }
+  static inline double grad_shape(double q) { return dshape_over_q(q); }
+  static inline void grad_and_dh_shapes(double q, double &grad, double &dh) {
+    grad = dshape_over_q(q);
+    dh = 3.0 * shape(q) + q * q * grad;
   }
 };
 

@@ -310,7 +310,7 @@ namespace {
 // Points the records' fields into storage of `capacity` slots each.
 template <class Arrays> void point_into(Arrays &p, std::vector<double> &storage, size_t capacity) {
   double **fields[] = {&p.x, &p.y, &p.z, &p.h, &p.hinv, &p.vx, &p.vy, &p.vz,
-                       &p.m, &p.vol, &p.rho, &p.rinv, &p.pterm, &p.cs, &p.p, &p.wall};
+                       &p.m, &p.vol, &p.rho, &p.rinv, &p.pr, &p.cs, &p.p, &p.wall, &p.kg, &p.kd};
   constexpr size_t nfields = sizeof(fields) / sizeof(fields[0]);
   storage.assign(nfields * capacity, 0.0);
   for (size_t k = 0; k < nfields; k++) *fields[k] = storage.data() + k * capacity;
@@ -320,7 +320,8 @@ template <class Arrays> void point_into(Arrays &p, std::vector<double> &storage,
 // Atom i's record into slot k: what the density-rate sums read (State false), or the state
 // the force sums read on top (State true; Pressure: the pressure itself, for the difference
 // form), which the state update derived after the density step.
-template <bool State, bool Pressure> inline void SphModel::write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const {
+template <class Kernel, bool State, bool Pressure>
+inline void SphModel::write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const {
   const SphFields &fl = fields_;
   p.wall[k] = atoms.wall(i) ? 1.0 : 0.0;
   p.x[k] = atoms.x[i][0];
@@ -335,8 +336,10 @@ template <bool State, bool Pressure> inline void SphModel::write_record(PackedAr
   p.rho[k] = fl.rho[i];
   p.vol[k] = p.m[k] / p.rho[k];
   p.rinv[k] = 1.0 / p.rho[k];
+  p.kg[k] = Kernel::grad_scale(p.hinv[k]);
+  p.kd[k] = Kernel::dh_scale(p.hinv[k]);
   if (State) {
-    p.pterm[k] = fl.pterm[i];
+    p.pr[k] = fl.pterm[i] * p.rho[k];
     p.cs[k] = fl.csound[i];
     // the pressure itself, for the difference form only (the state update sets it for
     // local atoms; ghosts carry rho and eps)
@@ -346,13 +349,13 @@ template <bool State, bool Pressure> inline void SphModel::write_record(PackedAr
 
 // Copy what the loops read into one record per atom, in the host's order (for the wall
 // pairs and the difference form's list walk).
-template <bool State, bool Pressure> void SphModel::pack(const AtomView &atoms) {
+template <class Kernel, bool State, bool Pressure> void SphModel::pack(const AtomView &atoms) {
   const int nall = atoms.nall;
   if (packed_capacity_ < static_cast<size_t>(nall)) {
     packed_capacity_ = std::max(nall, nmax_);
     point_into(packed_, packed_storage_, packed_capacity_);
   }
-  for (int i = 0; i < nall; i++) write_record<State, Pressure>(packed_, i, atoms, i);
+  for (int i = 0; i < nall; i++) write_record<Kernel, State, Pressure>(packed_, i, atoms, i);
 }
 
 // The frame again when the host's list is another than the one it was sorted from; cells
@@ -381,7 +384,8 @@ void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
     framed_.h[k] = framed_.hinv[k] = framed_.m[k] = framed_.rho[k] = 1.0;
     framed_.x[k] = framed_.y[k] = framed_.z[k] = framed_.vx[k] = framed_.vy[k] = framed_.vz[k] = 0.0;
     framed_.rinv[k] = 1.0;
-    framed_.vol[k] = framed_.pterm[k] = framed_.cs[k] = framed_.p[k] = framed_.wall[k] = 0.0;
+    framed_.vol[k] = framed_.pr[k] = framed_.cs[k] = framed_.p[k] = framed_.wall[k] = 0.0;
+    framed_.kg[k] = framed_.kd[k] = 0.0;
   }
   frame_sums_.assign(3 * capacity, 0.0);
   prune_x_.assign(3 * capacity, 0.0);
@@ -389,9 +393,9 @@ void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
 
 // The records in the frame's slot order (once per sum, a copy of nslots records), and the
 // pruned chunks checked against the atoms' motion and widths.
-template <bool State> void SphModel::pack_frame(const AtomView &atoms) {
+template <class Kernel, bool State> void SphModel::pack_frame(const AtomView &atoms) {
   const int ns = frame_.slots();
-  for (int s = 0; s < ns; s++) write_record<State, false>(framed_, s, atoms, frame_.atom(s));
+  for (int s = 0; s < ns; s++) write_record<Kernel, State, false>(framed_, s, atoms, frame_.atom(s));
   const size_t capacity = ns + PairFrame::width;
   const double *x0 = prune_x_.data(), *y0 = x0 + capacity, *z0 = y0 + capacity;
   const PackedArrays F = framed_;
@@ -467,8 +471,12 @@ template <class Kernel, class P> inline DensityTerms density_terms(const P &a, c
   const double r = std::sqrt(rsq);
   const double udotx = (a.vx - b.vx) * dx + (a.vy - b.vy) * dy + (a.vz - b.vz) * dz;
   double gi, dhi, gj, dhj;
-  Kernel::grad_and_dh(r, a.hinv, gi, dhi);
-  Kernel::grad_and_dh(r, b.hinv, gj, dhj);
+  Kernel::grad_and_dh_shapes(r * a.hinv, gi, dhi);
+  Kernel::grad_and_dh_shapes(r * b.hinv, gj, dhj);
+  gi *= a.kg;
+  dhi *= a.kd;
+  gj *= b.kg;
+  dhj *= b.kd;
   DensityTerms t;
   t.drho_a = in ? b.m * udotx * gi : 0.0;
   t.omega_a = in ? b.m * dhi : 0.0;
@@ -491,8 +499,8 @@ template <class Kernel, class P> inline DensityTerms density_terms(const P &a, c
 // added to the per-slot sums; then the sums of the local slots go to their atoms.
 template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, const PairLists &pairs) {
   update_frame(atoms, pairs);
-  pack_frame<false>(atoms);
-  if (pairs.nwall_pairs > 0) pack<false, false>(atoms);
+  pack_frame<Kernel, false>(atoms);
+  if (pairs.nwall_pairs > 0) pack<Kernel, false, false>(atoms);
   double *__restrict drho = fields_.drho.data();
   double *__restrict osum = fields_.omega_sum.data();
   double *__restrict fill = fields_.fill.data();
@@ -636,10 +644,10 @@ inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, 
   t.in = in;
   const double dx = t.dx, dy = t.dy, dz = t.dz;
   const double r = std::sqrt(rsq);
-  const double fi_k = Kernel::grad_factor(r, a.hinv), fj_k = Kernel::grad_factor(r, b.hinv);
+  const double fi_k = a.kg * Kernel::grad_shape(r * a.hinv), fj_k = b.kg * Kernel::grad_shape(r * b.hinv);
   // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
-  // (1/rho per atom: the loop multiplies instead of dividing)
-  t.s_sum = a.pterm * fi_k * (a.rho * b.rinv) + b.pterm * fj_k * (b.rho * a.rinv);
+  // (P/(Omega rho) and 1/rho per atom: the loop multiplies instead of dividing)
+  t.s_sum = a.pr * fi_k * b.rinv + b.pr * fj_k * a.rinv;
   double s = PF == PressureForm::Difference ? 0.0 : t.s_sum;
   const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
   t.fbar = fbar;
@@ -666,10 +674,17 @@ inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, 
     const double approaching = s + -alpha * vsig * w / (a.rho + b.rho) * fbar;
     s = udotx < 0.0 ? approaching : s;
   }
-  const double mm = a.m * b.m;
-  t.f[0] = in ? mm * (-s * dx + qv * ux) : 0.0;
-  t.f[1] = in ? mm * (-s * dy + qv * uy) : 0.0;
-  t.f[2] = in ? mm * (-s * dz + qv * uz) : 0.0;
+  const double mm = a.m * b.m, sm = mm * s;
+  if (V == Viscosity::Laminar) {
+    const double qm = mm * qv;
+    t.f[0] = in ? qm * ux - sm * dx : 0.0;
+    t.f[1] = in ? qm * uy - sm * dy : 0.0;
+    t.f[2] = in ? qm * uz - sm * dz : 0.0;
+  } else {  // the viscosity entered s
+    t.f[0] = in ? -sm * dx : 0.0;
+    t.f[1] = in ? -sm * dy : 0.0;
+    t.f[2] = in ? -sm * dz : 0.0;
+  }
   return t;
 }
 }  // namespace
@@ -680,7 +695,7 @@ inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, 
 template <class Kernel, Viscosity V, PressureForm PF>
 void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
   constexpr bool diff = PF == PressureForm::Difference;
-  if (diff || pairs.nwall_pairs > 0) pack<true, diff>(atoms);
+  if (diff || pairs.nwall_pairs > 0) pack<Kernel, true, diff>(atoms);
   double *const *f = atoms.f;
   double *const fsph = fields_.fsph.data();
   auto fs = [fsph](int i) { return fsph + 3 * static_cast<size_t>(i); };
@@ -763,7 +778,7 @@ void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
     }
   } else {
     update_frame(atoms, pairs);
-    pack_frame<true>(atoms);
+    pack_frame<Kernel, true>(atoms);
     const PackedArrays F = framed_;
     const size_t capacity = frame_.slots() + width;
     std::fill(frame_sums_.begin(), frame_sums_.begin() + 3 * capacity, 0.0);

@@ -259,24 +259,26 @@ class SphModel {
   template <class Kernel> void csf_force_loop(const AtomView &atoms, const PairLists &pairs);
   // What the density-rate sums read (State false), or the state the force sums read on top
   // (State true; Pressure: the pressure itself, for the difference form).
-  template <bool State, bool Pressure> void pack(const AtomView &atoms);
+  template <class Kernel, bool State, bool Pressure> void pack(const AtomView &atoms);
   // Adds the pressure diffusion's share of d rho/dt (pressure_diffusion.cpp).
   template <class Kernel> void pressure_diffusion_loop(const AtomView &atoms, const PairLists &pairs);
 
   // Per-atom values the pair loops read, one record per atom (local + ghost). All doubles:
   // the vectorised pair loops gather every field alike.
   struct Packed {
-    double x, y, z, h, hinv, vx, vy, vz, m, vol, rho, rinv, pterm, cs, p;  // vol = m/rho, rinv = 1/rho
+    double x, y, z, h, hinv, vx, vy, vz, m, vol, rho, rinv, pr, cs, p;  // vol = m/rho, rinv = 1/rho
     double wall;  // 1: a boundary particle (its pairs with mobile fluid come from the wall pairs)
+    double kg, kd;  // the kernel's grad_scale(1/h) and dh_scale(1/h) (kernels.h)
+    // pr: P/(Omega rho), the momentum equation's pressure factor P/(Omega rho^2) times rho
   };
   // The records' storage, one array per field (structure of arrays, so that a vector of
   // neighbours' fields is one gather with unit scale); operator[] reads one atom's record,
   // of which the compiler loads only the fields a loop uses.
   struct PackedArrays {
-    double *x, *y, *z, *h, *hinv, *vx, *vy, *vz, *m, *vol, *rho, *rinv, *pterm, *cs, *p, *wall;
+    double *x, *y, *z, *h, *hinv, *vx, *vy, *vz, *m, *vol, *rho, *rinv, *pr, *cs, *p, *wall, *kg, *kd;
     Packed operator[](int i) const {
-      return {x[i], y[i], z[i],   h[i],  hinv[i], vx[i], vy[i], vz[i],
-              m[i], vol[i], rho[i], rinv[i], pterm[i], cs[i], p[i], wall[i]};
+      return {x[i], y[i],   z[i],   h[i],    hinv[i], vx[i], vy[i], vz[i],  m[i],
+              vol[i], rho[i], rinv[i], pr[i], cs[i], p[i],  wall[i], kg[i], kd[i]};
     }
   };
   // The difference form's per-local-atom state: the atom's share of that form, the moment
@@ -308,7 +310,8 @@ class SphModel {
   SphFields fields_;
   StepClock clock_;
   int nmax_ = 0;
-  template <bool State, bool Pressure> void write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const;
+  template <class Kernel, bool State, bool Pressure>
+  void write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const;
   std::vector<double> packed_storage_;  // the PackedArrays' fields, capacity each
   PackedArrays packed_{};
   size_t packed_capacity_ = 0;
@@ -324,7 +327,7 @@ class SphModel {
     }
   };
   void update_frame(const AtomView &atoms, const PairLists &pairs);
-  template <bool State> void pack_frame(const AtomView &atoms);
+  template <class Kernel, bool State> void pack_frame(const AtomView &atoms);
   // The frame's pruned chunks stand while no atom moved farther than prune_move_ from its
   // position at the prune (prune_x_: x, y, z arrays in slot order) and no h grew past
   // prune_h_: a pair left out was then farther apart than the kernel's reach for

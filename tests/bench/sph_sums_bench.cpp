@@ -160,6 +160,26 @@ int main(int argc, char **argv) {
   const double t_forces = min_seconds(repeats, [&] { m.forces(atoms, pairs); });
   const double t_build = min_seconds(std::max(1, repeats / 20), [&] { m.density_rate(atoms, box.pairs(-1)); }) - t_density;
   const PairFrame &fr = m.frame();
+  if (std::getenv("PRUNE_SWEEP")) {
+    PairFrame c2 = fr;
+    std::vector<double> sx(3 * (fr.slots() + PairFrame::width), 0.0);
+    const size_t cp = fr.slots() + PairFrame::width;
+    for (int s = 0; s < fr.slots(); s++)
+      for (int d = 0; d < 3; d++) sx[d * cp + s] = box.x[fr.atom(s)][d];
+    for (double extra : {0.0, 0.02, 0.04, 0.06, 0.08, 0.1, 0.12, 0.16, 0.2, 0.3}) {
+      c2.prune(sx.data(), sx.data() + cp, sx.data() + 2 * cp, 2.0 * 1.5 * kDx + extra * kDx);
+      std::printf("extra %.2f chunks %d\n", extra, c2.chunks());
+    }
+  }
+  // a prune alone, on a copy of the frame, at the model's radius
+  PairFrame copy = fr;
+  std::vector<double> slot_x(3 * (fr.slots() + PairFrame::width), 0.0);
+  const size_t cap = fr.slots() + PairFrame::width;
+  for (int s = 0; s < fr.slots(); s++)
+    for (int d = 0; d < 3; d++) slot_x[d * cap + s] = box.x[fr.atom(s)][d];
+  const double t_prune = min_seconds(std::max(1, repeats / 10), [&] {
+    copy.prune(slot_x.data(), slot_x.data() + cap, slot_x.data() + 2 * cap, 2.0 * 1.01 * kH + 0.06 * kDx);
+  });
   long long lanes_used = 0, within = 0;
   for (int k = 0; k < fr.owners(); k++)
     for (int c = fr.chunk_begin(k); c < fr.chunk_begin(k + 1); c++) {
@@ -176,9 +196,9 @@ int main(int argc, char **argv) {
   std::printf("{\"kernel\": \"%s\", \"pruning\": %d, \"local\": %d, \"ghosts\": %d, \"listed_pairs\": %lld, \"pairs_within_support\": %lld, "
               "\"built_chunks\": %d, \"walked_chunks\": %d, \"lanes_with_pair\": %.3f, \"lanes_within_support\": %.3f, "
               "\"density_ns_per_listed_pair\": %.2f, \"forces_ns_per_listed_pair\": %.2f, "
-              "\"density_ns_per_chunk\": %.2f, \"forces_ns_per_chunk\": %.2f, \"build_ms\": %.2f}\n",
+              "\"density_ns_per_chunk\": %.2f, \"forces_ns_per_chunk\": %.2f, \"build_ms\": %.2f, \"prune_ms\": %.2f, \"prunes\": %lld}\n",
               cubic ? "cubicspline" : "wendland", pruning, box.nlocal, box.nall - box.nlocal, box.listed, within, fr.built_chunks(),
               fr.chunks(), lanes_used / lanes, within / lanes, 1e9 * t_density / box.listed, 1e9 * t_forces / box.listed,
-              1e9 * t_density / fr.chunks(), 1e9 * t_forces / fr.chunks(), 1e3 * t_build);
+              1e9 * t_density / fr.chunks(), 1e9 * t_forces / fr.chunks(), 1e3 * t_build, 1e3 * t_prune, m.prunes());
   return 0;
 }

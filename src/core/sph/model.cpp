@@ -402,8 +402,9 @@ template <class Kernel, bool State> void SphModel::pack_frame(const AtomView &at
   double hmax = 0.0, moved2 = 0.0;
   for (int s = 0; s < ns; s++) {
     const double dx = F.x[s] - x0[s], dy = F.y[s] - y0[s], dz = F.z[s] - z0[s];
-    moved2 = std::fmax(moved2, dx * dx + dy * dy + dz * dz);
-    hmax = std::fmax(hmax, F.h[s]);
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    moved2 = d2 > moved2 ? d2 : moved2;  // not fmax, which is a call here
+    hmax = F.h[s] > hmax ? F.h[s] : hmax;
   }
   keep_pruned(hmax, moved2);
 }

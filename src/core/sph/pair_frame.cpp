@@ -27,24 +27,41 @@ void PairFrame::build(const AtomView &atoms, const PairLists &pairs, double spac
     take(i);
     for (int jj = 0; jj < pairs.numneigh[i]; jj++) take(pairs.firstneigh[i][jj] & mask);
   }
-  // cells on a grid anchored at the origin, ordered z, y, x, host order within a cell: the
-  // order is the same whenever the frame is built, as long as no atom changed cell
+  // cells on a grid anchored at the origin, in columns of 2 x 2 cells across y and z (also
+  // anchored there) that run along x: the columns one after another (z, then y), each
+  // column's cells by x, the four cells of one x by (z, y), host order within a cell. A chunk
+  // of four slots is then a 2 x 2 square of neighbours where a row would be four in a line:
+  // fewer chunks straddle a kernel's edge (on a lattice, 1.1x fewer within the support).
+  // The order is the same whenever the frame is built, as long as no atom changed cell.
   std::vector<std::pair<long long, int>> &keyed = keyed_;
   keyed.resize(listed.size());
+  auto floor_half = [](long long c) { return c >= 0 ? c / 2 : -((1 - c) / 2); };
   long long lo[3] = {0, 0, 0}, hi[3] = {0, 0, 0};
   const double inv = 1.0 / spacing;
-  for (size_t k = 0; k < listed.size(); k++)
-    for (int d = 0; d < 3; d++) {
-      const long long c = static_cast<long long>(std::floor(atoms.x[listed[k]][d] * inv));
-      if (k == 0 || c < lo[d]) lo[d] = c;
-      if (k == 0 || c > hi[d]) hi[d] = c;
+  auto coords = [&](const double *x, long long c[3], int sub[2]) {
+    for (int d = 0; d < 3; d++) c[d] = static_cast<long long>(std::floor(x[d] * inv));
+    for (int d = 1; d < 3; d++) {
+      const long long col = floor_half(c[d]);
+      sub[d - 1] = static_cast<int>(c[d] - 2 * col);
+      c[d] = col;
     }
+  };
+  for (size_t k = 0; k < listed.size(); k++) {
+    long long c[3];
+    int sub[2];
+    coords(atoms.x[listed[k]], c, sub);
+    for (int d = 0; d < 3; d++) {
+      if (k == 0 || c[d] < lo[d]) lo[d] = c[d];
+      if (k == 0 || c[d] > hi[d]) hi[d] = c[d];
+    }
+  }
   const long long nx = hi[0] - lo[0] + 1, ny = hi[1] - lo[1] + 1;
   for (size_t k = 0; k < listed.size(); k++) {
-    const double *x = atoms.x[listed[k]];
     long long c[3];
-    for (int d = 0; d < 3; d++) c[d] = static_cast<long long>(std::floor(x[d] * inv)) - lo[d];
-    keyed[k] = {(c[2] * ny + c[1]) * nx + c[0], listed[k]};
+    int sub[2];
+    coords(atoms.x[listed[k]], c, sub);
+    const long long column = (c[2] - lo[2]) * ny + (c[1] - lo[1]);
+    keyed[k] = {(column * nx + (c[0] - lo[0])) * 4 + 2 * sub[1] + sub[0], listed[k]};
   }
   std::sort(keyed.begin(), keyed.end());
   atom_.resize(listed.size());
@@ -52,9 +69,13 @@ void PairFrame::build(const AtomView &atoms, const PairLists &pairs, double spac
     atom_[s] = keyed[s].second;
     slot_of_[atom_[s]] = static_cast<int>(s);
   }
-  // each pair once, by its owner: count, then fill partners per owner slot
+  // each pair once, by its owner, each owner's partners in ascending slot order: a counting
+  // sort (the pairs bucketed by partner, then handed to their owners partner by partner),
+  // where sorting each owner's partners took 60% of the build
   const int nslots = slots();
   count_.assign(nslots + 1, 0);
+  std::vector<int> &by_partner_count = partner_count_;
+  by_partner_count.assign(nslots + 1, 0);
   auto owner_partner = [&](int i, int j, int &o, int &p) {
     const int si = slot_of_[i], sj = slot_of_[j];
     if (j < nlocal && sj < si) {
@@ -65,14 +86,7 @@ void PairFrame::build(const AtomView &atoms, const PairLists &pairs, double spac
       p = sj;
     }
   };
-  npairs_ = 0;
-  for (int pass = 0; pass < 2; pass++) {
-    if (pass == 1) {
-      for (int s = 0; s < nslots; s++) count_[s + 1] += count_[s];
-      partners_.resize(count_[nslots]);
-    }
-    std::vector<int> fill;
-    if (pass == 1) fill.assign(count_.begin(), count_.end() - 1);
+  auto for_pairs = [&](auto &&f) {
     for (int ii = 0; ii < pairs.inum; ii++) {
       const int i = pairs.ilist[ii];
       const bool iwall = atoms.wall(i);
@@ -82,11 +96,26 @@ void PairFrame::build(const AtomView &atoms, const PairLists &pairs, double spac
         if (atoms.wall(j) != iwall) continue;
         int o, p;
         owner_partner(i, j, o, p);
-        if (pass == 0) count_[o + 1]++;
-        else partners_[fill[o]++] = p;
+        f(o, p);
       }
     }
+  };
+  for_pairs([&](int o, int p) {
+    count_[o + 1]++;
+    by_partner_count[p + 1]++;
+  });
+  for (int s = 0; s < nslots; s++) {
+    count_[s + 1] += count_[s];
+    by_partner_count[s + 1] += by_partner_count[s];
   }
+  std::vector<int> &owners_by_partner = owners_by_partner_, &fill = fill_;
+  owners_by_partner.resize(by_partner_count[nslots]);
+  fill.assign(by_partner_count.begin(), by_partner_count.end() - 1);
+  for_pairs([&](int o, int p) { owners_by_partner[fill[p]++] = o; });
+  partners_.resize(count_[nslots]);
+  fill.assign(count_.begin(), count_.end() - 1);
+  for (int p = 0; p < nslots; p++)
+    for (int k = by_partner_count[p]; k < by_partner_count[p + 1]; k++) partners_[fill[owners_by_partner[k]]++] = p;
   npairs_ = count_[nslots];
   // chunks of `width` consecutive slots aligned to multiples of width, from each owner's
   // partners in slot order: a partner's lane is its slot modulo width, whichever other
@@ -99,7 +128,6 @@ void PairFrame::build(const AtomView &atoms, const PairLists &pairs, double spac
   for (int s = 0; s < nslots; s++) {
     int *p = partners_.data() + count_[s], *end = partners_.data() + count_[s + 1];
     if (p == end) continue;
-    std::sort(p, end);
     owner_.push_back(s);
     owner_chunks_.push_back(static_cast<int>(chunk_start_.size()));
     while (p != end) {
@@ -119,31 +147,41 @@ void PairFrame::build(const AtomView &atoms, const PairLists &pairs, double spac
 
 void PairFrame::prune(const double *x, const double *y, const double *z, double radius) {
   const double r2 = radius * radius;
-  owner_.clear();
-  owner_chunks_.clear();
-  chunk_start_.clear();
-  chunk_mask_.clear();
+  const size_t nbuilt = built_start_.size();
+  owner_.resize(built_owner_.size());
+  owner_chunks_.resize(built_owner_.size() + 1);
+  chunk_start_.resize(nbuilt);
+  chunk_mask_.resize(nbuilt);
+  int owners = 0, chunks = 0;
   for (size_t k = 0; k < built_owner_.size(); k++) {
     const int s = built_owner_[k];
     const double xs = x[s], ys = y[s], zs = z[s];
-    const int first = static_cast<int>(chunk_start_.size());
+    const int first = chunks;
     for (int c = built_owner_chunks_[k]; c < built_owner_chunks_[k + 1]; c++) {
       const int start = built_start_[c];
       const std::uint8_t bits = built_mask_[c];
-      unsigned near = 0;
+      const double *lane = lanes(bits);
+      // the chunk's listed lanes within the radius (unlisted ones count as far)
+      double near = 0.0;
+#pragma omp simd reduction(+ : near)
       for (int l = 0; l < width; l++) {
         const double dx = x[start + l] - xs, dy = y[start + l] - ys, dz = z[start + l] - zs;
-        near |= static_cast<unsigned>(dx * dx + dy * dy + dz * dz < r2) << l;
+        near += dx * dx + dy * dy + dz * dz < r2 ? lane[l] : 0.0;
       }
-      if (!(near & bits)) continue;
-      chunk_start_.push_back(start);
-      chunk_mask_.push_back(bits);
+      chunk_start_[chunks] = start;
+      chunk_mask_[chunks] = bits;
+      chunks += near > 0.0;
     }
-    if (static_cast<int>(chunk_start_.size()) == first) continue;
-    owner_.push_back(s);
-    owner_chunks_.push_back(first);
+    if (chunks == first) continue;
+    owner_[owners] = s;
+    owner_chunks_[owners] = first;
+    owners++;
   }
-  owner_chunks_.push_back(static_cast<int>(chunk_start_.size()));
+  owner_chunks_[owners] = chunks;
+  owner_.resize(owners);
+  owner_chunks_.resize(owners + 1);
+  chunk_start_.resize(chunks);
+  chunk_mask_.resize(chunks);
 }
 
 }  // namespace fluids::sph

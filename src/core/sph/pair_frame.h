@@ -81,7 +81,7 @@ class PairFrame {
   // the chunks as built, which prune() selects from
   std::vector<int> built_owner_, built_owner_chunks_, built_start_;
   std::vector<std::uint8_t> built_mask_;
-  std::vector<int> count_, partners_;
+  std::vector<int> count_, partners_, partner_count_, owners_by_partner_, fill_;
   std::vector<std::pair<long long, int>> keyed_;
   long long npairs_ = 0;
 };

@@ -684,8 +684,11 @@ int FixSphdemFluid::pack_comm(int n, int *list, double *buf, int, int *) {
         buf[m++] = F.rho[j];
         buf[m++] = F.eps[j];
         buf[m++] = atom->rmass[j];
+        // h = hfactor (m/rho)^(1/3) as the owner just took it: a double sent is cheaper
+        // than the cube root taken again at each ghost
+        buf[m++] = F.h[j];
       }
-      return 3;
+      return 4;
     case COMM_STATE:
       for (int k = 0; k < n; k++) {
         const int j = list[k];
@@ -737,7 +740,7 @@ void FixSphdemFluid::unpack_comm(int n, int first, double *buf) {
         F.rho[i] = buf[m++];
         F.eps[i] = buf[m++];
         atom->rmass[i] = buf[m++];
-        F.h[i] = smoothing_length(atom->rmass[i], F.rho[i]);
+        F.h[i] = buf[m++];
         F.hinv[i] = 1.0 / F.h[i];
       }
       break;

@@ -68,6 +68,14 @@ TEST(Eos, PressureInvertsAndHydrostaticIntegrates) {
   EXPECT_DOUBLE_EQ(eos.pressure(1000, 1.0), 0.0);
   EXPECT_NEAR(eos.density_at_pressure(eos.pressure(1003.0, 0.9), 0.9), 1003.0, 1e-9);
   EXPECT_NEAR(eos.sound_speed(1000, 1.0), 5.0, 1e-12);
+  // the state update's one-power form: the same pressure and sound speed to a few ulps
+  for (const double rho : {700.0, 998.0, 1003.0, 1100.0})
+    for (const double eps : {1.0, 0.6}) {
+      double p, c;
+      eos.pressure_and_sound_speed(rho, eps, p, c);
+      EXPECT_DOUBLE_EQ(p, eos.pressure(rho, eps)) << rho << " " << eps;
+      EXPECT_DOUBLE_EQ(c, eos.sound_speed(rho, eps)) << rho << " " << eps;
+    }
   // dP/dz = -rho g: integrate numerically through 6 mm and compare to the closed form.
   const double g = 9.81, H = 0.006;
   double depth = 0, p = 0;

@@ -29,6 +29,13 @@ struct TaitEos {
     const double ref = eps * rho0;
     return std::sqrt(B * gamma / ref * std::pow(rho / ref, gamma - 1.0));
   }
+  // Both from one power (the state update's, per atom and step): c^2 = gamma B
+  // (rho/ref)^gamma / rho, the same as sound_speed() up to round-off.
+  inline void pressure_and_sound_speed(double rho, double eps, double &p, double &c) const {
+    const double power = std::pow(rho / (eps * rho0), gamma);
+    p = B * (power - 1.0);
+    c = std::sqrt(gamma * B * power / rho);
+  }
   // Superficial density at which the pressure equals p (inverse of pressure()).
   inline double density_at_pressure(double p, double eps) const {
     return eps * rho0 * std::pow(1.0 + p / B, 1.0 / gamma);

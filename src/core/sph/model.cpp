@@ -114,6 +114,7 @@ void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) {
 
 void SphModel::forces(const AtomView &atoms, const PairLists &pairs) {
   (this->*forces_)(atoms, pairs);
+  frame_fresh_ = false;
   if (cohesion_) (this->*cohesion_)(atoms, pairs);
   if (csf_forces_) (this->*csf_forces_)(atoms, pairs);
 }
@@ -319,20 +320,23 @@ template <class Arrays> void point_into(Arrays &p, std::vector<double> &storage,
 
 // Atom i's record into slot k: what the density-rate sums read (State false), or the state
 // the force sums read on top (State true; Pressure: the pressure itself, for the difference
-// form), which the state update derived after the density step.
-template <class Kernel, bool State, bool Pressure>
+// form), which the state update derived after the density step. Motion false: position,
+// velocity, mass and wall flag left as the density-rate pass of this evaluation wrote them.
+template <class Kernel, bool State, bool Pressure, bool Motion>
 inline void SphModel::write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const {
   const SphFields &fl = fields_;
-  p.wall[k] = atoms.wall(i) ? 1.0 : 0.0;
-  p.x[k] = atoms.x[i][0];
-  p.y[k] = atoms.x[i][1];
-  p.z[k] = atoms.x[i][2];
+  if (Motion) {
+    p.wall[k] = atoms.wall(i) ? 1.0 : 0.0;
+    p.x[k] = atoms.x[i][0];
+    p.y[k] = atoms.x[i][1];
+    p.z[k] = atoms.x[i][2];
+    p.vx[k] = atoms.v[i][0];
+    p.vy[k] = atoms.v[i][1];
+    p.vz[k] = atoms.v[i][2];
+    p.m[k] = atoms.mass[i];
+  }
   p.h[k] = fl.h[i];
   p.hinv[k] = fl.hinv[i];
-  p.vx[k] = atoms.v[i][0];
-  p.vy[k] = atoms.v[i][1];
-  p.vz[k] = atoms.v[i][2];
-  p.m[k] = atoms.mass[i];
   p.rho[k] = fl.rho[i];
   p.vol[k] = p.m[k] / p.rho[k];
   p.rinv[k] = 1.0 / p.rho[k];
@@ -355,7 +359,7 @@ template <class Kernel, bool State, bool Pressure> void SphModel::pack(const Ato
     packed_capacity_ = std::max(nall, nmax_);
     point_into(packed_, packed_storage_, packed_capacity_);
   }
-  for (int i = 0; i < nall; i++) write_record<Kernel, State, Pressure>(packed_, i, atoms, i);
+  for (int i = 0; i < nall; i++) write_record<Kernel, State, Pressure, true>(packed_, i, atoms, i);
 }
 
 // The frame again when the host's list is another than the one it was sorted from; cells
@@ -393,9 +397,12 @@ void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
 
 // The records in the frame's slot order (once per sum, a copy of nslots records), and the
 // pruned chunks checked against the atoms' motion and widths.
-template <class Kernel, bool State> void SphModel::pack_frame(const AtomView &atoms) {
+template <class Kernel, bool State> void SphModel::pack_frame(const AtomView &atoms, bool motion) {
   const int ns = frame_.slots();
-  for (int s = 0; s < ns; s++) write_record<Kernel, State, false>(framed_, s, atoms, frame_.atom(s));
+  if (motion)
+    for (int s = 0; s < ns; s++) write_record<Kernel, State, false, true>(framed_, s, atoms, frame_.atom(s));
+  else
+    for (int s = 0; s < ns; s++) write_record<Kernel, State, false, false>(framed_, s, atoms, frame_.atom(s));
   const size_t capacity = ns + PairFrame::width;
   const double *x0 = prune_x_.data(), *y0 = x0 + capacity, *z0 = y0 + capacity;
   const PackedArrays F = framed_;
@@ -500,7 +507,8 @@ template <class Kernel, class P> inline DensityTerms density_terms(const P &a, c
 // added to the per-slot sums; then the sums of the local slots go to their atoms.
 template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, const PairLists &pairs) {
   update_frame(atoms, pairs);
-  pack_frame<Kernel, false>(atoms);
+  pack_frame<Kernel, false>(atoms, true);
+  frame_fresh_ = true;
   if (pairs.nwall_pairs > 0) pack<Kernel, false, false>(atoms);
   double *__restrict drho = fields_.drho.data();
   double *__restrict osum = fields_.omega_sum.data();
@@ -616,9 +624,8 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
     if (om < 0.1) om = 0.1;  // isolated particles: keep the correction bounded
     fl.omega[i] = om;
     fl.hinv[i] = 1.0 / h;
-    fl.press[i] = eos.pressure(rho[i], eps[i]);
+    eos.pressure_and_sound_speed(rho[i], eps[i], fl.press[i], fl.csound[i]);
     fl.pterm[i] = fl.press[i] / (om * rho[i] * rho[i]);
-    fl.csound[i] = eos.sound_speed(rho[i], eps[i]);
   }
   return check;
 }
@@ -778,8 +785,11 @@ void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
       fsi[2] += fi[2];
     }
   } else {
-    update_frame(atoms, pairs);
-    pack_frame<Kernel, true>(atoms);
+    // after this evaluation's density-rate pass the frame and its positions, velocities
+    // and masses are current (the host changes none in between)
+    const bool fresh = frame_fresh_;
+    if (!fresh) update_frame(atoms, pairs);
+    pack_frame<Kernel, true>(atoms, !fresh);
     const PackedArrays F = framed_;
     const size_t capacity = frame_.slots() + width;
     std::fill(frame_sums_.begin(), frame_sums_.begin() + 3 * capacity, 0.0);

@@ -310,7 +310,7 @@ class SphModel {
   SphFields fields_;
   StepClock clock_;
   int nmax_ = 0;
-  template <class Kernel, bool State, bool Pressure>
+  template <class Kernel, bool State, bool Pressure, bool Motion>
   void write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const;
   std::vector<double> packed_storage_;  // the PackedArrays' fields, capacity each
   PackedArrays packed_{};
@@ -327,7 +327,7 @@ class SphModel {
     }
   };
   void update_frame(const AtomView &atoms, const PairLists &pairs);
-  template <class Kernel, bool State> void pack_frame(const AtomView &atoms);
+  template <class Kernel, bool State> void pack_frame(const AtomView &atoms, bool motion);
   // The frame's pruned chunks stand while no atom moved farther than prune_move_ from its
   // position at the prune (prune_x_: x, y, z arrays in slot order) and no h grew past
   // prune_h_: a pair left out was then farther apart than the kernel's reach for
@@ -340,6 +340,9 @@ class SphModel {
   std::vector<double> prune_x_;
   double prune_h_ = 0.0, prune_move_ = 0.0;
   bool prune_due_ = true, pruning_ = true;
+  // the density-rate pass of this evaluation sorted (if due) and packed the frame; forces()
+  // reuses it (at a step the host rebuilt its list, the frame is built once, not twice)
+  bool frame_fresh_ = false;
   long long prunes_ = 0;
   std::vector<double> framed_storage_, frame_sums_;
   PackedArrays framed_{};

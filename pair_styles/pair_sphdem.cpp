@@ -311,10 +311,16 @@ void PairSphdem::compute(int eflag, int vflag) {
   pairs.index_mask = NEIGHMASK;
   pairs.wall_pairs = walls.data();
   pairs.nwall_pairs = static_cast<int>(walls.size());
-  // the model re-sorts its frame of the pairs when this changes: -1 (re-sort) at a step
-  // LIGGGHTS built its list (ago 0), else the step of its last build (fluid substeps skip
-  // steps). Not neighbor->ncalls: a run's setup build is not counted there.
-  pairs.build = neighbor->ago == 0 ? -1 : neighbor->lastcall;
+  // the model re-sorts its frame of the pairs when this changes: a count of the builds,
+  // one more at a step LIGGGHTS built its list (ago 0: two builds at one step, a run's end
+  // and the next run's setup, are two) or when its last build is one not seen yet (fluid
+  // substeps skip steps). Not neighbor->ncalls: a run's setup build is not counted there.
+  // (The step's two sums share one frame; the next step reuses it.)
+  if (neighbor->ago == 0 || neighbor->lastcall != seen_lastcall_) {
+    list_builds_++;
+    seen_lastcall_ = neighbor->lastcall;
+  }
+  pairs.build = list_builds_;
   fluids::sph::SphModel &model = fluid_->model();
   const fluids::sph::AtomView atoms = fluid_->atoms();
   model.smoothing_lengths(atoms);

@@ -53,6 +53,10 @@ class PairSphdem : public Pair {
   FixSphdemFluid *fluid_ = nullptr;
   bool membership_checked_ = false;
   bigint membership_natoms_ = -1;  // atom->natoms at the last check
+  // LIGGGHTS's list builds as the model's frame sees them (PairLists::build): counted at
+  // each evaluation that finds a build it has not seen (ago 0, or another lastcall)
+  long long list_builds_ = 0;
+  bigint seen_lastcall_ = -1;
 };
 
 }  // namespace LAMMPS_NS

@@ -338,16 +338,28 @@ inline void SphModel::write_record(PackedArrays &p, int k, const AtomView &atoms
   p.h[k] = fl.h[i];
   p.hinv[k] = fl.hinv[i];
   p.rho[k] = fl.rho[i];
-  p.vol[k] = p.m[k] / p.rho[k];
-  p.rinv[k] = 1.0 / p.rho[k];
-  p.kg[k] = Kernel::grad_scale(p.hinv[k]);
-  p.kd[k] = Kernel::dh_scale(p.hinv[k]);
   if (State) {
-    p.pr[k] = fl.pterm[i] * p.rho[k];
+    p.pr[k] = fl.pterm[i];  // times rho in derive_records()
     p.cs[k] = fl.csound[i];
     // the pressure itself, for the difference form only (the state update sets it for
     // local atoms; ghosts carry rho and eps)
     if (Pressure) p.p[k] = i < atoms.nlocal ? fl.press[i] : eos().pressure(p.rho[k], fl.eps[i]);
+  }
+}
+
+// What the records' copied fields give, over contiguous slots (a vector loop, apart from
+// the gathering copy): m/rho, 1/rho, the kernel's factors and P/(Omega rho).
+template <class Kernel, bool State> void SphModel::derive_records(PackedArrays &p, int n) const {
+  double *__restrict vol = p.vol, *__restrict rinv = p.rinv, *__restrict kg = p.kg, *__restrict kd = p.kd;
+  double *__restrict pr = p.pr;
+  const double *__restrict m = p.m, *__restrict rho = p.rho, *__restrict hinv = p.hinv;
+#pragma omp simd
+  for (int k = 0; k < n; k++) {
+    vol[k] = m[k] / rho[k];
+    rinv[k] = 1.0 / rho[k];
+    kg[k] = Kernel::grad_scale(hinv[k]);
+    kd[k] = Kernel::dh_scale(hinv[k]);
+    if (State) pr[k] *= rho[k];
   }
 }
 
@@ -360,6 +372,7 @@ template <class Kernel, bool State, bool Pressure> void SphModel::pack(const Ato
     point_into(packed_, packed_storage_, packed_capacity_);
   }
   for (int i = 0; i < nall; i++) write_record<Kernel, State, Pressure, true>(packed_, i, atoms, i);
+  derive_records<Kernel, State>(packed_, nall);
 }
 
 // The frame again when the host's list is another than the one it was sorted from; cells
@@ -403,6 +416,7 @@ template <class Kernel, bool State> void SphModel::pack_frame(const AtomView &at
     for (int s = 0; s < ns; s++) write_record<Kernel, State, false, true>(framed_, s, atoms, frame_.atom(s));
   else
     for (int s = 0; s < ns; s++) write_record<Kernel, State, false, false>(framed_, s, atoms, frame_.atom(s));
+  derive_records<Kernel, State>(framed_, ns);
   const size_t capacity = ns + PairFrame::width;
   const double *x0 = prune_x_.data(), *y0 = x0 + capacity, *z0 = y0 + capacity;
   const PackedArrays F = framed_;

@@ -312,6 +312,7 @@ class SphModel {
   int nmax_ = 0;
   template <class Kernel, bool State, bool Pressure, bool Motion>
   void write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const;
+  template <class Kernel, bool State> void derive_records(PackedArrays &p, int n) const;
   std::vector<double> packed_storage_;  // the PackedArrays' fields, capacity each
   PackedArrays packed_{};
   size_t packed_capacity_ = 0;

@@ -27,7 +27,9 @@
 Medians of several alternating runs: this machine is shared and noisy."""
 import argparse
 import json
+import os
 import re
+import resource
 import statistics
 import sys
 from pathlib import Path
@@ -39,21 +41,32 @@ LOOP = re.compile(r"Loop time of ([0-9.eE+-]+) on (\d+) procs for (\d+) steps wi
 NEIGH = re.compile(r"Ave neighs/atom = ([0-9.eE+-]+)")
 
 
-def throughput(script, variables):
+def child_cpu_seconds():
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def throughput(script, variables, cpu=None):
+    """Particle-steps per wall second of the run's loop; with `cpu` (a list), the run's
+    process CPU seconds (its setup included) appended to it."""
+    cpu0 = child_cpu_seconds()
     _, proc, _ = run_liggghts(script, variables, timeout=1800)
+    if cpu is not None:
+        cpu.append(child_cpu_seconds() - cpu0)
     loops = LOOP.findall(proc.stdout)
     t, _, steps, atoms = loops[-1]
     neigh = NEIGH.findall(proc.stdout)
     return int(atoms) * int(steps) / float(t), int(atoms), float(neigh[-1]) if neigh else None
 
 
-def alternating_medians(ours_args, peer_args, repeat):
+def alternating_medians(ours_args, peer_args, repeat, cpu=None):
     """throughput() of two runs, alternated `repeat` times (the machine's load drifts):
-    the medians, each run's figures and the particle count and neighbour counts."""
+    the medians, each run's figures and the particle count and neighbour counts; with `cpu`
+    (a dict), each run's process CPU seconds under 'ours' and 'peer'."""
     ours, peer = [], []
     for _ in range(repeat):
-        o, atoms, n_o = throughput(*ours_args)
-        p, _, n_p = throughput(*peer_args)
+        o, atoms, n_o = throughput(*ours_args, cpu=None if cpu is None else cpu.setdefault("ours", []))
+        p, _, n_p = throughput(*peer_args, cpu=None if cpu is None else cpu.setdefault("peer", []))
         ours.append(o)
         peer.append(p)
     return statistics.median(ours), statistics.median(peer), ours, peer, atoms, (n_o, n_p)
@@ -271,14 +284,20 @@ def main():
     common = {"n": args.n, "steps": args.steps}
     bench = SCRIPTS / "bench"
     for kernel in ("wendland", "cubicspline"):
+        cpu = {}
         mo, mp, ours, peer, atoms, (n_o, n_p) = alternating_medians(
             (bench / "in.box_sphdem", dict(common, kernel=kernel)), (bench / "in.box_liggghts_sph", common),
-            args.repeat)
+            args.repeat, cpu)
+        cpu_ours, cpu_peer = statistics.median(cpu["ours"]), statistics.median(cpu["peer"])
         print(json.dumps({
             "bench": f"sph_periodic_box_{kernel}", "unit": "particle-steps/s", "particles": atoms,
             "ours": round(mo), "peer": round(mp), "ratio": round(mo / mp, 3),
+            # process CPU seconds of each whole run (setup included), a second figure on a
+            # shared machine, where the wall time counts the other jobs' share too
+            "cpu_s": {"ours": round(cpu_ours, 2), "peer": round(cpu_peer, 2)},
+            "ratio_cpu": round(cpu_peer / cpu_ours, 3), "load_average": round(os.getloadavg()[0], 1),
             "peer_style": "LIGGGHTS sph/artVisc/tensCorr cubicspline + sph/density/continuity + sph/pressure",
-            "our_style": f"sphdem kernel {kernel} (variable h, Omega, porosity EOS) + sphdem/fluid",
+            "our_style": f"sphdem kernel {kernel} viscosity artificial 0.1 pressure sum (variable h, Omega, porosity EOS) + sphdem/fluid",
             "neighbours_per_atom": {"ours": n_o, "peer": n_p}, "runs": args.repeat,
             "ours_all": [round(x) for x in ours], "peer_all": [round(x) for x in peer],
         }), flush=True)

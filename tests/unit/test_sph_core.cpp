@@ -53,6 +53,23 @@ template <class K> void check_derivatives() {
   }
   EXPECT_EQ(K::w(2.0 * h, 1.0 / h), 0.0);
   EXPECT_EQ(K::grad_factor(2.5 * h, 1.0 / h), 0.0);
+  // the pair loops' split: per-atom factor times the function of q, the same values as
+  // grad_factor and dw_dh to round-off (expanded polynomials: a few ulps of the terms), and
+  // exact zeros at and beyond the support
+  for (double r : {0.05, 0.3, 0.899, 0.9, 1.1, 1.5, 1.79, 1.8, 2.2}) {
+    const double hi = 1.0 / h, q = r * hi;
+    double g, d;
+    K::grad_and_dh_shapes(q, 1.0 / q, g, d);
+    const double grad = K::grad_scale(hi) * g, dh = K::dh_scale(hi) * d;
+    const double scale_g = std::fabs(K::grad_factor(0.0, hi)), scale_d = std::fabs(K::dw_dh(0.0, hi));
+    EXPECT_NEAR(grad, K::grad_factor(r, hi), 1e-14 * scale_g) << r;
+    EXPECT_NEAR(K::grad_scale(hi) * K::grad_shape(q, 1.0 / q), grad, 1e-15 * scale_g) << r;
+    EXPECT_NEAR(dh, K::dw_dh(r, hi), 1e-14 * scale_d) << r;
+    if (q >= 2.0) {
+      EXPECT_EQ(grad, 0.0);
+      EXPECT_EQ(dh, 0.0);
+    }
+  }
 }
 
 TEST(Kernels, DerivativesMatchFiniteDifferences) {

@@ -61,12 +61,13 @@ struct WendlandC2 {
   static inline double dh_scale(double hinv) { return -norm * hinv * hinv * hinv * hinv; }
   // grad_factor / grad_scale = (2-q)^3; dw_dh / dh_scale = (2-q)^3 (3 (2-q)(1+2q) - 10 q^2),
   // the bracket expanded to 6 + 9q - 16q^2; both 0 beyond the support (t = 0), branch-free
-  static inline double grad_shape(double q) {
+  // (qinv = 1/q: the cubic spline's gradient needs it; here unused, so never computed)
+  static inline double grad_shape(double q, double) {
     double t = 2.0 - q;
     t = t > 0.0 ? t : 0.0;
     return t * t * t;
   }
-  static inline void grad_and_dh_shapes(double q, double &grad, double &dh) {
+  static inline void grad_and_dh_shapes(double q, double, double &grad, double &dh) {
     double t = 2.0 - q;
     t = t > 0.0 ? t : 0.0;
     grad = t * t * t;
@@ -107,10 +108,21 @@ struct CubicSpline {
   }
   static inline double grad_scale(double hinv) { return norm * hinv * hinv * hinv * hinv * hinv; }
   static inline double dh_scale(double hinv) { return -norm * hinv * hinv * hinv * hinv; }
-  static inline double grad_shape(double q) { return dshape_over_q(q); }
-  static inline void grad_and_dh_shapes(double q, double &grad, double &dh) {
-    grad = dshape_over_q(q);
-    dh = 3.0 * shape(q) + q * q * grad;
+  // Branch-free, both pieces and a select; 1/q given (h/r: the pair's one division, shared
+  // by both atoms), and none in dh: q^2 (-3/4 (2-q)^2/q) = -3/4 q (2-q)^2.
+  static inline double grad_shape(double q, double qinv) {
+    double t = 2.0 - q;
+    t = t > 0.0 ? t : 0.0;
+    return q < 1.0 ? -3.0 + 2.25 * q : -0.75 * t * t * qinv;
+  }
+  static inline void grad_and_dh_shapes(double q, double qinv, double &grad, double &dh) {
+    double t = 2.0 - q;
+    t = t > 0.0 ? t : 0.0;
+    const double t2 = t * t;
+    const bool inner = q < 1.0;
+    grad = inner ? -3.0 + 2.25 * q : -0.75 * t2 * qinv;
+    // 3 shape + q^2 grad: 3 - 4.5 q^2 + 2.25 q^3 - 3 q^2 + 2.25 q^3 inside, 3/4 t^2 (t - q) out
+    dh = inner ? 3.0 + q * q * (4.5 * q - 7.5) : 0.75 * t2 * (t - q);
   }
 };
 

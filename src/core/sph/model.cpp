@@ -493,8 +493,9 @@ template <class Kernel, class P> inline DensityTerms density_terms(const P &a, c
   const double r = std::sqrt(rsq);
   const double udotx = (a.vx - b.vx) * dx + (a.vy - b.vy) * dy + (a.vz - b.vz) * dz;
   double gi, dhi, gj, dhj;
-  Kernel::grad_and_dh_shapes(r * a.hinv, gi, dhi);
-  Kernel::grad_and_dh_shapes(r * b.hinv, gj, dhj);
+  const double rinv = 1.0 / r;  // for the cubic spline's 1/q only (optimised out otherwise)
+  Kernel::grad_and_dh_shapes(r * a.hinv, a.h * rinv, gi, dhi);
+  Kernel::grad_and_dh_shapes(r * b.hinv, b.h * rinv, gj, dhj);
   gi *= a.kg;
   dhi *= a.kd;
   gj *= b.kg;
@@ -666,7 +667,9 @@ inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, 
   t.in = in;
   const double dx = t.dx, dy = t.dy, dz = t.dz;
   const double r = std::sqrt(rsq);
-  const double fi_k = a.kg * Kernel::grad_shape(r * a.hinv), fj_k = b.kg * Kernel::grad_shape(r * b.hinv);
+  const double rinv = 1.0 / r;  // for the cubic spline's 1/q only (optimised out otherwise)
+  const double fi_k = a.kg * Kernel::grad_shape(r * a.hinv, a.h * rinv);
+  const double fj_k = b.kg * Kernel::grad_shape(r * b.hinv, b.h * rinv);
   // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
   // (P/(Omega rho) and 1/rho per atom: the loop multiplies instead of dividing)
   t.s_sum = a.pr * fi_k * b.rinv + b.pr * fj_k * a.rinv;

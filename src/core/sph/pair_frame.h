@@ -4,8 +4,9 @@
 
    Built from the host's half neighbour list at each re-neighbouring: the atoms of the list
    get slots, cell by cell (cells of about one particle spacing on a grid anchored at the
-   origin, so that a row of cells is a row of neighbours and the order does not depend on
-   when the frame was built); every pair of the list is kept exactly once, by the one of its two
+   origin, taken in columns of 2 x 2 cells across y and z that run along x, so that four
+   consecutive slots are a square of neighbours and the order does not depend on when the
+   frame was built); every pair of the list is kept exactly once, by the one of its two
    atoms with the lower slot when both are local, by the local one otherwise (the pair set
    is the host's: its exclusions stand); each owner's partners, in slot order, are cut into
    chunks of `width` consecutive slots (aligned to multiples of width) with a bit mask of

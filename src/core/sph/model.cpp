@@ -432,9 +432,9 @@ template <class Kernel, bool State> void SphModel::pack_frame(const AtomView &at
 
 namespace {
 // The pruned frame's allowances, in units of the rest spacing: how far an atom may move
-// (the bench box's atoms move 0.003 spacings a step: a prune every ~7 steps) and how much
-// wider than at the prune a kernel may grow (h ~ rho^(-1/3): 1% in density is 0.005
-// spacings at h = 1.5 spacings). Each costs twice itself in the pruning radius.
+// (the bench box's fastest atoms move 0.004 spacings a step: a prune every ~5 steps) and
+// how much wider than at the prune a kernel may grow (h ~ rho^(-1/3): 1% in density is
+// 0.005 spacings at h = 1.5 spacings). Each costs twice itself in the pruning radius.
 constexpr double kPruneMove = 0.02, kPruneGrowth = 0.01;
 }  // namespace
 

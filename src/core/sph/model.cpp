@@ -115,6 +115,7 @@ void SphModel::density_rate(const AtomView &atoms, const PairLists &pairs) {
 
 void SphModel::forces(const AtomView &atoms, const PairLists &pairs) {
   (this->*forces_)(atoms, pairs);
+  frame_fresh_ = false;
   if (cohesion_) (this->*cohesion_)(atoms, pairs);
   if (csf_forces_) (this->*csf_forces_)(atoms, pairs);
 }
@@ -311,7 +312,7 @@ namespace {
 // Points the records' fields into storage of `capacity` slots each.
 template <class Arrays> void point_into(Arrays &p, std::vector<double> &storage, size_t capacity) {
   double **fields[] = {&p.x, &p.y, &p.z, &p.h, &p.hinv, &p.vx, &p.vy, &p.vz,
-                       &p.m, &p.vol, &p.rho, &p.rinv, &p.pterm, &p.cs, &p.p, &p.wall};
+                       &p.m, &p.vol, &p.rho, &p.rinv, &p.pr, &p.cs, &p.p, &p.wall, &p.kg, &p.kd};
   constexpr size_t nfields = sizeof(fields) / sizeof(fields[0]);
   storage.assign(nfields * capacity, 0.0);
   for (size_t k = 0; k < nfields; k++) *fields[k] = storage.data() + k * capacity;
@@ -320,24 +321,26 @@ template <class Arrays> void point_into(Arrays &p, std::vector<double> &storage,
 
 // Atom i's record into slot k: what the density-rate sums read (State false), or the state
 // the force sums read on top (State true; Pressure: the pressure itself, for the difference
-// form), which the state update derived after the density step.
-template <bool State, bool Pressure> inline void SphModel::write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const {
+// form), which the state update derived after the density step. Motion false: position,
+// velocity, mass and wall flag left as the density-rate pass of this evaluation wrote them.
+template <class Kernel, bool State, bool Pressure, bool Motion>
+inline void SphModel::write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const {
   const SphFields &fl = fields_;
-  p.wall[k] = atoms.wall(i) ? 1.0 : 0.0;
-  p.x[k] = atoms.x[i][0];
-  p.y[k] = atoms.x[i][1];
-  p.z[k] = atoms.x[i][2];
+  if (Motion) {
+    p.wall[k] = atoms.wall(i) ? 1.0 : 0.0;
+    p.x[k] = atoms.x[i][0];
+    p.y[k] = atoms.x[i][1];
+    p.z[k] = atoms.x[i][2];
+    p.vx[k] = atoms.v[i][0];
+    p.vy[k] = atoms.v[i][1];
+    p.vz[k] = atoms.v[i][2];
+    p.m[k] = atoms.mass[i];
+  }
   p.h[k] = fl.h[i];
   p.hinv[k] = fl.hinv[i];
-  p.vx[k] = atoms.v[i][0];
-  p.vy[k] = atoms.v[i][1];
-  p.vz[k] = atoms.v[i][2];
-  p.m[k] = atoms.mass[i];
   p.rho[k] = fl.rho[i];
-  p.vol[k] = p.m[k] / p.rho[k];
-  p.rinv[k] = 1.0 / p.rho[k];
   if (State) {
-    p.pterm[k] = fl.pterm[i];
+    p.pr[k] = fl.pterm[i];  // times rho in derive_records()
     p.cs[k] = fl.csound[i];
     // the pressure itself, for the difference form only (the state update sets it for
     // local atoms; ghosts carry rho and eps)
@@ -345,15 +348,32 @@ template <bool State, bool Pressure> inline void SphModel::write_record(PackedAr
   }
 }
 
+// What the records' copied fields give, over contiguous slots (a vector loop, apart from
+// the gathering copy): m/rho, 1/rho, the kernel's factors and P/(Omega rho).
+template <class Kernel, bool State> void SphModel::derive_records(PackedArrays &p, int n) const {
+  double *__restrict vol = p.vol, *__restrict rinv = p.rinv, *__restrict kg = p.kg, *__restrict kd = p.kd;
+  double *__restrict pr = p.pr;
+  const double *__restrict m = p.m, *__restrict rho = p.rho, *__restrict hinv = p.hinv;
+#pragma omp simd
+  for (int k = 0; k < n; k++) {
+    vol[k] = m[k] / rho[k];
+    rinv[k] = 1.0 / rho[k];
+    kg[k] = Kernel::grad_scale(hinv[k]);
+    kd[k] = Kernel::dh_scale(hinv[k]);
+    if (State) pr[k] *= rho[k];
+  }
+}
+
 // Copy what the loops read into one record per atom, in the host's order (for the wall
 // pairs and the difference form's list walk).
-template <bool State, bool Pressure> void SphModel::pack(const AtomView &atoms) {
+template <class Kernel, bool State, bool Pressure> void SphModel::pack(const AtomView &atoms) {
   const int nall = atoms.nall;
   if (packed_capacity_ < static_cast<size_t>(nall)) {
     packed_capacity_ = std::max(nall, nmax_);
     point_into(packed_, packed_storage_, packed_capacity_);
   }
-  for (int i = 0; i < nall; i++) write_record<State, Pressure>(packed_, i, atoms, i);
+  for (int i = 0; i < nall; i++) write_record<Kernel, State, Pressure, true>(packed_, i, atoms, i);
+  derive_records<Kernel, State>(packed_, nall);
 }
 
 // The frame again when the host's list is another than the one it was sorted from; cells
@@ -373,6 +393,8 @@ void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
   for (int ii = 0; ii < pairs.inum; ii++) mmax = std::max(mmax, atoms.mass[pairs.ilist[ii]]);
   const double spacing = mmax > 0.0 ? std::cbrt(mmax / rho0()) : 1.0;
   frame_.build(atoms, pairs, spacing);
+  frame_spacing_ = spacing;
+  prune_due_ = true;
   const size_t capacity = frame_.slots() + PairFrame::width;
   if (framed_storage_.size() < sizeof(Packed) / sizeof(double) * capacity) point_into(framed_, framed_storage_, capacity);
   // the padding after the last slot: finite values that masked lanes may read
@@ -380,15 +402,60 @@ void SphModel::update_frame(const AtomView &atoms, const PairLists &pairs) {
     framed_.h[k] = framed_.hinv[k] = framed_.m[k] = framed_.rho[k] = 1.0;
     framed_.x[k] = framed_.y[k] = framed_.z[k] = framed_.vx[k] = framed_.vy[k] = framed_.vz[k] = 0.0;
     framed_.rinv[k] = 1.0;
-    framed_.vol[k] = framed_.pterm[k] = framed_.cs[k] = framed_.p[k] = framed_.wall[k] = 0.0;
+    framed_.vol[k] = framed_.pr[k] = framed_.cs[k] = framed_.p[k] = framed_.wall[k] = 0.0;
+    framed_.kg[k] = framed_.kd[k] = 0.0;
   }
   frame_sums_.assign(3 * capacity, 0.0);
+  prune_x_.assign(3 * capacity, 0.0);
 }
 
-// The records in the frame's slot order (once per sum, a copy of nslots records).
-template <bool State> void SphModel::pack_frame(const AtomView &atoms) {
+// The records in the frame's slot order (once per sum, a copy of nslots records), and the
+// pruned chunks checked against the atoms' motion and widths.
+template <class Kernel, bool State> void SphModel::pack_frame(const AtomView &atoms, bool motion) {
   const int ns = frame_.slots();
-  for (int s = 0; s < ns; s++) write_record<State, false>(framed_, s, atoms, frame_.atom(s));
+  if (motion)
+    for (int s = 0; s < ns; s++) write_record<Kernel, State, false, true>(framed_, s, atoms, frame_.atom(s));
+  else
+    for (int s = 0; s < ns; s++) write_record<Kernel, State, false, false>(framed_, s, atoms, frame_.atom(s));
+  derive_records<Kernel, State>(framed_, ns);
+  const size_t capacity = ns + PairFrame::width;
+  const double *x0 = prune_x_.data(), *y0 = x0 + capacity, *z0 = y0 + capacity;
+  const PackedArrays F = framed_;
+  double hmax = 0.0, moved2 = 0.0;
+  for (int s = 0; s < ns; s++) {
+    const double dx = F.x[s] - x0[s], dy = F.y[s] - y0[s], dz = F.z[s] - z0[s];
+    const double d2 = dx * dx + dy * dy + dz * dz;
+    moved2 = d2 > moved2 ? d2 : moved2;  // not fmax, which is a call here
+    hmax = F.h[s] > hmax ? F.h[s] : hmax;
+  }
+  keep_pruned(hmax, moved2);
+}
+
+namespace {
+// The pruned frame's allowances, in units of the rest spacing: how far an atom may move
+// (the bench box's fastest atoms move 0.004 spacings a step: a prune every ~5 steps) and
+// how much wider than at the prune a kernel may grow (h ~ rho^(-1/3): 1% in density is
+// 0.005 spacings at h = 1.5 spacings). Each costs twice itself in the pruning radius.
+constexpr double kPruneMove = 0.02, kPruneGrowth = 0.01;
+}  // namespace
+
+void SphModel::keep_pruned(double hmax, double moved2) {
+  if (!prune_due_ && (!pruning_ || (hmax <= prune_h_ && moved2 <= prune_move_ * prune_move_))) return;
+  prune_due_ = false;
+  if (!pruning_) {
+    frame_.prune(framed_.x, framed_.y, framed_.z, HUGE_VAL);
+    return;
+  }
+  prunes_++;
+  prune_h_ = hmax + kPruneGrowth * frame_spacing_;
+  prune_move_ = kPruneMove * frame_spacing_;
+  const size_t capacity = frame_.slots() + PairFrame::width;
+  std::copy(framed_.x, framed_.x + capacity, prune_x_.begin());
+  std::copy(framed_.y, framed_.y + capacity, prune_x_.begin() + capacity);
+  std::copy(framed_.z, framed_.z + capacity, prune_x_.begin() + 2 * capacity);
+  // the reach for h up to prune_h_ (its relative 1e-12: the kernels' cut at q = 2 is
+  // reached through a rounded 1/h), plus both atoms' allowed motion
+  frame_.prune(framed_.x, framed_.y, framed_.z, support() * prune_h_ * (1.0 + 1e-12) + 2.0 * prune_move_);
 }
 
 namespace {
@@ -427,8 +494,13 @@ template <class Kernel, class P> inline DensityTerms density_terms(const P &a, c
   const double r = std::sqrt(rsq);
   const double udotx = (a.vx - b.vx) * dx + (a.vy - b.vy) * dy + (a.vz - b.vz) * dz;
   double gi, dhi, gj, dhj;
-  Kernel::grad_and_dh(r, a.hinv, gi, dhi);
-  Kernel::grad_and_dh(r, b.hinv, gj, dhj);
+  const double rinv = 1.0 / r;  // for the cubic spline's 1/q only (optimised out otherwise)
+  Kernel::grad_and_dh_shapes(r * a.hinv, a.h * rinv, gi, dhi);
+  Kernel::grad_and_dh_shapes(r * b.hinv, b.h * rinv, gj, dhj);
+  gi *= a.kg;
+  dhi *= a.kd;
+  gj *= b.kg;
+  dhj *= b.kd;
   DensityTerms t;
   t.drho_a = in ? b.m * udotx * gi : 0.0;
   t.omega_a = in ? b.m * dhi : 0.0;
@@ -451,8 +523,9 @@ template <class Kernel, class P> inline DensityTerms density_terms(const P &a, c
 // added to the per-slot sums; then the sums of the local slots go to their atoms.
 template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, const PairLists &pairs) {
   update_frame(atoms, pairs);
-  pack_frame<false>(atoms);
-  if (pairs.nwall_pairs > 0) pack<false, false>(atoms);
+  pack_frame<Kernel, false>(atoms, true);
+  frame_fresh_ = true;
+  if (pairs.nwall_pairs > 0) pack<Kernel, false, false>(atoms);
   double *__restrict drho = fields_.drho.data();
   double *__restrict osum = fields_.omega_sum.data();
   double *__restrict fill = fields_.fill.data();
@@ -583,9 +656,8 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
     if (om < 0.1) om = 0.1;  // isolated particles: keep the correction bounded
     fl.omega[i] = om;
     fl.hinv[i] = 1.0 / h;
-    fl.press[i] = eos.pressure(rho[i], eps[i]);
+    eos.pressure_and_sound_speed(rho[i], eps[i], fl.press[i], fl.csound[i]);
     fl.pterm[i] = fl.press[i] / (om * rho[i] * rho[i]);
-    fl.csound[i] = eos.sound_speed(rho[i], eps[i]);
   }
   return check;
 }
@@ -612,10 +684,12 @@ inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, 
   t.in = in;
   const double dx = t.dx, dy = t.dy, dz = t.dz;
   const double r = std::sqrt(rsq);
-  const double fi_k = Kernel::grad_factor(r, a.hinv), fj_k = Kernel::grad_factor(r, b.hinv);
+  const double rinv = 1.0 / r;  // for the cubic spline's 1/q only (optimised out otherwise)
+  const double fi_k = a.kg * Kernel::grad_shape(r * a.hinv, a.h * rinv);
+  const double fj_k = b.kg * Kernel::grad_shape(r * b.hinv, b.h * rinv);
   // pressure: -(P_a/(Omega_a rho_a rho_b) grad W(h_a) + P_b/(Omega_b rho_a rho_b) grad W(h_b))
-  // (1/rho per atom: the loop multiplies instead of dividing)
-  t.s_sum = a.pterm * fi_k * (a.rho * b.rinv) + b.pterm * fj_k * (b.rho * a.rinv);
+  // (P/(Omega rho) and 1/rho per atom: the loop multiplies instead of dividing)
+  t.s_sum = a.pr * fi_k * b.rinv + b.pr * fj_k * a.rinv;
   double s = PF == PressureForm::Difference ? 0.0 : t.s_sum;
   const double fbar = 0.5 * (fi_k + fj_k);  // symmetric kernel gradient for viscosity
   t.fbar = fbar;
@@ -642,10 +716,17 @@ inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, 
     const double approaching = s + -alpha * vsig * w / (a.rho + b.rho) * fbar;
     s = udotx < 0.0 ? approaching : s;
   }
-  const double mm = a.m * b.m;
-  t.f[0] = in ? mm * (-s * dx + qv * ux) : 0.0;
-  t.f[1] = in ? mm * (-s * dy + qv * uy) : 0.0;
-  t.f[2] = in ? mm * (-s * dz + qv * uz) : 0.0;
+  const double mm = a.m * b.m, sm = mm * s;
+  if (V == Viscosity::Laminar) {
+    const double qm = mm * qv;
+    t.f[0] = in ? qm * ux - sm * dx : 0.0;
+    t.f[1] = in ? qm * uy - sm * dy : 0.0;
+    t.f[2] = in ? qm * uz - sm * dz : 0.0;
+  } else {  // the viscosity entered s
+    t.f[0] = in ? -sm * dx : 0.0;
+    t.f[1] = in ? -sm * dy : 0.0;
+    t.f[2] = in ? -sm * dz : 0.0;
+  }
   return t;
 }
 }  // namespace
@@ -656,7 +737,7 @@ inline ForceTerms force_terms(const P &a, const P &b, double s2, double counts, 
 template <class Kernel, Viscosity V, PressureForm PF>
 void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
   constexpr bool diff = PF == PressureForm::Difference;
-  if (diff || pairs.nwall_pairs > 0) pack<true, diff>(atoms);
+  if (diff || pairs.nwall_pairs > 0) pack<Kernel, true, diff>(atoms);
   double *const *f = atoms.f;
   double *const fsph = fields_.fsph.data();
   auto fs = [fsph](int i) { return fsph + 3 * static_cast<size_t>(i); };
@@ -738,8 +819,11 @@ void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
       fsi[2] += fi[2];
     }
   } else {
-    update_frame(atoms, pairs);
-    pack_frame<true>(atoms);
+    // after this evaluation's density-rate pass the frame and its positions, velocities
+    // and masses are current (the host changes none in between)
+    const bool fresh = frame_fresh_;
+    if (!fresh) update_frame(atoms, pairs);
+    pack_frame<Kernel, true>(atoms, !fresh);
     const PackedArrays F = framed_;
     const size_t capacity = frame_.slots() + width;
     std::fill(frame_sums_.begin(), frame_sums_.begin() + 3 * capacity, 0.0);

@@ -151,9 +151,7 @@ template <class Op> void check_components_kernel(const std::vector<double> &taus
   halo.exchange(lat, false, grid, true);
   ComponentFields fields;
   fields.resize(nc, lat.size());
-  std::vector<double> rates;
-  for (int c = 0; c < nc; c++) rates.push_back(momentum_weight<Op>(p[c]));
-  pulled_densities(lat, sc, rates, fields);
+  pulled_densities(lat, sc, fields);
   for (auto &v : fields.psi) halo.exchange_field(lat, v, grid, true);
   Lattice ref = lat;
   stream_collide_components<Op>(lat, p, sc, fields);
@@ -302,9 +300,6 @@ std::size_t differing_bits(const LbModel &x, const LbModel &y, const int n[3]) {
           differ += std::memcmp(&x.fields().rho[c][s], &y.fields().rho[c][s], sizeof(double)) != 0;
           differ += std::memcmp(&x.fields().psi[c][s], &y.fields().psi[c][s], sizeof(double)) != 0;
         }
-        if (a.solid[s]) continue;  // J is meaningful at fluid nodes only
-        for (const auto J : {&ComponentFields::jx, &ComponentFields::jy, &ComponentFields::jz})
-          differ += std::memcmp(&(x.fields().*J)[s], &(y.fields().*J)[s], sizeof(double)) != 0;
       }
   return differ;
 }

@@ -21,7 +21,6 @@ void LbModel::configure(const LbConfig &config) {
   single_step_ = nullptr;
   multi_step_ = nullptr;
   look_ahead_ = false;
-  momentum_rates_ = momentum_rates(config.collision, params_);
   if (nc > 1) {
     switch (config.collision) {
       case CollisionKind::Bgk: multi_step_ = &stream_collide_components<Bgk>; break;
@@ -85,12 +84,9 @@ void LbModel::interaction_fields(GrainHooks *grains) {
       fields_.rho[c].swap(ahead_.rho[c]);
       fields_.psi[c].swap(ahead_.psi[c]);
     }
-    fields_.jx.swap(ahead_.jx);
-    fields_.jy.swap(ahead_.jy);
-    fields_.jz.swap(ahead_.jz);
-    pulled_densities(lat_, config_.interaction, momentum_rates_, fields_, pull_spans_);
+    pulled_densities(lat_, config_.interaction, fields_, pull_spans_);
   } else {
-    pulled_densities(lat_, config_.interaction, momentum_rates_, fields_);
+    pulled_densities(lat_, config_.interaction, fields_);
   }
   virtual_fluid_and_halo(grains);
   if (grains) {
@@ -206,8 +202,6 @@ std::size_t LbModel::bytes() const {
   for (const auto &v : fields_.psi) b += v.size() * sizeof(double);
   for (const auto &v : ahead_.rho) b += v.size() * sizeof(double);
   for (const auto &v : ahead_.psi) b += v.size() * sizeof(double);
-  for (const ComponentFields *f : {&fields_, &ahead_})
-    for (const auto *v : {&f->jx, &f->jy, &f->jz}) b += v->size() * sizeof(double);
   return b;
 }
 

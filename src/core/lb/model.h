@@ -125,7 +125,6 @@ class LbModel {
   ProcessGrid grid_;
   HaloExchange halo_;
   std::vector<CollisionParams> params_{1};
-  std::vector<double> momentum_rates_;  // the operator's w_c, which J of stage 1 is weighted by
   std::vector<BoundaryLink> links_;
   SurfaceNodes surface_;
   bool any_surface_ = false;  // on any rank: the rho halo exchange is needed only then

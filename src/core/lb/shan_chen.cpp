@@ -60,40 +60,6 @@ template <int... Qs>
 inline double plane_share(std::integer_sequence<int, Qs...>, const double *const *src, int i) {
   return (... + src[Qs][i]);
 }
-// ... and of its momentum along D: the same values in the same order, those with c_D = 0
-// left out (the start -0.0 is the exact identity of the sum, which the compiler drops)
-template <int D, int... Qs>
-inline double plane_momentum(std::integer_sequence<int, Qs...>, const double *const *src, int i) {
-  double s = -0.0;
-  ((s = kC[Qs][D] > 0 ? s + src[Qs][i] : kC[Qs][D] < 0 ? s - src[Qs][i] : s), ...);
-  return s;
-}
-
-// J = sum_c w_c j_c is summed as the look-ahead can while the planes are in cache: plane by
-// plane as the density (below, own, above), within a plane component by component, each
-// adding w_c times its share. Row loops that add one plane's shares of one component to
-// nodes begin..end-1: its density share into rho (Rho: 0 none, 1 the first share, 2 one
-// more) and its weighted momentum into J (FirstJ: the first term).
-template <int Rho, bool FirstJ, int... Qs>
-void add_plane_row(std::integer_sequence<int, Qs...> plane, const double *const *src, int begin, int end, double w,
-                   double *__restrict rho, double *__restrict jx, double *__restrict jy, double *__restrict jz) {
-#pragma omp simd
-  for (int i = begin; i < end; i++) {
-    if constexpr (Rho == 1) rho[i] = plane_share(plane, src, i);
-    if constexpr (Rho == 2) rho[i] += plane_share(plane, src, i);
-    const double mx = plane_momentum<0>(plane, src, i), my = plane_momentum<1>(plane, src, i),
-                 mz = plane_momentum<2>(plane, src, i);
-    if constexpr (FirstJ) {
-      jx[i] = w * mx;
-      jy[i] = w * my;
-      jz[i] = w * mz;
-    } else {
-      jx[i] += w * mx;
-      jy[i] += w * my;
-      jz[i] += w * mz;
-    }
-  }
-}
 
 // The stage-1 density of nodes begin..end-1 of a row, pulled from one component's
 // populations, 0 at solid nodes, and its psi (rho, psi and solid point at the row's node 0).
@@ -167,56 +133,24 @@ std::vector<PullSpan> pull_spans(const Lattice &lat, const std::vector<std::uint
 }
 
 
-std::vector<double> momentum_rates(CollisionKind kind, const std::vector<CollisionParams> &params) {
-  std::vector<double> rates;
-  for (const CollisionParams &p : params)
-    rates.push_back(kind == CollisionKind::Bgk   ? momentum_rate<Bgk>(p)
-                    : kind == CollisionKind::Trt ? momentum_rate<Trt>(p)
-                                                 : momentum_rate<Regularized>(p));
-  return rates;
-}
-
-void pulled_densities(const Lattice &lat, const ShanChen &sc, const std::vector<double> &rates,
-                      ComponentFields &fields) {
+void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields) {
   std::vector<PullSpan> rows;
   for (int k = 0; k < lat.nz(); k++)
     for (int j = 0; j < lat.ny(); j++) rows.push_back({lat.index(0, j, k), 0, lat.nx()});
-  pulled_densities(lat, sc, rates, fields, rows);
+  pulled_densities(lat, sc, fields, rows);
 }
 
-void pulled_densities(const Lattice &lat, const ShanChen &sc, const std::vector<double> &rates,
-                      ComponentFields &fields, const std::vector<PullSpan> &spans) {
+void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields,
+                      const std::vector<PullSpan> &spans) {
   std::ptrdiff_t off[Q];
   for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
-  const int nc = lat.components();
-  for (int c = 0; c < nc; c++) {
+  for (int c = 0; c < lat.components(); c++) {
     const double *f[Q], *src[Q];
     for (int q = 0; q < Q; q++) f[q] = lat.f(q, c);
     for (const PullSpan &span : spans) {
       row_sources(f, off, span.base, src);
       pull_row(src, span.begin, span.end, lat.solid.data() + span.base, sc,
                fields.rho[c].data() + span.base, fields.psi[c].data() + span.base);
-    }
-  }
-  // J in the look-ahead's order: plane by plane, within a plane component by component
-  for (const PullSpan &span : spans) {
-    double *jx = fields.jx.data() + span.base, *jy = fields.jy.data() + span.base, *jz = fields.jz.data() + span.base;
-    const double *src[Q];
-    auto sources = [&](int c) {
-      for (int q = 0; q < Q; q++) src[q] = lat.f(q, c) + span.base - off[q];
-    };
-    for (int c = 0; c < nc; c++) {
-      sources(c);
-      if (c == 0) add_plane_row<0, true>(FromBelow{}, src, span.begin, span.end, rates[c], nullptr, jx, jy, jz);
-      else add_plane_row<0, false>(FromBelow{}, src, span.begin, span.end, rates[c], nullptr, jx, jy, jz);
-    }
-    for (int c = 0; c < nc; c++) {
-      sources(c);
-      add_plane_row<0, false>(FromOwnPlane{}, src, span.begin, span.end, rates[c], nullptr, jx, jy, jz);
-    }
-    for (int c = 0; c < nc; c++) {
-      sources(c);
-      add_plane_row<0, false>(FromAbove{}, src, span.begin, span.end, rates[c], nullptr, jx, jy, jz);
     }
   }
 }
@@ -295,17 +229,17 @@ void component_moments(const Lattice &lat, std::size_t s, const std::vector<Coll
 
 namespace {
 
-// Row buffers of the staged kernel: per component its force, and the common velocity;
-// sized once, kept in L1/L2 for one x-row.
+// Row buffers of the staged kernel: per component its moments and force, and the
+// common velocity; sized once, kept in L1/L2 for one x-row.
 struct ComponentRows {
   int n = 0, components = 0;
-  std::vector<double> fx, fy, fz;  // component c's row at c * n
+  std::vector<double> rho, jx, jy, jz, fx, fy, fz;  // component c's row at c * n
   std::vector<double> ux, uy, uz, wsum, sx, sy, sz;
   void size(int nx, int nc) {
     if (nx <= n && nc <= components) return;
     n = nx;
     components = nc;
-    for (auto *v : {&fx, &fy, &fz}) v->assign(static_cast<std::size_t>(nx) * nc, 0.0);
+    for (auto *v : {&rho, &jx, &jy, &jz, &fx, &fy, &fz}) v->assign(static_cast<std::size_t>(nx) * nc, 0.0);
     for (auto *v : {&ux, &uy, &uz, &wsum, &sx, &sy, &sz}) v->assign(nx, 0.0);
   }
 };
@@ -326,6 +260,21 @@ using Pairs = PairList<1, 3, 5, 7, 9, 11, 13, 15, 17>;
 #define FLUIDS_LOAD_NODE                                                                                       \
   const double fv[Q] = {s0[i],  s1[i],  s2[i],  s3[i],  s4[i],  s5[i],  s6[i],  s7[i],  s8[i], s9[i],           \
                         s10[i], s11[i], s12[i], s13[i], s14[i], s15[i], s16[i], s17[i], s18[i]};
+
+// Density and momentum of one component's pulled row.
+template <int... P>
+void moments_row(PairList<P...>, const double *const *src, int n, double *__restrict rho, double *__restrict jx,
+                 double *__restrict jy, double *__restrict jz) {
+  FLUIDS_SRC_PTRS
+#pragma omp simd
+  for (int i = 0; i < n; i++) {
+    FLUIDS_LOAD_NODE
+    rho[i] = fv[0] + ((fv[P] + fv[P + 1]) + ...);
+    jx[i] = ((kC[P][0] * (fv[P] - fv[P + 1])) + ...);
+    jy[i] = ((kC[P][1] * (fv[P] - fv[P + 1])) + ...);
+    jz[i] = ((kC[P][2] * (fv[P] - fv[P + 1])) + ...);
+  }
+}
 
 // S = sum_i w_i psi(x + c_i) c_i along a row; psi points at the row's first node.
 template <int... P>
@@ -390,6 +339,14 @@ void trt_row_given(PairList<P...>, const double *const *src, double *const *dst,
 #undef FLUIDS_LOAD_NODE
 
 
+// The rate at which a component's momentum relaxes towards rho_c u under operator Op: the
+// weight that makes the common velocity conserve the total momentum (shan_chen.h). BGK
+// relaxes it with omega, TRT with its odd rate; the regularized operator rebuilds the
+// first-order part from the force alone, as if the rate were 1.
+template <class Op> double momentum_rate(const CollisionParams &p) { return p.omega; }
+template <> double momentum_rate<Trt>(const CollisionParams &p) { return p.omega_minus; }
+template <> double momentum_rate<Regularized>(const CollisionParams &) { return 1.0; }
+
 template <class Op> struct ComponentRowCollide {
   static void run(const double *const *src, double *const *dst, int n, const CollisionParams &p, const double *rho,
                   const double *ux, const double *uy, const double *uz, const double *fx, const double *fy,
@@ -422,18 +379,20 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
   for (int q = 0; q < Q; q++) off[q] = lat.offset(q);
   static thread_local ComponentRows w;
   w.size(nx, nc);
-  std::vector<double> rates(nc);
-  for (int c = 0; c < nc; c++) rates[c] = momentum_rate<Op>(params[c]);
   const double ax = params[0].accel[0], ay = params[0].accel[1], az = params[0].accel[2];
   for (int k = 0; k < lat.nz(); k++)
     for (int j = 0; j < lat.ny(); j++) {
       const std::size_t base = lat.index(0, j, k);
-      // 1. forces: F_c = -psi_c sum_b G_cb S_b + rho_c a, S_b = sum_i w_i psi_b(x + c_i) c_i,
-      // with rho_c of stage 1 (pulled by it or looked ahead by the last step)
+      // 1. each component's pulled moments
       for (int c = 0; c < nc; c++) {
-        double *__restrict fx = &w.fx[c * nx], *__restrict fy = &w.fy[c * nx], *__restrict fz = &w.fz[c * nx];
-        const double *__restrict rho = fields.rho[c].data() + base;
-#pragma omp simd
+        const double *src[Q];
+        for (int q = 0; q < Q; q++) src[q] = lat.f(q, c) + base - off[q];
+        moments_row(Pairs{}, src, nx, &w.rho[c * nx], &w.jx[c * nx], &w.jy[c * nx], &w.jz[c * nx]);
+      }
+      // 2. forces: F_c = -psi_c sum_b G_cb S_b + rho_c a, S_b = sum_i w_i psi_b(x + c_i) c_i
+      for (int c = 0; c < nc; c++) {
+        double *fx = &w.fx[c * nx], *fy = &w.fy[c * nx], *fz = &w.fz[c * nx];
+        const double *rho = &w.rho[c * nx];
         for (int i = 0; i < nx; i++) {
           fx[i] = rho[i] * ax;
           fy[i] = rho[i] * ay;
@@ -460,31 +419,19 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
           }
         }
       }
-      // 2. the common velocity (J + sum_c w_c F_c / 2) / sum_c w_c rho_c, weighted by the
-      // momentum relaxation rates (conserving); J from stage 1, so that the populations are
-      // read from memory once, by the collisions
+      // 3. the common velocity, weighted by the momentum relaxation rates (conserving)
       double *__restrict ux = w.ux.data(), *__restrict uy = w.uy.data(), *__restrict uz = w.uz.data(),
                          *__restrict ws = w.wsum.data();
-      {
-        const double *__restrict jx = fields.jx.data() + base, *__restrict jy = fields.jy.data() + base,
-                                 *__restrict jz = fields.jz.data() + base;
-#pragma omp simd
-        for (int i = 0; i < nx; i++) {
-          ux[i] = jx[i];
-          uy[i] = jy[i];
-          uz[i] = jz[i];
-          ws[i] = 0.0;
-        }
-      }
+      for (int i = 0; i < nx; i++) ux[i] = uy[i] = uz[i] = ws[i] = 0.0;
       for (int c = 0; c < nc; c++) {
-        const double om = rates[c], half_om = 0.5 * rates[c];
-        const double *__restrict rho = fields.rho[c].data() + base;
-        const double *__restrict fx = &w.fx[c * nx], *__restrict fy = &w.fy[c * nx], *__restrict fz = &w.fz[c * nx];
+        const double om = momentum_rate<Op>(params[c]);
+        const double *rho = &w.rho[c * nx], *jx = &w.jx[c * nx], *jy = &w.jy[c * nx], *jz = &w.jz[c * nx];
+        const double *fx = &w.fx[c * nx], *fy = &w.fy[c * nx], *fz = &w.fz[c * nx];
 #pragma omp simd
         for (int i = 0; i < nx; i++) {
-          ux[i] += half_om * fx[i];
-          uy[i] += half_om * fy[i];
-          uz[i] += half_om * fz[i];
+          ux[i] += om * (jx[i] + 0.5 * fx[i]);
+          uy[i] += om * (jy[i] + 0.5 * fy[i]);
+          uz[i] += om * (jz[i] + 0.5 * fz[i]);
           ws[i] += om * rho[i];
         }
       }
@@ -499,7 +446,7 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
         uy[i] *= scale;
         uz[i] *= scale;
       }
-      // 3. each component's collision
+      // 4. each component's collision
       for (int c = 0; c < nc; c++) {
         const double *src[Q];
         double *dst[Q];
@@ -507,13 +454,13 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
           src[q] = lat.f(q, c) + base - off[q];
           dst[q] = lat.f_next(q, c) + base;
         }
-        ComponentRowCollide<Op>::run(src, dst, nx, params[c], fields.rho[c].data() + base, ux, uy, uz,
-                                     &w.fx[c * nx], &w.fy[c * nx], &w.fz[c * nx]);
+        ComponentRowCollide<Op>::run(src, dst, nx, params[c], &w.rho[c * nx], ux, uy, uz, &w.fx[c * nx],
+                                     &w.fy[c * nx], &w.fz[c * nx]);
         for (int i = 0; i < nx; i++)
           if (solid[i])
             for (int q = 0; q < Q; q++) dst[q][i] = 0.0;
       }
-      // 4. look-ahead (shan_chen.h)
+      // 5. look-ahead (shan_chen.h)
       if (!ahead) continue;
       if (wrap_x)
         // one rank along a periodic x: the halo exchange will copy each end of this row into
@@ -526,39 +473,33 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
           }
       // rows j-2, j-1 and j of this plane are written: row j-1 of the planes above, here
       // and below has its share of this plane (in L1 still); the plane below's row is then
-      // complete. Only inner rows and planes: the step pulls the others itself. The shares
-      // of J go component by component within a plane (pulled_densities' order).
+      // complete. Only inner rows and planes: the step pulls the others itself.
       if (j < 2) continue;
       const int begin = wrap_x ? 0 : 1, end = wrap_x ? nx : nx - 1;
-      const double *src[Q];
-      auto sources = [&](int c, std::size_t row) {
-        for (int q = 0; q < Q; q++) src[q] = lat.f_next(q, c) + row - off[q];
-      };
-      if (k + 1 <= lat.nz() - 2) {  // the plane above: its first share
-        const std::size_t row = lat.index(0, j - 1, k + 1);
-        double *jx = ahead->jx.data() + row, *jy = ahead->jy.data() + row, *jz = ahead->jz.data() + row;
-        for (int c = 0; c < nc; c++) {
-          sources(c, row);
-          double *r = ahead->rho[c].data() + row;
-          if (c == 0) add_plane_row<1, true>(FromBelow{}, src, begin, end, rates[c], r, jx, jy, jz);
-          else add_plane_row<1, false>(FromBelow{}, src, begin, end, rates[c], r, jx, jy, jz);
+      for (int c = 0; c < nc; c++) {
+        const double *f[Q], *src[Q];
+        for (int q = 0; q < Q; q++) f[q] = lat.f_next(q, c);
+        double *acc = ahead->rho[c].data();
+        if (k + 1 <= lat.nz() - 2) {  // the plane above: its first share
+          const std::size_t row = lat.index(0, j - 1, k + 1);
+          row_sources(f, off, row, src);
+          double *__restrict r = acc + row;
+#pragma omp simd
+          for (int i = begin; i < end; i++) r[i] = plane_share(FromBelow{}, src, i);
         }
-      }
-      if (k >= 1 && k <= lat.nz() - 2) {  // this plane: its own share
-        const std::size_t row = lat.index(0, j - 1, k);
-        double *jx = ahead->jx.data() + row, *jy = ahead->jy.data() + row, *jz = ahead->jz.data() + row;
-        for (int c = 0; c < nc; c++) {
-          sources(c, row);
-          add_plane_row<2, false>(FromOwnPlane{}, src, begin, end, rates[c], ahead->rho[c].data() + row, jx, jy, jz);
+        if (k >= 1 && k <= lat.nz() - 2) {  // this plane: its own share
+          const std::size_t row = lat.index(0, j - 1, k);
+          row_sources(f, off, row, src);
+          double *__restrict r = acc + row;
+#pragma omp simd
+          for (int i = begin; i < end; i++) r[i] += plane_share(FromOwnPlane{}, src, i);
         }
-      }
-      if (k >= 2) {  // the plane below: its last share, then its psi
-        const std::size_t row = lat.index(0, j - 1, k - 1);
-        double *jx = ahead->jx.data() + row, *jy = ahead->jy.data() + row, *jz = ahead->jz.data() + row;
-        for (int c = 0; c < nc; c++) {
-          sources(c, row);
-          double *r = ahead->rho[c].data() + row;
-          add_plane_row<2, false>(FromAbove{}, src, begin, end, rates[c], r, jx, jy, jz);
+        if (k >= 2) {  // the plane below: its last share, then its psi
+          const std::size_t row = lat.index(0, j - 1, k - 1);
+          row_sources(f, off, row, src);
+          double *__restrict r = acc + row;
+#pragma omp simd
+          for (int i = begin; i < end; i++) r[i] += plane_share(FromAbove{}, src, i);
           sc.psi_row(r + begin, end - begin, ahead->psi[c].data() + row + begin);
         }
       }

@@ -104,27 +104,13 @@ struct ShanChen {
   void psi_row(const double *rho, int n, double *out) const;
 };
 
-// The rate at which operator Op relaxes a component's momentum towards rho_c u: the weight
-// w_c of the common velocity that conserves the total momentum (above). BGK relaxes it with
-// omega, TRT with its odd rate; the regularized operator rebuilds the first-order part from
-// the force alone, as if the rate were 1.
-template <class Op> inline double momentum_rate(const CollisionParams &p) { return p.omega; }
-template <> inline double momentum_rate<Trt>(const CollisionParams &p) { return p.omega_minus; }
-template <> inline double momentum_rate<Regularized>(const CollisionParams &) { return 1.0; }
-// w_c of every component for the operator chosen at run time
-std::vector<double> momentum_rates(CollisionKind kind, const std::vector<CollisionParams> &params);
-
-// Per-node fields of the staged step over the storage nodes (halo included): per component
-// the pulled density and the Shan-Chen potential; and the pulled momentum of all components
-// weighted by their momentum rates, J = sum_c w_c j_c (the common velocity's numerator
-// before the forces), meaningful at owned fluid nodes only.
+// Per-node fields of the staged step, one vector per component over the storage nodes
+// (halo included): the pulled density and the Shan-Chen potential.
 struct ComponentFields {
   std::vector<std::vector<double>> rho, psi;
-  std::vector<double> jx, jy, jz;
   void resize(int components, std::size_t nodes) {
     rho.assign(components, std::vector<double>(nodes, 0.0));
     psi.assign(components, std::vector<double>(nodes, 0.0));
-    for (auto *j : {&jx, &jy, &jz}) j->assign(nodes, 0.0);
   }
 };
 
@@ -139,10 +125,8 @@ struct SurfaceNodes {
 // has_wall_left/right[d]: the block's low/high side along d is a wall face
 SurfaceNodes find_surface_nodes(const Lattice &lat, const bool has_wall_left[3], const bool has_wall_right[3]);
 
-// Stage 1 (owned nodes; solid ones get density 0): densities, potentials and J, with
-// rates[c] = momentum_rate of component c (the operator's that stage 3 will use).
-void pulled_densities(const Lattice &lat, const ShanChen &sc, const std::vector<double> &rates,
-                      ComponentFields &fields);
+// Stage 1 (owned nodes; solid ones get 0).
+void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields);
 // Nodes begin .. end-1 of the row at storage index base (the index of its node 0).
 struct PullSpan {
   std::size_t base;
@@ -157,15 +141,14 @@ void find_pull_mask(const Lattice &lat, bool wrap_x, std::vector<std::uint8_t> &
 std::vector<PullSpan> pull_spans(const Lattice &lat, const std::vector<std::uint8_t> &mask,
                                  const std::vector<std::uint8_t> *also);
 // Stage 1 of those nodes only: the look-ahead fields hold the others.
-void pulled_densities(const Lattice &lat, const ShanChen &sc, const std::vector<double> &rates,
-                      ComponentFields &fields, const std::vector<PullSpan> &spans);
+void pulled_densities(const Lattice &lat, const ShanChen &sc, ComponentFields &fields,
+                      const std::vector<PullSpan> &spans);
 // Stage 2: after the rho_c halo exchange.
 void virtual_densities(const SurfaceNodes &surface, const ShanChen &sc, ComponentFields &fields);
 // Stage 3: after the psi_c halo exchange. params[c]: component c's rates and the body
-// acceleration (the same for every component). Op: Bgk, Trt or Regularized; fields' J
-// weighted by momentum_rate<Op>. With ahead, also the next step's stage 1 of the nodes that
-// find_pull_mask(lat, wrap_x) leaves out, into ahead (sized as fields; its other nodes'
-// values are meaningless).
+// acceleration (the same for every component). Op: Bgk, Trt or Regularized. With ahead,
+// also the next step's stage 1 of the nodes that find_pull_mask(lat, wrap_x) leaves out,
+// into ahead (sized as fields; its other nodes' values are meaningless).
 template <class Op>
 void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> &params, const ShanChen &sc,
                                const ComponentFields &fields, ComponentFields *ahead = nullptr,

@@ -383,7 +383,11 @@ void stream_collide_components(Lattice &lat, const std::vector<CollisionParams> 
   for (int k = 0; k < lat.nz(); k++)
     for (int j = 0; j < lat.ny(); j++) {
       const std::size_t base = lat.index(0, j, k);
-      // 1. each component's pulled moments
+      // 1. each component's pulled moments. This light loop is also the populations' one read
+      // from memory, at the bus's rate; the collisions below then find them in L2. Taking
+      // rho_c and j_c from the look-ahead instead, without this pass, made the collisions read
+      // from memory and cost as much as this pass and they had together (docs/validation.md,
+      // "Two components, where the time goes").
       for (int c = 0; c < nc; c++) {
         const double *src[Q];
         for (int q = 0; q < Q; q++) src[q] = lat.f(q, c) + base - off[q];

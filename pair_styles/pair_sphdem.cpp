@@ -46,13 +46,15 @@ void PairSphdem::allocate() {
 
 // pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | stress | artificial ALPHA]
 //                   [pressure sum|difference] [diffusion DELTA] [surface_tension SIGMA]
-//                   [tension_model csf|cohesion] [contact_angle THETA (cohesion)]
+//                   [tension_model csf|cohesion] [contact_angle THETA]
+//                   [wall_density liquid|continuity]
 void PairSphdem::settings(int narg, char **arg) {
   // a repeated pair_style sphdem starts again from no surface tension and no diffusion
   sigma_ = 0.0;
   diffusion_ = 0.0;
   contact_angle_ = 90.0;
   contact_angle_given_ = false;
+  wall_density_given_ = false;
   tension_model_ = fluids::sph::TensionModel::Csf;
   bool model_given = false;
   const FluidsBundle::StyleArgs args(lmp, "Pair sphdem", narg, arg);
@@ -101,6 +103,13 @@ void PairSphdem::settings(int narg, char **arg) {
         fail("keyword 'contact_angle' must lie within 0 and 180 degrees (got %s)", arg[iarg + 1]);
       contact_angle_given_ = true;
       iarg += 2;
+    } else if (!strcmp(arg[iarg], "wall_density")) {
+      if (iarg + 1 >= narg) fail("keyword 'wall_density' needs liquid or continuity");
+      if (!strcmp(arg[iarg + 1], "liquid")) wall_density_ = fluids::sph::WallDensity::Liquid;
+      else if (!strcmp(arg[iarg + 1], "continuity")) wall_density_ = fluids::sph::WallDensity::Continuity;
+      else fail("keyword 'wall_density': unknown value '%s' (use liquid or continuity)", arg[iarg + 1]);
+      wall_density_given_ = true;
+      iarg += 2;
     } else if (!strcmp(arg[iarg], "diffusion")) {
       if (iarg + 1 >= narg) fail("keyword 'diffusion' needs the coefficient DELTA");
       diffusion_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).number(iarg + 1, "diffusion");
@@ -109,6 +118,10 @@ void PairSphdem::settings(int narg, char **arg) {
       iarg += 2;
     } else fail("unknown keyword '%s'", arg[iarg]);
   }
+  // a contact line moves over the walls only if their density follows the liquid (pair_sphdem's
+  // doc page): the default with a contact angle
+  if (!wall_density_given_)
+    wall_density_ = contact_angle_given_ ? fluids::sph::WallDensity::Liquid : fluids::sph::WallDensity::Continuity;
   if (contact_angle_given_ && sigma_ == 0.0)
     fail("keyword 'contact_angle %g' needs 'surface_tension SIGMA' (the liquid's tension, N/m)", contact_angle_);
   if (model_given && sigma_ == 0.0)
@@ -153,6 +166,7 @@ void PairSphdem::init_style() {
   options.contact_angle = contact_angle_;
   options.tension_model = tension_model_;
   options.wetting = contact_angle_given_;
+  options.wall_density = wall_density_;
   options.diffusion = diffusion_;
   fluid_->model().configure(options);
   if (sigma_ > 0.0) check_surface_tension();
@@ -230,6 +244,9 @@ void PairSphdem::check_surface_tension() {
   if (contact_angle_given_ && fluid_->boundary_groupbit() == 0)
     fail("keyword 'contact_angle %g' acts on boundary particles, and fix sphdem/fluid %s has none "
          "(its keyword 'boundary GROUP')", contact_angle_, fluid_->id);
+  if (wall_density_given_ && wall_density_ == fluids::sph::WallDensity::Liquid && fluid_->boundary_groupbit() == 0)
+    fail("keyword 'wall_density liquid' sets the density of boundary particles, and fix sphdem/fluid %s has none "
+         "(its keyword 'boundary GROUP')", fluid_->id);
   if (tension_model_ == fluids::sph::TensionModel::Csf) {
     // the force acts at a free surface only: a liquid filling a periodic box has none, and
     // would pay for the normals pass for nothing
@@ -248,7 +265,9 @@ void PairSphdem::check_surface_tension() {
     }
     if (comm->me == 0) {
       char line[240], angle[96] = "";
-      if (contact_angle_given_) snprintf(angle, sizeof(angle), ", contact angle %g degrees on boundary particles", contact_angle_);
+      if (contact_angle_given_)
+        snprintf(angle, sizeof(angle), ", contact angle %g degrees on boundary particles (%s)", contact_angle_,
+                 wall_density_ == fluids::sph::WallDensity::Liquid ? "at the liquid's density" : "density by continuity");
       snprintf(line, sizeof(line), "Pair sphdem: surface tension %g N/m, continuum surface force at the free surface%s\n",
                sigma_, angle);
       if (screen) fputs(line, screen);

@@ -48,6 +48,9 @@ class PairSphdem : public Pair {
   double sigma_ = 0.0;           // surface tension, N/m (0: none)
   double contact_angle_ = 90.0;  // degrees, against the boundary particles
   bool contact_angle_given_ = false;
+  // the boundary particles' density: 'liquid' (default with a contact angle) or 'continuity'
+  fluids::sph::WallDensity wall_density_ = fluids::sph::WallDensity::Continuity;
+  bool wall_density_given_ = false;
   fluids::sph::TensionModel tension_model_ = fluids::sph::TensionModel::Csf;
   void check_surface_tension();
   FixSphdemFluid *fluid_ = nullptr;

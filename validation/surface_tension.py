@@ -170,7 +170,10 @@ def oscillation_case(ranks=1, full=False):
 
 
 CONTACT_ANGLES, CONTACT_TOLERANCE = (60, 90, 120), 8.0  # degrees: the issue's
-CONTACT_R, CONTACT_TEND = 6, 0.015   # the start's hemisphere in dx; s (the capillary time sqrt(rho R^3/sigma) is 1.7 ms)
+# the start's hemisphere in dx; s (the capillary time sqrt(rho R^3/sigma) is 2.7 ms at R = 8 dx). At
+# R = 6 dx the 60 degree cap is 4.4 spacings high, within one and a half kernels, and its foot keeps
+# creeping (52 degrees at 15 ms); at 8 dx it settles (docs/validation.md)
+CONTACT_R, CONTACT_TEND = 8, 0.02
 
 
 def cap_angle(height, atoms):
@@ -189,11 +192,15 @@ def sessile(theta, ranks=1, nr=CONTACT_R, tend=CONTACT_TEND):
     mean, spread = _late_mean(t, angles)
     base, _ = _late_mean(t, a)
     return {"theta": theta, "measured": mean, "spread": spread, "error": mean - theta, "height": float(H[-1]),
-            "base_radius": base, "atoms": int(n[-1]), "wall_s": round(wall, 2)}
+            "base_radius": base, "base_radius_start": float(a[0]), "atoms": int(n[-1]), "wall_s": round(wall, 2),
+            "t": t, "H": H, "n": n, "ke": _record(wd / "sessile.dat", (3,))[0]}
 
 
 def contact_angle_case(ranks=1, full=False):
     runs = [sessile(theta, ranks) for theta in CONTACT_ANGLES]
+    for r in runs:
+        for k in ("t", "H", "n", "ke"):
+            r.pop(k)
     err = max(abs(r["error"]) for r in runs)
     return {"case": "sph-contact-angle", "passed": bool(err <= CONTACT_TOLERANCE), "error": err,
             "tolerance": CONTACT_TOLERANCE, "error_meaning": "degrees, the largest of the three", "ranks": ranks,

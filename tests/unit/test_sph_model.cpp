@@ -304,3 +304,60 @@ TEST(SphModel, PressureDiffusionDampsTheOddEvenMode) {
   EXPECT_GT(factor, 6.0);
   EXPECT_LT(factor, 7.0);
 }
+
+// wall_density liquid: a boundary particle takes the Shepard average of the liquid's intrinsic
+// density around it, sum_f V_f W rho_f/eps_f / sum_f V_f W, times its own porosity; one out of
+// every liquid atom's reach takes eps rho0. A block of liquid at 1.01 rho0 over a floor of
+// boundary particles (10 x 10 x 3 layers, the liquid 6 layers over its middle): the floor's
+// middle takes 1.01 rho0 to round-off (1e-12), a corner of the bottom layer, dry, rho0 exactly;
+// with continuity (the default) both keep the density they had (rho0: nothing moves).
+TEST(SphModel, WallDensityLiquidIsTheLiquidsShepardAverage) {
+  for (WallDensity mode : {WallDensity::Liquid, WallDensity::Continuity}) {
+    Cloud c;
+    const double m = kRho0 * kDx * kDx * kDx;
+    int middle = -1, corner = -1;
+    for (int k = 0; k < 3; k++)
+      for (int j = 0; j < 10; j++)
+        for (int i = 0; i < 10; i++) {
+          if (k == 0 && i == 5 && j == 5) middle = c.size();
+          if (k == 2 && i == 0 && j == 0) corner = c.size();
+          c.add(i * kDx, j * kDx, -(k + 0.5) * kDx, m);
+          c.mask.back() = 3;  // fluid and wall
+        }
+    const int nwall = c.size();
+    for (int k = 0; k < 6; k++)
+      for (int j = 3; j < 8; j++)
+        for (int i = 3; i < 8; i++) c.add(i * kDx, j * kDx, (k + 0.5) * kDx, m);
+    SphOptions o;
+    o.eos.rho0 = kRho0;
+    o.eos.gamma = 7.0;
+    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+    o.wall_density = mode;
+    SphModel model;
+    model.configure(o);
+    model.resize(c.size());
+    for (int i = nwall; i < c.size(); i++) model.fields().rho[i] = 1.01 * kRho0;
+    c.finish(2.0 * 1.5 * kDx * 1.2);
+    // the host's fluid-boundary pairs (its half list's mobile-boundary pairs are skipped)
+    std::vector<AtomPair> wall_pairs;
+    for (int w = 0; w < nwall; w++)
+      for (int f = nwall; f < c.size(); f++) {
+        double r2 = 0.0;
+        for (int d = 0; d < 3; d++) r2 += (c.xs[3 * w + d] - c.xs[3 * f + d]) * (c.xs[3 * w + d] - c.xs[3 * f + d]);
+        if (r2 < 3.6 * 3.6 * kDx * kDx) wall_pairs.push_back({f, w});
+      }
+    const AtomView atoms = c.atoms();
+    PairLists pairs = c.pairs();
+    pairs.wall_pairs = wall_pairs.data();
+    pairs.nwall_pairs = static_cast<int>(wall_pairs.size());
+    model.smoothing_lengths(atoms);
+    model.density_rate(atoms, pairs);
+    StepClock::Advance advance;
+    advance.due = true;
+    advance.dt = 1e-6;
+    model.update_state(atoms, advance);
+    const double expect_middle = mode == WallDensity::Liquid ? 1.01 * kRho0 : kRho0;
+    EXPECT_NEAR(model.fields().rho[middle] / expect_middle, 1.0, 1e-12);
+    EXPECT_EQ(model.fields().rho[corner], kRho0);
+  }
+}

@@ -86,6 +86,10 @@ struct Csf {
   // |g_w| h above which a particle lies on the wall (the first layer of liquid: on the simple
   // cubic lattice |g_w| h = 0.64 there, 0.19 one layer up, 0.03 two up)
   static constexpr double contact_threshold = 0.3;
+  // the tangential share of a wall particle's own normal below which it lies under a free
+  // surface parallel to the wall rather than at the triple line: sin(15 deg), an actual
+  // angle of 30 degrees (docs/theory.md, "Contact angle")
+  static constexpr double film_tilt = 0.2588;
   CsfProfile profile;
   // The normal n (unit, outward) of a particle whose kernel reaches boundary particles, with
   // g_w the boundary particles' share of its colour gradient: replaced by the contact angle's.
@@ -96,7 +100,11 @@ struct Csf {
     const double nn = n[0] * nw[0] + n[1] * nw[1] + n[2] * nw[2];
     double t[3] = {n[0] - nn * nw[0], n[1] - nn * nw[1], n[2] - nn * nw[2]};
     const double tm = std::sqrt(t[0] * t[0] + t[1] * t[1] + t[2] * t[2]);
-    if (tm < 1e-6) return;  // the surface parallel to the wall: no triple line here
+    // the free surface parallel to the wall (a film, or liquid above a spreading foot): no
+    // triple line here. At the triple line of an actual angle theta' the particle's own
+    // normal leans theta'/2 off the wall's (its kernel misses the gas wedge of pi - theta',
+    // whose bisector that is), so tm = sin(theta'/2); below film_tilt the liquid is a film.
+    if (tm < film_tilt) return;
     for (int k = 0; k < 3; k++) n[k] = nw[k] * cos_theta + t[k] / tm * sin_theta;
   }
   // the interface's curvature from the particle's normal divergence kappa at depth delta

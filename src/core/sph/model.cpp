@@ -502,6 +502,22 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
     fill[i] += sf[s];
   }
   const PackedArrays P = packed_;
+  if (options_.wall_density == WallDensity::Liquid) {
+    // each local boundary particle's Shepard sums over its liquid neighbours (the liquid's
+    // intrinsic density rho/eps), at the densities of this step's start
+    wall_liquid_rho_.assign(nlocal, 0.0);
+    wall_liquid_weight_.assign(nlocal, 0.0);
+    const double *eps = fields_.eps.data();
+    for (int k = 0; k < pairs.nwall_pairs; k++) {
+      const AtomPair &w = pairs.wall_pairs[k];
+      const int wall = atoms.wall(w.i) ? w.i : w.j, liquid = wall == w.i ? w.j : w.i;
+      if (wall >= nlocal) continue;
+      const double dx = P.x[wall] - P.x[liquid], dy = P.y[wall] - P.y[liquid], dz = P.z[wall] - P.z[liquid];
+      const double wk = P.vol[liquid] * Kernel::w(std::sqrt(dx * dx + dy * dy + dz * dz), P.hinv[wall]);
+      wall_liquid_rho_[wall] += wk * P.rho[liquid] / eps[liquid];
+      wall_liquid_weight_[wall] += wk;
+    }
+  }
   for (int k = 0; k < pairs.nwall_pairs; k++) {
     const AtomPair &w = pairs.wall_pairs[k];
     const DensityTerms t = density_terms<Kernel>(P[w.i], P[w.j], 1.0);
@@ -533,6 +549,9 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
   const double *fill = fl.fill.data(), *omega_sum = fl.omega_sum.data();
   const TaitEos &eos = options_.eos;
   StateCheck check;
+  // the sums of the last density-rate pass, for its local atoms
+  const bool liquid_walls = options_.wall_density == WallDensity::Liquid &&
+                            static_cast<int>(wall_liquid_weight_.size()) >= atoms.nlocal;
   for (int i = 0; i < atoms.nlocal; i++) {
     if (!atoms.fluid(i)) continue;
     if (advance.due) {
@@ -548,6 +567,11 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
       }
       eps_prev[i] = eps[i];
     }
+    // wall_density liquid: a boundary particle has the density of the liquid around it
+    // (continuity would keep what an advancing contact line compressed it to after the
+    // liquid stopped or left: a repulsive ring that pins the line; docs/theory.md)
+    if (liquid_walls && atoms.wall(i))
+      rho[i] = wall_liquid_weight_[i] > 0.0 ? eps[i] * wall_liquid_rho_[i] / wall_liquid_weight_[i] : eps[i] * eos.rho0;
     // Fixed boundary particles are never in tension: fluid leaving a wall (the rim of an
     // inlet, a jet lifting off) would otherwise expand them without bound and suck it back.
     if ((!Tension || atoms.wall(i)) && rho[i] < eps[i] * eos.rho0) rho[i] = eps[i] * eos.rho0;

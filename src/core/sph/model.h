@@ -31,6 +31,10 @@ enum class PressureForm { Sum, Difference };
 // surface tension's sub-model: a continuum surface force at the free surface (csf.h) or the
 // pairwise cohesion (surface_tension.h)
 enum class TensionModel { Csf, Cohesion };
+// the boundary particles' density: integrated by continuity like the liquid's (dynamic
+// boundary particles), or the Shepard average of the liquid around them (eps rho0 where
+// none is), which a moving contact line needs (docs/theory.md, "Contact angle")
+enum class WallDensity { Continuity, Liquid };
 
 struct SphOptions {
   TaitEos eos;
@@ -46,6 +50,7 @@ struct SphOptions {
   double contact_angle = 90.0;  // degrees, against boundary particles
   bool wetting = false;         // CSF: impose the contact angle at the triple line (csf.h)
   TensionModel tension_model = TensionModel::Csf;
+  WallDensity wall_density = WallDensity::Continuity;
   // Pressure diffusion in the continuity equation (difference form only; 0: off): its
   // coefficient delta in units of h c0 (pressure_diffusion.cpp, docs/theory.md).
   double diffusion = 0.0;
@@ -282,6 +287,9 @@ class SphModel {
   Loop density_rate_ = nullptr, forces_ = nullptr, cohesion_ = nullptr, diffusion_ = nullptr;
   SurfaceTension tension_;
   Csf csf_;
+  // wall_density liquid: per local boundary particle, sum_f V_f W rho_f/eps_f and sum_f V_f W
+  // over its liquid neighbours f (the density-rate pass), for the state update
+  std::vector<double> wall_liquid_rho_, wall_liquid_weight_;
   Loop surface_normals_ = nullptr, csf_forces_ = nullptr;
   // the curvature's sums per local atom: M (3x3, row-major) and the symmetric L (csf.h)
   struct CurvatureSums {

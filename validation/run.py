@@ -19,7 +19,8 @@
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
-    validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle [--ranks N]
+    validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle |
+                      sph-capillary-rise [--full] [--ranks N]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]

@@ -208,5 +208,58 @@ def contact_angle_case(ranks=1, full=False):
             "wall_s": round(sum(r["wall_s"] for r in runs), 2), "runs": runs}
 
 
+# Capillary rise between two plates (in.capillary_rise): gap w = 8 dx, theta 60, g chosen so that
+# Jurin's height is 10 dx (g = 90 m/s^2; the capillary length sqrt(sigma/(rho g)) is 0.89 mm, so the
+# reservoir reaches 3 mm beyond each plate: a narrower one sucks the liquid out of the gap, its own
+# compartments being the narrower channels). mu 0.02: the column's viscous time 12 mu H/(rho g w^2)
+# is 4 ms.
+RISE = {"w": 8e-4, "g": 90.0, "theta": 60.0, "xres": 3.7e-3, "zlevel": 8e-4, "zplate": 3e-4, "ztop": 2.8e-3,
+        "mu": 0.02}
+RISE_TEND, RISE_TEND_FULL, RISE_TOLERANCE = 0.02, 0.04, 0.10  # s, s; the issue's 10%
+
+
+def jurin_height(w, g, theta, sigma=SIGMA, rho=RHO0):
+    """2 sigma cos(theta)/(rho g w): the mean height of the column between two plates above the
+    level where the liquid's pressure is zero (the weight of the column carries the two lines'
+    sigma cos theta)."""
+    return 2 * sigma * math.cos(math.radians(theta)) / (rho * g * w)
+
+
+def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
+    par = dict(RISE, **over)
+    wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.capillary_rise",
+                                  dict(par, dx=DX, sigma=SIGMA, tend=tend, ny=ny), ranks=ranks)
+    t, vgap, n, ke = _record(wd / "rise.dat", (0, 1, 2, 3))
+    # the reservoir's level from each snapshot: the mean of z + p/(rho g) over the liquid in its
+    # lower half, from a third of the way between a plate and the side wall to 3 dx off the wall
+    pout = par["w"] / 2 + 3 * DX
+    xdeep = pout + (par["xres"] - pout) / 3
+    ts, levels = [], []
+    for f in sorted(wd.glob("rise.dat.*.dump"), key=lambda f: int(f.name.split(".")[-2])):
+        step = int(f.name.split(".")[-2])
+        d = np.loadtxt(f, skiprows=9, ndmin=2)
+        x, z, p = d[:, 1], d[:, 2], d[:, 3]
+        deep = (np.abs(x) > xdeep) & (np.abs(x) < par["xres"] - 3 * DX) & (z < 0.5 * par["zlevel"])
+        ts.append(step * 0.25 * 1.5 * DX / 5.0)
+        levels.append(float(np.mean(z[deep] + p[deep] / (RHO0 * par["g"]))))
+    level = np.interp(t, ts, levels)
+    # the column's mean height above the reservoir's level (the plates' lower end to the level is full)
+    height = vgap / par["w"] - (level - par["zplate"])
+    return {"t": t, "height": height, "level": level, "ke": ke, "atoms": int(n[-1]), "wall_s": round(wall, 2),
+            "jurin": jurin_height(par["w"], par["g"], par["theta"])}
+
+
+def capillary_rise_case(ranks=1, full=False):
+    r = capillary_rise(ranks, tend=RISE_TEND_FULL if full else RISE_TEND)
+    late = r["t"] >= r["t"][-1] * 0.7
+    h = float(np.mean(r["height"][late]))
+    err = h / r["jurin"] - 1
+    return {"case": "sph-capillary-rise", "passed": bool(abs(err) <= RISE_TOLERANCE), "error": err,
+            "tolerance": RISE_TOLERANCE, "ranks": ranks, "resolution": round(RISE["w"] / DX),
+            "resolution_meaning": "gap between the plates in spacings", "height": h, "jurin_height": r["jurin"],
+            "height_spread_late": float(np.ptp(r["height"][late])), "reservoir_level": float(r["level"][-1]),
+            "atoms": r["atoms"], "wall_s": r["wall_s"]}
+
+
 CASES = {"sph-laplace": laplace_case, "sph-droplet-oscillation": oscillation_case,
-         "sph-contact-angle": contact_angle_case}
+         "sph-contact-angle": contact_angle_case, "sph-capillary-rise": capillary_rise_case}

@@ -139,3 +139,19 @@ def test_droplet_core_virial_pressure_is_the_stress_balance():
     d = surface_tension.droplet(8, ndump=6, keep_snapshots=True, model="cohesion")
     jumps = [virial.drop_tension(s, surface_tension.SIGMA)[2] for s in d["snapshots"]]
     assert abs(d["virial"]["total"] / np.mean(jumps) - 1) < 0.05, (d["virial"], jumps)
+
+
+def test_capillary_rise_set_up_holds_its_level_at_ninety_degrees():
+    """The capillary-rise scene (in.capillary_rise: gap 8 dx, g 90 m/s^2, Jurin's height 10 dx at
+    60 degrees) with contact_angle 90, 8 ms: no capillary force along the plates, so the column
+    between them stays at the reservoir's level, and the level from the reservoir's pressure
+    (z + p/(rho g)) stays at the start's 0.8 mm: checks the case's two measures, as the case takes
+    them (means over the last 30%). Within 1 dx, a tenth of the Jurin height the 60 degree case
+    asks for (the issue's 10%). Measured: the height within +-0.5 dx of 0 to 7 ms, then +0.6 and
+    +1.8 dx in the last two samples as the level from the last snapshots dips to 6.6 and 5.5 dx
+    (unexplained; the late mean of the height is ~0.2 dx). The 60 degree rise itself does not pass
+    yet (docs/validation.md)."""
+    r = surface_tension.capillary_rise(theta=90, tend=0.008)
+    late = r["t"] >= r["t"][-1] * 0.7
+    assert abs(np.mean(r["height"][late])) < surface_tension.DX, r["height"][late]
+    assert abs(np.mean(r["level"][late]) - surface_tension.RISE["zlevel"]) < surface_tension.DX, r["level"][late]

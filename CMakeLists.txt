@@ -104,4 +104,5 @@ endif()
 # a test.
 add_executable(sph_sums_bench tests/bench/sph_sums_bench.cpp)
 target_link_libraries(sph_sums_bench PRIVATE fluids_core)
+target_include_directories(sph_sums_bench PRIVATE tests/unit)  # the unit tests' synthetic cloud
 set_target_properties(sph_sums_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "core/sph/model.h"
+#include "sph_test_cloud.h"
 
 using namespace fluids::sph;
 
@@ -22,28 +23,28 @@ constexpr double kRho0 = 1000.0, kDx = 1e-3, kH = 1.5 * kDx;
 // the pair cutoff 2 hmax (hmax 1.01 h) plus LIGGGHTS's skin 0.2 h, as the bench box
 constexpr double kReach = 2.0 * 1.01 * kH + 0.2 * kH;
 
-struct Box {
-  int nlocal = 0, nall = 0;
-  std::vector<double> xs, vs, fs, mass;
-  std::vector<double *> x, v, f;
-  std::vector<int> mask, image, ilist, numneigh, flat;
-  std::vector<int *> firstneigh;
+// n^3 local atoms (jittered lattice, the bench's velocity field), their periodic images
+// within the reach as ghosts, and LAMMPS's half list without newton: each local pair once,
+// every local-ghost pair from the local side
+struct Box : test::Cloud {
+  int nall = 0;
   long long listed = 0;
+  std::vector<int> image;  // a ghost's local atom (-1: local)
 
-  // n^3 local atoms (jittered lattice, the bench's velocity field), their periodic images
-  // within the reach as ghosts, and LAMMPS's half list without newton: each local pair
-  // once, every local-ghost pair from the local side
   explicit Box(int n) {
     std::mt19937 gen(7);
     std::uniform_real_distribution<double> u(-0.05, 0.05);
-    const double L = n * kDx;
+    const double L = n * kDx, m = kRho0 * kDx * kDx * kDx;
     for (int k = 0; k < n; k++)
       for (int j = 0; j < n; j++)
         for (int i = 0; i < n; i++) {
           const double p[3] = {(i + 0.5 + u(gen)) * kDx, (j + 0.5 + u(gen)) * kDx, (k + 0.5 + u(gen)) * kDx};
-          add(p, {0.01 * std::sin(2 * M_PI * p[1] / L), 0.01 * std::sin(2 * M_PI * p[2] / L), 0.0}, -1);
+          add(p[0], p[1], p[2], m);
+          vs.end()[-3] = 0.01 * std::sin(2 * M_PI * p[1] / L);
+          vs.end()[-2] = 0.01 * std::sin(2 * M_PI * p[2] / L);
+          image.push_back(-1);
         }
-    nlocal = static_cast<int>(mass.size());
+    nlocal = size();
     for (int a = 0; a < nlocal; a++)
       for (int sx = -1; sx <= 1; sx++)
         for (int sy = -1; sy <= 1; sy++)
@@ -52,59 +53,17 @@ struct Box {
             const double p[3] = {xs[3 * a] + sx * L, xs[3 * a + 1] + sy * L, xs[3 * a + 2] + sz * L};
             bool near = true;
             for (int d = 0; d < 3; d++) near = near && p[d] > -kReach && p[d] < L + kReach;
-            if (near) add(p, {vs[3 * a], vs[3 * a + 1], vs[3 * a + 2]}, a);
+            if (!near) continue;
+            add(p[0], p[1], p[2], m);
+            for (int d = 0; d < 3; d++) vs.end()[d - 3] = vs[3 * a + d];
+            image.push_back(a);
           }
-    nall = static_cast<int>(mass.size());
-    x.resize(nall);
-    v.resize(nall);
-    f.resize(nall);
-    for (int i = 0; i < nall; i++) {
-      x[i] = &xs[3 * i];
-      v[i] = &vs[3 * i];
-      f[i] = &fs[3 * i];
-    }
-    std::vector<std::vector<int>> near(nlocal);
-    for (int i = 0; i < nlocal; i++)
-      for (int j = i + 1; j < nall; j++) {
-        double r2 = 0.0;
-        for (int d = 0; d < 3; d++) r2 += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
-        if (r2 < kReach * kReach) near[i].push_back(j);
-      }
-    for (int i = 0; i < nlocal; i++) {
-      ilist.push_back(i);
-      numneigh.push_back(static_cast<int>(near[i].size()));
-      flat.insert(flat.end(), near[i].begin(), near[i].end());
-      listed += near[i].size();
-    }
-    for (int i = 0, offset = 0; i < nlocal; offset += numneigh[i], i++) firstneigh.push_back(flat.data() + offset);
-  }
-  void add(const double *p, std::initializer_list<double> vel, int of) {
-    xs.insert(xs.end(), p, p + 3);
-    vs.insert(vs.end(), vel);
-    fs.insert(fs.end(), {0.0, 0.0, 0.0});
-    mass.push_back(kRho0 * kDx * kDx * kDx);
-    mask.push_back(1);
-    image.push_back(of);
-  }
-  AtomView atoms() const {
-    AtomView a;
-    a.nlocal = nlocal;
-    a.nall = nall;
-    a.x = x.data();
-    a.v = v.data();
-    a.f = f.data();
-    a.mass = mass.data();
-    a.mask = mask.data();
-    a.fluid_bit = 1;
-    a.wall_bit = 2;
-    return a;
+    nall = size();
+    finish(kReach);
+    listed = Cloud::listed();
   }
   PairLists pairs(long long build) const {
-    PairLists p;
-    p.inum = nlocal;
-    p.ilist = ilist.data();
-    p.numneigh = numneigh.data();
-    p.firstneigh = firstneigh.data();
+    PairLists p = Cloud::pairs();
     p.build = build;
     return p;
   }

@@ -1,33 +1,49 @@
-// Synthetic SPH atoms for the unit tests: a cloud of local fluid atoms, the views the model
-// reads (AtomView) and a brute-force half list of the pairs within a reach (PairLists).
+// Synthetic SPH atoms for the unit tests and the sums' bench: a cloud of fluid (and boundary)
+// atoms, local and ghost, the views the model reads (AtomView) and a brute-force half list
+// of the pairs within a reach (PairLists), built in LAMMPS's layout.
 #ifndef FLUIDS_TESTS_SPH_TEST_CLOUD_H
 #define FLUIDS_TESTS_SPH_TEST_CLOUD_H
 
+#include <algorithm>
+#include <random>
 #include <vector>
 
 #include "core/sph/model.h"
 
 namespace fluids::sph::test {
 
-// A cloud of fluid atoms and the views the model reads.
+// How finish() lays out the half list.
+struct ListLayout {
+  bool reversed = false;     // the atoms in ilist from the last to the first
+  unsigned shuffle = 0;      // each atom's neighbours shuffled with this seed (0: ascending)
+  bool split_walls = false;  // fluid-boundary pairs (mask bit 2 on one side) in wall_pairs,
+                             // as the host hands them, not in the half list
+};
+
+// A cloud of atoms and the views the model reads. Atoms [0, nlocal) are local, the rest
+// ghosts (nlocal < 0: all local); the half list has each pair once, from its local atom of
+// lower index.
 struct Cloud {
   std::vector<double> xs, vs, fs, mass;
   std::vector<double *> x, v, f;
   std::vector<int> mask;
-  // half list: for each atom, its neighbours of higher index within `reach`
+  int nlocal = -1;
   std::vector<int> ilist, numneigh, flat;
   std::vector<int *> firstneigh;
+  std::vector<AtomPair> wall_pairs;  // with ListLayout::split_walls: {fluid, boundary}
 
   int size() const { return static_cast<int>(mass.size()); }
-  void add(double px, double py, double pz, double m) {
+  int locals() const { return nlocal < 0 ? size() : nlocal; }
+  long long listed() const { return static_cast<long long>(flat.size()); }
+  void add(double px, double py, double pz, double m, int atom_mask = 1) {
     xs.insert(xs.end(), {px, py, pz});
     vs.insert(vs.end(), {0.0, 0.0, 0.0});
     fs.insert(fs.end(), {0.0, 0.0, 0.0});
     mass.push_back(m);
-    mask.push_back(1);
+    mask.push_back(atom_mask);
   }
-  void finish(double reach) {
-    const int n = size();
+  void finish(double reach, ListLayout layout = ListLayout()) {
+    const int n = size(), nl = locals();
     x.resize(n);
     v.resize(n);
     f.resize(n);
@@ -36,31 +52,36 @@ struct Cloud {
       v[i] = &vs[3 * i];
       f[i] = &fs[3 * i];
     }
-    std::vector<std::vector<int>> near(n);
-    for (int i = 0; i < n; i++)
+    std::vector<std::vector<int>> near(nl);
+    wall_pairs.clear();
+    for (int i = 0; i < nl; i++)
       for (int j = i + 1; j < n; j++) {
         double r2 = 0.0;
         for (int d = 0; d < 3; d++) r2 += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
-        if (r2 < reach * reach) near[i].push_back(j);
+        if (r2 >= reach * reach) continue;
+        const bool wi = mask[i] & 2, wj = mask[j] & 2;
+        if (!layout.split_walls || wi == wj) near[i].push_back(j);
+        else wall_pairs.push_back(wi ? AtomPair{j, i} : AtomPair{i, j});
       }
-    ilist.resize(n);
-    numneigh.resize(n);
+    if (layout.shuffle) {
+      std::mt19937 gen(layout.shuffle);
+      for (auto &l : near) std::shuffle(l.begin(), l.end(), gen);
+    }
+    ilist.resize(nl);
+    numneigh.resize(nl);
     flat.clear();
-    for (int i = 0; i < n; i++) {
-      ilist[i] = i;
+    for (int i = 0; i < nl; i++) {
+      ilist[i] = layout.reversed ? nl - 1 - i : i;
       numneigh[i] = static_cast<int>(near[i].size());
       flat.insert(flat.end(), near[i].begin(), near[i].end());
     }
-    firstneigh.resize(n);
-    int offset = 0;
-    for (int i = 0; i < n; i++) {
-      firstneigh[i] = flat.data() + offset;
-      offset += numneigh[i];
-    }
+    firstneigh.resize(nl);
+    for (int i = 0, offset = 0; i < nl; offset += numneigh[i], i++) firstneigh[i] = flat.data() + offset;
   }
   AtomView atoms() const {
     AtomView a;
-    a.nlocal = a.nall = size();
+    a.nlocal = locals();
+    a.nall = size();
     a.x = x.data();
     a.v = v.data();
     a.f = f.data();
@@ -72,10 +93,12 @@ struct Cloud {
   }
   PairLists pairs() const {
     PairLists p;
-    p.inum = size();
+    p.inum = locals();
     p.ilist = ilist.data();
     p.numneigh = numneigh.data();
     p.firstneigh = firstneigh.data();
+    p.wall_pairs = wall_pairs.data();
+    p.nwall_pairs = static_cast<int>(wall_pairs.size());
     return p;
   }
 };

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "core/sph/model.h"
+#include "sph_test_cloud.h"
 
 using namespace fluids::sph;
 
@@ -19,79 +20,28 @@ namespace {
 
 constexpr double kRho0 = 1000.0, kDx = 1e-3;
 
-// A jittered simple cubic block of local atoms with a half list built in a given order.
-struct Block {
-  std::vector<double> xs, vs, fs, mass;
-  std::vector<double *> x, v, f;
-  std::vector<int> mask, ilist, numneigh, flat;
-  std::vector<int *> firstneigh;
-
+// A jittered simple cubic block of local atoms, velocities jittered too; list() builds its
+// half list in a given order.
+struct Block : test::Cloud {
   explicit Block(int n, unsigned seed = 3) {
     std::mt19937 gen(seed);
     std::uniform_real_distribution<double> u(-0.2, 0.2);
     for (int k = 0; k < n; k++)
       for (int j = 0; j < n; j++)
         for (int i = 0; i < n; i++) {
-          xs.insert(xs.end(), {(i + u(gen)) * kDx, (j + u(gen)) * kDx, (k + u(gen)) * kDx});
-          vs.insert(vs.end(), {1e-3 * u(gen), 1e-3 * u(gen), 1e-3 * u(gen)});
-          fs.insert(fs.end(), {0.0, 0.0, 0.0});
-          mass.push_back(kRho0 * kDx * kDx * kDx);
-          mask.push_back(1);
+          add((i + u(gen)) * kDx, (j + u(gen)) * kDx, (k + u(gen)) * kDx, kRho0 * kDx * kDx * kDx);
+          vs.end()[-3] = 1e-3 * u(gen);
+          vs.end()[-2] = 1e-3 * u(gen);
+          vs.end()[-1] = 1e-3 * u(gen);
         }
-    const int count = static_cast<int>(mass.size());
-    x.resize(count);
-    v.resize(count);
-    f.resize(count);
-    for (int i = 0; i < count; i++) {
-      x[i] = &xs[3 * i];
-      v[i] = &vs[3 * i];
-      f[i] = &fs[3 * i];
-    }
   }
-  int size() const { return static_cast<int>(mass.size()); }
   // the pairs within reach, each once (by the lower index), the atoms in ilist in
   // `reversed` order and each atom's neighbours shuffled by `seed` (0: ascending)
   void list(double reach, bool reversed, unsigned seed) {
-    const int n = size();
-    std::vector<std::vector<int>> near(n);
-    for (int i = 0; i < n; i++)
-      for (int j = i + 1; j < n; j++) {
-        double r2 = 0.0;
-        for (int d = 0; d < 3; d++) r2 += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
-        if (r2 < reach * reach) near[i].push_back(j);
-      }
-    std::mt19937 gen(seed);
-    if (seed) for (auto &l : near) std::shuffle(l.begin(), l.end(), gen);
-    ilist.resize(n);
-    numneigh.resize(n);
-    flat.clear();
-    for (int i = 0; i < n; i++) {
-      ilist[i] = reversed ? n - 1 - i : i;
-      numneigh[i] = static_cast<int>(near[i].size());
-      flat.insert(flat.end(), near[i].begin(), near[i].end());
-    }
-    firstneigh.resize(n);
-    for (int i = 0, offset = 0; i < n; offset += numneigh[i], i++) firstneigh[i] = flat.data() + offset;
-  }
-  AtomView atoms() const {
-    AtomView a;
-    a.nlocal = a.nall = size();
-    a.x = x.data();
-    a.v = v.data();
-    a.f = f.data();
-    a.mass = mass.data();
-    a.mask = mask.data();
-    a.fluid_bit = 1;
-    a.wall_bit = 2;
-    return a;
-  }
-  PairLists pairs() const {
-    PairLists p;
-    p.inum = size();
-    p.ilist = ilist.data();
-    p.numneigh = numneigh.data();
-    p.firstneigh = firstneigh.data();
-    return p;
+    test::ListLayout layout;
+    layout.reversed = reversed;
+    layout.shuffle = seed;
+    finish(reach, layout);
   }
 };
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "core/sph/model.h"
+#include "sph_test_cloud.h"
 
 using namespace fluids::sph;
 
@@ -19,74 +20,14 @@ constexpr double kRho0 = 1000.0, kDx = 1e-4, kSigma = 0.072;
 
 // fluid atoms (mask 1) and boundary particles (mask 3), all local, with a brute-force half
 // list of the mobile-mobile and wall-wall pairs and the mobile-wall pairs apart
-struct Particles {
-  std::vector<double> xs, vs, fs, mass;
-  std::vector<int> mask;
-  std::vector<double *> x, v, f;
-  std::vector<int> ilist, numneigh, flat;
-  std::vector<int *> firstneigh;
-  std::vector<AtomPair> wall_pairs;
-  int size() const { return static_cast<int>(mass.size()); }
+struct Particles : test::Cloud {
   void add(double px, double py, double pz, bool wall = false) {
-    xs.insert(xs.end(), {px, py, pz});
-    vs.insert(vs.end(), {0.0, 0.0, 0.0});
-    fs.insert(fs.end(), {0.0, 0.0, 0.0});
-    mass.push_back(kRho0 * kDx * kDx * kDx);
-    mask.push_back(wall ? 3 : 1);
+    Cloud::add(px, py, pz, kRho0 * kDx * kDx * kDx, wall ? 3 : 1);
   }
   void finish(double reach) {
-    const int n = size();
-    x.resize(n);
-    v.resize(n);
-    f.resize(n);
-    for (int i = 0; i < n; i++) {
-      x[i] = &xs[3 * i];
-      v[i] = &vs[3 * i];
-      f[i] = &fs[3 * i];
-    }
-    std::vector<std::vector<int>> near(n);
-    wall_pairs.clear();
-    for (int i = 0; i < n; i++)
-      for (int j = i + 1; j < n; j++) {
-        double r2 = 0.0;
-        for (int d = 0; d < 3; d++) r2 += (x[i][d] - x[j][d]) * (x[i][d] - x[j][d]);
-        if (r2 >= reach * reach) continue;
-        const bool wi = mask[i] & 2, wj = mask[j] & 2;
-        if (wi == wj) near[i].push_back(j);
-        else wall_pairs.push_back(wi ? AtomPair{j, i} : AtomPair{i, j});
-      }
-    ilist.resize(n);
-    numneigh.resize(n);
-    flat.clear();
-    for (int i = 0; i < n; i++) {
-      ilist[i] = i;
-      numneigh[i] = static_cast<int>(near[i].size());
-      flat.insert(flat.end(), near[i].begin(), near[i].end());
-    }
-    firstneigh.resize(n);
-    for (int i = 0, off = 0; i < n; off += numneigh[i], i++) firstneigh[i] = flat.data() + off;
-  }
-  AtomView atoms() const {
-    AtomView a;
-    a.nlocal = a.nall = size();
-    a.x = x.data();
-    a.v = v.data();
-    a.f = f.data();
-    a.mass = mass.data();
-    a.mask = mask.data();
-    a.fluid_bit = 1;
-    a.wall_bit = 2;
-    return a;
-  }
-  PairLists pairs() const {
-    PairLists p;
-    p.inum = size();
-    p.ilist = ilist.data();
-    p.numneigh = numneigh.data();
-    p.firstneigh = firstneigh.data();
-    p.wall_pairs = wall_pairs.data();
-    p.nwall_pairs = static_cast<int>(wall_pairs.size());
-    return p;
+    test::ListLayout layout;
+    layout.split_walls = true;
+    Cloud::finish(reach, layout);
   }
 };
 

@@ -75,7 +75,7 @@ void PairSphdem::settings(int narg, char **arg) {
         iarg += 2;
       } else if (!strcmp(arg[iarg + 1], "artificial")) {
         if (iarg + 2 >= narg) fail("'viscosity artificial' needs the coefficient ALPHA");
-        alpha_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).positive(iarg + 2, "viscosity artificial");
+        alpha_ = args.positive(iarg + 2, "viscosity artificial");
         viscosity_ = Viscosity::Artificial;
         iarg += 3;
       } else fail("unknown viscosity '%s' (use laminar, stress or artificial ALPHA)", arg[iarg + 1]);
@@ -112,7 +112,7 @@ void PairSphdem::settings(int narg, char **arg) {
       iarg += 2;
     } else if (!strcmp(arg[iarg], "diffusion")) {
       if (iarg + 1 >= narg) fail("keyword 'diffusion' needs the coefficient DELTA");
-      diffusion_ = FluidsBundle::StyleArgs(lmp, "Pair sphdem", narg, arg).number(iarg + 1, "diffusion");
+      diffusion_ = args.number(iarg + 1, "diffusion");
       // past ~1 the explicit diffusion outruns the acoustic step (its rate ~10 delta c0/h)
       if (diffusion_ < 0.0 || diffusion_ > 1.0) fail("keyword 'diffusion' must be in [0, 1] (got %s)", arg[iarg + 1]);
       iarg += 2;

@@ -234,7 +234,14 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
     # lower half, from a third of the way between a plate and the side wall to 3 dx off the wall
     pout = par["w"] / 2 + 3 * DX
     xdeep = pout + (par["xres"] - pout) / 3
-    ts, levels = [], []
+    # the second measure, by volume: each outer compartment (between a plate's outer face and the
+    # side wall, above the plates' lower end) holds its flat level's liquid plus the two walls'
+    # menisci, each sigma cos(theta)/(rho g) per unit length at equilibrium (the vertical force
+    # balance of the liquid lifted above the level); the column's height as before, from the gap's
+    # area in the same snapshot. Blind to the liquid's pressure, so to its ringing and drift.
+    meniscus = SIGMA * math.cos(math.radians(par["theta"])) / (RHO0 * par["g"])
+    area = DX ** 3 / (ny * DX)
+    ts, levels, heights_v = [], [], []
     for f in sorted(wd.glob("rise.dat.*.dump"), key=lambda f: int(f.name.split(".")[-2])):
         step = int(f.name.split(".")[-2])
         d = np.loadtxt(f, skiprows=9, ndmin=2)
@@ -242,11 +249,16 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
         deep = (np.abs(x) > xdeep) & (np.abs(x) < par["xres"] - 3 * DX) & (z < 0.5 * par["zlevel"])
         ts.append(step * 0.25 * 1.5 * DX / 5.0)
         levels.append(float(np.mean(z[deep] + p[deep] / (RHO0 * par["g"]))))
+        above = z > par["zplate"]
+        outer = 0.5 * np.count_nonzero(above & (np.abs(x) > pout) & (np.abs(x) < par["xres"])) * area
+        gap = np.count_nonzero(above & (np.abs(x) < par["w"] / 2)) * area
+        heights_v.append(gap / par["w"] - (outer - 2 * meniscus) / (par["xres"] - pout))
     level = np.interp(t, ts, levels)
     # the column's mean height above the reservoir's level (the plates' lower end to the level is full)
     height = vgap / par["w"] - (level - par["zplate"])
     return {"t": t, "height": height, "level": level, "ke": ke, "atoms": int(n[-1]), "wall_s": round(wall, 2),
-            "jurin": jurin_height(par["w"], par["g"], par["theta"])}
+            "jurin": jurin_height(par["w"], par["g"], par["theta"]), "t_snap": np.array(ts),
+            "height_volume": np.array(heights_v)}
 
 
 def capillary_rise_case(ranks=1, full=False):
@@ -254,7 +266,10 @@ def capillary_rise_case(ranks=1, full=False):
     late = r["t"] >= r["t"][-1] * 0.7
     h = float(np.mean(r["height"][late]))
     err = h / r["jurin"] - 1
+    late_v = r["t_snap"] >= r["t_snap"][-1] * 0.7
+    h_v = float(np.mean(r["height_volume"][late_v]))
     return {"case": "sph-capillary-rise", "passed": bool(abs(err) <= RISE_TOLERANCE), "error": err,
+            "height_by_volume": h_v, "error_by_volume": h_v / r["jurin"] - 1,
             "tolerance": RISE_TOLERANCE, "ranks": ranks, "resolution": round(RISE["w"] / DX),
             "resolution_meaning": "gap between the plates in spacings", "height": h, "jurin_height": r["jurin"],
             "height_spread_late": float(np.ptp(r["height"][late])), "reservoir_level": float(r["level"][-1]),

@@ -149,9 +149,13 @@ def test_capillary_rise_set_up_holds_its_level_at_ninety_degrees():
     them (means over the last 30%). Within 1 dx, a tenth of the Jurin height the 60 degree case
     asks for (the issue's 10%). Measured: the height within +-0.5 dx of 0 to 7 ms, then +0.6 and
     +1.8 dx in the last two samples as the level from the last snapshots dips to 6.6 and 5.5 dx
-    (unexplained; the late mean of the height is ~0.2 dx). The 60 degree rise itself does not pass
-    yet (docs/validation.md)."""
+    (unexplained; the late mean of the height is ~0.2 dx). The case's second measure, by volume
+    (the gap's and the outer compartments' liquid areas, no menisci at 90 degrees), holds the same
+    1 dx: measured 0.0 dx to 6.5 ms, then -0.25 / -0.5 / -0.75 dx in the last three snapshots
+    (late mean -0.25 dx). The 60 degree rise itself does not pass yet (docs/validation.md)."""
     r = surface_tension.capillary_rise(theta=90, tend=0.008)
     late = r["t"] >= r["t"][-1] * 0.7
     assert abs(np.mean(r["height"][late])) < surface_tension.DX, r["height"][late]
     assert abs(np.mean(r["level"][late]) - surface_tension.RISE["zlevel"]) < surface_tension.DX, r["level"][late]
+    late_v = r["t_snap"] >= r["t_snap"][-1] * 0.7
+    assert abs(np.mean(r["height_volume"][late_v])) < surface_tension.DX, r["height_volume"][late_v]

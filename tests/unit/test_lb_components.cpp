@@ -485,3 +485,117 @@ TEST(ShanChen, LocalCompositionIsTheMeanOfTheFluidCorners) {
     for (int c = 0; c < 2; c++) fields.rho[c][lat.index(1 + (corner & 1), 1 + ((corner >> 1) & 1), 1 + (corner >> 2))] = 0.0;
   EXPECT_FALSE(local_composition(lat, fields, p, rho));
 }
+
+// In-place (AA) streaming stores the same numbers as two buffers in half the memory: a
+// model of each layout, stepped together over odd and even step counts (the two
+// arrangements of the in-place array) with a moving wall, an obstacle, two moving wetting
+// grains that cover and uncover nodes, and periodic halos on this rank, has bitwise the same
+// populations (through the canonical view), fields and grain exchange after every step.
+void check_in_place(CollisionKind kind, bool periodic_x, bool with_grains) {
+  bool periodic[3] = {periodic_x, true, false};
+  const ProcessGrid grid = single_rank(periodic);
+  const int n[3] = {16, 11, 12};
+  LbModel in_place = two_component_model(kind, grid, n, 1e-5);
+  ASSERT_EQ(in_place.lattice().layout(), PopulationLayout::InPlace);
+  LbConfig config = in_place.config();
+  config.components_layout = PopulationLayout::TwoBuffers;
+  LbModel two;
+  two.configure(config);
+  two.resize(n[0], n[1], n[2], grid);
+  ASSERT_EQ(two.lattice().layout(), PopulationLayout::TwoBuffers);
+  // the populations' memory halves, less the in-place margins (a plane and a row on either
+  // side of each direction's array) and the padding of each array to 1 (mod 8) doubles
+  const double ratio = static_cast<double>(in_place.lattice().component(0).bytes()) /
+                       static_cast<double>(two.lattice().component(0).bytes());
+  const double total = (n[0] + 2.0) * (n[1] + 2.0) * (n[2] + 2.0), margin = (n[0] + 2.0) * (n[1] + 3.0) + 1.0;
+  EXPECT_NEAR(ratio, 0.5 * (total + 2.0 * margin) / total, 8.0 / total);
+  for (LbModel *m : {&in_place, &two}) {
+    Lattice &lat = m->lattice();
+    std::vector<double> wall_velocity(3 * lat.size(), 0.0);
+    for (int k = -1; k <= n[2]; k++)
+      for (int j = -1; j <= n[1]; j++)
+        for (int i = -1; i <= n[0]; i++) {
+          const std::size_t s = lat.index(i, j, k);
+          const bool wall = k < 0 || k >= n[2] || (!periodic_x && (i < 0 || i >= n[0]));
+          const double r2 = (i - 12.0) * (i - 12.0) + (j - 5.0) * (j - 5.0) + (k - 8.0) * (k - 8.0);
+          lat.solid[s] = wall || r2 < 2.5 ? 1 : 0;
+          if (k >= n[2]) wall_velocity[3 * s] = 0.02;
+        }
+    m->set_geometry(&wall_velocity);
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<double> U(-0.1, 0.1);
+    for (int k = 0; k < n[2]; k++)
+      for (int j = 0; j < n[1]; j++)
+        for (int i = 0; i < n[0]; i++) {
+          const std::size_t s = lat.index(i, j, k);
+          const bool drop = (i - 6) * (i - 6) + (j - 5) * (j - 5) + (k - 6) * (k - 6) < 12;
+          for (int c = 0; c < 2; c++)
+            for (int q = 0; q < Q; q++)
+              lat.f(q, c)[s] = lat.solid[s] ? 0.0 : kW[q] * ((c == 0) == drop ? 1.0 : 0.05) * (1.0 + U(rng));
+        }
+    m->halo().exchange(lat, false, grid);
+    m->prepare_fields();
+    m->add_half_interaction_force();
+  }
+  MovingGrains a, b;
+  for (MovingGrains *g : {&a, &b}) {
+    g->parts = {LbParticle{{4.2, 5.1, 5.3}, {0.02, 0, 0}, {0, 0, 0}, 2.3, 1, 1},
+                LbParticle{{9.6, 4.4, 4.2}, {0, 0.01, -0.01}, {0, 0, 0}, 2.0, 2, 0}};
+    g->shift[0] = 0.37;
+    g->shift[1] = 0.29;
+    g->ladd.set_components({0.05, 1.0}, {{0.0, 0.0}, {0.1, -0.1}});
+  }
+  const char *where = periodic_x ? ", periodic x" : ", walls in x";
+  for (int step = 0; step < 9; step++) {
+    in_place.step(with_grains ? &a : nullptr);
+    two.step(with_grains ? &b : nullptr);
+    ASSERT_EQ(in_place.lattice().component(0).parity(), (step + 1) % 2);
+    ASSERT_EQ(differing_bits(in_place, two, n), 0u) << "step " << step << where;
+    if (with_grains) {
+      ASSERT_EQ(a.ex.force, b.ex.force) << "step " << step << where;
+      ASSERT_EQ(a.ex.component_mass_change, b.ex.component_mass_change) << "step " << step << where;
+    }
+    // moments (the output's) read through the view
+    const std::size_t s = in_place.lattice().index(3, 4, 5);
+    double ra[2], rb[2], rho_a, rho_b, ua[3], ub[3];
+    in_place.moments(s, ra, rho_a, ua);
+    two.moments(s, rb, rho_b, ub);
+    ASSERT_EQ(std::memcmp(ra, rb, sizeof ra), 0) << "step " << step;
+    ASSERT_EQ(std::memcmp(ua, ub, sizeof ua), 0) << "step " << step;
+  }
+}
+
+TEST(InPlace, StepIsBitwiseTheTwoBufferStep) {
+  for (bool periodic_x : {true, false}) {
+    check_in_place(CollisionKind::Bgk, periodic_x, false);
+    check_in_place(CollisionKind::Trt, periodic_x, false);
+    check_in_place(CollisionKind::Regularized, periodic_x, false);
+  }
+}
+
+TEST(InPlace, StepWithMovingGrainsIsBitwiseTheTwoBufferStep) {
+  for (bool periodic_x : {true, false}) {
+    check_in_place(CollisionKind::Trt, periodic_x, true);
+    check_in_place(CollisionKind::Bgk, periodic_x, true);
+  }
+}
+
+// The canonical view in both arrangements of the in-place array: every (q, node) slot of the
+// storage, halo included, is its own memory (a value written to each is read back from each),
+// and a step's swap changes only the arrangement.
+TEST(InPlace, CanonicalViewIsOneSlotPerDirectionAndNode) {
+  Lattice lat(5, 4, 3, 2);
+  ASSERT_EQ(lat.layout(), PopulationLayout::InPlace);
+  for (int parity = 0; parity < 2; parity++) {
+    for (int c = 0; c < 2; c++)
+      for (int q = 0; q < Q; q++)
+        for (std::size_t s = 0; s < lat.size(); s++) lat.f(q, c)[s] = 1e6 * c + 1e4 * q + static_cast<double>(s);
+    std::size_t wrong = 0;
+    for (int c = 0; c < 2; c++)
+      for (int q = 0; q < Q; q++)
+        for (std::size_t s = 0; s < lat.size(); s++) wrong += lat.f(q, c)[s] != 1e6 * c + 1e4 * q + static_cast<double>(s);
+    EXPECT_EQ(wrong, 0u) << "parity " << parity;
+    EXPECT_EQ(lat.component(0).parity(), parity);
+    lat.swap();
+  }
+}

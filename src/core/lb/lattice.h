@@ -19,49 +19,77 @@
 
 namespace fluids::lb {
 
-// One component's populations, structure of arrays (f[q][node]): the current
-// (post-collision) values and the next step's, for the fused pull stream-collide.
-// Everything reaches them through f(), f_next() and swap() only, so that an in-place
-// streaming pattern (AA or esoteric twist: one array instead of two, what a 256 x 256 x 512
-// two-component box needs to fit in memory) can replace the two buffers here without
-// touching the kernels' physics.
+// How a component's populations are stored.
+// - TwoBuffers: the current (post-collision) values and the next step's, swapped after each
+//   step: what the single-component fused kernel writes.
+// - InPlace: one array, streamed in place by the AA pattern (Bailey et al. 2009), half the
+//   memory and a third less traffic (no write-allocate of a second buffer). A step reads and
+//   writes the same slots of each node, alternating between two arrangements of the same
+//   post-collision values f*_q(x):
+//     own slots (parity 0):  f*_q(x) sits in array opp(q) at node x (direction reversed),
+//     streamed  (parity 1):  f*_q(x) sits in array q at node x + c_q (where it is pulled).
+//   A step from parity 1 reads node x's own slots (array q at x: f*_q(x - c_q), what x pulls)
+//   and writes them back reversed; a step from parity 0 reads array opp(q) at x - c_q and
+//   writes array q at x + c_q, the same 18 slots. Either way the slots a node reads are the
+//   ones it writes and no other node touches them, so that the update is in place in any
+//   order.
+// Both layouts show everything outside the kernels one canonical view: f(q)[s] is f*_q at
+// storage node s (halo included), as with two buffers, so that the halo exchange,
+// bounce-back, grains, meshes, moments, output and restart read and write them without
+// knowing the layout or the parity. In the streamed arrangement that view is array q shifted
+// by the offset of c_q, so each array carries a margin of one offset's reach on either side
+// (the halo nodes' outward slots land there). f_next(q) is the view of the arrangement the
+// next step writes: with InPlace it is the same memory, meaningful only as the kernel's
+// destination and, after it wrote a node, as that node's new values.
+enum class PopulationLayout { TwoBuffers, InPlace };
+
 class Populations {
  public:
-  void resize(std::size_t qstride) {
-    qstride_ = qstride;
-    storage_.assign(2 * Q * qstride_, 0.0);
-    cur_ = storage_.data();
-    next_ = cur_ + Q * qstride_;
+  // qstride: distance between two directions' arrays; margin: doubles before each array's
+  // node 0 (InPlace: at least the largest |offset|); offset[q]: the storage offset of c_q
+  void resize(PopulationLayout layout, std::size_t qstride, std::size_t margin, const std::ptrdiff_t *offset) {
+    layout_ = layout;
+    parity_ = 0;
+    const bool two = layout == PopulationLayout::TwoBuffers;
+    storage_.assign((two ? 2 : 1) * Q * qstride, 0.0);
+    for (int q = 0; q < Q; q++) {
+      const std::ptrdiff_t array = static_cast<std::ptrdiff_t>(q * qstride + margin);
+      if (two) {
+        view_[0][q] = array;
+        view_[1][q] = array + static_cast<std::ptrdiff_t>(Q * qstride);
+      } else {
+        view_[0][q] = static_cast<std::ptrdiff_t>(kOpposite[q] * qstride + margin);
+        view_[1][q] = array + offset[q];
+      }
+    }
   }
-  Populations() = default;
-  // deep copies: the pointers are rebound to the copy's own storage
-  Populations(const Populations &o) { *this = o; }
-  Populations &operator=(const Populations &o) {
-    if (this == &o) return *this;
-    qstride_ = o.qstride_;
-    storage_ = o.storage_;
-    cur_ = storage_.data() + (o.cur_ - o.storage_.data());
-    next_ = storage_.data() + (o.next_ - o.storage_.data());
-    return *this;
-  }
-  // direction q's array starts q * qstride after direction 0's
-  double *f(int q) { return cur_ + q * qstride_; }
-  const double *f(int q) const { return cur_ + q * qstride_; }
-  double *f_next(int q) { return next_ + q * qstride_; }
-  void swap() { std::swap(cur_, next_); }
+  // direction q's values at the storage nodes (the canonical view, either layout)
+  double *f(int q) { return storage_.data() + view_[parity_][q]; }
+  const double *f(int q) const { return storage_.data() + view_[parity_][q]; }
+  double *f_next(int q) { return storage_.data() + view_[parity_ ^ 1][q]; }
+  void swap() { parity_ ^= 1; }
+  PopulationLayout layout() const { return layout_; }
+  // InPlace: 0 (own slots) or 1 (streamed); TwoBuffers: which buffer is current
+  int parity() const { return parity_; }
   std::size_t bytes() const { return storage_.size() * sizeof(double); }
 
  private:
-  std::size_t qstride_ = 0;
-  std::vector<double, HugePageAllocator<double>> storage_;  // both buffers, on huge pages
-  double *cur_ = nullptr, *next_ = nullptr;
+  PopulationLayout layout_ = PopulationLayout::TwoBuffers;
+  int parity_ = 0;
+  // where direction q's view starts, per parity, from the storage's start (copies keep it)
+  std::ptrdiff_t view_[2][Q] = {};
+  std::vector<double, HugePageAllocator<double>> storage_;  // on huge pages
 };
 
 class Lattice {
  public:
   Lattice() = default;
+  // layout: by default TwoBuffers for one component (its fused kernel writes a second
+  // buffer) and InPlace for several (the staged step streams in place)
   Lattice(int nx, int ny, int nz, int components = 1) { resize(nx, ny, nz, components); }
   void resize(int nx, int ny, int nz, int components = 1);
+  void resize(int nx, int ny, int nz, int components, PopulationLayout layout);
+  PopulationLayout layout() const { return components_.front().layout(); }
 
   int nx() const { return n_[0]; }
   int ny() const { return n_[1]; }
@@ -103,7 +131,7 @@ class Lattice {
   int sx_ = 2, sy_ = 2;
   std::size_t total_ = 0;
   // Distance between two directions' arrays, in doubles: the node count padded to one past a
-  // multiple of 8 (a cache line). With a stride of whole lines (any even n gives one) the
+  // multiple of 8 (a cache line), after InPlace's margins. With a stride of whole lines (any even n gives one) the
   // kernel's 38 row streams sit at the same place in their lines and the fused step ran
   // 1.7x slower out of cache (1.72x at 128^3; docs/validation.md).
   std::size_t qstride_ = 0;

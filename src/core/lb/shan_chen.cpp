@@ -311,13 +311,16 @@ void trt_row_given(PairList<P...>, const double *const *src, double *const *dst,
                    const double *__restrict uz_, const double *__restrict fx_, const double *__restrict fy_,
                    const double *__restrict fz_) {
   const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
-  FLUIDS_SRC_PTRS
-  double *__restrict d0 = dst[0], *__restrict d1 = dst[1], *__restrict d2 = dst[2], *__restrict d3 = dst[3],
-                     *__restrict d4 = dst[4], *__restrict d5 = dst[5], *__restrict d6 = dst[6], *__restrict d7 = dst[7],
-                     *__restrict d8 = dst[8], *__restrict d9 = dst[9], *__restrict d10 = dst[10],
-                     *__restrict d11 = dst[11], *__restrict d12 = dst[12], *__restrict d13 = dst[13],
-                     *__restrict d14 = dst[14], *__restrict d15 = dst[15], *__restrict d16 = dst[16],
-                     *__restrict d17 = dst[17], *__restrict d18 = dst[18];
+  // Not restrict: streamed in place (lattice.h) direction q's destination is direction
+  // opp(q)'s source row (the pair's two values swap slots). A node reads its pair before it
+  // writes it, and no other node touches those slots, so the loop is still free of
+  // dependences across nodes, which omp simd tells the compiler.
+  const double *s0 = src[0], *s1 = src[1], *s2 = src[2], *s3 = src[3], *s4 = src[4], *s5 = src[5], *s6 = src[6],
+               *s7 = src[7], *s8 = src[8], *s9 = src[9], *s10 = src[10], *s11 = src[11], *s12 = src[12],
+               *s13 = src[13], *s14 = src[14], *s15 = src[15], *s16 = src[16], *s17 = src[17], *s18 = src[18];
+  double *d0 = dst[0], *d1 = dst[1], *d2 = dst[2], *d3 = dst[3], *d4 = dst[4], *d5 = dst[5], *d6 = dst[6],
+         *d7 = dst[7], *d8 = dst[8], *d9 = dst[9], *d10 = dst[10], *d11 = dst[11], *d12 = dst[12], *d13 = dst[13],
+         *d14 = dst[14], *d15 = dst[15], *d16 = dst[16], *d17 = dst[17], *d18 = dst[18];
 #pragma omp simd
   for (int i = 0; i < n; i++) {
     FLUIDS_LOAD_NODE

@@ -31,11 +31,7 @@ inline bool owned(const Lattice &lat, int i, int j, int k) {
   return i >= 0 && j >= 0 && k >= 0 && i < lat.nx() && j < lat.ny() && k < lat.nz();
 }
 // density of component c at storage node s, from its populations
-inline double node_density(const Lattice &lat, std::size_t s, int c) {
-  double rho = 0.0;
-  for (int q = 0; q < Q; q++) rho += lat.f(q, c)[s];
-  return rho;
-}
+inline double node_density(const Lattice &lat, std::size_t s, int c) { return lat.density(s, c); }
 }  // namespace
 
 bool LaddCoupling::mark(Lattice &lat, const std::vector<LbParticle> &particles) {
@@ -155,11 +151,7 @@ void LaddCoupling::exchange(Lattice &lat, const std::vector<LbParticle> &particl
     for (int q = 1; q < Q; q++) {
       const std::size_t nb = s + lat.offset(q);
       if (lat.solid[nb] || prev_id_[nb] >= 0) continue;
-      for (int c = 0; c < nc; c++) {
-        double rho = 0.0;
-        for (int qq = 0; qq < Q; qq++) rho += lat.f(qq, c)[nb];
-        rho_c[c] += rho;
-      }
+      for (int c = 0; c < nc; c++) rho_c[c] += lat.density(nb, c);
       count++;
     }
     for (int c = 0; c < nc; c++) rho_c[c] = count ? rho_c[c] / count : rho_ref_[c < static_cast<int>(rho_ref_.size()) ? c : 0];

@@ -151,9 +151,7 @@ void LbModel::prepare_fields() {
       for (int j = 0; j < lat_.ny(); j++)
         for (int i = 0; i < lat_.nx(); i++) {
           const std::size_t s = lat_.index(i, j, k);
-          double r = 0.0;
-          if (!lat_.solid[s])
-            for (int q = 0; q < Q; q++) r += lat_.f(q, c)[s];
+          const double r = lat_.solid[s] ? 0.0 : lat_.density(s, c);
           fields_.rho[c][s] = r;
           fields_.psi[c][s] = config_.interaction.psi(r);
         }

@@ -295,8 +295,9 @@ std::size_t differing_bits(const LbModel &x, const LbModel &y, const int n[3]) {
       for (int i = 0; i < n[0]; i++) {
         const std::size_t s = a.index(i, j, k);
         differ += a.solid[s] != b.solid[s];
-        for (int c = 0; c < 2; c++) {
+        for (int c = 0; c < a.components(); c++) {
           for (int q = 0; q < Q; q++) differ += std::memcmp(&a.f(q, c)[s], &b.f(q, c)[s], sizeof(double)) != 0;
+          if (a.components() == 1) continue;  // no fields
           differ += std::memcmp(&x.fields().rho[c][s], &y.fields().rho[c][s], sizeof(double)) != 0;
           differ += std::memcmp(&x.fields().psi[c][s], &y.fields().psi[c][s], sizeof(double)) != 0;
         }
@@ -488,17 +489,25 @@ TEST(ShanChen, LocalCompositionIsTheMeanOfTheFluidCorners) {
 
 // In-place (AA) streaming stores the same numbers as two buffers in half the memory: a
 // model of each layout, stepped together over odd and even step counts (the two
-// arrangements of the in-place array) with a moving wall, an obstacle, two moving wetting
-// grains that cover and uncover nodes, and periodic halos on this rank, has bitwise the same
-// populations (through the canonical view), fields and grain exchange after every step.
-void check_in_place(CollisionKind kind, bool periodic_x, bool with_grains) {
+// arrangements of the in-place array) with a moving wall, an obstacle, two moving grains
+// (wetting ones with two components) that cover and uncover nodes, and periodic halos on
+// this rank, has bitwise the same populations (through the canonical view), fields and grain
+// exchange after every step; one component (the fused kernel) and two (the staged step).
+void check_in_place(CollisionKind kind, bool periodic_x, bool with_grains, int components = 2) {
   bool periodic[3] = {periodic_x, true, false};
   const ProcessGrid grid = single_rank(periodic);
   const int n[3] = {16, 11, 12};
   LbModel in_place = two_component_model(kind, grid, n, 1e-5);
+  if (components == 1) {
+    LbConfig one = in_place.config();
+    one.components.resize(1);
+    in_place.configure(one);
+    in_place.resize(n[0], n[1], n[2], grid);
+  }
+  ASSERT_EQ(in_place.components(), components);
   ASSERT_EQ(in_place.lattice().layout(), PopulationLayout::InPlace);
   LbConfig config = in_place.config();
-  config.components_layout = PopulationLayout::TwoBuffers;
+  config.layout = PopulationLayout::TwoBuffers;
   LbModel two;
   two.configure(config);
   two.resize(n[0], n[1], n[2], grid);
@@ -529,7 +538,7 @@ void check_in_place(CollisionKind kind, bool periodic_x, bool with_grains) {
         for (int i = 0; i < n[0]; i++) {
           const std::size_t s = lat.index(i, j, k);
           const bool drop = (i - 6) * (i - 6) + (j - 5) * (j - 5) + (k - 6) * (k - 6) < 12;
-          for (int c = 0; c < 2; c++)
+          for (int c = 0; c < components; c++)
             for (int q = 0; q < Q; q++)
               lat.f(q, c)[s] = lat.solid[s] ? 0.0 : kW[q] * ((c == 0) == drop ? 1.0 : 0.05) * (1.0 + U(rng));
         }
@@ -543,7 +552,7 @@ void check_in_place(CollisionKind kind, bool periodic_x, bool with_grains) {
                 LbParticle{{9.6, 4.4, 4.2}, {0, 0.01, -0.01}, {0, 0, 0}, 2.0, 2, 0}};
     g->shift[0] = 0.37;
     g->shift[1] = 0.29;
-    g->ladd.set_components({0.05, 1.0}, {{0.0, 0.0}, {0.1, -0.1}});
+    if (components > 1) g->ladd.set_components({0.05, 1.0}, {{0.0, 0.0}, {0.1, -0.1}});
   }
   const char *where = periodic_x ? ", periodic x" : ", walls in x";
   for (int step = 0; step < 9; step++) {
@@ -554,13 +563,14 @@ void check_in_place(CollisionKind kind, bool periodic_x, bool with_grains) {
     if (with_grains) {
       ASSERT_EQ(a.ex.force, b.ex.force) << "step " << step << where;
       ASSERT_EQ(a.ex.component_mass_change, b.ex.component_mass_change) << "step " << step << where;
+      ASSERT_EQ(a.ex.mass_change, b.ex.mass_change) << "step " << step << where;
     }
     // moments (the output's) read through the view
     const std::size_t s = in_place.lattice().index(3, 4, 5);
     double ra[2], rb[2], rho_a, rho_b, ua[3], ub[3];
     in_place.moments(s, ra, rho_a, ua);
     two.moments(s, rb, rho_b, ub);
-    ASSERT_EQ(std::memcmp(ra, rb, sizeof ra), 0) << "step " << step;
+    ASSERT_EQ(std::memcmp(ra, rb, components * sizeof(double)), 0) << "step " << step;
     ASSERT_EQ(std::memcmp(ua, ub, sizeof ua), 0) << "step " << step;
   }
 }
@@ -577,6 +587,14 @@ TEST(InPlace, StepWithMovingGrainsIsBitwiseTheTwoBufferStep) {
   for (bool periodic_x : {true, false}) {
     check_in_place(CollisionKind::Trt, periodic_x, true);
     check_in_place(CollisionKind::Bgk, periodic_x, true);
+  }
+}
+
+TEST(InPlace, SingleComponentStepIsBitwiseTheTwoBufferStep) {
+  for (bool periodic_x : {true, false}) {
+    check_in_place(CollisionKind::Bgk, periodic_x, false, 1);
+    check_in_place(CollisionKind::Trt, periodic_x, true, 1);
+    check_in_place(CollisionKind::Regularized, periodic_x, true, 1);
   }
 }
 

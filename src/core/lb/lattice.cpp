@@ -3,7 +3,7 @@
 namespace fluids::lb {
 
 void Lattice::resize(int nx, int ny, int nz, int components) {
-  resize(nx, ny, nz, components, components > 1 ? PopulationLayout::InPlace : PopulationLayout::TwoBuffers);
+  resize(nx, ny, nz, components, PopulationLayout::InPlace);
 }
 
 void Lattice::resize(int nx, int ny, int nz, int components, PopulationLayout layout) {

@@ -21,8 +21,8 @@ namespace fluids::lb {
 
 // How a component's populations are stored.
 // - TwoBuffers: the current (post-collision) values and the next step's, swapped after each
-//   step: what the single-component fused kernel writes.
-// - InPlace: one array, streamed in place by the AA pattern (Bailey et al. 2009), half the
+//   step (the reference the in-place step is tested against).
+// - InPlace (the default): one array, streamed in place by the AA pattern (Bailey et al. 2009), half the
 //   memory and a third less traffic (no write-allocate of a second buffer). A step reads and
 //   writes the same slots of each node, alternating between two arrangements of the same
 //   post-collision values f*_q(x):
@@ -84,8 +84,8 @@ class Populations {
 class Lattice {
  public:
   Lattice() = default;
-  // layout: by default TwoBuffers for one component (its fused kernel writes a second
-  // buffer) and InPlace for several (the staged step streams in place)
+  // layout: InPlace unless told (TwoBuffers: the reference that the in-place step is
+  // tested against)
   Lattice(int nx, int ny, int nz, int components = 1) { resize(nx, ny, nz, components); }
   void resize(int nx, int ny, int nz, int components = 1);
   void resize(int nx, int ny, int nz, int components, PopulationLayout layout);

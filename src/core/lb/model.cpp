@@ -45,8 +45,7 @@ void LbModel::configure(const LbConfig &config) {
 void LbModel::resize(int nx, int ny, int nz, const ProcessGrid &grid) {
   grid_ = grid;
   wrap_x_ = grid.has_left[0] && grid.has_right[0] && grid.left[0] == grid.me && grid.right[0] == grid.me;
-  const int nc = static_cast<int>(params_.size());
-  lat_.resize(nx, ny, nz, nc, nc > 1 ? config_.components_layout : PopulationLayout::TwoBuffers);
+  lat_.resize(nx, ny, nz, static_cast<int>(params_.size()), config_.layout);
   look_ahead_ = false;
   if (multicomponent()) {
     fields_.resize(lat_.components(), lat_.size());

@@ -47,10 +47,9 @@ struct LbConfig {
   std::vector<ComponentSpec> components;  // one: a single fluid
   double accel[3] = {0, 0, 0};    // body acceleration, script units
   ShanChen interaction;           // with several components (G in lattice units)
-  // with several components, how their populations are stored (lattice.h): in place by
-  // default; TwoBuffers gives the same bits with twice the memory (the unit tests' reference
-  // for the in-place step). One component always has two buffers (its fused kernel's).
-  PopulationLayout components_layout = PopulationLayout::InPlace;
+  // how the populations are stored (lattice.h): in place by default; TwoBuffers gives the
+  // same bits with twice the memory (the unit tests' reference for the in-place step)
+  PopulationLayout layout = PopulationLayout::InPlace;
 };
 
 // What a coupling of resolved grains does inside a step (fix lbm/couple/ladd).

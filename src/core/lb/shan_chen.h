@@ -22,7 +22,8 @@
       (a neutral wall: contact angle 90 degrees), and their psi; the caller exchanges the
       psi_c halos, wall layers included (HaloExchange::exchange_field);
    3. stream_collide_components(): per x-row, the moments of every component, the
-      forces, the common velocity, then every component's collision, written to f_next.
+      forces, the common velocity, then every component's collision, written to f_next
+      (in place: into the slots the node read, lattice.h).
    A single-component lattice never enters here (stream_collide.h keeps its fused step).
 
    Stage 1 looked ahead: the densities a node pulls in step n+1 are sums of what the

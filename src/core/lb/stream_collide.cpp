@@ -101,10 +101,13 @@ inline void trt_row(PairList<P...>, const double *const *src, double *const *dst
                     const double *accel) {
   const double sp = 1.0 - 0.5 * wp, sm = 1.0 - 0.5 * wm;
   const double ax = accel[0], ay = accel[1], az = accel[2];
-  // Row pointers as restrict locals: loads are then known not to alias the stores.
-  const double *__restrict s0 = src[0];
-  double *__restrict d0 = dst[0];
-#define FLUIDS_ROW_PTRS(q) const double *__restrict s##q = src[q]; double *__restrict d##q = dst[q];
+  // Row pointers, not restrict: streamed in place (lattice.h) direction q's destination is
+  // direction opp(q)'s source row. A node reads all 19 values before it writes any (every
+  // output needs rho and j) and no other node touches its slots, so the loop has no
+  // dependence across nodes, which omp simd tells the compiler.
+  const double *s0 = src[0];
+  double *d0 = dst[0];
+#define FLUIDS_ROW_PTRS(q) const double *s##q = src[q]; double *d##q = dst[q];
   FLUIDS_ROW_PTRS(1) FLUIDS_ROW_PTRS(2) FLUIDS_ROW_PTRS(3) FLUIDS_ROW_PTRS(4) FLUIDS_ROW_PTRS(5)
   FLUIDS_ROW_PTRS(6) FLUIDS_ROW_PTRS(7) FLUIDS_ROW_PTRS(8) FLUIDS_ROW_PTRS(9) FLUIDS_ROW_PTRS(10)
   FLUIDS_ROW_PTRS(11) FLUIDS_ROW_PTRS(12) FLUIDS_ROW_PTRS(13) FLUIDS_ROW_PTRS(14) FLUIDS_ROW_PTRS(15)

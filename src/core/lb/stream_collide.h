@@ -4,9 +4,10 @@
    1. bounce_back(): for every link from a fluid node x into a solid node s = x + c_i,
       write into s's slot for the opposite direction the value x will pull back:
       f_ibar(s) = f_i(x) - 6 w_i rho(x) (c_i . u_wall)   (halfway bounce-back, Ladd 1994);
-   2. stream_collide(): every owned node pulls f_q(x - c_q), collides, writes f_next;
-      solid nodes write zeros (their slots are refilled by step 1 before being read);
-   3. the caller exchanges the halo of f_next and swaps. */
+   2. stream_collide(): every owned node pulls f_q(x - c_q), collides, writes f_next
+      (lattice.h: in place, into the slots it read; or the other buffer); solid nodes write
+      zeros (their slots are refilled by step 1 before being read);
+   3. the caller swaps; the next step exchanges the halo before step 1. */
 #ifndef FLUIDS_CORE_LB_STREAM_COLLIDE_H
 #define FLUIDS_CORE_LB_STREAM_COLLIDE_H
 

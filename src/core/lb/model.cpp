@@ -45,7 +45,7 @@ void LbModel::configure(const LbConfig &config) {
 void LbModel::resize(int nx, int ny, int nz, const ProcessGrid &grid) {
   grid_ = grid;
   wrap_x_ = grid.has_left[0] && grid.has_right[0] && grid.left[0] == grid.me && grid.right[0] == grid.me;
-  lat_.resize(nx, ny, nz, static_cast<int>(params_.size()));
+  lat_.resize(nx, ny, nz, static_cast<int>(params_.size()), config_.layout);
   look_ahead_ = false;
   if (multicomponent()) {
     fields_.resize(lat_.components(), lat_.size());
@@ -150,9 +150,7 @@ void LbModel::prepare_fields() {
       for (int j = 0; j < lat_.ny(); j++)
         for (int i = 0; i < lat_.nx(); i++) {
           const std::size_t s = lat_.index(i, j, k);
-          double r = 0.0;
-          if (!lat_.solid[s])
-            for (int q = 0; q < Q; q++) r += lat_.f(q, c)[s];
+          const double r = lat_.solid[s] ? 0.0 : lat_.density(s, c);
           fields_.rho[c][s] = r;
           fields_.psi[c][s] = config_.interaction.psi(r);
         }

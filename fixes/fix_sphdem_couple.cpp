@@ -83,7 +83,9 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       resolution_check_ = !strcmp(arg[iarg + 1], "yes");
       iarg += 2;
     } else if (!strcmp(key, "capillary")) {
-      // capillary no | capillary SIGMA ANGLE: the pores' wetting energy (docs/theory.md)
+      // capillary no | capillary SIGMA ANGLE | capillary SIGMA peratomtype: the pores' wetting
+      // energy (docs/theory.md); peratomtype takes each grain's angle from its type, in
+      // LIGGGHTS's own fix property/global contactAngle peratomtype (degrees)
       if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "no")) {
         options_.capillary.on = false;
         iarg += 2;
@@ -91,10 +93,13 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       }
       if (iarg + 2 >= narg) fail("keyword 'capillary' needs no, or the surface tension SIGMA (N/m) and the contact angle (degrees)");
       options_.capillary.sigma = number(iarg + 1, key);
-      options_.capillary.angle = number(iarg + 2, key);
       if (!(options_.capillary.sigma > 0.0)) fail("keyword 'capillary': the surface tension must be positive (got %s)", arg[iarg + 1]);
-      if (!(options_.capillary.angle >= 0.0 && options_.capillary.angle <= 180.0))
-        fail("keyword 'capillary': the contact angle must lie in [0,180] degrees (got %s)", arg[iarg + 2]);
+      angle_per_type_ = !strcmp(arg[iarg + 2], "peratomtype");
+      if (!angle_per_type_) {
+        options_.capillary.angle = number(iarg + 2, key);
+        if (!(options_.capillary.angle >= 0.0 && options_.capillary.angle <= 180.0))
+          fail("keyword 'capillary': the contact angle must lie in [0,180] degrees (got %s)", arg[iarg + 2]);
+      }
       options_.capillary.on = true;
       iarg += 3;
     } else if (!strcmp(key, "relative_permeability")) {
@@ -104,8 +109,23 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       else if (!strcmp(arg[iarg + 1], "no")) options_.relative_permeability = false;
       else fail("keyword 'relative_permeability' must be no or irmay (got '%s')", arg[iarg + 1]);
       iarg += 2;
+    } else if (!strcmp(key, "interface")) {
+      // interface no | yes: the grains' liquid-gas interface energy at the liquid's free surface
+      if (iarg + 1 >= narg) fail("keyword 'interface' needs yes or no");
+      if (!strcmp(arg[iarg + 1], "yes")) options_.capillary.interface = true;
+      else if (!strcmp(arg[iarg + 1], "no")) options_.capillary.interface = false;
+      else fail("keyword 'interface' must be yes or no (got '%s')", arg[iarg + 1]);
+      iarg += 2;
     } else fail("unknown keyword '%s'", key);
   }
+  // The interface energy is sigma times the liquid-gas area a grain removes, and its minimum
+  // is set by the wetting energy of the grain's cap, which is capillary's: it needs both.
+  if (options_.capillary.interface && !options_.capillary.on)
+    fail("keyword 'interface yes' needs 'capillary SIGMA ANGLE' (the surface tension and the grains' contact "
+         "angle, whose wetting energy sets where a grain sits in the interface)");
+  if (options_.capillary.interface && !options_.two_way)
+    fail("keyword 'interface yes' needs 'coupling two-way' (got one-way): the interface holds a grain by pulling "
+         "on the liquid, which feels the opposite through the reaction");
   // The wetting forces act on the liquid through the reaction: without it the liquid would
   // feel no suction and the grains alone would be pulled.
   if (options_.capillary.on && !options_.two_way)
@@ -183,6 +203,7 @@ void FixSphdemCouple::init() {
     MPI_Allreduce(&hloc, &hall, 1, MPI_DOUBLE, MPI_MAX, world);
     options_.hc = hall;
   }
+  if (angle_per_type_) read_type_angles();
   core_.configure(options_, fluid_->model().rho0());  // the drag law, reaction and kernel resolved for this run
   check_grains(true);
 
@@ -199,6 +220,31 @@ void FixSphdemCouple::init() {
       inserted_.push_back(modify->fix[i]->compute_vector(0));
       inserter_warned_.push_back(0);
     }
+}
+
+// `capillary SIGMA peratomtype`: the grains' contact angles by atom type from LIGGGHTS's
+// fix property/global contactAngle peratomtype (degrees, the property its liquid-bridge
+// cohesion models read), found at each init so that the script may define it after this fix.
+void FixSphdemCouple::read_type_angles() {
+  const int ntypes = atom->ntypes;
+  Fix *property = modify->find_fix_property("contactAngle", "property/global", "peratomtype", 0, 0, style, false);
+  if (!property)
+    fail("keyword 'capillary %g peratomtype' needs the grains' angles by type: fix ID all property/global "
+         "contactAngle peratomtype A1 ... A%d (degrees, one per atom type)",
+         options_.capillary.sigma, ntypes);
+  if (property->size_vector < ntypes)
+    fail("keyword 'capillary %g peratomtype': fix property/global contactAngle holds %d value(s), the box has %d "
+         "atom types: atom type %d has no contact angle",
+         options_.capillary.sigma, property->size_vector, ntypes, property->size_vector + 1);
+  options_.capillary.type_angle.assign(ntypes + 1, 0.0);
+  for (int t = 1; t <= ntypes; t++) {
+    const double angle = property->compute_vector(t - 1);
+    if (!(angle >= 0.0 && angle <= 180.0))
+      fail("keyword 'capillary %g peratomtype': fix property/global contactAngle gives atom type %d the angle %g: "
+           "it must lie in [0,180] degrees",
+           options_.capillary.sigma, t, angle);
+    options_.capillary.type_angle[t] = angle;
+  }
 }
 
 // Over every grain present: the largest diameter against hc (the error and the once-only
@@ -323,7 +369,7 @@ void FixSphdemCouple::pre_force(int) {
 }
 
 fluids::sph::AtomView FixSphdemCouple::atoms() const { return fluid_->atoms(); }
-fluids::sph::GrainView FixSphdemCouple::grains() const { return {groupbit, atom->radius}; }
+fluids::sph::GrainView FixSphdemCouple::grains() const { return {groupbit, atom->radius, atom->type}; }
 
 bool FixSphdemCouple::pairs_current() const {
   return pairs_step_ == update->ntimestep && pairs_nall_ == atom->nlocal + atom->nghost;

@@ -72,6 +72,8 @@ class FixSphdemCouple : public Fix {
   bool hc_user_ = false;
   bool kernel_user_ = false;  // `kernel` given: else pair sphdem's
   bool resolution_check_ = true;
+  bool angle_per_type_ = false;  // `capillary SIGMA peratomtype`: fix property/global contactAngle
+  void read_type_angles();
   // The grain side of the method (host-free): the frame of the fluid atoms near grains, the
   // pairs of each step, the porosity, Shepard, drag and reaction passes.
   fluids::sph::GrainCoupling core_;

@@ -690,3 +690,269 @@ TEST(RelativePermeability, RelativeDragFormula) {
     EXPECT_TRUE(std::isfinite(gh) && gh > 0.0);
   }
 }
+
+// --- the grains' liquid-gas interface at the liquid's free surface (capillary interface) ---
+
+namespace {
+
+GrainCoupling interface_coupling(double hc, double sigma, double angle, KernelKind kernel = KernelKind::Wendland,
+                                 bool on = true) {
+  CouplingOptions o;
+  o.hc = hc;
+  o.epsmin = 0.37;
+  o.kernel = kernel;
+  o.capillary.on = true;
+  o.capillary.sigma = sigma;
+  o.capillary.angle = angle;
+  o.capillary.interface = on;
+  GrainCoupling c;
+  c.configure(o, kRho0);
+  return c;
+}
+
+// The interface energy sum_j -sigma A_j chi_j (1 - chi_j) of the scene's grains (each alone in
+// its kernel: weight 1), chi_j = min(1, S_j/(1 - S_wall,j)) with V_b = m_b/rho0 (the scene's
+// density).
+double interface_energy_of(const Scene &s, double hc, double sigma, KernelKind k) {
+  double E = 0.0;
+  for (int j = 0; j < s.size(); j++) {
+    if (!(s.mask[j] & kGrainBit)) continue;
+    double S = 0.0, Sw = 0.0;
+    for (int b = 0; b < s.size(); b++) {
+      if (!(s.mask[b] & kFluidBit)) continue;
+      const double dx = s.xs[3 * b] - s.xs[3 * j], dy = s.xs[3 * b + 1] - s.xs[3 * j + 1],
+                   dz = s.xs[3 * b + 2] - s.xs[3 * j + 2];
+      const double vw = s.mass[b] / kRho0 * kernel_w(k, std::sqrt(dx * dx + dy * dy + dz * dz), 1.0 / hc);
+      if (s.mask[b] & kWallBit) Sw += vw;
+      else S += vw;
+    }
+    const double chi = std::fmin(1.0, S / (1.0 - Sw));
+    const double d = 2.0 * s.radius[j];
+    E += interface_energy(sigma, kPi * d * d, chi);
+  }
+  return E;
+}
+
+// A liquid block (lattice, top face a free surface at z = 0.375) over a wall plane, with
+// grains each alone in its kernel: three at the free surface, one below the block beside the
+// wall and partly in the liquid (its S_wall in play).
+struct InterfaceScene {
+  static constexpr double kD = 0.05, kHc = 0.1;
+  Scene s;
+  std::vector<int> grains, liquid;
+  InterfaceScene() {
+    const double dx = 0.05;
+    fluid_lattice(s, 15, dx);  // [-0.35, 0.35]^3
+    for (int b = 0; b < s.size(); b++) liquid.push_back(b);
+    for (int j = 0; j < 15; j++)
+      for (int i = 0; i < 15; i++) s.fluid(-0.35 + i * dx, -0.35 + j * dx, -0.4, dx * dx * dx, kWallBit);
+    // 0.42 apart: no two kernels (support 0.2) share an atom
+    grains.push_back(s.grain(-0.21, -0.2, 0.39, kD));
+    grains.push_back(s.grain(0.21, -0.21, 0.36, kD));
+    grains.push_back(s.grain(-0.2, 0.21, 0.44, kD));
+    grains.push_back(s.grain(0.21, 0.21, -0.38, kD));  // below the last layer, above the wall
+    s.finish();
+  }
+};
+
+}  // namespace
+
+// The wetting and interface forces on every grain and liquid atom are minus the gradient of the
+// grains' energy E = -sum_b v_b p_c(eps_b) + sum_j -sigma A_j chi_j (1 - chi_j) (capillary.h),
+// for both kernels and a wetting and non-wetting angle, the walls held: central differences of
+// E (step 1e-6 h_c, as the wetting test: measured ~1e-8 of the largest force, tolerance 1e-6).
+TEST(GrainInterface, ForcesAreTheGradientOfTheGrainsEnergy) {
+  for (KernelKind k : {KernelKind::Wendland, KernelKind::CubicSpline})
+    for (double angle : {60.0, 120.0}) {
+      const double hc = InterfaceScene::kHc, sigma = 0.07;
+      InterfaceScene w;
+      Scene &s = w.s;
+      GrainCoupling c = interface_coupling(hc, sigma, angle, k);
+      s.porosity_pass(c);
+      s.forces(c);
+      c.reaction(s.atoms(), s.reaction.data());
+      const double sigma_cos = sigma * std::cos(angle * kPi / 180.0);
+      auto energy = [&] {
+        return wetting_energy(s, hc, sigma_cos, k, InterfaceScene::kD) + interface_energy_of(s, hc, sigma, k);
+      };
+      double fmax = 0.0, err = 0.0, finterface = 0.0;
+      for (int i = 0; i < s.size(); i++)
+        for (int d = 0; d < 3; d++) fmax = std::fmax(fmax, std::fabs(s.fs[3 * i + d]));
+      std::vector<int> probe(w.grains);
+      for (int j : w.grains) {
+        finterface = std::fmax(finterface, std::fabs(s.out[j][GrainCoupling::kOutInterface + 2]));
+        // the liquid atoms nearest each grain
+        for (int b : w.liquid) {
+          const double dx = s.xs[3 * b] - s.xs[3 * j], dy = s.xs[3 * b + 1] - s.xs[3 * j + 1],
+                       dz = s.xs[3 * b + 2] - s.xs[3 * j + 2];
+          if (dx * dx + dy * dy + dz * dz < 0.06 * 0.06) probe.push_back(b);
+        }
+      }
+      const double step = 1e-6 * hc;
+      for (int i : probe)
+        for (int d = 0; d < 3; d++) {
+          const double x0 = s.xs[3 * i + d];
+          s.xs[3 * i + d] = x0 + step;
+          const double ep = energy();
+          s.xs[3 * i + d] = x0 - step;
+          const double em = energy();
+          s.xs[3 * i + d] = x0;
+          err = std::fmax(err, std::fabs(s.fs[3 * i + d] + (ep - em) / (2.0 * step)));
+        }
+      std::printf("kernel %d, angle %.0f: %zu probes, largest force %.4g (interface %.4g), |f + dE/dx| / max %.3g\n",
+                  static_cast<int>(k), angle, probe.size(), fmax, finterface, err / fmax);
+      EXPECT_GT(finterface, 0.1 * fmax);  // the interface part is in play
+      EXPECT_LT(err / fmax, 1e-6);
+    }
+}
+
+// Pairwise with the liquid: without walls the interface and wetting forces on the liquid and
+// the grains sum to zero, and so do their torques (central pairs), to round-off (measured
+// ~1e-16 of the largest force, tolerance 1e-13); the grains' totals are their outputs.
+TEST(GrainInterface, ForcesExchangeMomentumExactly) {
+  Scene s;
+  fluid_lattice(s, 13, 0.05);  // [-0.3, 0.3]^3
+  std::vector<int> grains;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-0.25, 0.25), top(0.27, 0.36);
+  for (int k = 0; k < 6; k++) grains.push_back(s.grain(u(rng), u(rng), top(rng), 0.04));  // kernels overlap: w < 1
+  s.finish();
+  GrainCoupling c = interface_coupling(0.1, 0.07, 120.0);
+  s.porosity_pass(c);
+  const GrainFigures fig = s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, scale = 0.0, on_grains[3] = {0, 0, 0};
+  for (int i = 0; i < s.size(); i++) {
+    const double *x = &s.xs[3 * i], *f = &s.fs[3 * i];
+    for (int d = 0; d < 3; d++) {
+      force[d] += f[d];
+      scale = std::fmax(scale, std::fabs(f[d]));
+    }
+    torque[0] += x[1] * f[2] - x[2] * f[1];
+    torque[1] += x[2] * f[0] - x[0] * f[2];
+    torque[2] += x[0] * f[1] - x[1] * f[0];
+  }
+  double interface = 0.0;
+  for (int j : grains)
+    for (int d = 0; d < 3; d++) {
+      EXPECT_DOUBLE_EQ(s.out[j][d], s.fs[3 * j + d]);
+      on_grains[d] += s.out[j][d];
+      interface = std::fmax(interface, std::fabs(s.out[j][GrainCoupling::kOutInterface + d]));
+    }
+  EXPECT_GT(interface, 0.0);
+  for (int d = 0; d < 3; d++) {
+    EXPECT_LT(std::fabs(force[d]) / scale, 1e-13);
+    EXPECT_LT(std::fabs(torque[d]) / scale, 1e-13);
+    EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * scale);
+  }
+}
+
+// A grain alone at the flat free surface of a liquid block rests where its wetting and
+// interface forces cancel: there 2 chi - 1 = cos(theta) (the sharp interface's phi* =
+// (1 + cos theta)/2), up to the wetting energy's 1/eps_b over the grain's own smear: its
+// sum_b v_b W_bj/eps_b is chi (1 + delta), delta ~ V_j integral W^2 = 0.150 V_j/h_c^3 =
+// 0.0785 (d/h_c)^3 (Wendland), 0.0098 here at h_c = 2 d, so 2 chi - 1 = cos (1 + delta)
+// (measured within 5.5e-4 of it, tolerance 1e-3; against cos alone the offset is 5.4e-3, 0.35
+// degrees of the implied angle at 60 and 120). The root is found by bisection of the grain's
+// vertical force along z.
+TEST(GrainInterface, AGrainAloneRestsWherePhiIsOnePlusCosOverTwo) {
+  for (double angle : {60.0, 90.0, 120.0}) {
+    const double hc = 0.1, d = 0.05;
+    auto force_at = [&](double z, double *chi) {
+      Scene s;
+      fluid_lattice(s, 17, 0.05);  // top layer at z = 0.4, free surface at 0.425
+      const int j = s.grain(0.0125, 0.0, z, d);
+      s.finish();
+      GrainCoupling c = interface_coupling(hc, 0.07, angle);
+      s.porosity_pass(c);
+      s.forces(c);
+      *chi = s.out[j][GrainCoupling::kOutPhi];
+      return s.out[j][2];
+    };
+    double lo = 0.3, hi = 0.55, chi = 0.0;  // the force points up below the rest, down above
+    ASSERT_GT(force_at(lo, &chi), 0.0);
+    ASSERT_LT(force_at(hi, &chi), 0.0);
+    for (int it = 0; it < 40; it++) {
+      const double mid = 0.5 * (lo + hi);
+      (force_at(mid, &chi) > 0.0 ? lo : hi) = mid;
+    }
+    force_at(0.5 * (lo + hi), &chi);
+    const double c = std::cos(angle * kPi / 180.0);
+    std::printf("angle %.0f: rest at z %.5f, chi %.5f, 2 chi - 1 - cos %.2e, implied angle %.3f\n", angle,
+                0.5 * (lo + hi), chi, 2.0 * chi - 1.0 - c, std::acos(2.0 * chi - 1.0) * 180.0 / kPi);
+    const double delta = 0.150 * kPi / 6.0 * d * d * d / (hc * hc * hc);
+    EXPECT_NEAR(2.0 * chi - 1.0, c * (1.0 + delta), 1e-3);
+    // deep in the liquid the grain's kernel is full: phi = 1, no interface force
+    force_at(0.0, &chi);
+    EXPECT_EQ(chi, 1.0);
+  }
+}
+
+// Off unless asked (`interface no`, the default): capillary alone gives the grains no
+// interface force, and each grain's kernel share phi is reported either way.
+TEST(GrainInterface, OffByDefault) {
+  EXPECT_FALSE(CapillaryOptions{}.interface);
+  InterfaceScene w;
+  Scene &s = w.s;
+  GrainCoupling c = interface_coupling(InterfaceScene::kHc, 0.07, 120.0, KernelKind::Wendland, false);
+  s.porosity_pass(c);
+  s.forces(c);
+  c.reaction(s.atoms(), s.reaction.data());
+  for (int j : w.grains) {
+    EXPECT_EQ(s.reaction[j][GrainCoupling::kReactionInterface], 0.0);
+    for (int d = 0; d < 3; d++) EXPECT_EQ(s.out[j][GrainCoupling::kOutInterface + d], 0.0);
+    EXPECT_GT(s.out[j][GrainCoupling::kOutPhi], 0.0);
+  }
+}
+
+// In a bed the interface part fades with the porosity the other grains make (interface_weight:
+// 1 alone, 0 at epsmin): a grain at the free surface inside a lattice bed at porosity ~0.48
+// feels w = (eps - epsmin)/(1 - epsmin) of the interface force it would feel alone at the
+// same place (the weight from the pass's own sums: within 1e-12 of the formula with the
+// Shepard porosity less the grain's own share).
+TEST(GrainInterface, FadesInABed) {
+  EXPECT_EQ(interface_weight(1.0, 0.37), 1.0);
+  EXPECT_EQ(interface_weight(0.3, 0.37), 0.0);
+  EXPECT_NEAR(interface_weight(0.685, 0.37), 0.5, 1e-15);
+  const double hc = 0.1, d = 0.05, a = 0.05;
+  auto interface_force = [&](bool bed, double *eps_others) {
+    Scene s;
+    fluid_lattice(s, 17, 0.05);
+    const int j = s.grain(0.0125, 0.0125, 0.43, d);
+    if (bed)
+      for (int k = 0; k < 5; k++)
+        for (int jj = 0; jj < 9; jj++)
+          for (int i = 0; i < 9; i++) {
+            const double p[3] = {0.0125 + (i - 4) * a, 0.0125 + (jj - 4) * a, 0.43 - (k - 2) * a};
+            if (i == 4 && jj == 4 && k == 2) continue;  // the probe grain's own place
+            s.grain(p[0], p[1], p[2], d);
+          }
+    s.finish();
+    GrainCoupling c = interface_coupling(hc, 0.07, 120.0);
+    s.porosity_pass(c);
+    s.forces(c);
+    // the porosity the others make at j: the Shepard mean of eps_b less j's own V_j W_bj
+    double S = 0.0, se = 0.0;
+    const double volume = kPi / 6.0 * d * d * d;
+    for (int b = 0; b < s.size(); b++) {
+      if (!(s.mask[b] & kFluidBit)) continue;
+      const double dx = s.xs[3 * b] - s.xs[3 * j], dy = s.xs[3 * b + 1] - s.xs[3 * j + 1],
+                   dz = s.xs[3 * b + 2] - s.xs[3 * j + 2];
+      const double wjb = WendlandC2::w(std::sqrt(dx * dx + dy * dy + dz * dz), 1.0 / hc);
+      const double vb = s.mass[b] / kRho0;
+      S += vb * wjb;
+      se += vb * wjb * (s.porosity[b] + volume * wjb);
+    }
+    *eps_others = se / S;
+    return s.out[j][GrainCoupling::kOutInterface + 2];
+  };
+  double eps_alone = 0.0, eps_bed = 0.0;
+  const double alone = interface_force(false, &eps_alone), in_bed = interface_force(true, &eps_bed);
+  const double expect = interface_weight(eps_bed, 0.37);
+  std::printf("alone: eps_others %.15f, interface force %.5g; in the bed: eps_others %.4f, w %.4f, force ratio %.6f\n",
+              eps_alone, alone, eps_bed, expect, in_bed / alone);
+  EXPECT_NEAR(eps_alone, 1.0, 1e-12);
+  EXPECT_LT(eps_bed, 0.6);
+  EXPECT_GT(std::fabs(alone), 0.0);
+  EXPECT_NEAR(in_bed / alone, expect, 1e-12);
+}

@@ -14,11 +14,21 @@
    is grad p_c: the liquid's pressure in a bed of porosity eps stands p_c above that of clear
    liquid in contact with it, which is what the menisci of a saturation front take from the
    liquid, in SPH's free-surface gauge (P = 0 at the liquid's boundary). For grains of one
-   size this E is exact; with mixed sizes each grain acts with its own surface. */
+   size this E is exact; with mixed sizes each grain acts with its own surface.
+
+   The grains' free-surface interface (`interface yes`, docs/theory.md "A grain at the liquid's
+   free surface"): a grain of diameter d at a sharp liquid-gas interface, immersed to the share
+   phi of its height, wets the cap 4 pi R^2 phi and takes the disc pi R^2 4 phi (1 - phi) out of
+   the liquid-gas interface, so its energy is
+       E(phi) = -sigma cos(theta) A phi - sigma A phi (1 - phi),   A = pi d^2,
+   least at phi* = (1 + cos(theta))/2. The wetting part is the one above (for an isolated grain
+   E = -sigma cos(theta) A sum_b v_b W_bj/eps_b); the interface part is interface_energy below,
+   with phi the liquid's share of the grain's coupling kernel. */
 #ifndef FLUIDS_CORE_SPH_CAPILLARY_H
 #define FLUIDS_CORE_SPH_CAPILLARY_H
 
 #include <cmath>
+#include <vector>
 
 #include "core/sph/kernels.h"
 
@@ -28,8 +38,33 @@ struct CapillaryOptions {
   bool on = false;
   double sigma = 0.0;        // surface tension of the liquid against the (unmodelled) gas, N/m
   double angle = 0.0;        // contact angle on the grains, degrees (0: fully wetting)
+  // per atom type (index 1..ntypes), degrees: the grains' angles by their type, in place of
+  // `angle` where not empty (LIGGGHTS's fix property/global contactAngle peratomtype)
+  std::vector<double> type_angle;
+  // the grains' liquid-gas interface energy at the liquid's free surface (off by default)
+  bool interface = false;
   double cos_angle() const { return std::cos(angle * kPi / 180.0); }
+  double cos_angle(int type) const {
+    return type_angle.empty() ? cos_angle() : std::cos(type_angle[type] * kPi / 180.0);
+  }
 };
+
+// The interface part of a grain's energy at the liquid's free surface, -sigma A phi (1 - phi)
+// (A = pi d^2, the liquid-gas area pi R^2 4 phi (1 - phi) that the grain removes), and its
+// derivative in phi.
+inline double interface_energy(double sigma, double area, double phi) { return -sigma * area * phi * (1.0 - phi); }
+inline double interface_slope(double sigma, double area, double phi) { return -sigma * area * (1.0 - 2.0 * phi); }
+
+// Weight of the interface part for a grain with the porosity eps_others that the other grains
+// make in its kernel (its own volume left out): 1 for a grain alone at a free surface, falling
+// linearly to 0 at the porosity floor epsmin (a packed bed). In a bed the liquid's resolved
+// edge is a saturation front whose menisci span the pores; their energy is the pores'
+// capillary pressure already (the wetting energy above, with the menisci's area unchanged as
+// the front moves), and a per-grain interface term there would count them twice.
+inline double interface_weight(double eps_others, double epsmin) {
+  const double w = (eps_others - epsmin) / (1.0 - epsmin);
+  return w < 0.0 ? 0.0 : (w > 1.0 ? 1.0 : w);
+}
 
 // The grains' surface per volume of a bed of equal spheres of diameter d at porosity eps.
 inline double specific_surface(double eps, double d) { return 6.0 * (1.0 - eps) / d; }

@@ -16,12 +16,16 @@ void GrainCoupling::configure(const CouplingOptions &options, double rho0) {
     porosity_ = &GrainCoupling::porosity_pass<CubicSpline>;
     capillary_grains_ = &GrainCoupling::capillary_grain_pass<CubicSpline>;
     capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<CubicSpline>;
+    interface_grains_ = &GrainCoupling::interface_grain_pass<CubicSpline>;
+    interface_reaction_ = &GrainCoupling::interface_reaction_pass<CubicSpline>;
     saturation_ = &GrainCoupling::saturation_pass<CubicSpline>;
   } else {
     support_ = WendlandC2::support;
     porosity_ = &GrainCoupling::porosity_pass<WendlandC2>;
     capillary_grains_ = &GrainCoupling::capillary_grain_pass<WendlandC2>;
     capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<WendlandC2>;
+    interface_grains_ = &GrainCoupling::interface_grain_pass<WendlandC2>;
+    interface_reaction_ = &GrainCoupling::interface_reaction_pass<WendlandC2>;
     saturation_ = &GrainCoupling::saturation_pass<WendlandC2>;
   }
   if (options_.drag == DragKind::DiFelice) select_force_pass<DiFeliceDrag>();
@@ -314,6 +318,7 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     // with the mean reaction (eq. 14 as published) the liquid's own slip has no coefficient
     reaction[3] = LocalReaction ? gamma * inv : 0.0;
     out[6] = eps;
+    out[kOutPhi] = chi;
     // Relative velocity of the grain and the liquid in its pores relaxes at
     // beta (1/m_p + 1/m_f), m_f = eps rho_f V_p/(1 - eps) the liquid per grain in a uniform
     // pack (the reaction's row sum over the liquid: n beta / (eps rho_f), n = (1-eps)/V_p).
@@ -400,6 +405,7 @@ void GrainCoupling::reaction(const AtomView &atoms, const double *const *reactio
   for (int s = 0; s < nliquid; s++)
     for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
   if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction);
+  if (options_.capillary.on && options_.capillary.interface) (this->*interface_reaction_)(atoms, reaction);
 }
 
 // The wetting energy of the liquid in the bed (capillary.h): each liquid atom b of volume
@@ -418,7 +424,7 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
   const int nlocal = atoms.nlocal, nslots = static_cast<int>(frame_.size());
   double *const *x = atoms.x, *const *f = atoms.f;
   const double hinv = 1.0 / options_.hc, inv_rho0 = 1.0 / rho0_;
-  const double sigma_cos = options_.capillary.sigma * options_.capillary.cos_angle();
+  const CapillaryOptions &cap = options_.capillary;
   const double epsmin = options_.epsmin;
   // v/eps^2 per liquid slot (the walls' slots hold no liquid of their own)
   const int nliquid = part_begin_[kLocalWall];
@@ -435,6 +441,7 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
     const int j = segments_[g].grain;
     if (j >= nlocal) continue;
     if (grain_sums_[static_cast<size_t>(kSums) * j] < 1e-12) continue;  // dry: no coefficient either
+    const double sigma_cos = cap.sigma * cap.cos_angle(grains.type ? grains.type[j] : 0);
     const double c = sigma_cos * kPi * 4.0 * grains.radius[j] * grains.radius[j];
     const PairRange &range = pairs_[g];
     const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
@@ -481,6 +488,95 @@ template <class Kernel> void GrainCoupling::capillary_reaction_pass(const AtomVi
       fa[0] += cwf * dx;
       fa[1] += cwf * dy;
       fa[2] += cwf * dz;
+    }
+  }
+}
+
+// The grains' liquid-gas interface energy at the liquid's free surface (capillary.h): grain j
+// with the liquid's share phi_j = chi_j = S_j/(1 - S_wall,j) of its kernel (S_j = sum_b V_b W_jb
+// over the liquid, S_wall,j over the wet walls, V_b = m_b/rho_b) has
+//   E_j = w_j interface_energy(sigma, A_j, phi_j),   A_j = pi d_j^2,
+// w_j = interface_weight of the porosity the other grains make in its kernel (1 alone, 0 in a
+// packed bed). Its force is -e_j grad_j phi_j, e_j = w_j dE/dphi, with
+//   grad_j phi_j = sum_b V_b grad_j W_jb/(1 - S_wall) + S sum_walls V_w grad_j W_jw/(1 - S_wall)^2,
+// and each liquid atom a feels -e_j V_a grad_a W_aj/(1 - S_wall): pairwise with the liquid
+// (momentum exact; the walls' share goes to the walls, which are held). A grain whose kernel
+// is full (chi clamped at 1, a grain in the bulk or a saturated bed) feels none. w_j is taken
+// at this step's positions as a constant of the pass: exact gradient for a grain alone (w = 1).
+// The porosity that the other grains make is the grain's Shepard porosity with its own share
+// taken out: eps_j + V_j sum_b V_b W_jb^2/S_j (its own volume fills V_j W_jb of each eps_b).
+template <class Kernel>
+void GrainCoupling::interface_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays,
+                                         double weight, GrainFigures &figures) {
+  const int nlocal = atoms.nlocal, nslots = static_cast<int>(frame_.size());
+  double *const *x = atoms.x, *const *f = atoms.f;
+  const double hinv = 1.0 / options_.hc, sigma = options_.capillary.sigma, epsmin = options_.epsmin;
+  const double *q = frame_q_.data(), *fx = frame_x_.data(), *w = pair_w_.data();
+  const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    if (j >= nlocal) continue;
+    const double *acc = &grain_sums_[static_cast<size_t>(kSums) * j];
+    const double S = acc[0], room = 1.0 - acc[kSumWall];
+    if (S < 1e-12 || room <= 1e-12) continue;
+    const double phi = S / room;
+    if (phi >= 1.0) continue;  // a full kernel: no interface in reach
+    const PairRange &range = pairs_[g];
+    const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
+    double grad_liquid[3] = {0.0, 0.0, 0.0}, grad_wall[3] = {0.0, 0.0, 0.0}, own = 0.0;
+    for (int k = range.begin; k < range.end; k++) {
+      const int s = slot[k];
+      const double dx = xj - fx[s], dy = yj - fy[s], dz = zj - fz[s];
+      const double vb = q[static_cast<size_t>(kFrameQ) * s];
+      const double gf = vb * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      double *grad = k < range.walls ? grad_liquid : grad_wall;
+      grad[0] += gf * dx;
+      grad[1] += gf * dy;
+      grad[2] += gf * dz;
+      if (k < range.walls) own += vb * w[k] * w[k];
+    }
+    const double r = grains.radius[j];
+    const double volume = (4.0 / 3.0) * kPi * r * r * r;
+    const double eps_others = acc[1] / S + volume * own / S;
+    const double wj = interface_weight(eps_others, epsmin);
+    if (wj == 0.0) continue;
+    const double e = wj * interface_slope(sigma, 4.0 * kPi * r * r, phi);
+    double *out = arrays.out[j];
+    for (int d = 0; d < 3; d++) {
+      const double fc = -e * (grad_liquid[d] / room + S * grad_wall[d] / (room * room));
+      f[j][d] += weight * fc;
+      out[d] += fc;
+      out[kOutInterface + d] = fc;
+      figures.total[d] += fc;
+    }
+    arrays.reaction[j][kReactionInterface] = e / room;
+  }
+}
+
+// The liquid's side of the interface forces: f_a = -(e_j/(1 - S_wall,j)) V_a grad_a W_aj from
+// every grain j (local and ghost) in reach of local liquid atom a.
+template <class Kernel> void GrainCoupling::interface_reaction_pass(const AtomView &atoms, const double *const *reaction) {
+  const int nslots = static_cast<int>(frame_.size());
+  double *const *x = atoms.x, *const *f = atoms.f;
+  const double hinv = 1.0 / options_.hc;
+  const double *q = frame_q_.data(), *fx = frame_x_.data();
+  const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    const double c = reaction[j][kReactionInterface];
+    if (c == 0.0) continue;
+    const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
+    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
+      const int s = slot[k];
+      const double dx = fx[s] - xj, dy = fy[s] - yj, dz = fz[s] - zj;
+      const double cgf = c * q[static_cast<size_t>(kFrameQ) * s] *
+                         Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      double *fa = f[frame_[s]];
+      fa[0] -= cgf * dx;
+      fa[1] -= cgf * dy;
+      fa[2] -= cgf * dz;
     }
   }
 }

@@ -45,6 +45,7 @@ struct CouplingOptions {
 struct GrainView {
   int bit = 0;
   const double *radius = nullptr;
+  const int *type = nullptr;  // atom types (1..n): needed only for per-type contact angles
 };
 
 // Per-atom arrays over local + ghost atoms that the host keeps (LIGGGHTS migrates and
@@ -52,8 +53,9 @@ struct GrainView {
 struct GrainArrays {
   double *porosity = nullptr;           // per fluid atom: from the grains' volumes
   double *const *out = nullptr;         // per grain, kOutCols: fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz,
-                                        // cfx cfy cfz (capillary)
-  double *const *reaction = nullptr;    // per grain, kReactionCols: f_j/S_j (3), chi beta/S_j, u_j (3), c_j (capillary)
+                                        // cfx cfy cfz (capillary), ifx ify ifz (interface), phi (chi)
+  double *const *reaction = nullptr;    // per grain, kReactionCols: f_j/S_j (3), chi beta/S_j, u_j (3), c_j (capillary),
+                                        // e_j/(1 - S_wall,j) (interface)
   double *const *state = nullptr;       // per grain, kStateCols (see below)
 };
 
@@ -114,8 +116,11 @@ inline double relative_drag(double chi_beta, double s, double chi, double eps, d
 
 class GrainCoupling {
  public:
-  static constexpr int kOutCols = 13, kReactionCols = 8;
+  static constexpr int kOutCols = 17, kReactionCols = 9;
   static constexpr int kOutCapillary = 10, kReactionWetting = 7;
+  // the grains' interface force (3) and the liquid's share phi of the grain's kernel (the
+  // wetted fraction chi), and the interface coefficient for the liquid's side
+  static constexpr int kOutInterface = 13, kOutPhi = 16, kReactionInterface = 8;
   // per grain state: the slip of the last fluid step and that step's number; with substeps
   // the sum of the grain's velocities since then and their count
   static constexpr int kSlip = 0, kSlipStep = 3, kVelocitySum = 4, kVelocityCount = 7, kStateCols = 8;
@@ -153,17 +158,20 @@ class GrainCoupling {
   // drag and fluid force (eq. 13), added to f weighted, and its outputs and reaction
   // coefficients.
   // With capillarity, each grain's wetting force (capillary.h) is added to its force and
-  // output, and its coefficient c_j to its reaction coefficients.
+  // output, and its coefficient c_j to its reaction coefficients; with the interface too, the
+  // force of the grain's liquid-gas interface energy (capillary.h, interface_grain_pass).
   GrainFigures grain_forces(const AtomView &atoms, const GrainView &grains, const SphModel &fluid,
                             const GrainArrays &arrays, const GrainStep &step) {
     if (options_.relative_permeability) (this->*saturation_)(atoms, grains, fluid);
     GrainFigures figures = (this->*grain_forces_)(atoms, grains, fluid, arrays, step);
     if (options_.capillary.on) (this->*capillary_grains_)(atoms, grains, arrays, step.weight, figures);
+    if (options_.capillary.on && options_.capillary.interface)
+      (this->*interface_grains_)(atoms, grains, arrays, step.weight, figures);
     return figures;
   }
   // After the ghost grains got their reaction coefficients: the equal and opposite reaction
   // on the local liquid (eq. 14), subtracted from f; with capillarity, the liquid's side of
-  // the wetting forces.
+  // the wetting forces, and with the interface, of the interface forces.
   void reaction(const AtomView &atoms, const double *const *reaction);
 
   // The smallest raw porosity 1 - sum_j W V_j over the local liquid at the last porosity pass
@@ -199,6 +207,10 @@ class GrainCoupling {
   void capillary_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
                             GrainFigures &figures);
   template <class Kernel> void capillary_reaction_pass(const AtomView &atoms, const double *const *reaction);
+  template <class Kernel>
+  void interface_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
+                            GrainFigures &figures);
+  template <class Kernel> void interface_reaction_pass(const AtomView &atoms, const double *const *reaction);
   using SaturationPass = void (GrainCoupling::*)(const AtomView &, const GrainView &, const SphModel &);
   template <class Kernel> void saturation_pass(const AtomView &atoms, const GrainView &grains, const SphModel &fluid);
   template <class Keep> void collect(const AtomView &atoms, int from, int to, Keep keep, FramePart part, double cell);
@@ -209,6 +221,8 @@ class GrainCoupling {
   ForcePass grain_forces_ = nullptr;
   CapillaryGrainPass capillary_grains_ = nullptr;
   CapillaryReactionPass capillary_reaction_ = nullptr;
+  CapillaryGrainPass interface_grains_ = nullptr;
+  CapillaryReactionPass interface_reaction_ = nullptr;
   SaturationPass saturation_ = nullptr;
   std::vector<double> saturation_s_;  // relative_permeability: per local grain, its pores' saturation
 

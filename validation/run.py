@@ -12,6 +12,7 @@
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
     validation/run.py mesh-hydrostatic | mesh-couette [--ranks N]
     validation/run.py sph-imbibition [--ranks N]
+    validation/run.py sph-grain-wetting [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -36,6 +37,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import cpb  # noqa: E402
+import grain_wetting  # noqa: E402
 import imbibition  # noqa: E402
 import poppy_seed  # noqa: E402
 import rti  # noqa: E402
@@ -91,7 +93,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_mesh.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
-                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES)
+                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES) + sorted(grain_wetting.CASES)
                     + sorted(surface_tension.CASES))
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
@@ -162,6 +164,7 @@ def main():
                             (lb_mesh, lambda c: {"full": args.full}),
                             (sph_mesh, lambda c: {}),
                             (imbibition, lambda c: {}),
+                            (grain_wetting, lambda c: {}),
                             (surface_tension, lambda c: {"full": args.full}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:

@@ -1,0 +1,62 @@
+"""The grains' contact angle at the liquid's free surface (fix sphdem/couple `capillary SIGMA
+peratomtype` with `interface yes`): in.grain_wetting at its own (CI) size, validation/grain_wetting.py."""
+import math
+
+import numpy as np
+
+import grain_wetting as gw
+
+TREST = 0.05  # the last quarter of it averaged: the grains still move at up to 1 mm/s about their rest
+
+
+def test_grains_rest_where_phi_is_one_plus_cos_over_two_on_one_and_two_ranks(tmp_path):
+    """Neutrally buoyant grains at 60, 90, 120 degrees released 0.3 mm above a resting pool's
+    free surface (no gravity) come to rest where the liquid's share phi of their kernel is
+    (1 + cos theta)/2: the angle acos(2 phi - 1) within 1 degree of theta (the model's own
+    offset, from the wetting energy's 1/eps over the grain's smear, is 0.33 degrees at 60 and
+    120; measured 59.87, 90.00, 120.18). The rest height against the model's (the lattice's
+    sums, the surface undisturbed) within 0.1 mm, a tenth of h_c (measured 0.05 mm at 60).
+    On 2 ranks (the 120 degree grain's column is cut by the ranks' boundary) the same dump to
+    its printed precision (6 digits; measured identical)."""
+    nrest = round(TREST / (0.3 * 1.5 * gw.DX / 3.0))
+    one, _ = gw.run(tmp_path / "one", 1, trest=TREST, tpull=0)
+    two, _ = gw.run(tmp_path / "two", 2, trest=TREST, tpull=0)
+    pred = gw.predictions()
+    rest = gw.rest_angles(one, nrest)
+    for angle, r in rest.items():
+        print(f"{angle:.0f} degrees: phi {r['phi']:.5f}, implied {r['implied_angle']:.3f}, z {r['z_rest'] * 1e3:.4f} mm "
+              f"(model {pred[angle]['z_rest'] * 1e3:.4f}), last speed {r['speed']:.2e} m/s")
+        assert abs(r["implied_angle"] - angle) < gw.ANGLE_TOL
+        assert abs(r["z_rest"] - pred[angle]["z_rest"]) < 0.1 * gw.HC
+    for t in one:
+        a, b = one[t][:, 1:], two[t][:, 1:]
+        assert a.shape == b.shape
+        scale = np.abs(a).max(axis=0) + 1e-300
+        assert np.all(np.abs(a - b).max(axis=0) <= 1e-5 * scale), t
+
+
+def test_detachment_energy_and_the_hold_of_a_dense_hydrophobic_grain(tmp_path):
+    """The liquid held in place (the flat interface of the sharp picture). The work to pull each
+    grain from its rest to the interface's nearer end against the wetting and interface forces
+    against sigma pi R^2 (1 - |cos theta|)^2 within 10% (the model's own value is 2% below at
+    60 and 120; an error of 1% in phi along the path is 8% of the energy there: measured -4.3%,
+    +0.2%, -0.2%). Two 120 degree grains under their weight m g ramped in over 0.12 s: at
+    0.8 of the model's largest hold (density 44,000 kg/m3) it stays in the interface, at 1.2
+    it sinks to the bulk (phi = 1)."""
+    pred = gw.predictions()
+    vg = math.pi / 6.0 * gw.D ** 3
+    rho_star = pred[gw.HEAVY_ANGLE]["hold"] / (vg * gw.G)
+    nrest = round(gw.TREST / (0.3 * 1.5 * gw.DX / 3.0))
+    data, _ = gw.run(tmp_path, 1, trest=gw.TREST, tpull=gw.TPULL, vpull=gw.VPULL, held=1, g=gw.G,
+                     rho5=0.8 * rho_star, rho6=1.2 * rho_star)
+    for angle, r in gw.detachment(data, nrest).items():
+        assert r["reached_end"], angle
+        sharp = gw.sharp_energy(angle)
+        print(f"{angle:.0f} degrees: work {r['work']:.4e} J, sharp {sharp:.4e}, error {r['work'] / sharp - 1:+.4f} "
+              f"(model {pred[angle]['energy']:.4e}); SPH share {r['work_sph']:.3e}, drag {r['work_drag']:.3e}")
+        assert abs(r["work"] / sharp - 1.0) < gw.ENERGY_TOL
+    light, heavy = data[5], data[6]
+    print(f"hold {pred[gw.HEAVY_ANGLE]['hold']:.4e} N (density {rho_star:.0f}): at 0.8 phi max {light[:, 7].max():.4f}, "
+          f"z end {light[-1, 1] * 1e3:.3f} mm; at 1.2 phi max {heavy[:, 7].max():.4f}, z end {heavy[-1, 1] * 1e3:.3f} mm")
+    assert light[:, 7].max() < 1.0 and light[-1, 1] > gw.ZS - 2 * gw.HC
+    assert heavy[:, 7].max() == 1.0 and heavy[-1, 1] < gw.ZS - 2 * gw.HC

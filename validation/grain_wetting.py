@@ -9,7 +9,7 @@ sph-grain-wetting  in.grain_wetting: a resting slab of water-like liquid (rho 10
     kernel (the fix's output 17). Reported: the angle acos(2 phi - 1) this implies, within
     ANGLE_TOL of theta; the model's own offset is that of the wetting energy's 1/eps over the
     grain's own smear, 2 phi* - 1 = cos(theta) (1 + delta), delta = 0.0785 (d/h_c)^3 = 0.0098
-    (0.33 degrees at 60 and 120, 0 at 90; predicted below from the lattice's own sums).
+    (0.35 degrees at 60 and 120, 0 at 90; predicted below from the lattice's own sums).
   - detachment: fix move pulls each at 10 mm/s towards its nearer end of the interface (60
     and 90 into the liquid, 120 into the gas); the work against the fluid's force less its
     drag, -integral (F_z - F_drag,z) dz from the rest to phi = 1 (or 0), against the sharp
@@ -45,7 +45,7 @@ ANGLES = {2: 60.0, 3: 90.0, 4: 120.0}     # types of the neutral grains
 HEAVY_ANGLE = 120.0
 HOLD_FRACTIONS = {5: 0.8, 6: 1.2}         # weight over the model's largest hold
 G = 9.81
-# The implied angle: the model's offset (0.33 degrees at 60 and 120, from delta) plus the
+# The implied angle: the model's offset (0.35 degrees at 60 and 120, from delta) plus the
 # liquid's disturbance about the grain and its last motion; 1 degree is three times the offset.
 ANGLE_TOL = 1.0
 # The detachment energy: the model's offset from the sharp interface is 2% at 60 and 120

@@ -13,7 +13,7 @@ def test_grains_rest_where_phi_is_one_plus_cos_over_two_on_one_and_two_ranks(tmp
     """Neutrally buoyant grains at 60, 90, 120 degrees released 0.3 mm above a resting pool's
     free surface (no gravity) come to rest where the liquid's share phi of their kernel is
     (1 + cos theta)/2: the angle acos(2 phi - 1) within 1 degree of theta (the model's own
-    offset, from the wetting energy's 1/eps over the grain's smear, is 0.33 degrees at 60 and
+    offset, from the wetting energy's 1/eps over the grain's smear, is 0.35 degrees at 60 and
     120; measured 59.87, 90.00, 120.18). The rest height against the model's (the lattice's
     sums, the surface undisturbed) within 0.1 mm, a tenth of h_c (measured 0.05 mm at 60).
     On 2 ranks (the 120 degree grain's column is cut by the ranks' boundary) the same dump to

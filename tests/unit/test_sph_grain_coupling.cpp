@@ -852,7 +852,7 @@ TEST(GrainInterface, ForcesExchangeMomentumExactly) {
 // (1 + cos theta)/2), up to the wetting energy's 1/eps_b over the grain's own smear: its
 // sum_b v_b W_bj/eps_b is chi (1 + delta), delta ~ V_j integral W^2 = 0.150 V_j/h_c^3 =
 // 0.0785 (d/h_c)^3 (Wendland), 0.0098 here at h_c = 2 d, so 2 chi - 1 = cos (1 + delta)
-// (measured within 5.5e-4 of it, tolerance 1e-3; against cos alone the offset is 5.4e-3, 0.35
+// (measured within 5.7e-4 of it, tolerance 1e-3; against cos alone the offset is 5.4e-3, 0.35
 // degrees of the implied angle at 60 and 120). The root is found by bisection of the grain's
 // vertical force along z.
 TEST(GrainInterface, AGrainAloneRestsWherePhiIsOnePlusCosOverTwo) {

@@ -2,7 +2,9 @@
    (LIGGGHTS's, passed in by the adapter). Dimensions are exchanged one after the
    other, each including the halo layers already filled, so edge nodes (which D3Q19
    needs) arrive too; only populations that cross the face are sent. A side at a non-periodic box face is not exchanged: its halo
-   holds wall nodes. With one rank along a periodic dimension the copy is local. */
+   holds wall nodes. With one rank along a periodic dimension the copy is local. It reads and
+   writes the populations through their canonical view (lattice.h), so the same populations
+   cross on either arrangement of an in-place array, and into the slots the next step pulls. */
 #ifndef FLUIDS_CORE_LB_HALO_H
 #define FLUIDS_CORE_LB_HALO_H
 

@@ -22,10 +22,10 @@ namespace fluids::lb {
 // How a component's populations are stored.
 // - TwoBuffers: the current (post-collision) values and the next step's, swapped after each
 //   step (the reference the in-place step is tested against).
-// - InPlace (the default): one array, streamed in place by the AA pattern (Bailey et al. 2009), half the
-//   memory and a third less traffic (no write-allocate of a second buffer). A step reads and
-//   writes the same slots of each node, alternating between two arrangements of the same
-//   post-collision values f*_q(x):
+// - InPlace (the default): one array, streamed in place by the AA pattern (Bailey et al.
+//   2009), half the memory and a third less traffic (no write-allocate of a second buffer).
+//   A step reads and writes the same slots of each node, alternating between two
+//   arrangements of the same post-collision values f*_q(x):
 //     own slots (parity 0):  f*_q(x) sits in array opp(q) at node x (direction reversed),
 //     streamed  (parity 1):  f*_q(x) sits in array q at node x + c_q (where it is pulled).
 //   A step from parity 1 reads node x's own slots (array q at x: f*_q(x - c_q), what x pulls)
@@ -120,7 +120,9 @@ class Lattice {
   // Component c's density at storage node s: its 19 values summed in the order q = 0..18.
   // Written out rather than as a loop: through the in-place view (an offset per direction)
   // the compiler made the loop a gather, which ran the grains' bounce-back 2.3x slower here.
-  double density(std::size_t s, int c = 0) const { return density_of(components_[c], s, std::make_integer_sequence<int, Q>{}); }
+  double density(std::size_t s, int c = 0) const {
+    return density_of(components_[c], s, std::make_integer_sequence<int, Q>{});
+  }
 
   std::vector<std::uint8_t> solid;  // shared geometry: 1 = wall or obstacle, per storage node
 

@@ -29,7 +29,8 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 namespace {
-constexpr int kOutputCols = 5;  // rho, p, h, eps, omega
+// rho, p, h, eps, omega, the kernel's fill, the unfilled share, the SPH sums' force (3)
+constexpr int kOutputCols = 10;
 }
 
 FixSphdemFluid::FixSphdemFluid(LAMMPS *lmp, int narg, char **arg)
@@ -909,6 +910,9 @@ void FixSphdemFluid::refresh_output(int n) {
     array_peratom[i][2] = F.h[i];
     array_peratom[i][3] = F.eps[i];
     array_peratom[i][4] = F.omega[i];
+    array_peratom[i][5] = F.fill[i];
+    array_peratom[i][6] = F.unfilled[i];
+    for (int d = 0; d < 3; d++) array_peratom[i][7 + d] = F.fsph[3 * static_cast<size_t>(i) + d];
   }
 }
 

@@ -169,3 +169,29 @@ def test_cubic_spline_wave_has_the_linear_frequency(tmp_path):
     r, om = wave_rate(tmp_path, "cubic", "kernel cubicspline viscosity laminar")
     expected = math.sqrt(9.81 * k * math.tanh(k * 4.5e-3))
     assert abs(om / expected - 1) < 0.10 and abs(r) < 3.0, (om, expected, r)
+
+
+def test_per_atom_columns_hold_the_fill_and_the_sph_force(tmp_path):
+    """fix sphdem/fluid's per-atom columns 6-10 (the kernel's fill by the neighbours, the
+    unfilled share, the SPH sums' force): in the hydrostatic start the bulk's kernels are
+    full (fill 1 to the lattice's quadrature of the kernel, h = 1.5 dx) and the top layer's
+    about half empty; nothing is unfilled (tension yes); and the SPH force carries each bulk
+    atom's weight (the start is the discrete equations' equilibrium there, docs/theory.md)."""
+    wd = tmp_path / "cols"
+    wd.mkdir()
+    script = POOL.format(dx=DX, fluid="soundspeed 3", pair="", steps=0, dt=2e-5).replace(
+        "f_fl[1] f_fl[2] f_fl[3] mass modify sort id format \"%d %.17g %.17g %.17g %.17g %.17g\"",
+        "f_fl[6] f_fl[7] f_fl[8] f_fl[9] f_fl[10] mass modify sort id format \"%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\"")
+    (wd / "in.pool").write_text(script)
+    run_liggghts(wd / "in.pool", workdir=wd, timeout=300)
+    a = np.loadtxt(wd / "pool.dump", skiprows=9)  # id z fill unfilled fx fy fz m
+    z, fill, unfilled, fs, m = a[:, 1], a[:, 2], a[:, 3], a[:, 4:7], a[:, 7]
+    bulk = (z > 3 * DX) & (z < 7 * DX)
+    top = z > 9 * DX
+    print("bulk fill", fill[bulk].min(), fill[bulk].max(), "top", fill[top].mean(),
+          "bulk fz/(m g)", (fs[bulk, 2] / (m[bulk] * 9.81)).min(), (fs[bulk, 2] / (m[bulk] * 9.81)).max())
+    assert np.all(np.abs(fill[bulk] - 1.0) < 0.005)           # measured +3.6e-3
+    assert np.all(np.abs(fill[top] - 0.72) < 0.01)            # the surface layer's 0.72 (docs/theory.md)
+    assert np.all(unfilled == 0.0)
+    assert np.abs(fs[bulk, 2] / (m[bulk] * 9.81) - 1.0).max() < 0.005  # measured -1.5e-3 to +3.1e-3
+    assert np.abs(fs[bulk, :2]).max() < 1e-6 * (m[bulk] * 9.81).max()

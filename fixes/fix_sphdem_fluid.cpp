@@ -624,6 +624,7 @@ fluids::sph::AtomView FixSphdemFluid::atoms() const {
   a.mask = atom->mask;
   a.fluid_bit = groupbit;
   a.wall_bit = boundary_groupbit_;
+  a.held_bit = held_groupbits_;
   return a;
 }
 

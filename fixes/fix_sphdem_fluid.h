@@ -82,6 +82,9 @@ class FixSphdemFluid : public Fix {
   }
   bool feels_porosity() const;  // two-way coupling: grains' volume enters the EOS
   int boundary_groupbit() const { return boundary_groupbit_; }
+  // Groups of fluid atoms whose motion another fix prescribes (fix sphdem/inlet's buffer):
+  // the grain coupling leaves them out (AtomView::held_bit).
+  void add_held_groupbits(int bits) { held_groupbits_ |= bits; }
   // a liquid atom the integrators move (in the group, not a boundary particle)
   bool mobile_liquid(int mask) const { return (mask & groupbit) && !(mask & boundary_groupbit_); }
   // 'substeps N': the fluid's forces (SPH sums, grain coupling) are evaluated every N
@@ -163,6 +166,7 @@ class FixSphdemFluid : public Fix {
   bool hydro_suspended_ = false;  // 'suspended yes': the grains' buoyant weight in the hydrostatic start
   // boundary (fixed, dynamic boundary particles)
   int boundary_group_ = -1, boundary_groupbit_ = 0;
+  int held_groupbits_ = 0;
   // guard
   int guard_every_ = 100;
   double adapt_ = 0.0;        // 'adapt F': dt = min(script's dt, F x stable step) at each guard

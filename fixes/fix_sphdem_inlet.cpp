@@ -105,6 +105,11 @@ void FixSphdemInlet::init() {
       modify, FluidsBundle::StyleArgs(lmp, FluidsBundle::fix_prefix(style, id)), fluid_id_, "sphdem/fluid"));
   if (!atom->radius_flag || !atom->rmass_flag)
     fail("needs per-atom radius and mass: use atom_style granular (or sphere)");
+  // The buffer is a reservoir whose velocity is held and whose forces are discarded: coupled
+  // to grains, it would drag them without losing momentum itself (in the poppy-seed cell
+  // 0.14 N on the seeds over the orifice 0.4 ms after opening, 25 times the jet's momentum
+  // flux, digging a cavity above the orifice; docs/validation.md)
+  fluid_->add_held_groupbits(buffer_bit_);
   if (domain->triclinic) fail("does not support triclinic boxes");
   // a column must not pass a whole feed pitch in one step: the feed would fall behind
   const double umax = columns_.speed(), pitch = columns_.pitch();

@@ -51,9 +51,14 @@ def quick(ranks=1, workdir=None, Q=100.0, mesh=False, tension=0.0, sigma=0.0, an
     kept = bool(np.all(rec["seeds"] == rec["seeds"][0]) and rec["seed_zmax"].max() < H_CELL
                 and rec["seed_rmax"].max() < R_CELL)
     passed = abs(err) <= TOLERANCE and finite and kept
+    # the mean feed rate over the span (least squares through the record): the fed volume
+    # itself steps by whole layers (0.9-1.5% of Q t at 20 ms), so two runs' end values differ
+    # by the phase of that sawtooth, their rates do not
+    fed_rate = float(np.polyfit(rec["t"], rec["fed_volume"], 1)[0]) if len(rec["t"]) >= 2 else None
     return {"case": "poppy-seed-quick", "passed": bool(passed), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": 5e-4, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "t": t, "injected_volume": inside + removed, "fed_volume": fed, "q_t": qt,
+            "fed_rate": fed_rate, "q": Q * 1e-6 / 60,
             "signed_error": err, "seeds": int(seeds), "seeds_kept": kept, "finite": finite,
             "substeps": substeps_of(wd), "walls": walls_of(proc.stdout), "tension": tension, "sigma": sigma,
             "angle": angle, "relperm": relperm, "unfilled": unfilled, "cost": cost_split(wd), "_record": {k: v.tolist() for k, v in rec.items()}}

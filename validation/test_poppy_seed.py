@@ -14,12 +14,16 @@ def test_quick_cell_on_one_and_two_ranks(tmp_path):
     2 ranks too. The dry bed is a DEM packing, chaotic in round-off, so 2 ranks settle a
     slightly different bed; the porosity at the orifice, hence the feed's phase, differs, and
     the fed volumes agree to within the same 1% of Q t (measured +0.72% and +0.25% with the
-    lattice feed; -0.03% on 1 rank with the orifice's speed)."""
+    lattice feed; -0.03% on 1 rank with the orifice's speed). The fed volume steps by whole
+    layers, 0.9-1.5% of Q t at 20 ms, so two runs' end values differ by the phase of that
+    sawtooth (+0.44% and -0.59% with the inlet's buffer out of the coupling: 1.03% apart); the
+    two ranks' mean feed rates (least squares through the record) agree within 1% of Q
+    (measured 0.02% apart)."""
     a = poppy_seed.quick(ranks=1, workdir=tmp_path / "np1")
     assert a["passed"], a
     b = poppy_seed.quick(ranks=2, workdir=tmp_path / "np2")
     assert b["passed"], b
-    assert abs(a["fed_volume"] - b["fed_volume"]) <= 0.01 * a["q_t"]
+    assert abs(a["fed_rate"] - b["fed_rate"]) <= 0.01 * a["q"], (a["fed_rate"], b["fed_rate"])
     assert a["seeds"] == b["seeds"]
 
 
@@ -30,30 +34,35 @@ def test_quick_cell_with_the_wetting_submodels_on_one_and_two_ranks(tmp_path):
     share (unfilled yes). The plain span's checks (Q t within 1%, no seed leaves, nothing
     NaN), and the whole 20 ms ran: the held drag's rate (half the step's) leaves the
     coupling's step limit at twice the step, so `adapt` (0.8 of the stable step) does not
-    cut the step and end the span early. On 2 ranks the same, and the fed volumes agree
-    within the 1% of Q t of the plain span's two beds (test_quick_cell_on_one_and_two_ranks:
-    the rank counts settle slightly different beds)."""
+    cut the step and end the span early. On 2 ranks the same, and the mean feed rates agree
+    within the 1% of Q of the plain span's two beds (test_quick_cell_on_one_and_two_ranks:
+    the rank counts settle slightly different beds, and the fed volume's layers make its end
+    value a sawtooth sample)."""
     kw = dict(tension=0.072, sigma=0.072, angle=45.0, relperm="irmay", unfilled="yes")
     a = poppy_seed.quick(workdir=tmp_path / "np1", **kw)
     assert a["passed"] and a["t"] > 0.0195, a
     b = poppy_seed.quick(ranks=2, workdir=tmp_path / "np2", **kw)
     assert b["passed"] and b["t"] > 0.0195, b
-    assert abs(a["fed_volume"] - b["fed_volume"]) <= 0.01 * a["q_t"]
+    assert abs(a["fed_rate"] - b["fed_rate"]) <= 0.01 * a["q"], (a["fed_rate"], b["fed_rate"])
     assert a["seeds"] == b["seeds"]
 
 
 def test_thin_bed_is_pierced_and_pictured(tmp_path):
     """The sweep's machinery on a bed too thin to hold a jet: 0.5 g (two to three layers of
-    seeds, top at ~3 mm) under 100 ml/min, 6 ms. The inflow leaves the orifice at 2.1 m/s;
+    seeds, top at ~3 mm) under 100 ml/min, 8 ms. The inflow leaves the orifice at 2.1 m/s;
     a 2.1 m/s jet rises (2.1 m/s)^2 / 2g = 0.2 m against gravity alone, and the few layers
     above it cannot stop it, so liquid reaches two diameters above the bed on the axis
-    (measured: 12.3 mm over a 2.6 mm bed top; 9 mm with the slower lattice feed before Dec 17).
-    Snapshots come as text dumps with PNG side views and as VTK. (Not yet a jet by
-    classify(): in 6 ms it has lifted 5 of 619 seeds, under 1%.) The jet lifts the seeds in its
+    (measured: 12.3 mm over a 2.6 mm bed top at 6 ms; 9 mm with the slower lattice feed before
+    Dec 17). Snapshots come as text dumps with PNG side views and as VTK. (Not yet a jet by
+    classify(): in 6 ms it had lifted 5 of 619 seeds, under 1%, while the inlet's buffer
+    dragged the seeds over the orifice from the start; with the buffer out of the coupling
+    the liquid reaches them once released, they rise at ~0.5 m/s from ~3.5 ms and the first
+    stood 0.09 mm short of a diameter above the bed at 6 ms, so the span is 8 ms: measured
+    jet 16.7 mm, 4 seeds lifted.) The jet lifts the seeds in its
     path: those whose centres lie over the orifice widened by a seed radius, a share
     ((R_in + d/2)/R_cell)^2 = 0.83% of a bed a few layers thick, 5.2 seeds; at least one and at
     most twice that (a count of 5 spreads by about 2.2 from one packing to another)."""
-    res = poppy_seed.run(Q=100.0, mgrain=0.5, tinject=0.006, tsettle=0.1, ndump=2, workdir=tmp_path)
+    res = poppy_seed.run(Q=100.0, mgrain=0.5, tinject=0.008, tsettle=0.1, ndump=2, workdir=tmp_path)
     # the feed rounds to whole layers of the orifice's 4 columns: within one layer of Q t
     assert abs(res["injected_volume"] - res["q_t"]) <= 4 * (5e-4) ** 3, res
     assert res["jet_height"] > res["bed_top"] + 2 * 1.1e-3, res

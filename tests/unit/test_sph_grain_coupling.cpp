@@ -16,7 +16,7 @@ using namespace fluids::sph;
 
 namespace {
 
-constexpr int kFluidBit = 1, kGrainBit = 2, kWallBit = 4;
+constexpr int kFluidBit = 1, kGrainBit = 2, kWallBit = 4, kHeldBit = 8;
 constexpr double kRho0 = 1000.0, kMu = 1e-3;
 
 // Fluid atoms (mobile or wall) and grains, with the host arrays the coupling reads and writes.
@@ -27,6 +27,7 @@ struct Scene {
   std::vector<double> porosity, out_s, reaction_s, state_s;
   std::vector<double *> out, reaction, state;
   SphModel model;
+  int held_bit = 0;  // AtomView::held_bit: atoms whose motion the host prescribes
 
   int size() const { return static_cast<int>(mask.size()); }
   int add(const double p[3], int bits, double m, double r) {
@@ -89,6 +90,7 @@ struct Scene {
     a.mask = mask.data();
     a.fluid_bit = kFluidBit;
     a.wall_bit = kWallBit;
+    a.held_bit = held_bit;
     return a;
   }
   GrainView grains() const { return {kGrainBit, radius.data()}; }
@@ -689,4 +691,71 @@ TEST(RelativePermeability, RelativeDragFormula) {
     EXPECT_DOUBLE_EQ(rate, kHeldRate / 1e-5);
     EXPECT_TRUE(std::isfinite(gh) && gh > 0.0);
   }
+}
+
+// Held atoms (an inlet's buffer: their velocity prescribed, their forces discarded) take no
+// part in the coupling: a grain among them gets the force it gets without them (drag, SPH
+// force, saturation), to round-off, however fast they move; they get no reaction; their
+// porosity is still computed (the inlet feeds with it). Without that exclusion the buffer
+// drags the grains over an orifice without losing momentum itself.
+TEST(GrainCoupling, HeldAtomsTakeNoPartInTheCoupling) {
+  const double dx = 0.1, hc = 0.2, d = 0.1;
+  auto build = [&](Scene &s, bool with_held) {
+    const double lo = -0.6 + 0.013;
+    for (int k = 0; k < 13; k++)
+      for (int j = 0; j < 13; j++)
+        for (int i = 0; i < 13; i++) {
+          const bool upper = k >= 7;  // z > 0.05: the held half
+          if (upper && !with_held) continue;
+          s.fluid(lo + i * dx, lo + j * dx, lo + k * dx, dx * dx * dx, upper ? kHeldBit : 0);
+        }
+  };
+  Scene a, b;
+  build(a, true);
+  build(b, false);
+  const int ga = a.grain(0.01, -0.02, 0.03, d), gb = b.grain(0.01, -0.02, 0.03, d);
+  a.finish();
+  b.finish();
+  a.held_bit = kHeldBit;
+  for (Scene *s : {&a, &b})
+    for (int k = 0; k < s->size(); k++) {
+      if (s->mask[k] & kGrainBit) continue;
+      const bool held = s->mask[k] & kHeldBit;
+      s->v[k][0] = held ? 3.0 : 0.02;  // the held half streams through at 150x the liquid's speed
+      s->v[k][2] = held ? 3.0 : -0.01;
+      s->model.fields().fsph[3 * k + 2] = held ? 1.0 : 1e-3;
+    }
+  CouplingOptions o;
+  o.hc = hc;
+  o.drag = DragKind::DiFelice;
+  o.epsmin = 0.01;
+  o.relative_permeability = true;
+  GrainCoupling ca, cb;
+  ca.configure(o);
+  cb.configure(o);
+  a.porosity_pass(ca);
+  b.porosity_pass(cb);
+  a.forces(ca, 10);
+  b.forces(cb, 10);
+  EXPECT_NEAR(ca.saturation(ga), cb.saturation(gb), 1e-14);
+  EXPECT_LT(cb.saturation(gb), 1.0);  // the grain sits at the liquid's edge
+  double err = 0.0, scale = 0.0;
+  for (int k = 0; k < GrainCoupling::kOutCols; k++) {
+    err = std::fmax(err, std::fabs(a.out[ga][k] - b.out[gb][k]));
+    scale = std::fmax(scale, std::fabs(b.out[gb][k]));
+  }
+  EXPECT_GT(scale, 0.0);
+  EXPECT_LT(err, 1e-13 * scale);
+  ca.reaction(a.atoms(), a.reaction.data());
+  int held = 0;
+  double held_porosity_min = 1.0;
+  for (int k = 0; k < a.size(); k++)
+    if (a.mask[k] & kHeldBit) {
+      held++;
+      for (int c = 0; c < 3; c++) EXPECT_EQ(a.f[k][c], 0.0);
+      held_porosity_min = std::fmin(held_porosity_min, a.porosity[k]);
+    }
+  std::printf("%d held atoms: grain force %.4g, largest difference %.3g; held atoms' smallest porosity %.4f\n", held,
+              scale, err, held_porosity_min);
+  EXPECT_LT(held_porosity_min, 1.0);
 }

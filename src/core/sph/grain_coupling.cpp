@@ -228,6 +228,10 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
   for (int s = 0; s < nslots; s++) {
     const int b = frame_[s];
     double *q = &frame_q_[static_cast<size_t>(kFrameQ) * s];
+    if (atoms.held(b)) {  // prescribed motion: neither drags nor is dragged (nor counts as liquid)
+      for (int c = 0; c < kFrameQ; c++) q[c] = 0.0;
+      continue;
+    }
     q[0] = rmass[b] / rho[b];
     q[1] = q[0] * porosity[b];
     for (int d = 0; d < 3; d++) {
@@ -362,6 +366,7 @@ void GrainCoupling::saturation_pass(const AtomView &atoms, const GrainView &grai
       const double r2 = dx * dx + dy * dy + dz * dz;
       if (r2 >= reach2) continue;
       const int b = frame_[s];
+      if (atoms.held(b)) continue;
       const double vw = mass[b] / rho[b] * Kernel::w(std::sqrt(r2), hinv);
       if (k < range.walls) liquid += vw;
       else wall += vw;
@@ -426,7 +431,7 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
   for (int s = 0; s < nliquid; s++) {
     const int b = frame_[s];
     const double eps = arrays.porosity[b];
-    if (eps > epsmin) wetting_weight_[s] = atoms.mass[b] * inv_rho0 / (eps * eps);
+    if (eps > epsmin && !atoms.held(b)) wetting_weight_[s] = atoms.mass[b] * inv_rho0 / (eps * eps);
   }
   const double *vw = wetting_weight_.data(), *fx = frame_x_.data();
   const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);

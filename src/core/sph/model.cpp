@@ -658,7 +658,14 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
       rho[i] = wall_liquid_weight_[i] > 0.0 ? eps[i] * wall_liquid_rho_[i] / wall_liquid_weight_[i] : eps[i] * eos.rho0;
     // Fixed boundary particles are never in tension: fluid leaving a wall (the rim of an
     // inlet, a jet lifting off) would otherwise expand them without bound and suck it back.
-    if (keep_unfilled && !atoms.wall(i)) {
+    // Held atoms (an inlet's buffer) stand at the reference density eps rho0 through the
+    // forces too: stepped like the liquid, they entered the forces with one step of
+    // compression, P ~ 7 B dt div u (16 kPa behind the first liquid stopped in the poppy-seed
+    // cell's bed: a piston pressure of the time step, not of the flow)
+    if (atoms.held(i)) {
+      rho[i] = eps[i] * eos.rho0;
+      unfilled[i] = 0.0;
+    } else if (keep_unfilled && !atoms.wall(i)) {
       const double floor = eps[i] * eos.rho0, virtual_rho = rho[i] - unfilled[i];
       rho[i] = virtual_rho > floor ? virtual_rho : floor;
       unfilled[i] = virtual_rho > floor ? 0.0 : floor - virtual_rho;

@@ -70,7 +70,11 @@ struct AtomView {
   const double *mass = nullptr;
   const int *mask = nullptr;
   int fluid_bit = 0, wall_bit = 0;
+  // fluid atoms whose motion a host fix prescribes (an inlet's buffer: held at the inflow
+  // velocity, their forces discarded); they take no part in the grain coupling's sums
+  int held_bit = 0;
   bool fluid(int i) const { return mask[i] & fluid_bit; }
+  bool held(int i) const { return mask[i] & held_bit; }
   bool wall(int i) const { return mask[i] & wall_bit; }
   bool mobile(int i) const { return (mask[i] & fluid_bit) && !(mask[i] & wall_bit); }
 };

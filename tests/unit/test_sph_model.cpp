@@ -346,6 +346,53 @@ TEST(SphModel, UnfilledPoresFillBeforeThePressureRises) {
   }
 }
 
+// A held atom (an inlet's buffer, AtomView::held_bit) stands at the reference density eps rho0
+// through the state update, whatever continuity's rate: P = 0 in the forces, nothing
+// unfilled; a free atom beside it with the same rate is compressed (+0.1 rho0, P > 0). Before,
+// the held atom entered the forces with that step of compression, 7 B dt div u.
+TEST(SphModel, HeldAtomsStandAtTheReferenceDensity) {
+  for (bool tension : {true, false}) {
+    Cloud c;
+    c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx, 1 | 4);  // held
+    c.add(10.0 * kDx, 0.0, 0.0, kRho0 * kDx * kDx * kDx);  // free, out of its reach
+    SphOptions o;
+    o.eos.rho0 = kRho0;
+    o.eos.gamma = 7.0;
+    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+    o.tension = tension;
+    o.unfilled = !tension;
+    SphModel m;
+    m.configure(o);
+    m.resize(c.size());
+    c.finish(3.0 * kDx);
+    AtomView atoms = c.atoms();
+    atoms.held_bit = 4;
+    m.smoothing_lengths(atoms);
+    m.update_state(atoms, StepClock::Advance());
+    SphFields &f = m.fields();
+    for (int i = 0; i < 2; i++) {  // in a bed
+      f.eps[i] = f.eps_prev[i] = 0.6;
+      f.rho[i] = 0.6 * kRho0;
+    }
+    const double dt = 1e-4;
+    StepClock::Advance step;
+    step.due = true;
+    step.dt = dt;
+    for (double rate : {0.1, -0.3}) {
+      f.drho[0] = f.drho[1] = rate * kRho0 / dt;
+      const double free_before = f.rho[1];
+      m.update_state(atoms, step);
+      EXPECT_EQ(f.rho[0], 0.6 * kRho0) << tension << " " << rate;
+      EXPECT_EQ(f.press[0], 0.0);
+      EXPECT_EQ(f.unfilled[0], 0.0);
+      if (rate > 0.0) {
+        EXPECT_NEAR(f.rho[1], free_before + rate * kRho0, 1e-9 * kRho0);
+        EXPECT_GT(f.press[1], 0.0);
+      }
+    }
+  }
+}
+
 // wall_density liquid: a boundary particle takes the Shepard average of the liquid's intrinsic
 // density around it, sum_f V_f W rho_f/eps_f / sum_f V_f W, times its own porosity; one out of
 // every liquid atom's reach takes eps rho0. A block of liquid at 1.01 rho0 over a floor of

@@ -71,7 +71,8 @@ struct AtomView {
   const int *mask = nullptr;
   int fluid_bit = 0, wall_bit = 0;
   // fluid atoms whose motion a host fix prescribes (an inlet's buffer: held at the inflow
-  // velocity, their forces discarded); they take no part in the grain coupling's sums
+  // velocity, their forces discarded); they take no part in the grain coupling's sums and
+  // stand at the reference density eps rho0 in the state update
   int held_bit = 0;
   bool fluid(int i) const { return mask[i] & fluid_bit; }
   bool held(int i) const { return mask[i] & held_bit; }

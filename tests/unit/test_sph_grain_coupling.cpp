@@ -130,6 +130,26 @@ void fluid_lattice(Scene &s, int n, double dx, double shift = 0.0) {
       for (int i = 0; i < n; i++) s.fluid(lo + i * dx, lo + j * dx, lo + k * dx, dx * dx * dx);
 }
 
+// The scene's total force and torque about the origin over every atom and grain, and its
+// largest force component (the scale the exchange's round-off is judged against).
+struct Totals {
+  double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, scale = 0.0;
+};
+Totals totals_of(const Scene &s) {
+  Totals t;
+  for (int i = 0; i < s.size(); i++) {
+    const double *x = &s.xs[3 * i], *f = &s.fs[3 * i];
+    for (int d = 0; d < 3; d++) {
+      t.force[d] += f[d];
+      t.scale = std::fmax(t.scale, std::fabs(f[d]));
+    }
+    t.torque[0] += x[1] * f[2] - x[2] * f[1];
+    t.torque[1] += x[2] * f[0] - x[0] * f[2];
+    t.torque[2] += x[0] * f[1] - x[1] * f[0];
+  }
+  return t;
+}
+
 }  // namespace
 
 // One grain: each fluid atom's porosity is 1 - V_p W(r, h_c), and 1 beyond the support.
@@ -456,17 +476,8 @@ TEST(Capillary, WettingForcesExchangeMomentumExactly) {
   s.porosity_pass(c);
   const GrainFigures fig = s.forces(c);
   c.reaction(s.atoms(), s.reaction.data());
-  double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, scale = 0.0, on_grains[3] = {0, 0, 0};
-  for (int i = 0; i < s.size(); i++) {
-    const double *x = &s.xs[3 * i], *f = &s.fs[3 * i];
-    for (int d = 0; d < 3; d++) {
-      force[d] += f[d];
-      scale = std::fmax(scale, std::fabs(f[d]));
-    }
-    torque[0] += x[1] * f[2] - x[2] * f[1];
-    torque[1] += x[2] * f[0] - x[0] * f[2];
-    torque[2] += x[0] * f[1] - x[1] * f[0];
-  }
+  const Totals t = totals_of(s);
+  double on_grains[3] = {0, 0, 0};
   for (int j : w.grains)
     for (int d = 0; d < 3; d++) {
       EXPECT_DOUBLE_EQ(s.out[j][d], s.out[j][GrainCoupling::kOutCapillary + d]);  // no drag, no SPH force
@@ -474,9 +485,9 @@ TEST(Capillary, WettingForcesExchangeMomentumExactly) {
       on_grains[d] += s.out[j][d];
     }
   for (int d = 0; d < 3; d++) {
-    EXPECT_LT(std::fabs(force[d]) / scale, 1e-13);
-    EXPECT_LT(std::fabs(torque[d]) / scale, 1e-13);
-    EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * scale);
+    EXPECT_LT(std::fabs(t.force[d]) / t.scale, 1e-13);
+    EXPECT_LT(std::fabs(t.torque[d]) / t.scale, 1e-13);
+    EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * t.scale);
   }
 }
 
@@ -823,17 +834,8 @@ TEST(GrainInterface, ForcesExchangeMomentumExactly) {
   s.porosity_pass(c);
   const GrainFigures fig = s.forces(c);
   c.reaction(s.atoms(), s.reaction.data());
-  double force[3] = {0, 0, 0}, torque[3] = {0, 0, 0}, scale = 0.0, on_grains[3] = {0, 0, 0};
-  for (int i = 0; i < s.size(); i++) {
-    const double *x = &s.xs[3 * i], *f = &s.fs[3 * i];
-    for (int d = 0; d < 3; d++) {
-      force[d] += f[d];
-      scale = std::fmax(scale, std::fabs(f[d]));
-    }
-    torque[0] += x[1] * f[2] - x[2] * f[1];
-    torque[1] += x[2] * f[0] - x[0] * f[2];
-    torque[2] += x[0] * f[1] - x[1] * f[0];
-  }
+  const Totals t = totals_of(s);
+  double on_grains[3] = {0, 0, 0};
   double interface = 0.0;
   for (int j : grains)
     for (int d = 0; d < 3; d++) {
@@ -843,9 +845,9 @@ TEST(GrainInterface, ForcesExchangeMomentumExactly) {
     }
   EXPECT_GT(interface, 0.0);
   for (int d = 0; d < 3; d++) {
-    EXPECT_LT(std::fabs(force[d]) / scale, 1e-13);
-    EXPECT_LT(std::fabs(torque[d]) / scale, 1e-13);
-    EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * scale);
+    EXPECT_LT(std::fabs(t.force[d]) / t.scale, 1e-13);
+    EXPECT_LT(std::fabs(t.torque[d]) / t.scale, 1e-13);
+    EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * t.scale);
   }
 }
 

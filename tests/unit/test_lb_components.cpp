@@ -305,6 +305,23 @@ std::size_t differing_bits(const LbModel &x, const LbModel &y, const int n[3]) {
   return differ;
 }
 
+// Walls below and above (the top one moving at 0.02 along x), walls across x unless
+// periodic_x, and a small solid obstacle (r^2 < 2.5) at (cx, cy, cz).
+void set_walled_geometry(LbModel &model, const int n[3], bool periodic_x, double cx, double cy, double cz) {
+  Lattice &lat = model.lattice();
+  std::vector<double> wall_velocity(3 * lat.size(), 0.0);
+  for (int k = -1; k <= n[2]; k++)
+    for (int j = -1; j <= n[1]; j++)
+      for (int i = -1; i <= n[0]; i++) {
+        const std::size_t s = lat.index(i, j, k);
+        const bool wall = k < 0 || k >= n[2] || (!periodic_x && (i < 0 || i >= n[0]));
+        const double r2 = (i - cx) * (i - cx) + (j - cy) * (j - cy) + (k - cz) * (k - cz);
+        lat.solid[s] = wall || r2 < 2.5 ? 1 : 0;
+        if (k >= n[2]) wall_velocity[3 * s] = 0.02;
+      }
+  model.set_geometry(&wall_velocity);
+}
+
 // The look-ahead of stage 1 (shan_chen.h) changes no bit: a model that sums the next step's
 // densities during the collision and one that pulls every node in the step itself (the
 // look-ahead discarded before each step) step to the same populations and fields, with
@@ -316,17 +333,7 @@ void check_look_ahead(CollisionKind kind, bool periodic_x) {
   const int n[3] = {9, 7, 8};
   LbModel model = two_component_model(kind, grid, n, 1e-5);
   Lattice &lat = model.lattice();
-  std::vector<double> wall_velocity(3 * lat.size(), 0.0);
-  for (int k = -1; k <= n[2]; k++)
-    for (int j = -1; j <= n[1]; j++)
-      for (int i = -1; i <= n[0]; i++) {
-        const std::size_t s = lat.index(i, j, k);
-        const bool wall = k < 0 || k >= n[2] || (!periodic_x && (i < 0 || i >= n[0]));
-        const double r2 = (i - 4.0) * (i - 4.0) + (j - 3.0) * (j - 3.0) + (k - 3.0) * (k - 3.0);
-        lat.solid[s] = wall || r2 < 2.5 ? 1 : 0;
-        if (k >= n[2]) wall_velocity[3 * s] = 0.02;
-      }
-  model.set_geometry(&wall_velocity);
+  set_walled_geometry(model, n, periodic_x, 4.0, 3.0, 3.0);
   std::mt19937 rng(3);
   std::uniform_real_distribution<double> U(-0.1, 0.1);
   for (int k = 0; k < n[2]; k++)
@@ -520,17 +527,7 @@ void check_in_place(CollisionKind kind, bool periodic_x, bool with_grains, int c
   EXPECT_NEAR(ratio, 0.5 * (total + 2.0 * margin) / total, 8.0 / total);
   for (LbModel *m : {&in_place, &two}) {
     Lattice &lat = m->lattice();
-    std::vector<double> wall_velocity(3 * lat.size(), 0.0);
-    for (int k = -1; k <= n[2]; k++)
-      for (int j = -1; j <= n[1]; j++)
-        for (int i = -1; i <= n[0]; i++) {
-          const std::size_t s = lat.index(i, j, k);
-          const bool wall = k < 0 || k >= n[2] || (!periodic_x && (i < 0 || i >= n[0]));
-          const double r2 = (i - 12.0) * (i - 12.0) + (j - 5.0) * (j - 5.0) + (k - 8.0) * (k - 8.0);
-          lat.solid[s] = wall || r2 < 2.5 ? 1 : 0;
-          if (k >= n[2]) wall_velocity[3 * s] = 0.02;
-        }
-    m->set_geometry(&wall_velocity);
+    set_walled_geometry(*m, n, periodic_x, 12.0, 5.0, 8.0);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> U(-0.1, 0.1);
     for (int k = 0; k < n[2]; k++)

@@ -25,7 +25,8 @@ def test_help_lists_bundle_styles(tmp_path):
             current.append(line.strip())
     assert sections == {"Fix styles": ["lbm/couple/ladd", "lbm/fluid", "sphdem/couple", "sphdem/fluid",
                                        "sphdem/inlet", "sphdem/outlet", "sphdem/wall"],
-                        "Pair styles": ["lbm/lubricate", "sphdem"]}, head
+                        "Pair styles": ["lbm/lubricate", "sphdem"],
+                        "Compute styles": ["fluids/atom"]}, head
     assert "Command line options" in rest  # LIGGGHTS's own help follows
 
 
@@ -46,7 +47,8 @@ def test_styles_survive_clear(tmp_path):
     """`clear` rebuilds Modify and Force; the bundle's styles must still be known."""
     body = (Path(__file__).parent / "small_box.py")
     from small_box import script
-    text = script(steps="2") + "\nclear\n" + script(steps="2")
+    # the second script uses a compute of the bundle too: compute styles are re-registered as well
+    text = script(steps="2") + "\nclear\n" + script(steps="2", extra="compute fa sph fluids/atom fl")
     path = tmp_path / "in.clear"
     path.write_text(text)
     _, proc, _ = run_liggghts(path, workdir=tmp_path, check=False, timeout=120)

@@ -9,7 +9,7 @@ namespace LAMMPS_NS { class LAMMPS; }
 
 namespace FluidsBundle {
 
-// Insert the bundle's fix and pair styles into lmp->modify and lmp->force.
+// Insert the bundle's fix, pair and compute styles into lmp->modify and lmp->force.
 void register_styles(LAMMPS_NS::LAMMPS *lmp);
 
 // Print the bundle's styles (for `liggghts -h`).

@@ -425,9 +425,25 @@ void FixSphdemCouple::compute_porosity() {
   if (options_.two_way) fluid_->model().set_porosity(fluid_->atoms(), porosity_);
 }
 
+// A run's first half-kick takes setup's forces, so setup gives the grains (and, two-way, the
+// liquid) the coupling's forces too; without them every `run` command and every restart cost
+// the grains half a step of buoyancy and drag (a settling grain's velocity was 1.9e-5 m/s off
+// after a second `run` in a 20-step box). Where the run continues another (a second `run`, a
+// restart) the grains' state holds this step's slip, and the force is the one the last step
+// made; a setup between two fluid steps (substeps) adds nothing, as the last fluid step's
+// impulse still covers it. No grain velocity is summed here: the step's was.
+void FixSphdemCouple::setup(int) {
+  if (fluid_->setup_inside_interval()) return;
+  couple(true);
+}
+
 void FixSphdemCouple::post_force(int) {
   if (fluid_->substeps() > 1) core_.add_grain_velocities(atoms(), grains(), grain_state_);
   if (!fluid_->fluid_step()) return;
+  couple(false);
+}
+
+void FixSphdemCouple::couple(bool at_setup) {
   const double t0 = MPI_Wtime();
   const bool wet = fluid_->has_fluid_atoms();
   if (wet) fluid_->communicate(FixSphdemFluid::COMM_FORCE);
@@ -436,7 +452,7 @@ void FixSphdemCouple::post_force(int) {
   if (!pairs_current()) compute_porosity();
   // dry, this only clears the grains' fluid forces and the outputs (no pairs)
   const fluids::sph::GrainStep step{update->ntimestep, fluid_->substeps(),
-                                    static_cast<double>(fluid_->fluid_weight()), update->dt};
+                                    static_cast<double>(fluid_->fluid_weight()), update->dt, at_setup};
   const fluids::sph::GrainFigures local = core_.grain_forces(atoms(), grains(), fluid_->model(), arrays(), step);
   MPI_Allreduce(local.total, total_force_, 3, MPI_DOUBLE, MPI_SUM, world);
   // one reduction for the three extremes (the smallest porosity as the largest -eps)
@@ -586,9 +602,12 @@ void FixSphdemCouple::unpack_restart(int nlocal, int nth) {
   double **extra = atom->extra;
   int m = 0;
   for (int i = 0; i < nth; i++) m += static_cast<int>(extra[nlocal][m]);
-  // files written before the velocity sums hold the slip alone
+  // files written before the velocity sums hold the slip alone, those before the earlier
+  // slip no earlier slip (its step then matches none)
   const int stored = static_cast<int>(extra[nlocal][m]) - 1;
   for (int c = 0; c < kGrainState; c++) grain_state_[nlocal][c] = c < stored ? extra[nlocal][m + 1 + c] : 0.0;
+  if (stored <= fluids::sph::GrainCoupling::kSlipBeforeStep)
+    grain_state_[nlocal][fluids::sph::GrainCoupling::kSlipBeforeStep] = fluids::sph::GrainCoupling::kNoStep;
 }
 
 int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {

@@ -29,6 +29,7 @@ class FixSphdemCouple : public Fix {
   int setmask();
   void init();
   void setup_pre_force(int);
+  void setup(int);
   void pre_force(int);
   void post_force(int);
   void end_of_step();
@@ -58,6 +59,7 @@ class FixSphdemCouple : public Fix {
   double coupled_drag_limit() const { return drag_rate_max_ > 0.0 ? 1.0 / drag_rate_max_ : 1e300; }
 
  private:
+  void couple(bool at_setup);  // the grains' fluid forces and, two-way, the reaction
   void reaction_forces();
   bool pairs_current() const;
   fluids::sph::AtomView atoms() const;  // the fluid fix's view of LIGGGHTS's atoms

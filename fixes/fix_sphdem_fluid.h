@@ -98,6 +98,9 @@ class FixSphdemFluid : public Fix {
   void note_fluid_atoms(bigint n) { fluid_atoms_noted_ += n; }
   bool fluid_step() const;
   int fluid_weight() const;
+  // A run's setup between two fluid steps (the last run ended on a DEM-only step): the last
+  // fluid step's impulse still covers the steps to the next one.
+  bool setup_inside_interval() const;
   // Whether the group holds atoms on any rank. A dry phase (grains settling before an inlet
   // opens) then costs no SPH sums and no coupling: a scene pays only for what it holds.
   bool has_fluid_atoms();
@@ -173,7 +176,6 @@ class FixSphdemFluid : public Fix {
   double dt_ceiling_ = 0.0, dt_adapted_ = -1.0, dt_smallest_ = 1e300;
   void set_timestep(double dt);
   int setup_weight_ = 1;      // the weight of setup's liquid forces, given in post_integrate
-  bool setup_inside_interval() const;
   CommMode comm_mode_ = COMM_STATE;
   int nmax_ = 0;
   double last_stable_dt_ = 0.0;

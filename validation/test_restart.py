@@ -70,3 +70,36 @@ def test_restart_on_another_rank_count_agrees_to_round_off(tmp_path):
     scale = np.abs(a[:, 1:]).max(axis=0) + 1e-300
     rel = np.abs(a[:, 1:] - b[:, 1:]).max(axis=0) / scale
     assert rel.max() < 1e-9, rel
+
+
+@pytest.mark.parametrize("substeps,split", [(1, 21), (3, 21), (3, 20)],
+                         ids=["one step", "substeps 3, split at a fluid step", "substeps 3, split between two"])
+def test_a_second_run_gives_the_grains_their_fluid_force_from_its_first_step(tmp_path, substeps, split):
+    """`run 2N` against `run N` + `run N`: a run's setup must hand the grains the coupling's
+    force (buoyancy, drag) for the first half-kick, as the step before did. Without it every
+    `run` command (and every restart) cost the grains half a step of it: the settling grain's
+    velocity was 1.9e-5 m/s off (dt/2 x 0.4 g) after 20 more steps. What remains is LIGGGHTS's
+    own: setup evaluates velocity-dependent forces (the liquid's viscosity and continuity, as
+    the stock granular damping) with v(N) where the step had v(N - 1/2); measured 1.3e-10 m/s
+    on the liquid, the same with the coupling off. Tolerance 1e-8 m/s, between the two. With
+    substeps, a run split between two fluid steps adds nothing at setup (the last fluid step's
+    impulse covers the steps to the next one)."""
+    fluid = DEFAULTS["fluid"] + f" substeps {substeps}"
+    dump = ("dump d all custom 1 {n} id x y z vx vy vz\ndump_modify d sort id format \"%d"
+            + " %.17g" * 6 + "\"\nrun 0\nundump d\n")
+    one = TEMPLATE.format(**dict(DEFAULTS, steps="42", fluid=fluid)) + dump.format(n="one.dump")
+    two = (TEMPLATE.format(**dict(DEFAULTS, steps=str(split), fluid=fluid)) + f"run {42 - split}\n"
+           + dump.format(n="two.dump"))
+    for name, text in (("one", one), ("two", two)):
+        (tmp_path / f"in.{name}").write_text(text)
+        run_liggghts(tmp_path / f"in.{name}", workdir=tmp_path)
+
+    def read(name):
+        lines = (tmp_path / name).read_text().splitlines()
+        i = lines.index(next(l for l in lines if l.startswith("ITEM: ATOMS"))) + 1
+        return np.array([[float(x) for x in l.split()] for l in lines[i:]])
+
+    a, b = read("one.dump"), read("two.dump")
+    dv = np.abs(a[:, 4:7] - b[:, 4:7]).max()
+    print(f"substeps {substeps}, split at {split}: largest velocity difference {dv:.2e} m/s")
+    assert dv < 1e-8

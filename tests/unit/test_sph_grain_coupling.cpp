@@ -100,8 +100,8 @@ struct Scene {
     c.build_frame(atoms(), grains(), wet.data(), 0.0);
     c.porosity(atoms(), grains(), porosity.data());
   }
-  GrainFigures forces(GrainCoupling &c, long long step = 0) {
-    return c.grain_forces(atoms(), grains(), model, arrays(), GrainStep{step, 1, 1.0});
+  GrainFigures forces(GrainCoupling &c, long long step = 0, bool setup = false) {
+    return c.grain_forces(atoms(), grains(), model, arrays(), GrainStep{step, 1, 1.0, 0.0, setup});
   }
 };
 
@@ -275,9 +275,7 @@ TEST(GrainCoupling, ShepardInterpolationOfALinearFieldIsExact) {
   }
 }
 
-// One grain at rest in a uniform stream, its first step (no slip history; a step other than
-// 0, where a new grain's slip step -1 would read as the previous one's, see
-// docs/architecture.md): the drag is
+// One grain at rest in a uniform stream, its first step (no slip history): the drag is
 // chi beta(eps, |u|, d, mu, rho_f) u with the interpolated eps and chi = min(S, 1); for
 // Stokes beta = 3 pi mu d eps. With fsph = 0 the total force is the drag, added to f.
 TEST(GrainCoupling, DragOnOneGrainFollowsTheDragLaw) {
@@ -319,6 +317,52 @@ TEST(GrainCoupling, DragOnOneGrainFollowsTheDragLaw) {
 // The reaction on the liquid returns the fluid force of every grain: sum_a f_a = -sum_j f_j
 // to round-off, with the local and the mean reaction, random liquid velocities and SPH
 // forces, grains near a wet wall (chi < 1 there) and several grains sharing liquid.
+// A run's setup (fix sphdem/couple runs the pass there too). A first run's, at step 0: a new
+// grain has no slip history, so the drag is the law's on the slip itself (no extrapolation
+// from a zero slip), as at any first step. A setup that continues a run (the state holds this
+// step's slip: a second `run`, a restart) gives the force the step made, bit for bit, and
+// leaves the state alone, so the next step is the one an unbroken run makes.
+TEST(GrainCoupling, ASetupRepeatsTheStepsForceAndLeavesTheStateAlone) {
+  const double dx = 0.1, hc = 0.2, d = 0.1;
+  // steps 1, 2, 3 after a first run's setup at step 0, unbroken (pass 0) and with a second
+  // run's setup at step 2 (pass 1); the liquid's velocity changes from step to step
+  std::vector<double> unbroken, repeated;
+  for (int pass = 0; pass < 2; pass++) {
+    Scene s;
+    fluid_lattice(s, 13, dx, 0.013);
+    const int g = s.grain(0.01, -0.02, 0.0, d);
+    s.finish();
+    GrainCoupling c = coupling(hc);
+    s.porosity_pass(c);
+    for (long long step = 0; step <= 3; step++) {
+      for (int b = 0; b < s.size(); b++)
+        if (b != g)
+          for (int k = 0; k < 3; k++) s.v[b][k] = (1.0 + 0.1 * step) * (0.02 - 0.01 * k) + 0.003 * s.x[b][k];
+      s.forces(c, step, step == 0);
+      if (step == 0) {  // the first run's setup: the law's drag on the slip itself
+        const double *out = s.out[g];
+        const double S = c.sums(g)[0], chi = S < 1.0 ? S : 1.0, eps = out[6];
+        const double speed = std::sqrt(out[7] * out[7] + out[8] * out[8] + out[9] * out[9]);
+        for (int k = 0; k < 3; k++)
+          EXPECT_NEAR(out[3 + k], chi * StokesDrag::beta({eps, speed, d, kMu, kRho0}) * out[7 + k],
+                      1e-14 * std::fabs(out[3 + k]))
+              << "the setup of a first run extrapolated the slip";
+      }
+      if (pass == 1 && step == 2) {
+        const std::vector<double> out_step(s.out[g], s.out[g] + GrainCoupling::kOutCols);
+        const std::vector<double> state_step(s.state[g], s.state[g] + GrainCoupling::kStateCols);
+        s.forces(c, step, true);
+        for (int k = 0; k < GrainCoupling::kOutCols; k++) EXPECT_EQ(s.out[g][k], out_step[k]) << "column " << k;
+        for (int k = 0; k < GrainCoupling::kStateCols; k++) EXPECT_EQ(s.state[g][k], state_step[k]) << "state " << k;
+      }
+      if (step > 0)
+        for (int k = 0; k < 3; k++) (pass == 0 ? unbroken : repeated).push_back(s.out[g][k]);
+    }
+  }
+  ASSERT_EQ(unbroken.size(), repeated.size());
+  for (size_t k = 0; k < unbroken.size(); k++) EXPECT_EQ(unbroken[k], repeated[k]) << k;
+}
+
 TEST(GrainCoupling, ReactionBalancesTheGrainForces) {
   for (bool local : {true, false}) {
     const double dx = 0.1, hc = 0.2;

@@ -41,7 +41,7 @@ void GrainCoupling::reset_grain(double *out, double *reaction, double *state) {
   for (int c = 0; c < kOutCols; c++) out[c] = 0.0;
   for (int c = 0; c < kReactionCols; c++) reaction[c] = 0.0;
   for (int c = 0; c < kStateCols; c++) state[c] = 0.0;
-  state[kSlipStep] = -1.0;
+  state[kSlipStep] = state[kSlipBeforeStep] = kNoStep;
 }
 
 void GrainCoupling::clear() {
@@ -270,8 +270,12 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     // and cleared for a dry grain too, so that the first interval in which liquid reaches
     // it sees that interval's mean, not the mean since the run began
     double *prev = arrays.state[j];
+    // a run's setup that continues another (a second `run`, a restart): the state holds this
+    // step's own slip, and the force is the one this step made, from the stored slips; the
+    // state stays as it is, so that the next step sees what it would have seen unbroken
+    const bool repeat = step.setup && prev[kSlipStep] == static_cast<double>(step.step);
     double vj[3] = {v[j][0], v[j][1], v[j][2]};
-    if (prev[kVelocityCount] > 0.0) {
+    if (!repeat && prev[kVelocityCount] > 0.0) {
       for (int c = 0; c < 3; c++) {
         vj[c] = prev[kVelocitySum + c] / prev[kVelocityCount];
         prev[kVelocitySum + c] = 0.0;
@@ -291,13 +295,21 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     // slip, which makes the drag second order in dt instead of lagging by dt/2. With
     // substeps both sides are means over the fluid step and the step is the fluid's.
     double slip[3] = {u[0] - vj[0], u[1] - vj[1], u[2] - vj[2]};
-    const bool has_prev = prev[kSlipStep] == static_cast<double>(step.step - step.substeps);
-    for (int c = 0; c < 3; c++) {
-      const double now = slip[c];
-      if (has_prev) slip[c] = now + 0.5 * (now - prev[kSlip + c]);
-      prev[kSlip + c] = now;
+    if (repeat) {
+      const bool had_prev = prev[kSlipBeforeStep] == static_cast<double>(step.step - step.substeps);
+      for (int c = 0; c < 3; c++)
+        slip[c] = prev[kSlip + c] + (had_prev ? 0.5 * (prev[kSlip + c] - prev[kSlipBefore + c]) : 0.0);
+    } else {
+      const bool has_prev = prev[kSlipStep] == static_cast<double>(step.step - step.substeps);
+      for (int c = 0; c < 3; c++) {
+        const double now = slip[c];
+        if (has_prev) slip[c] = now + 0.5 * (now - prev[kSlip + c]);
+        prev[kSlipBefore + c] = prev[kSlip + c];
+        prev[kSlip + c] = now;
+      }
+      prev[kSlipBeforeStep] = prev[kSlipStep];
+      prev[kSlipStep] = static_cast<double>(step.step);
     }
-    prev[kSlipStep] = static_cast<double>(step.step);
     const double slip_mag = std::sqrt(slip[0] * slip[0] + slip[1] * slip[1] + slip[2] * slip[2]);
     const double d = 2.0 * radius[j];
     const double beta = Drag::beta({eps, slip_mag, d, mu, rho_f});

@@ -65,6 +65,7 @@ struct GrainStep {
   int substeps = 1;     // the fluid's substeps (its step is substeps DEM steps)
   double weight = 1.0;  // the DEM steps the grains' fluid force stands for
   double dt = 0.0;      // the timestep (s); the fluid's is substeps of it (bounds relative_drag)
+  bool setup = false;   // a run's setup: repeats this step's force where the state holds it
 };
 
 // This rank's figures of the grain-force pass; the host reduces them over its ranks.
@@ -122,8 +123,13 @@ class GrainCoupling {
   // wetted fraction chi), and the interface coefficient for the liquid's side
   static constexpr int kOutInterface = 13, kOutPhi = 16, kReactionInterface = 8;
   // per grain state: the slip of the last fluid step and that step's number; with substeps
-  // the sum of the grain's velocities since then and their count
-  static constexpr int kSlip = 0, kSlipStep = 3, kVelocitySum = 4, kVelocityCount = 7, kStateCols = 8;
+  // the sum of the grain's velocities since then and their count; the fluid step's before
+  // that (slip and number), so that a run's setup can make the last step's force again
+  static constexpr int kSlip = 0, kSlipStep = 3, kVelocitySum = 4, kVelocityCount = 7, kSlipBefore = 8,
+                       kSlipBeforeStep = 11, kStateCols = 12;
+  // the step of a slip not known yet: matches no step (not even step 0 - 1, a first run's
+  // setup at step 0, which would read it as the previous step's and extrapolate from zero)
+  static constexpr double kNoStep = -1e300;
   // the Shepard sums per local grain: S, eps S, (u S)[3], (g S)[3], S_wall
   static constexpr int kSums = 9, kSumWall = 8;
 

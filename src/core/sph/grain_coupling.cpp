@@ -443,10 +443,12 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
   const double hinv = 1.0 / options_.hc, inv_rho0 = 1.0 / rho0_;
   const CapillaryOptions &cap = options_.capillary;
   const double epsmin = options_.epsmin;
-  // v/eps^2 per liquid slot (the walls' slots hold no liquid of their own)
-  const int nliquid = part_begin_[kLocalWall];
-  wetting_weight_.assign(nliquid, 0.0);
-  for (int s = 0; s < nliquid; s++) {
+  // v/eps^2 per slot. The wet walls count as the liquid they continue: a sphere in liquid
+  // keeps its whole surface wetted next to a wall, but a kernel entering a wall would lose
+  // the wall's share of its wetted area and push the grain off the wall (a grain resting on
+  // a floor under the liquid felt 11 times its weight). They take no reaction (held).
+  wetting_weight_.assign(nslots, 0.0);
+  for (int s = 0; s < nslots; s++) {
     const int b = frame_[s];
     const double eps = arrays.porosity[b];
     if (eps > epsmin && !atoms.held(b)) wetting_weight_[s] = atoms.mass[b] * inv_rho0 / (eps * eps);
@@ -462,8 +464,8 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
     const double c = sigma_cos * kPi * 4.0 * grains.radius[j] * grains.radius[j];
     const PairRange &range = pairs_[g];
     const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
-    double grad[3] = {0.0, 0.0, 0.0};  // sum_b (v_b/eps_b^2) grad_j W_jb
-    for (int k = range.begin; k < range.walls; k++) {
+    double grad[3] = {0.0, 0.0, 0.0};  // sum_b (v_b/eps_b^2) grad_j W_jb, liquid and wet walls
+    for (int k = range.begin; k < range.end; k++) {
       const int s = slot[k];
       const double dx = xj - fx[s], dy = yj - fy[s], dz = zj - fz[s];
       const double wf = vw[s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);

@@ -17,7 +17,6 @@ void GrainCoupling::configure(const CouplingOptions &options, double rho0) {
     capillary_grains_ = &GrainCoupling::capillary_grain_pass<CubicSpline>;
     capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<CubicSpline>;
     interface_grains_ = &GrainCoupling::interface_grain_pass<CubicSpline>;
-    interface_reaction_ = &GrainCoupling::interface_reaction_pass<CubicSpline>;
     saturation_ = &GrainCoupling::saturation_pass<CubicSpline>;
   } else {
     support_ = WendlandC2::support;
@@ -25,7 +24,6 @@ void GrainCoupling::configure(const CouplingOptions &options, double rho0) {
     capillary_grains_ = &GrainCoupling::capillary_grain_pass<WendlandC2>;
     capillary_reaction_ = &GrainCoupling::capillary_reaction_pass<WendlandC2>;
     interface_grains_ = &GrainCoupling::interface_grain_pass<WendlandC2>;
-    interface_reaction_ = &GrainCoupling::interface_reaction_pass<WendlandC2>;
     saturation_ = &GrainCoupling::saturation_pass<WendlandC2>;
   }
   if (options_.drag == DragKind::DiFelice) select_force_pass<DiFeliceDrag>();
@@ -410,7 +408,6 @@ void GrainCoupling::reaction(const AtomView &atoms, const double *const *reactio
   for (int s = 0; s < nliquid; s++)
     for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
   if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction);
-  if (options_.capillary.on && options_.capillary.interface) (this->*interface_reaction_)(atoms, reaction);
 }
 
 // The wetting energy of the liquid in the bed (capillary.h): each liquid atom b of volume
@@ -471,24 +468,32 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
   }
 }
 
-// The liquid's side of the wetting forces: f_a = c_j (v_a/eps_a^2) grad_a W_aj from every
-// grain j (local and ghost) in reach of local liquid atom a.
+// The liquid's side of the wetting forces and, with `interface yes`, of the interface forces:
+// both are central along grad_a W_aj, so one walk over the pairs of every grain j (local and
+// ghost) in reach of local liquid atom a adds
+//   f_a = (c_j v_a/eps_a^2 - (e_j/(1 - S_wall,j)) V_a) grad_a W_aj,
+// c_j the wetting coefficient (capillary_grain_pass), e_j/(1 - S_wall,j) the interface's
+// (interface_grain_pass; 0 without the interface or where the grain's kernel is full), v_a =
+// m_a/rho0, V_a = m_a/rho_a. Without the interface the arithmetic is the wetting pass's alone
+// (c v - 0 V is c v); with it the two terms share one sum per atom (round-off against adding
+// them in two passes).
 template <class Kernel> void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double *const *reaction) {
   const int nslots = static_cast<int>(frame_.size());
   double *const *x = atoms.x, *const *f = atoms.f;
   const double hinv = 1.0 / options_.hc;
-  const double *vw = wetting_weight_.data(), *fx = frame_x_.data();
+  const double *vw = wetting_weight_.data(), *q = frame_q_.data(), *fx = frame_x_.data();
   const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
   const int *slot = pair_slot_.data();
   for (size_t g = 0; g < segments_.size(); g++) {
     const int j = segments_[g].grain;
-    const double c = reaction[j][kReactionWetting];
-    if (c == 0.0) continue;
+    const double c = reaction[j][kReactionWetting], e = reaction[j][kReactionInterface];
+    if (c == 0.0 && e == 0.0) continue;
     const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
     for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
       const int s = slot[k];
       const double dx = fx[s] - xj, dy = fy[s] - yj, dz = fz[s] - zj;
-      const double cwf = c * vw[s] * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      const double coef = c * vw[s] - e * q[static_cast<size_t>(kFrameQ) * s];
+      const double cwf = coef * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
       double *fa = f[frame_[s]];
       fa[0] += cwf * dx;
       fa[1] += cwf * dy;
@@ -556,33 +561,6 @@ void GrainCoupling::interface_grain_pass(const AtomView &atoms, const GrainView 
       figures.total[d] += fc;
     }
     arrays.reaction[j][kReactionInterface] = e / room;
-  }
-}
-
-// The liquid's side of the interface forces: f_a = -(e_j/(1 - S_wall,j)) V_a grad_a W_aj from
-// every grain j (local and ghost) in reach of local liquid atom a.
-template <class Kernel> void GrainCoupling::interface_reaction_pass(const AtomView &atoms, const double *const *reaction) {
-  const int nslots = static_cast<int>(frame_.size());
-  double *const *x = atoms.x, *const *f = atoms.f;
-  const double hinv = 1.0 / options_.hc;
-  const double *q = frame_q_.data(), *fx = frame_x_.data();
-  const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
-  const int *slot = pair_slot_.data();
-  for (size_t g = 0; g < segments_.size(); g++) {
-    const int j = segments_[g].grain;
-    const double c = reaction[j][kReactionInterface];
-    if (c == 0.0) continue;
-    const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
-    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
-      const int s = slot[k];
-      const double dx = fx[s] - xj, dy = fy[s] - yj, dz = fz[s] - zj;
-      const double cgf = c * q[static_cast<size_t>(kFrameQ) * s] *
-                         Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
-      double *fa = f[frame_[s]];
-      fa[0] -= cgf * dx;
-      fa[1] -= cgf * dy;
-      fa[2] -= cgf * dz;
-    }
   }
 }
 

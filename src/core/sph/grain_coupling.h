@@ -210,7 +210,6 @@ class GrainCoupling {
   template <class Kernel>
   void interface_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
                             GrainFigures &figures);
-  template <class Kernel> void interface_reaction_pass(const AtomView &atoms, const double *const *reaction);
   using SaturationPass = void (GrainCoupling::*)(const AtomView &, const GrainView &, const SphModel &);
   template <class Kernel> void saturation_pass(const AtomView &atoms, const GrainView &grains, const SphModel &fluid);
   template <class Keep> void collect(const AtomView &atoms, int from, int to, Keep keep, FramePart part, double cell);
@@ -222,7 +221,6 @@ class GrainCoupling {
   CapillaryGrainPass capillary_grains_ = nullptr;
   CapillaryReactionPass capillary_reaction_ = nullptr;
   CapillaryGrainPass interface_grains_ = nullptr;
-  CapillaryReactionPass interface_reaction_ = nullptr;
   SaturationPass saturation_ = nullptr;
   std::vector<double> saturation_s_;  // relative_permeability: per local grain, its pores' saturation
 

@@ -19,6 +19,11 @@ sph-grain-wetting  in.grain_wetting: a resting slab of water-like liquid (rho 10
     densities HOLD_FRACTIONS x rho*, rho* = F_max/(V g) with F_max the largest upward
     force of the model's interface below the rest (from the lattice's sums): the lighter one
     stays in the interface (phi < 1, at rest), the heavier sinks (phi reaches 1).
+sph-grain-wetting --free  the same with the liquid free under gravity and its own surface
+                   tension (pair sphdem surface_tension at the same sigma, the CSF), one grain per
+                   periodic box (case_free): the rest against the model's with the grain's weight
+                   less buoyancy, the work over the whole pull (a quasi-static pull from the rest
+                   to an end does the held surface's work: docs/theory.md; detachment(bulk=True)), the hold as above.
 """
 import math
 import time
@@ -41,6 +46,9 @@ NCOL = 5
 ZREL = 0.3e-3
 VPULL = 0.01
 TREST, TPULL = 0.08, 0.2
+# the free liquid: 3 mm of pull, so that the 60 and 90 degree grains' kernels reach the bulk
+# (2 h_c + dx below the surface) from their rest
+TPULL_FREE = 0.3
 ANGLES = {2: 60.0, 3: 90.0, 4: 120.0}     # types of the neutral grains
 HEAVY_ANGLE = 120.0
 HOLD_FRACTIONS = {5: 0.8, 6: 1.2}         # weight over the model's largest hold
@@ -98,13 +106,16 @@ def model_profile(angle, zs):
     return phi, E, F
 
 
-def predictions():
+def predictions(g=0.0):
     """Per angle: the model's rest height and phi, its detachment energy, and the 120 degree
-    grain's largest hold F_max (the largest upward force below the rest)."""
+    grain's largest hold F_max (the largest upward force below the rest). With gravity g the
+    neutrally buoyant grain's weight less its buoyancy in the model, (1 - phi) rho V g (the
+    coupling's buoyancy is the wetted fraction chi = phi of rho V g), is part of the rest."""
     zs = np.linspace(ZS - 2 * HC, ZS + 2 * HC, 4001)
     out = {}
     for angle in set(ANGLES.values()) | {HEAVY_ANGLE}:
         phi, E, F = model_profile(angle, zs)
+        F = F - (1.0 - phi) * RHO * math.pi / 6.0 * D ** 3 * g
         inside = (phi > 1e-9) & (phi < 1.0 - 1e-9)  # the interface, where the force is
         k = np.where((F[:-1] > 0) & (F[1:] <= 0) & inside[:-1] & inside[1:])[0][0]  # up below the rest, down above
         zr = zs[k] - F[k] * (zs[k + 1] - zs[k]) / (F[k + 1] - F[k])
@@ -154,6 +165,8 @@ def rest_angles(data, nrest):
     """Per neutral grain: phi over the last quarter of the rest phase and the angle it implies."""
     out = {}
     for t, angle in ANGLES.items():
+        if t not in data:  # a run with one grain (`only`)
+            continue
         r = data[t]
         late = (r[:, 0] > 0.75 * nrest) & (r[:, 0] <= nrest)
         phi = float(r[late, 7].mean())
@@ -162,19 +175,29 @@ def rest_angles(data, nrest):
     return out
 
 
-def detachment(data, nrest):
+def detachment(data, nrest, bulk=False):
     """Per neutral grain pulled from its rest to the nearer end of the interface (phi = 1 going
     down, 0 going up): the work against the wetting and interface forces,
     -integral (F_wetting + F_interface) dz, and that of the SPH force's share (the total less
-    the drag, the wetting and the interface) and of the drag, reported apart."""
+    the drag, the wetting and the interface) and of the drag, reported apart. `bulk` (the free
+    liquid under gravity): its hydrostatic compression leaves the Shepard sum in the bulk 0.2%
+    below 1 at 2 mm depth, so phi does not reach its clamp at 1; a grain going down ends where
+    its kernel first lies in the bulk, its centre 2 h_c + dx below the surface. (Deeper, the
+    compression's gradient g/c^2 in the number of atoms the wetting energy counts, v_b =
+    m_b/rho0, would go on pulling a wetting grain down: 3e-8 N at 60 degrees, c = 3 m/s.)"""
     out = {}
     for t, angle in ANGLES.items():
+        if t not in data:
+            continue
         r = data[t]
         p = r[r[:, 0] >= nrest]
         down = math.cos(math.radians(angle)) >= 0
-        reached = p[:, 7] >= 1.0 if down else p[:, 7] <= 0.0
+        if bulk and down:  # to where the kernel first lies in the bulk
+            reached = p[:, 1] < ZS - 2 * HC - DX
+        else:
+            reached = p[:, 7] >= 1.0 if down else p[:, 7] <= 0.0
         if not reached.any():
-            out[angle] = {"reached_end": False}
+            out[angle] = {"reached_end": False, "phi_end": float(p[-1, 7])}
             continue
         p = p[:np.argmax(reached) + 1]
         z = p[:, 1]
@@ -237,4 +260,66 @@ def case(ranks=1, trest=TREST, tpull=TPULL, workdir=None):
             "liggghts_wall_s": [round(wall_a, 1), round(wall_b, 1)], "_free": data_a, "_held": data_b}
 
 
-CASES = {"sph-grain-wetting": lambda ranks=1: case(ranks)}
+def run_free(workdir=None, ranks=1, only=4, **var):
+    """in.grain_wetting with the liquid free under gravity and its own surface tension (the
+    CSF at the same sigma), grain type `only` alone in a column (a periodic array 4.5 mm
+    apart): the grains' disturbances of the surface travel as capillary waves, and in the
+    five-column scene the sinking grain's reached the others."""
+    return run(workdir, ranks, g=G, tension=SIGMA, only=only, **var)
+
+
+def case_free(ranks=1, trest=TREST, tpull=TPULL_FREE, workdir=None):
+    """The liquid free, with gravity and its own surface tension: one run per grain. The
+    neutral grains (60, 90, 120) rest under their weight less buoyancy and are pulled to the
+    interface's nearer end (detachment(bulk=True)); the heavy grains'
+    hold as in the held case."""
+    t0 = time.perf_counter()
+    pred = predictions(G)
+    vg = math.pi / 6.0 * D ** 3
+    rho_star = predictions()[HEAVY_ANGLE]["hold"] / (vg * G)  # the held case's densities
+    dens = {t: f * rho_star for t, f in HOLD_FRACTIONS.items()}
+    nrest = round(trest / (0.3 * 1.5 * DX / 3.0))
+    errors, passed, walls = [], True, []
+    rest, detach, hold = {}, {}, {}
+    for t, angle in ANGLES.items():
+        wd = Path(workdir) / f"free{t}" if workdir else None
+        data, wall = run_free(wd, ranks, only=t, trest=trest, tpull=tpull, vpull=VPULL)
+        walls.append(round(wall, 1))
+        r = rest_angles({t: data[t]}, nrest)[angle]
+        err = abs(r["implied_angle"] - angle)
+        errors.append(err / ANGLE_TOL)
+        passed &= err < ANGLE_TOL
+        r["model_phi"], r["model_z"] = pred[angle]["phi_rest"], pred[angle]["z_rest"]
+        r["model_implied_angle"] = math.degrees(math.acos(2 * pred[angle]["phi_rest"] - 1))
+        rest[angle] = r
+        dr = detachment({t: data[t]}, nrest, bulk=True)[angle]
+        if dr["reached_end"]:
+            dr["sharp"], dr["model"] = sharp_energy(angle), pred[angle]["energy"]
+            dr["error"] = dr["work"] / dr["sharp"] - 1.0
+            dr["error_model"] = dr["work"] / dr["model"] - 1.0
+            errors.append(abs(dr["error"]) / ENERGY_TOL)
+            passed &= abs(dr["error"]) < ENERGY_TOL
+        else:
+            passed = False
+        detach[angle] = dr
+    zbulk = ZS - 2 * HC
+    for t, frac in HOLD_FRACTIONS.items():
+        wd = Path(workdir) / f"free{t}" if workdir else None
+        data, wall = run_free(wd, ranks, only=t, trest=trest, tpull=tpull, **{f"rho{t}": dens[t]})
+        walls.append(round(wall, 1))
+        r = data[t]
+        # held: in the interface to the end; sunk: in the bulk, phi ~0.99 (the free liquid's
+        # hydrostatic compression keeps the bulk's Shepard sum below the clamp at 1)
+        held = bool(r[:, 7].max() < 0.9 and r[-1, 1] > zbulk)
+        hold[frac] = {"density": dens[t], "held": held, "phi_max": float(r[:, 7].max()),
+                      "phi_end": float(r[-1, 7]), "z_end": float(r[-1, 1]), "vz_end": float(r[-1, 2])}
+        passed &= held == (frac < 1.0)
+    return {"case": "sph-grain-wetting", "free": True, "passed": bool(passed), "error": round(max(errors), 4),
+            "tolerance": 1.0, "wall_s": round(time.perf_counter() - t0, 1), "ranks": ranks,
+            "resolution": f"dx {DX}, d {D}, h_c {HC}; the liquid free under g = {G} with surface_tension {SIGMA}",
+            "angle_tolerance_deg": ANGLE_TOL, "energy_tolerance": ENERGY_TOL, "rest": rest, "detachment": detach,
+            "hold": hold, "model_hold_density": rho_star,
+            "liggghts_wall_s": walls}
+
+
+CASES = {"sph-grain-wetting": lambda ranks=1, free=False: case_free(ranks) if free else case(ranks)}

@@ -12,7 +12,7 @@
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
     validation/run.py mesh-hydrostatic | mesh-couette [--ranks N]
     validation/run.py sph-imbibition [--ranks N]
-    validation/run.py sph-grain-wetting [--ranks N]
+    validation/run.py sph-grain-wetting [--free] [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -95,6 +95,8 @@ def main():
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
                     + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES) + sorted(grain_wetting.CASES)
                     + sorted(surface_tension.CASES))
+    ap.add_argument("--free", action="store_true", help="sph-grain-wetting: the liquid free under gravity with its own "
+                    "surface tension (one run per grain)")
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
@@ -164,7 +166,7 @@ def main():
                             (lb_mesh, lambda c: {"full": args.full}),
                             (sph_mesh, lambda c: {}),
                             (imbibition, lambda c: {}),
-                            (grain_wetting, lambda c: {}),
+                            (grain_wetting, lambda c: {"free": args.free}),
                             (surface_tension, lambda c: {"full": args.full}),
                             (lb, lambda c: {})):
         if args.case in module.CASES:

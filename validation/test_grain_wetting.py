@@ -60,3 +60,36 @@ def test_detachment_energy_and_the_hold_of_a_dense_hydrophobic_grain(tmp_path):
           f"z end {light[-1, 1] * 1e3:.3f} mm; at 1.2 phi max {heavy[:, 7].max():.4f}, z end {heavy[-1, 1] * 1e3:.3f} mm")
     assert light[:, 7].max() < 1.0 and light[-1, 1] > gw.ZS - 2 * gw.HC
     assert heavy[:, 7].max() == 1.0 and heavy[-1, 1] < gw.ZS - 2 * gw.HC
+
+
+def test_free_liquid_with_its_surface_tension_holds_a_grain_pulled_out_on_one_and_two_ranks(tmp_path):
+    """The liquid free under gravity with its own surface tension (pair sphdem surface_tension,
+    the CSF at the same sigma), the 120 degree grain alone in its column. It rests under its
+    weight less buoyancy at the model's implied angle (the lattice's sums with (1 - phi) rho V g:
+    119.48 degrees; measured 119.31 over 0.08 s, within 1 degree of theta); pulled out at 20
+    mm/s the work against the wetting and interface forces is the held model's energy (the
+    surface is flat at the rest and at the end, so a quasi-static pull does the same work
+    whatever the surface does between: docs/theory.md), against the sharp interface within 10%
+    (at 10 mm/s: +1.3%). The rest on 2 ranks the same to the dump's 6 digits."""
+    trest, vpull = 0.03, 0.02
+    nrest = round(trest / (0.3 * 1.5 * gw.DX / 3.0))
+    one, _ = gw.run_free(tmp_path / "one", 1, only=4, trest=trest, tpull=0.09, vpull=vpull)
+    two, _ = gw.run_free(tmp_path / "two", 2, only=4, trest=trest / 2, tpull=0)  # the first half of the rest
+    pred = gw.predictions(gw.G)[120.0]
+    r = gw.rest_angles(one, nrest)[120.0]
+    model_angle = math.degrees(math.acos(2 * pred["phi_rest"] - 1))
+    print(f"rest: phi {r['phi']:.5f}, implied {r['implied_angle']:.3f} (model {model_angle:.3f}), "
+          f"z {r['z_rest'] * 1e3:.4f} mm (model {pred['z_rest'] * 1e3:.4f})")
+    assert abs(r["implied_angle"] - 120.0) < gw.ANGLE_TOL
+    assert abs(r["z_rest"] - pred["z_rest"]) < 0.1 * gw.HC
+    d = gw.detachment(one, nrest, bulk=True)[120.0]
+    assert d["reached_end"]
+    sharp = gw.sharp_energy(120.0)
+    print(f"work {d['work']:.4e} J, sharp {sharp:.4e} ({d['work'] / sharp - 1:+.4f}), model {pred['energy']:.4e} "
+          f"({d['work'] / pred['energy'] - 1:+.4f}); SPH share {d['work_sph']:.3e}, drag {d['work_drag']:.3e}")
+    assert abs(d["work"] / sharp - 1.0) < gw.ENERGY_TOL
+    a = one[4][one[4][:, 0] <= round(nrest / 2), 1:]
+    b = two[4][:, 1:]
+    assert a.shape == b.shape
+    scale = np.abs(a).max(axis=0) + 1e-300
+    assert np.all(np.abs(a - b).max(axis=0) <= 1e-5 * scale)

@@ -423,6 +423,13 @@ void FixSphdemCouple::compute_porosity() {
   comm_mode_ = COMM_POROSITY;
   comm->forward_comm_fix(this);
   if (options_.two_way) fluid_->model().set_porosity(fluid_->atoms(), porosity_);
+  if (options_.two_way && fluid_->model().options().mixture_continuity) {
+    solid_flux_.resize(3 * static_cast<size_t>(atom->nmax));
+    core_.solid_flux(atoms(), grains(), solid_flux_.data());
+    comm_mode_ = COMM_SOLID_FLUX;
+    comm->forward_comm_fix(this);
+    fluid_->model().set_solid_flux(fluid_->atoms(), solid_flux_.data());
+  }
 }
 
 void FixSphdemCouple::post_force(int) {
@@ -503,6 +510,11 @@ int FixSphdemCouple::pack_comm(int n, int *list, double *buf, int, int *) {
     for (int k = 0; k < n; k++) buf[m++] = wet_wall_[list[k]];
     return 1;
   }
+  if (comm_mode_ == COMM_SOLID_FLUX) {
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < 3; c++) buf[m++] = solid_flux_[3 * static_cast<size_t>(list[k]) + c];
+    return 3;
+  }
   for (int k = 0; k < n; k++)
     for (int c = 0; c < kReactionCols; c++) buf[m++] = reaction_[list[k]][c];
   return kReactionCols;
@@ -517,6 +529,11 @@ void FixSphdemCouple::unpack_comm(int n, int first, double *buf) {
   }
   if (comm_mode_ == COMM_WET_WALLS) {
     for (int i = first; i < last; i++) wet_wall_[i] = buf[m++];
+    return;
+  }
+  if (comm_mode_ == COMM_SOLID_FLUX) {
+    for (int i = first; i < last; i++)
+      for (int c = 0; c < 3; c++) solid_flux_[3 * static_cast<size_t>(i) + c] = buf[m++];
     return;
   }
   for (int i = first; i < last; i++)

@@ -77,6 +77,7 @@ FixSphdemFluid::~FixSphdemFluid() {
 
 // fix ID group sphdem/fluid rho0 R mu MU (soundspeed C | umax U) [gamma G] [hfactor F]
 //     [hmax H] [init hydrostatic ZSURF G] [suspended yes|no] [boundary GROUP] [guard N]
+//     [continuity liquid|mixture]
 void FixSphdemFluid::parse(int narg, char **arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
   auto number = [&](int iarg, const char *key) { return args.number(iarg, key); };
@@ -150,6 +151,12 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no")))
         fail("keyword 'tension' takes yes or no (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
       o.tension = !strcmp(arg[iarg + 1], "yes");
+      iarg += 2;
+    }
+    else if (!strcmp(key, "continuity")) {
+      if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "liquid") && strcmp(arg[iarg + 1], "mixture")))
+        fail("keyword 'continuity' takes liquid or mixture (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
+      o.mixture_continuity = !strcmp(arg[iarg + 1], "mixture");
       iarg += 2;
     }
     else if (!strcmp(key, "unfilled")) {

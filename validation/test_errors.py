@@ -29,6 +29,8 @@ CASES = [
      ["Fix sphdem/fluid (id fl)", "'unfilled'", "some"]),
     ("unfilled with tension", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 tension yes unfilled yes"),
      ["Fix sphdem/fluid (id fl)", "'unfilled yes' needs 'tension no'", "tension yes"]),
+    ("continuity neither liquid nor mixture", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 continuity grains"),
+     ["Fix sphdem/fluid (id fl)", "'continuity'", "grains"]),
     ("fluid fix on the grains", dict(fluidgroup="all"),
      ["Fix sphdem/couple (id cpl)", "fluid fix fl is on group 'all'", "grains of group 'grain'"]),
     ("h below 2 d", dict(diameter="2e-4"),

@@ -179,6 +179,41 @@ TEST(GrainCoupling, PorosityOfOneGrain) {
   EXPECT_LT(worst, 1e-15);
 }
 
+// The grains' volume flux q_a = sum_j W(r_aj, h_c) V_j v_j (mixture continuity) is the
+// porosity's own kernel sum weighed by the grains' velocities: for grains that all move at
+// one velocity v it is (1 - eps_a) v at every liquid atom, to round-off (measured 6e-17
+// against |q| up to 0.025; 1e-14 allows ~100 terms), so that the counterflow u = -q/eps makes the mixture's
+// flux eps u + q vanish exactly, whatever the grains' arrangement. Grains moving apart give
+// each atom the sum of their own shares.
+TEST(GrainCoupling, SolidFluxIsThePorositysSumWeighedByTheGrainVelocities) {
+  const double hc = 1.0, d = 0.4;
+  Scene s;
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> u(-1.5, 1.5);
+  std::vector<int> grains;
+  for (int k = 0; k < 12; k++) grains.push_back(s.grain(u(rng), u(rng), u(rng), d));
+  for (int k = 0; k < 1500; k++) s.fluid(2 * u(rng), 2 * u(rng), 2 * u(rng), 1e-3);
+  s.finish();
+  const double v[3] = {0.3, -0.2, 1.1};
+  for (int g : grains)
+    for (int c = 0; c < 3; c++) s.v[g][c] = v[c];
+  GrainCoupling c = coupling(hc);
+  s.porosity_pass(c);
+  std::vector<double> q(3 * static_cast<size_t>(s.size()), 0.0);
+  c.solid_flux(s.atoms(), s.grains(), q.data());
+  double worst = 0.0, largest = 0.0;
+  for (int a = 0; a < s.size(); a++) {
+    if (!(s.mask[a] & kFluidBit)) continue;
+    for (int k = 0; k < 3; k++) {
+      worst = std::fmax(worst, std::fabs(q[3 * a + k] - (1.0 - s.porosity[a]) * v[k]));
+      largest = std::fmax(largest, std::fabs(q[3 * a + k]));
+    }
+  }
+  std::printf("solid flux: largest %.3g, max |q - (1 - eps) v| = %.3g\n", largest, worst);
+  EXPECT_GT(largest, 0.01);  // the grains fill some kernels (up to ~2%, times |v| = 1.1)
+  EXPECT_LT(worst, 1e-14);
+}
+
 // A simple cubic lattice of grains (spacing a, diameter 0.8 a): inside the lattice the
 // porosity is 1 - V_p sum_j W(x - x_j), and sum_j a^3 W(x - x_j) is the lattice quadrature
 // of the kernel's unit integral, so eps -> 1 - phi, phi = V_p / a^3 = 0.268, within phi times

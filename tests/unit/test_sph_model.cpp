@@ -449,3 +449,90 @@ TEST(SphModel, WallDensityLiquidIsTheLiquidsShepardAverage) {
     EXPECT_EQ(model.fields().rho[corner], kRho0);
   }
 }
+
+// Mixture continuity (SphOptions::mixture_continuity): the intrinsic density rho/eps changes
+// by the divergence of the mixture's volume flux j = eps u + q alone. On a jittered block
+// whose porosity and grain flux vary along z (eps 0.8-0.95, q_z up to 3 mm/s) and whose
+// liquid carries the counterflow u = -q/eps, the mixture is at rest: the rate is zero to
+// round-off (~1e-13 of rho0 per second against the liquid form's 0.1-5 rho0/s here), where
+// the liquid form's rate, -rho div u, is what its porosity's change must cancel through a
+// second quadrature (docs/theory.md, "Mixture continuity"). For a linear mixture flux
+// j = s x the rate is -3 s rho/eps = -3 s rho0 to the lattice's quadrature error (measured
+// 3e-3, bounded by 1e-2 as in DensityRateOfAUniformExpansion). One density step then lets the superficial density
+// follow the porosity wholly: rho/eps and the pressure unchanged to round-off.
+TEST(SphModel, MixtureContinuityLeavesAMixtureAtRestAlone) {
+  const int n = 9;
+  const double k = 2.0 * M_PI / (n * kDx);
+  auto porosity = [k](double z) { return 0.875 + 0.075 * std::sin(k * z); };
+  auto flux_z = [k, porosity](double z) { return 3e-3 * (1.0 - porosity(z)) * std::cos(2.0 * k * z); };
+  for (bool mixture : {true, false}) {
+    Cloud c = lattice(n, 0.1);
+    SphModel model = water(Viscosity::Laminar, PressureForm::Difference);
+    SphOptions o = model.options();
+    o.mixture_continuity = mixture;
+    model.configure(o);
+    model.resize(c.size());
+    c.finish(2.0 * 1.5 * kDx * 1.2);
+    const AtomView atoms = c.atoms();
+    std::vector<double> eps(c.size()), q(3 * c.size(), 0.0);
+    for (int i = 0; i < c.size(); i++) {
+      const double z = c.xs[3 * i + 2];
+      eps[i] = porosity(z);
+      q[3 * i + 2] = flux_z(z);
+      c.vs[3 * i + 2] = -q[3 * i + 2] / eps[i];
+      model.fields().rho[i] = eps[i] * kRho0;
+    }
+    model.set_porosity(atoms, eps.data());
+    model.set_solid_flux(atoms, q.data());
+    const PairLists pairs = c.pairs();
+    model.smoothing_lengths(atoms);
+    model.density_rate(atoms, pairs);
+    const int a = centre_atom(n);
+    double largest = 0.0;
+    for (int i = 0; i < c.size(); i++) largest = std::fmax(largest, std::fabs(model.fields().drho[i]));
+    std::printf("  %s continuity: largest |d rho/dt| %.2e rho0/s\n", mixture ? "mixture" : "liquid", largest / kRho0);
+    if (mixture) EXPECT_LT(largest, 1e-9 * kRho0);
+    else EXPECT_GT(std::fabs(model.fields().drho[a]), 0.05 * kRho0);
+  }
+  // a linear mixture flux j = s x over a uniform porosity and no grains moving, the lattice
+  // at the superficial density e rho0
+  const double s = 10.0, e = 0.8;
+  Cloud c = lattice(n);
+  for (double &m : c.mass) m *= e;
+  SphModel model = water(Viscosity::Laminar, PressureForm::Difference);
+  SphOptions o = model.options();
+  o.mixture_continuity = true;
+  model.configure(o);
+  model.resize(c.size());
+  c.finish(2.0 * 1.5 * kDx * 1.2);
+  const AtomView atoms = c.atoms();
+  std::vector<double> eps(c.size(), e), q(3 * c.size(), 0.0);
+  for (int i = 0; i < c.size(); i++) {
+    for (int d = 0; d < 3; d++) c.vs[3 * i + d] = s * c.xs[3 * i + d] / e;
+    model.fields().rho[i] = e * kRho0;
+  }
+  model.set_porosity(atoms, eps.data());
+  model.set_solid_flux(atoms, q.data());
+  model.smoothing_lengths(atoms);
+  model.density_rate(atoms, c.pairs());
+  const int a = centre_atom(n);
+  std::printf("  d rho/dt / (-3 s rho/eps) - 1 = %.2e\n", model.fields().drho[a] / (-3.0 * s * kRho0) - 1.0);
+  EXPECT_NEAR(model.fields().drho[a] / (-3.0 * s * kRho0), 1.0, 1e-2);
+  // the density step: no rate, the porosity 0.8 -> 0.9 at every atom (compressed by 1e-3)
+  for (int i = 0; i < c.size(); i++) {
+    model.fields().rho[i] = 1.001 * e * kRho0;
+    model.fields().eps_prev[i] = e;
+  }
+  model.update_state(atoms, StepClock::Advance());
+  const double p0 = model.fields().press[a];
+  std::vector<double> eps2(c.size(), 0.9);
+  model.set_porosity(atoms, eps2.data());
+  for (int i = 0; i < c.size(); i++) model.fields().drho[i] = 0.0;
+  StepClock::Advance step;
+  step.due = true;
+  step.dt = 1e-5;
+  model.update_state(atoms, step);
+  EXPECT_NEAR(model.fields().rho[a], 1.001 * 0.9 * kRho0, 1e-12 * kRho0);
+  EXPECT_GT(p0, 0.0);
+  EXPECT_NEAR(model.fields().press[a], p0, 1e-9 * TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0));
+}

@@ -184,6 +184,28 @@ void GrainCoupling::porosity_pass(const AtomView &atoms, const GrainView &grains
   min_raw_porosity_ = raw_min;
 }
 
+// The pairs of this step's porosity pass, each weighed by its grain's volume and velocity.
+// The grains' velocities are those the drag sees (with substeps, the step's own: the mean
+// over the interval is not yet known here).
+void GrainCoupling::solid_flux(const AtomView &atoms, const GrainView &grains, double *flux) const {
+  const int nlocal = atoms.nlocal;
+  for (int a = 0; a < nlocal; a++)
+    if (atoms.fluid(a)) flux[3 * a] = flux[3 * a + 1] = flux[3 * a + 2] = 0.0;
+  double *const *v = atoms.v;
+  const double *radius = grains.radius;
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    const double volume = (4.0 / 3.0) * kPi * radius[j] * radius[j] * radius[j];
+    const PairRange &range = pairs_[g];
+    for (int k = range.begin; k < range.end; k++) {
+      const int a = frame_[pair_slot_[k]];
+      if (a >= nlocal) continue;  // a ghost's flux comes from its owner
+      const double wv = pair_w_[k] * volume;
+      for (int c = 0; c < 3; c++) flux[3 * a + c] += wv * v[j][c];
+    }
+  }
+}
+
 // Substeps: each grain's velocity summed over the steps since the last fluid step. These
 // are the half-step velocities, so their mean is the grain's displacement over the interval
 // by its time: the grain's motion over the fluid step, as the liquid's drift velocity is.

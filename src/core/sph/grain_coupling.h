@@ -152,6 +152,12 @@ class GrainCoupling {
   void porosity(const AtomView &atoms, const GrainView &grains, double *porosity) {
     (this->*porosity_)(atoms, grains, porosity);
   }
+  // After porosity(): the grains' volume flux through the same kernel sum,
+  // q_a = sum_j W(r_aj, h_c) V_j v_j (3 per atom), of the local fluid (0 where no grain is
+  // near). Its divergence is the rate at which the grains empty the pores,
+  // d eps/dt = div q at a fixed point, and continuity's mixture form reads it
+  // (SphOptions::mixture_continuity, docs/theory.md, "Mixture continuity").
+  void solid_flux(const AtomView &atoms, const GrainView &grains, double *flux) const;
   // Substeps: the grains' velocities summed over the DEM steps since the last fluid step.
   void add_grain_velocities(const AtomView &atoms, const GrainView &grains, double *const *state) const;
   // After the ghosts got the porosity and fsph: the Shepard sums at each local grain, its

@@ -70,6 +70,7 @@ void SphModel::resize(int nmax) {
     f.curvature.resize(nmax);
   }
   f.grad_p.resize(3 * static_cast<size_t>(nmax));
+  f.solid_flux.resize(3 * static_cast<size_t>(nmax));
   for (int i = nmax_; i < nmax; i++) reset_atom(i);
   nmax_ = nmax;
 }
@@ -86,6 +87,7 @@ void SphModel::reset_atom(int i) {
   f.csound[i] = 0.0;
   f.fsph[3 * i] = f.fsph[3 * i + 1] = f.fsph[3 * i + 2] = 0.0;
   f.grad_p[3 * i] = f.grad_p[3 * i + 1] = f.grad_p[3 * i + 2] = 0.0;
+  f.solid_flux[3 * i] = f.solid_flux[3 * i + 1] = f.solid_flux[3 * i + 2] = 0.0;
   f.diff_share[i] = 0.0;
   f.unfilled[i] = 0.0;
 }
@@ -364,6 +366,18 @@ template <class Kernel, bool State> void SphModel::derive_records(PackedArrays &
   }
 }
 
+// Mixture continuity: the records' velocities (slots 0..n) replaced by the mixture's volume
+// flux eps u + q of their atoms (atom(slot)), for the density-rate sums.
+template <class Slot> void SphModel::mixture_fluxes(PackedArrays &p, int n, Slot atom) const {
+  const double *eps = fields_.eps.data(), *q = fields_.solid_flux.data();
+  for (int s = 0; s < n; s++) {
+    const size_t i = static_cast<size_t>(atom(s));
+    p.vx[s] = eps[i] * p.vx[s] + q[3 * i];
+    p.vy[s] = eps[i] * p.vy[s] + q[3 * i + 1];
+    p.vz[s] = eps[i] * p.vz[s] + q[3 * i + 2];
+  }
+}
+
 // Copy what the loops read into one record per atom, in the host's order (for the wall
 // pairs and the difference form's list walk).
 template <class Kernel, bool State, bool Pressure> void SphModel::pack(const AtomView &atoms) {
@@ -526,6 +540,14 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
   pack_frame<Kernel, false>(atoms, true);
   frame_fresh_ = true;
   if (pairs.nwall_pairs > 0) pack<Kernel, false, false>(atoms);
+  const bool mixture = options_.mixture_continuity;
+  if (mixture) {
+    // the sums below then take the mixture's volume flux j = eps u + q for the velocity, and
+    // the force pass packs the velocities again
+    mixture_fluxes(framed_, frame_.slots(), [this](int s) { return frame_.atom(s); });
+    if (pairs.nwall_pairs > 0) mixture_fluxes(packed_, atoms.nall, [](int i) { return i; });
+    frame_fresh_ = false;
+  }
   double *__restrict drho = fields_.drho.data();
   double *__restrict osum = fields_.omega_sum.data();
   double *__restrict fill = fields_.fill.data();
@@ -605,13 +627,16 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
     }
   }
   // d rho_a/dt = (1/Omega_a) sum_b m_b u_ab . grad W_ab(h_a); the neighbours' fill of the
-  // kernel as a share of the room the particle itself leaves (1 in the bulk, 0 alone)
-  const double *rho = fields_.rho.data();
+  // kernel as a share of the room the particle itself leaves (1 in the bulk, 0 alone).
+  // Mixture continuity: (1/(eps_a Omega_a)) sum_b m_b j_ab . grad W_ab(h_a), -rho_a div j,
+  // the rate of the superficial density at fixed porosity (the state update lets it follow
+  // the porosity's change on top).
+  const double *rho = fields_.rho.data(), *eps = fields_.eps.data();
   for (int i = 0; i < nlocal; i++) {
     if (!atoms.fluid(i)) continue;
     double om = 1.0 + h[i] / (3.0 * rho[i]) * osum[i];
     if (om < 0.1) om = 0.1;
-    drho[i] /= om;
+    drho[i] /= mixture ? om * eps[i] : om;
     fill[i] /= 3.0 * (1.0 - atoms.mass[i] / rho[i] * Kernel::w(0.0, hinv[i]));
   }
 }
@@ -628,6 +653,7 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
   double *rho = fl.rho.data(), *eps = fl.eps.data(), *eps_prev = fl.eps_prev.data();
   double *unfilled = fl.unfilled.data();
   const bool keep_unfilled = !Tension && options_.unfilled;
+  const bool mixture = options_.mixture_continuity;
   const double *fill = fl.fill.data(), *omega_sum = fl.omega_sum.data();
   const TaitEos &eos = options_.eos;
   StateCheck check;
@@ -643,8 +669,10 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
       // kernel that holds no liquid (1 - fill: a splash, a front in dry pores, a wall's
       // outer side) has no neighbours to spread against, so that share of the particle's
       // volume follows the pores directly; a full kernel is left to continuity alone.
+      // With mixture continuity the whole volume follows the pores: continuity's rate is
+      // then the intrinsic density's, from the mixture's flux (density_rate_loop).
       if (eps_prev[i] > 0.0 && eps[i] != eps_prev[i]) {
-        const double empty = std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
+        const double empty = mixture ? 1.0 : std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
         const double follow = std::pow(eps[i] / eps_prev[i], empty);
         rho[i] *= follow;
         if (keep_unfilled) unfilled[i] *= follow;  // the virtual density follows alike

@@ -58,6 +58,12 @@ struct SphOptions {
   // Pressure diffusion in the continuity equation (difference form only; 0: off): its
   // coefficient delta in units of h c0 (pressure_diffusion.cpp, docs/theory.md).
   double diffusion = 0.0;
+  // Continuity of the mixture (fix sphdem/fluid `continuity mixture`; false: of the liquid
+  // alone, the published form). The intrinsic density rho/eps changes by the divergence of
+  // the mixture's volume flux eps u + q (q the grains' flux through the porosity's own
+  // kernel sum, set_solid_flux()), taken with the liquid's one SPH quadrature, and the
+  // superficial density follows the porosity wholly (docs/theory.md, "Mixture continuity").
+  bool mixture_continuity = false;
 };
 
 // The host's atoms, local first then ghosts, in its own arrays (x, v, f: 3 per atom).
@@ -172,6 +178,8 @@ struct SphFields {
   // the gradient was not corrected or is not known (a new or arrived atom).
   std::vector<double> grad_p;
   std::vector<double> diff_share;
+  // mixture continuity: the grains' volume flux q at each atom (3 per atom, local + ghost)
+  std::vector<double> solid_flux;
 };
 
 // What update_state() found wrong, for the host's error.
@@ -213,6 +221,13 @@ class SphModel {
   void set_porosity(const AtomView &atoms, const double *porosity) {
     for (int i = 0; i < atoms.nall; i++)
       if (atoms.fluid(i)) fields_.eps[i] = porosity[i];
+  }
+  // Mixture continuity: the grains' volume flux q at every fluid atom (local + ghost, 3 per
+  // atom), from the same pass as the porosity.
+  void set_solid_flux(const AtomView &atoms, const double *flux) {
+    for (int i = 0; i < atoms.nall; i++)
+      if (atoms.fluid(i))
+        for (int c = 0; c < 3; c++) fields_.solid_flux[3 * static_cast<size_t>(i) + c] = flux[3 * i + c];
   }
   SphFields &fields() { return fields_; }
   const SphFields &fields() const { return fields_; }
@@ -331,6 +346,7 @@ class SphModel {
   template <class Kernel, bool State, bool Pressure, bool Motion>
   void write_record(PackedArrays &p, int k, const AtomView &atoms, int i) const;
   template <class Kernel, bool State> void derive_records(PackedArrays &p, int n) const;
+  template <class Slot> void mixture_fluxes(PackedArrays &p, int n, Slot atom) const;
   std::vector<double> packed_storage_;  // the PackedArrays' fields, capacity each
   PackedArrays packed_{};
   size_t packed_capacity_ = 0;

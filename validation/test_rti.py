@@ -125,6 +125,43 @@ def test_pressure_diffusion_is_the_same_on_two_ranks(tmp_path):
 
 
 
+def test_mixture_continuity_is_the_same_on_two_ranks(tmp_path):
+    """fix sphdem/fluid `continuity mixture`: the grains' volume flux at each liquid atom is
+    summed by its owner and sent to the ghosts with the porosity, so a decomposition changes
+    only the order of the sums. The 2 mm column (in.rti -var width 2e-3) for 10 ms on 1 and 2
+    ranks: the wave's amplitudes agree to 1e-9 of their largest value at every output step
+    (measured 6e-14 and 4e-13: round-off)."""
+    from common import SCRIPTS, run_liggghts
+    series = []
+    for ranks in (1, 2):
+        wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"width": 2e-3, "tend": 0.01, "continuity": "mixture"},
+                                ranks=ranks, workdir=tmp_path / f"np{ranks}")
+        series.append(np.loadtxt(wd / "rti_amplitude.dat", comments="#"))
+    one, two = series
+    assert one.shape == two.shape and len(one) >= 15 and np.all(np.isfinite(two)), (one.shape, two.shape)
+    for col in (1, 2):
+        scale = np.abs(one[:, col]).max()
+        print(f"column {col}: largest 1-2 rank difference {np.abs(two[:, col] - one[:, col]).max() / scale:.1e} of the largest")
+        assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)
+
+
+@pytest.mark.validation
+def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
+    """The late runaway of in.rti (docs/validation.md, "The late failure"): in the 2 mm column
+    the liquid's largest speed passes 5 mm/s at ~74 ms and 20 mm/s at ~77 ms with the
+    liquid form (21 mm/s at 77.5 ms, 69 at 82.7 ms), driven by the odd-even row mode at the
+    settling layer's top face. With `continuity mixture` the grains leaving that face change
+    no pressure at zero mixture flux, and the column stays quiet to 90 ms: over 60-90 ms the
+    liquid's largest speed stays within 1.5x of its largest over 10-40 ms (measured 0.94x; the
+    liquid form: 39x by 82.7 ms, 64x by 90 ms), the bound of test_top_layer_contacts_are_resolved. The wave itself grows 39% slow with it (docs/validation.md,
+    "Third round"), so this is the option's record, not in.rti's default."""
+    mixed = rti.run(workdir=tmp_path, width=2e-3, tend=0.09, fit=False, continuity="mixture")["_series"]
+    assert mixed[-1, 0] >= 0.0895 and np.all(np.isfinite(mixed)), mixed[-3:]
+    ratio = _health_ratio(mixed, 4, after=(0.06, None))
+    print(f"liquid's largest speed over 60-90 ms / over 10-40 ms: {ratio:.2f}")
+    assert ratio <= 1.5, mixed
+
+
 def _health_ratio(series, column, before=(0.01, 0.04), after=(0.04, None)):
     """The largest value of a health column of in.rti's record (3: a grain's vertical velocity
     departure from the grains' mean, 4: the liquid's largest speed) after the top layer's

@@ -153,8 +153,9 @@ def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
     settling layer's top face. With `continuity mixture` the grains leaving that face change
     no pressure at zero mixture flux, and the column stays quiet to 90 ms: over 60-90 ms the
     liquid's largest speed stays within 1.5x of its largest over 10-40 ms (measured 0.94x; the
-    liquid form: 39x by 82.7 ms, 64x by 90 ms), the bound of test_top_layer_contacts_are_resolved. The wave itself grows 39% slow with it (docs/validation.md,
-    "Third round"), so this is the option's record, not in.rti's default."""
+    liquid form: 39x by 82.7 ms, 64x by 90 ms), the bound of test_top_layer_contacts_are_resolved.
+    The wave itself grows 38% slow with it (docs/validation.md, "Third round"), so this is the
+    option's record, not in.rti's default."""
     mixed = rti.run(workdir=tmp_path, width=2e-3, tend=0.09, fit=False, continuity="mixture")["_series"]
     assert mixed[-1, 0] >= 0.0895 and np.all(np.isfinite(mixed)), mixed[-3:]
     ratio = _health_ratio(mixed, 4, after=(0.06, None))

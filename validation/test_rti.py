@@ -145,7 +145,6 @@ def test_mixture_continuity_is_the_same_on_two_ranks(tmp_path):
         assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)
 
 
-@pytest.mark.validation
 def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
     """The late runaway of in.rti (docs/validation.md, "The late failure"): in the 2 mm column
     the liquid's largest speed passes 5 mm/s at ~74 ms and 20 mm/s at ~77 ms with the

@@ -197,6 +197,9 @@ class PoreGrid:
         ii, jj, kk = np.nonzero(open_)
         # each open point's distance from the orifice (the floor's centre)
         self.distance = np.sqrt(axis[ii] ** 2 + axis[jj] ** 2 + zs[kk] ** 2)
+        # and every point's in the cell below top, open or not (the room pores and seeds share)
+        gi, gj = np.nonzero(inside)
+        self.room = np.sort(np.sqrt((axis[gi] ** 2 + axis[gj] ** 2)[:, None] + zs[None, :] ** 2).ravel())
         self.cell = step ** 3
         self.top = top
         self.porosity = open_.sum() / max(inside.sum() * len(zs), 1)
@@ -204,6 +207,10 @@ class PoreGrid:
     def pores_within(self, r):
         """Pore volume of the bed within distance r of the orifice."""
         return float(np.count_nonzero(self.distance < r)) * self.cell
+
+    def room_within(self, r):
+        """The cell's volume below top within distance r of the orifice, seeds included."""
+        return float(np.searchsorted(self.room, r)) * self.cell
 
     def radius_holding(self, volume):
         """The distance from the orifice within which the bed's pores hold `volume`: where a
@@ -239,6 +246,52 @@ def saturation_front(grid, liquid, volumes, share=FRONT_SHARE, behind=BEHIND):
     pores = grid.pores_within(inner)
     if inner > 0.0 and pores > 0.0:
         out["saturation"] = float(v[r < inner].sum() / pores)
+    return out
+
+
+def wetted_profile(grid, liquid, volumes, edges, before=None):
+    """Where the liquid and the unfilled pores lie: per shell [edges[i], edges[i+1]) of distance
+    from the orifice, the liquid over the pores there (saturation), the porosity, the porosity
+    of the bed `before` (a PoreGrid of an earlier snapshot: where the seeds have left), and the
+    pore volume the liquid leaves unfilled. Liquid above grid.top is not counted."""
+    liquid = np.asarray(liquid, dtype=float).reshape(-1, 3)
+    volumes = np.asarray(volumes, dtype=float)
+    keep = liquid[:, 2] < grid.top
+    r, v = np.sqrt((liquid[keep] ** 2).sum(axis=1)), volumes[keep]
+    rows = []
+    for a, b in zip(edges[:-1], edges[1:]):
+        pores = grid.pores_within(b) - grid.pores_within(a)
+        room = grid.room_within(b) - grid.room_within(a)
+        held = float(v[(r >= a) & (r < b)].sum())
+        row = {"inner": float(a), "outer": float(b), "saturation": held / pores if pores > 0 else None,
+               "porosity": pores / room if room > 0 else None, "unfilled": pores - held}
+        if before is not None:
+            room0 = before.room_within(b) - before.room_within(a)
+            row["porosity_before"] = (before.pores_within(b) - before.pores_within(a)) / room0 if room0 > 0 else None
+        rows.append(row)
+    return rows
+
+
+def cavity_share(grid, before, liquid, volumes, share=FRONT_SHARE, behind=BEHIND):
+    """How much of the wetted region's deficit is room the seeds have left. Behind the front of
+    saturation_front (within front - behind) the pores left unfilled on this bed are
+    pores - liquid; the seeds that have moved out of that region since `before` (a PoreGrid of
+    an earlier bed) opened pores_now - pores_before of it. Their ratio is the cavity's share of
+    the deficit: 0 where the seeds stayed, 1 where the liquid would just fill the earlier bed's
+    pores (the deficit is then all cavity), above 1 where it would overfill them. Also the
+    saturation counted both ways: on this bed's pores (the cavity counted as pores) and on
+    the earlier bed's (as if the seeds had stayed)."""
+    res = saturation_front(grid, liquid, volumes, share, behind)
+    out = {"front": res["front"], "saturation": res["saturation"], "saturation_before": None, "deficit": None,
+           "cavity_room": None, "cavity_share": None}
+    inner = res["front"] - behind
+    if res["saturation"] is None or inner <= 0.0:
+        return out
+    pores, pores0 = grid.pores_within(inner), before.pores_within(inner)
+    held = res["saturation"] * pores
+    out.update({"saturation_before": held / pores0 if pores0 > 0 else None, "deficit": pores - held,
+                "cavity_room": pores - pores0,
+                "cavity_share": (pores - pores0) / (pores - held) if pores > held else None})
     return out
 
 

@@ -290,6 +290,48 @@ def test_saturation_front_of_a_saturated_dome_and_a_spray():
     assert abs(poppy_seed.front_pace(t, 2 * sat, sat) - 2.0) < 1e-12
 
 
+def test_wetted_profile_and_cavity_share_of_a_bed_with_a_cavity():
+    """Where the unfilled pores lie (wetted_profile) and how much of the deficit is room the
+    seeds have left (cavity_share), on made-up snapshots: the simple cubic bed of 1.1 mm seeds
+    (porosity 1 - pi/6 = 0.4764), then the same bed with the seeds whose centres lie within
+    2.5 mm of the orifice taken out (a cavity: no seed reaches within 1.95 mm). Liquid atoms
+    on a lattice of dx = 0.25 mm fill a 4 mm hemisphere uniformly with as much liquid as the
+    undisturbed bed's pores there hold. In the cavity the shells are empty of seeds (porosity
+    1 to the grid's points) and the liquid fills their room to the bed's porosity (saturation
+    0.476 within 5%: the lattice's quadrature of 0.5 mm shells); in the undisturbed shells
+    beyond it, porosity and saturation are the bed's and 1 within 5% (its planes of seeds
+    against a 1 mm shell; the shell 4.5-6 mm is dry). Measured: 0.467-0.499 in the cavity,
+    porosity 0.481 and saturation 1.023 at 3.0-3.9 mm, porosity 0.477 at 4.5-6 mm. Behind the
+    front the deficit is then all cavity: cavity_share 1 within 5% (measured 1.005), the
+    saturation on the undisturbed bed's pores 1 within 3% (1.003) and on the cavity's bed
+    below the criterion's 0.8 (0.59); with the undisturbed bed as both, no room opened."""
+    seeds = _cubic_bed()
+    before = poppy_seed.PoreGrid(seeds, 1.1e-3, 13.2e-3)
+    cavity = poppy_seed.PoreGrid(seeds[np.linalg.norm(seeds, axis=1) >= 2.5e-3], 1.1e-3, 13.2e-3)
+    eps = 1 - np.pi / 6
+    dx, radius = 2.5e-4, 4e-3
+    k = (np.arange(-20, 21) + 0.5) * dx
+    x, y, z = np.meshgrid(k, k, k[k > 0], indexing="ij")
+    atoms = np.c_[x.ravel(), y.ravel(), z.ravel()]
+    dome = atoms[np.linalg.norm(atoms, axis=1) < radius]
+    vol = np.full(len(dome), before.pores_within(radius) / len(dome))
+    edges = np.array([0.5, 1.0, 1.5, 1.9, 3.0, 3.9, 4.5, 6.0]) * 1e-3
+    rows = poppy_seed.wetted_profile(cavity, dome, vol, edges, before=before)
+    for row in rows[:3]:  # inside the cavity
+        assert row["porosity"] == 1.0, rows
+        assert abs(row["saturation"] / eps - 1.0) < 0.05, rows
+    wide = rows[-1]  # 4.5-6 mm: undisturbed, dry
+    assert abs(wide["porosity"] / eps - 1.0) < 0.05 and abs(wide["porosity_before"] / eps - 1.0) < 0.05, rows
+    assert wide["saturation"] == 0.0 and abs(wide["unfilled"] - (cavity.pores_within(6e-3) - cavity.pores_within(4.5e-3))) < 1e-15
+    undisturbed = rows[4]  # 3.0-3.9 mm: the bed's pores filled
+    assert abs(undisturbed["saturation"] - 1.0) < 0.05, rows
+    res = poppy_seed.cavity_share(cavity, before, dome, vol)
+    assert abs(res["cavity_share"] - 1.0) < 0.05, res
+    assert abs(res["saturation_before"] - 1.0) < 0.03, res
+    assert res["saturation"] < 0.8, res
+    assert poppy_seed.cavity_share(before, before, dome, vol)["cavity_room"] == 0.0
+
+
 @pytest.mark.validation
 def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
     """The issue's criterion at 100 ml/min in the 4 g bed: the wetted region saturated (liquid

@@ -17,7 +17,6 @@
 #ifndef FLUIDS_CORE_SPH_GRAIN_COUPLING_H
 #define FLUIDS_CORE_SPH_GRAIN_COUPLING_H
 
-#include <cmath>
 #include <vector>
 
 #include "core/sph/capillary.h"
@@ -96,28 +95,18 @@ inline double immersion(double S, double S_wall) {
 // its kernel: the saturated drag per unit of liquid), so the grain's coefficient is
 // chi beta/s^2, with s the saturation of the pores next to the grain (GrainCoupling's
 // saturation pass). Liquid at low saturation is then held: its relaxation rate to the
-// grains' velocity, r = gamma (1/m_p + 1/m_l), grows like 1/s^2, and beyond r dt = kHeldRate
-// the liquid comes to the grains' velocity within a few steps whatever the rate; there the
-// coefficient is held at r dt = kHeldRate, half the explicit drag's stability bound with the
-// half-step slip extrapolation (r dt < 1). m_l is the liquid the grain can hold: what lies
-// both in its kernel and in its pores, min(chi, s) eps rho_f V_p/(1 - eps). With chi alone
-// (the kernel's liquid, up to 2 h_c away) a grain whose pores are dry (s = 0) was held to
-// liquid that passes two diameters off at the whole held rate: in the poppy-seed cell 75% of
-// the coupled seeds, pushed by the jet's mean velocity in their kernels (docs/validation.md).
-// Per bulk volume the grains' force from liquid at saturation s is eps s (-grad p), which
-// vanishes with s; so does gamma here (~ s for s << chi), and a grain with dry pores gets no
-// drag (gamma 0, rate 0). Returns gamma, and the rate in `rate`.
+// grains' velocity, r = gamma (1/m_p + (1 - eps)/(chi eps rho_f V_p)) (the grain and the
+// liquid chi eps rho_f V_p/(1 - eps) of its kernel), grows like 1/s^2, and beyond
+// r dt = kHeldRate the liquid comes to the grains' velocity within a few steps whatever the
+// rate; there the coefficient is held at r dt = kHeldRate, half the explicit drag's stability
+// bound with the half-step slip extrapolation (r dt < 1). Returns gamma, and the rate in `rate`.
 constexpr double kHeldRate = 0.5;
 constexpr double kDrySaturation = 1e-9;  // below it the pores next to a grain hold no liquid
 inline double relative_drag(double chi_beta, double s, double chi, double eps, double rho_f, double volume,
                             double grain_mass, double dt, double &rate) {
-  const double held_share = std::fmin(chi, s);
-  if (s <= kDrySaturation || held_share <= kDrySaturation) {
-    rate = 0.0;
-    return 0.0;
-  }
-  double gamma = chi_beta / (s * s);
-  rate = gamma * (1.0 / grain_mass + (1.0 - eps) / (held_share * eps * rho_f * volume));
+  const double sat = s > kDrySaturation ? s : kDrySaturation;
+  double gamma = chi_beta / (sat * sat);
+  rate = gamma * (1.0 / grain_mass + (1.0 - eps) / (chi * eps * rho_f * volume));
   if (dt > 0.0 && rate * dt > kHeldRate) {
     gamma *= kHeldRate / (rate * dt);
     rate = kHeldRate / dt;

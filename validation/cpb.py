@@ -69,10 +69,29 @@ def terminal_velocity(eps, rho_f=RHO_F, mu=MU):
     return math.sqrt(lo * hi) * nu / D
 
 
-def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15, substeps=1, rhof=RHO_F, mu=MU, **extra_vars):
-    """One periodic block in the fluid (rhof, mu): the superficial slip averaged from 5 t_d on,
-    against the Di Felice solution for the realised lattice porosity. `substeps`: fluid steps
-    of that many DEM steps; extra_vars: more in.cpb variables (csound)."""
+def slip_relaxation_time(eps, rho_f=RHO_F, mu=MU):
+    """The time on which the periodic block's slip relaxes to terminal: the grain and the
+    fluid of its cell (m_f = eps rho_f V_p/(1 - eps)) relax against each other, so with the
+    reduced mass m_red = m_p m_f/(m_p + m_f) and the Di Felice drag's slope at terminal,
+    tau = m_red/(eps df_d/du_s). In water 0.26 t_d at eps 0.78; in air, where the cell's
+    gas weighs 1.7e-3 of the grain, 6.6e-4 t_d (49 us): the block reaches terminal in a
+    fraction of a millisecond, and a run of 15 t_d (1.1 s, 10^5 steps) is not needed."""
+    u = terminal_velocity(eps, rho_f, mu)
+
+    def drag(us):
+        re = rho_f * D * us / mu
+        return 0.5 * rho_f * math.pi * D * D / 4 * drag_coefficient(re) * us * us * eps ** (-chi(re))
+    slope = (drag(1.001 * u) - drag(0.999 * u)) / (0.002 * u)
+    m_p = RHO_P * math.pi * D ** 3 / 6
+    m_f = eps * rho_f * math.pi * D ** 3 / 6 / (1 - eps)
+    return m_p * m_f / (m_p + m_f) / (eps * slope)
+
+
+def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15, substeps=1, rhof=RHO_F, mu=MU, window_from=5.0, **extra_vars):
+    """One periodic block in the fluid (rhof, mu): the superficial slip averaged from
+    window_from t_d on (default 5), against the Di Felice solution for the realised lattice
+    porosity. `substeps`: fluid steps of that many DEM steps; extra_vars: more in.cpb
+    variables (csound, every)."""
     if eps >= 1.0:
         return single_grain(hd, ranks, workdir, rhof, mu, **extra_vars)
     wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.cpb", {"eps": eps, "hd": hd, "nrun": nrun,
@@ -82,10 +101,12 @@ def run(eps, hd=2.0, ranks=1, workdir=None, nrun=15, substeps=1, rhof=RHO_F, mu=
     eps_block = realised_porosity(proc.stdout)
     data = np.loadtxt(wd / "cpb_velocity.dat", comments="#")
     t, us = data[:, 0] / sps.relaxation_time(mu), data[:, 3]
-    window = t >= 5
+    window = t >= window_from
     u = float(us[window].mean())
     return result("cpb", u, eps, eps_block, hd, ranks, wall, BLOCK_TOLERANCE, rhof, mu,
-                  block_velocity=float(data[window, 1].mean()), fluid_velocity=float(data[window, 2].mean()))
+                  block_velocity=float(data[window, 1].mean()), fluid_velocity=float(data[window, 2].mean()),
+                  slip_spread=float(us[window].std() / terminal_velocity(eps_block, rhof, mu)),
+                  slip_relaxation_time=slip_relaxation_time(eps_block, rhof, mu), t_end=float(data[-1, 0]))
 
 
 def result(case, u, eps_asked, eps, hd, ranks, wall, tolerance, rhof=RHO_F, mu=MU, **extra):

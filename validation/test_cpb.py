@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 
 import cpb
+import sps
 from common import SCRIPTS, run_liggghts
 
 
@@ -45,6 +46,28 @@ def test_dense_block_in_water_glycerol():
     grains = (1 - res["eps"]) * cpb.RHO_P * res["block_velocity"]
     fluid = res["eps"] * 1150.0 * res["fluid_velocity"]
     assert abs(grains + fluid) <= 1e-6 * fluid, (grains, fluid)
+
+
+@pytest.mark.validation
+def test_dense_block_in_air():
+    """Air (1.18 kg/m3, 1.86e-5 Pa s), eps 0.8 (0.779), h/d = 2, c = 3 m/s (step 2e-5 s): the
+    gas of a grain's cell weighs 1.7e-3 of the grain, so the slip relaxes on the reduced mass's
+    time, cpb.slip_relaxation_time = 49 us (6.6e-4 t_d), not on t_d = 75 ms. nrun 0.134 t_d =
+    10 ms (500 steps, 200 of those times), a record every 0.001 t_d and the mean from 2 ms on:
+    within cpb.BLOCK_TOLERANCE of the Di Felice solution (0.1912 m/s, Re = 1.2); measured
+    +2.1e-4, the records' spread 4.3e-4 about it (400 s on a shared core, 0.8 s per step)."""
+    t_d = sps.relaxation_time(1.86e-5)
+    assert cpb.slip_relaxation_time(0.779106766544466, 1.18, 1.86e-5) == pytest.approx(4.90e-5, rel=0.01)
+    res = cpb.run(0.8, hd=2.0, rhof=1.18, mu=1.86e-5, nrun=0.134, every=0.001, window_from=0.002 / t_d)
+    assert res["passed"], res
+    assert res["t_end"] >= 0.00999, res
+    # zero total momentum: the gas streams up through the block at 0.245 m/s and the block falls
+    # at 0.41 mm/s. Their sum is 6.8e-4 of the gas's momentum but 2.8e-6 of the impulse the
+    # grains' weight gives over the run (the gas carries 1.7e-3 of the weight): 1e-5 of it
+    grains = (1 - res["eps"]) * cpb.RHO_P * res["block_velocity"]
+    fluid = res["eps"] * 1.18 * res["fluid_velocity"]
+    weight_impulse = (1 - res["eps"]) * cpb.RHO_P * cpb.G * res["t_end"]
+    assert abs(grains + fluid) <= 1e-5 * weight_impulse, (grains, fluid)
 
 
 @pytest.mark.validation

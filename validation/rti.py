@@ -99,6 +99,88 @@ def _root(k, buoyancy, a1, a2, nu1, nu2):
     return math.sqrt(lo * hi)
 
 
+def _column_basis(z, z0, k, q):
+    """w, Dw, D^2 w, D^3 w (rows) of the four solutions e^(+-k (z - z0)), e^(+-q (z - z0))."""
+    out = np.zeros((4, 4))
+    for c, a in enumerate((k, -k, q, -q)):
+        e = math.exp(a * (z - z0))
+        out[:, c] = [e, a * e, a * a * e, a ** 3 * e]
+    return out
+
+
+def column_matrix(n, k, bounds, rho, mu, g=G):
+    """The linear problem of a stack of viscous layers (layer j between bounds[j] and
+    bounds[j + 1], density rho[j], viscosity mu[j]) on a no-slip floor under a free surface,
+    for a mode w(z) cos(kx) e^(nt): in each layer (D^2 - k^2)(D^2 - q^2) w = 0,
+    q^2 = k^2 + n rho/mu; at the floor w = Dw = 0; across an interface w, Dw, the shear stress
+    mu (D^2 + k^2) w continuous and the normal stress -p + 2 mu Dw, with
+    p = (mu (D^2 - k^2) - rho n) Dw/k^2, jumping by the displaced weight (rho_above -
+    rho_below) g w/n; at the free surface no shear stress and -p + 2 mu Dw + rho g w/n = 0.
+    Its determinant vanishes at the column's growth rates."""
+    layers = len(rho)
+    m = np.zeros((4 * layers, 4 * layers))
+    qs = [math.sqrt(k * k + n * r / v) for r, v in zip(rho, mu)]
+    mids = [0.5 * (bounds[j] + bounds[j + 1]) for j in range(layers)]
+
+    def rows(j, z):
+        w, dw, d2w, d3w = _column_basis(z, mids[j], k, qs[j])
+        shear = mu[j] * (d2w + k * k * w)
+        pressure = (mu[j] * (d3w - k * k * dw) - rho[j] * n * dw) / (k * k)
+        return w, dw, shear, -pressure + 2 * mu[j] * dw
+
+    w, dw, _, _ = rows(0, bounds[0])
+    m[0, 0:4], m[1, 0:4] = w, dw
+    r = 2
+    for i in range(1, layers):
+        below, above = rows(i - 1, bounds[i]), rows(i, bounds[i])
+        for c in range(3):
+            m[r, 4 * (i - 1):4 * i], m[r, 4 * i:4 * i + 4] = below[c], -above[c]
+            r += 1
+        m[r, 4 * i:4 * i + 4] = above[3]
+        m[r, 4 * (i - 1):4 * i] = -below[3] + (rho[i] - rho[i - 1]) * g * below[0] / n
+        r += 1
+    w, _, shear, normal = rows(layers - 1, bounds[layers])
+    m[r, 4 * (layers - 1):] = shear
+    m[r + 1, 4 * (layers - 1):] = normal + rho[layers - 1] * g * w / n
+    return m
+
+
+def column_growth_rate(k, bounds, rho, mu, g=G):
+    """The fastest growth rate of the wave k in the layered column (column_matrix): the
+    largest sign change of its determinant below the inviscid two-layer rate of the largest
+    density jump, refined by bisection in log n."""
+    jump = max(abs(b - a) / (a + b) for a, b in zip(rho[:-1], rho[1:]))
+    n_max = 1.01 * math.sqrt(g * k * jump)
+
+    def det(n):
+        sign, logdet = np.linalg.slogdet(column_matrix(n, k, bounds, rho, mu, g))
+        return sign * math.exp(logdet - 60.0)
+    ns = np.geomspace(1e-3 * n_max, n_max, 400)
+    ds = [det(n) for n in ns]
+    root = None
+    for a, b, da, db in zip(ns[:-1], ns[1:], ds[:-1], ds[1:]):
+        if da != 0.0 and db != 0.0 and (da > 0) != (db > 0):
+            lo, hi = a, b
+            for _ in range(80):
+                mid = math.sqrt(lo * hi)
+                if (det(mid) > 0) == (da > 0):
+                    lo = mid
+                else:
+                    hi = mid
+            root = math.sqrt(lo * hi)
+    if root is None:
+        raise ValueError("no growing mode below the inviscid rate")
+    return root
+
+
+def rti_column_growth_rate(eps, k, zi, zt, top, rho_f=RHO_F, mu=MU):
+    """in.rti's column as the model's mixture sees it: clear liquid on the floor up to the
+    interface zi, the suspension (the mixture's density, the liquid's viscosity: the model
+    has no particle stress) up to zt, clear liquid again up to the free surface `top`."""
+    rho_m = mixture_density(eps, rho_f)
+    return column_growth_rate(k, [0.0, zi, zt, top], [rho_f, rho_m, rho_f], [mu, mu, mu])
+
+
 def layer_growth_rate(eps, k, krieger=True, rho_f=RHO_F, mu=MU):
     """The suspension layer's growth rate in a liquid (rho_f, mu): Krieger viscosity or the
     liquid's."""

@@ -156,3 +156,29 @@ def test_top_layer_contacts_are_resolved(tmp_path):
                             workdir=tmp_path / "e7")
     stiff = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
     assert _health_ratio(stiff, 3) > 1.3, stiff
+
+
+def test_column_relation_has_the_two_layer_limit():
+    """rti.column_growth_rate, the viscous layered column on a floor under a free surface, with
+    two layers 20 mm deep each (k L = 31): the semi-infinite two-layer relation's root to 1e-4
+    (measured 2e-6), in water and in the ten times more viscous liquid."""
+    k = 2 * math.pi / 4e-3
+    for rho_f, mu in ((1000.0, 8.9e-4), (1150.0, 8.9e-3)):
+        rho_m = rti.mixture_density(0.7936, rho_f)
+        deep = rti.column_growth_rate(k, [0.0, 0.02, 0.04], [rho_f, rho_m], [mu, mu])
+        assert deep == pytest.approx(rti.growth_rate(k, rho_f, rho_m, mu, mu), rel=1e-4)
+
+
+def test_in_rti_column_is_slower_than_two_layers():
+    """in.rti's finite column (floor 2 mm below the interface, the layer 2.07 mm thick, clear
+    liquid 0.6 mm above it to the free surface): the floor and the thin layer take 0.25% off
+    the two-layer rate in water (40.26 against 40.36 /s) and 1.6% in water-glycerol (24.08
+    against 24.47 /s), where the viscous modes reach farther (q = 1.5 k). So the finite depths
+    slow the wave: they do not explain a local rate above the two-layer one."""
+    k, eps = 2 * math.pi / 4e-3, 0.793587545182106
+    zi, zt, top = 0.002, 0.002 + 15 * 0.004 / 29, 35 * 0.004 / 30
+    for rho_f, mu, expected in ((1000.0, 8.9e-4, 40.26), (1150.0, 8.9e-3, 24.08)):
+        column = rti.rti_column_growth_rate(eps, k, zi, zt, top, rho_f, mu)
+        two_layer = rti.layer_growth_rate(eps, k, krieger=False, rho_f=rho_f, mu=mu)
+        assert column == pytest.approx(expected, abs=0.01)
+        assert column < two_layer

@@ -181,6 +181,86 @@ def rti_column_growth_rate(eps, k, zi, zt, top, rho_f=RHO_F, mu=MU):
     return column_growth_rate(k, [0.0, zi, zt, top], [rho_f, rho_m, rho_f], [mu, mu, mu])
 
 
+def linear_column(rho_f=RHO_F, mu=MU, eps=0.793587545182106, width=4e-3, top=35 * 4e-3 / 30, rows=(15, 30),
+                  smooth=0.0, nodes=280):
+    """The linear initial-value problem of in.rti's column for the wave k = 2 pi/width, as the
+    mixture: density rho0(z) (the liquid, the suspension's rows [rows) of the grain lattice,
+    spacing width/29, each s thick, the liquid again), the liquid's viscosity throughout; with
+    smooth = h_c the layer's edges smoothed by the coupling kernel (the 3D Wendland kernel
+    projected on z), as the model's porosity is. For w(z) cos(kx) and the displacement eta:
+        d/dt [D(rho0 D w) - k^2 rho0 w] = mu (D^2 - k^2)^2 w - k^2 g rho0'(z) eta,  d eta/dt = w,
+    on `nodes` intervals, no-slip floor (w = Dw = 0) and a free-slip lid at `top` (w = D^2 w = 0;
+    the free surface 0.6 mm above the layer, where the wave is 1.5% of the interface's).
+    Returns (z, rho0, A) with A the linear operator of the state [eta, w] at the inner nodes."""
+    k = 2.0 * math.pi / width
+    s = width / 29.0
+    lo, hi = (rows[0] + 0.25) * s - s / 2, (rows[1] - 1 + 0.25) * s + s / 2
+    z = np.linspace(0.0, top, nodes + 1)
+    dz = z[1] - z[0]
+    if smooth > 0.0:
+        q = np.linspace(-2.0 * smooth, 2.0 * smooth, 201)
+        rr = np.linspace(0.0, 2.0 * smooth, 400)
+        profile = []
+        for qq in q:
+            r = np.sqrt(qq * qq + rr * rr) / smooth
+            profile.append(np.trapezoid(2.0 * math.pi * rr * np.where(r < 2.0, (2.0 - r) ** 4 * (1.0 + 2.0 * r), 0.0), rr))
+        profile = np.array(profile) / np.trapezoid(profile, q)
+        inside = np.array([np.trapezoid(profile * ((zz - q >= lo) & (zz - q <= hi)), q) for zz in z])
+    else:
+        inside = ((z >= lo) & (z <= hi)).astype(float)
+    rho0 = rho_f + (mixture_density(eps, rho_f) - rho_f) * inside
+    n = nodes - 1
+    eye = np.eye(n)
+    d2 = (np.diag(-2.0 * np.ones(n)) + np.diag(np.ones(n - 1), 1) + np.diag(np.ones(n - 1), -1)) / dz ** 2
+    d4 = np.zeros((n, n))  # ghosts: w(-dz) = w(dz) at the floor, w(top + dz) = -w(top - dz) at the lid
+    for i in range(n):
+        for offset, c in zip(range(-2, 3), (1.0, -4.0, 6.0, -4.0, 1.0)):
+            j = i + 1 + offset
+            if j in (0, nodes):
+                continue
+            if j == -1:
+                j = 1
+            elif j == nodes + 1:
+                j, c = nodes - 1, -c
+            d4[i, j - 1] += c
+    d4 /= dz ** 4
+    viscous = mu * (d4 - 2.0 * k * k * d2 + k ** 4 * eye)
+    half = 0.5 * (rho0[:-1] + rho0[1:])
+    inertia = (np.diag(-(half[:-1] + half[1:])) + np.diag(half[1:-1], 1) + np.diag(half[1:-1], -1)) / dz ** 2
+    inertia -= k * k * np.diag(rho0[1:nodes])
+    weight = -k * k * G * np.diag(np.gradient(rho0, dz)[1:nodes])
+    inv = np.linalg.inv(inertia)
+    a = np.zeros((2 * n, 2 * n))
+    a[:n, n:] = eye
+    a[n:, :n] = inv @ weight
+    a[n:, n:] = inv @ viscous
+    return z, rho0, a
+
+
+def linear_amplitudes(z, a, seed_depth=0.002, vamp=3e-4, width=4e-3, tend=0.2, dt=2e-4, rows=(15, 30)):
+    """in.rti's seed (the inviscid eigenmode's velocity, -V e^(-k |z - z_i|), no displacement)
+    evolved by the linear column (Crank-Nicolson), and the layer's amplitudes as in.rti
+    records them: the mean displacement of the grain rows (all; starting within 1 mm of the
+    interface; above; the top two). Returns t and a dict of those series."""
+    k = 2.0 * math.pi / width
+    n = len(z) - 2
+    inner = z[1:-1]
+    state = np.concatenate([np.zeros(n), -vamp * np.exp(-k * np.abs(inner - seed_depth))])
+    eye = np.eye(2 * n)
+    step = np.linalg.solve(eye - 0.5 * dt * a, eye + 0.5 * dt * a)
+    row_z = (np.arange(*rows) + 0.25) * width / 29.0
+    groups = {"A": row_z, "A_lower_half": row_z[row_z < seed_depth + 1e-3],
+              "A_upper_half": row_z[row_z >= seed_depth + 1e-3], "A_top_two_rows": row_z[-2:]}
+    steps = int(round(tend / dt))
+    out = {g: np.zeros(steps + 1) for g in groups}
+    for m in range(1, steps + 1):
+        state = step @ state
+        eta = np.concatenate([[0.0], state[:n], [0.0]])
+        for g, zs in groups.items():
+            out[g][m] = float(np.mean(np.interp(zs, z, eta)))
+    return dt * np.arange(steps + 1), out
+
+
 def layer_growth_rate(eps, k, krieger=True, rho_f=RHO_F, mu=MU):
     """The suspension layer's growth rate in a liquid (rho_f, mu): Krieger viscosity or the
     liquid's."""

@@ -182,3 +182,24 @@ def test_in_rti_column_is_slower_than_two_layers():
         two_layer = rti.layer_growth_rate(eps, k, krieger=False, rho_f=rho_f, mu=mu)
         assert column == pytest.approx(expected, abs=0.01)
         assert column < two_layer
+
+
+def test_linear_column_has_the_column_relation_and_approaches_from_above():
+    """rti.linear_column, the mixture's linear initial-value problem of in.rti's column (the
+    reference for the measured local rates, docs/validation.md "Other fluids"): with sharp
+    edges its fastest mode is rti.column_growth_rate's within 0.5% (a free-slip lid for the
+    free surface 0.6 mm above the layer, 280 nodes: measured 24.12 against 24.08 /s in
+    water-glycerol). Seeded as in.rti (velocity, no displacement), the layer's amplitude's
+    local rate comes down onto that mode from above: over 60-100 ms within 3% above it
+    (measured +2.7% with the kernel-smoothed edges, whose mode is 23.58 /s)."""
+    k, eps = 2 * math.pi / 4e-3, 0.793587545182106
+    z, _, a = rti.linear_column(1150.0, 8.9e-3)
+    fastest = float(np.max(np.linalg.eigvals(a).real))
+    column = rti.rti_column_growth_rate(eps, k, 0.002, 0.002 + 15 * 0.004 / 29, 35 * 0.004 / 30, 1150.0, 8.9e-3)
+    assert fastest == pytest.approx(column, rel=0.005)
+    z, _, a = rti.linear_column(1150.0, 8.9e-3, smooth=2e-4)
+    mode = float(np.max(np.linalg.eigvals(a).real))
+    t, amp = rti.linear_amplitudes(z, a, tend=0.1)
+    window = t >= 0.06
+    local = np.polyfit(t[window], np.log(np.abs(amp["A"][window])), 1)[0]
+    assert mode < local <= 1.03 * mode, (local, mode)

@@ -120,10 +120,12 @@ def test_grain_in_air_follows_the_derived_self_induced_slip(tmp_path):
     fall within 0.15% over 0.1-0.3 t_d (measured -0.11% to -0.04%: the onset's lag). Two-way
     minus one-way is the grain's own reaction read back, which validation/self_induced.py
     derives with no fitted constant (the unsteady Stokes response of the periodic column to
-    the reaction spread over the kernel, filtered by the grain's relaxation): 0.060, 0.189,
-    0.354% at 0.1, 0.2, 0.3 t_d against 0.067, 0.193, 0.312% measured. Within 20% of the
-    derived value (measured +12%, +2%, -12%; the derivation leaves out the floor and the
-    free surface, 1.2 mm above the grain at release, whose share grows as the flow spreads)."""
+    the reaction spread over the kernel, filtered by the grain's relaxation, read where the
+    grain has moved to): 0.062, 0.177, 0.286% at 0.1, 0.2, 0.3 t_d against 0.067, 0.193,
+    0.312% measured. Within 15% of the derived value (measured +8%, +9%, +9%; the derivation
+    leaves out the floor and the free surface, 1.2 mm above the grain at release; read at the
+    fixed point it gave 0.063, 0.191, 0.355%, -12% at 0.3 t_d, where the grain has fallen
+    2.2 mm, 3.7 h_c)."""
     import self_induced
     from common import SCRIPTS, run_liggghts
     rho_f, mu = 1.18, 1.86e-5
@@ -142,4 +144,117 @@ def test_grain_in_air_follows_the_derived_self_induced_slip(tmp_path):
     assert np.all(np.abs(one_way) <= 0.0015), one_way
     own = (fall["two-way"] - fall["one-way"]) / exact
     derived, _ = self_induced.grain_error(sps.D, 6 * sps.D, rho_f, mu, at)
-    assert np.all(np.abs(own / derived - 1) <= 0.2), (own, derived)
+    assert np.all(np.abs(own / derived - 1) <= 0.15), (own, derived)
+
+
+@pytest.fixture(scope="module")
+def periodic_water(tmp_path_factory):
+    """in.sps periodic in z (zperiodic yes) and walled, water, h/d = h_c/d = 6: the walled
+    column two-way, the periodic one two-way and one-way."""
+    root = tmp_path_factory.mktemp("sps_periodic")
+    return {"walled": sps.run("two-way", "stokes", 6.0, workdir=root / "walled"),
+            "two-way": sps.run("two-way", "stokes", 6.0, workdir=root / "tw", zperiodic=True),
+            "one-way": sps.run("one-way", "stokes", 6.0, workdir=root / "ow", zperiodic=True)}
+
+
+def test_periodic_column_in_water_matches_the_walled_one(periodic_water):
+    """The column periodic in z too: no floor, no free surface, no hydrostatic pressure; the
+    weight the floor carried is the mean pressure gradient, applied as forces, and the slip
+    against the fluid's mean is compared with the exact fall of the reduced mass (1 - 1.4e-5
+    of the grain's in water). Two-way it meets the 1% of the walled column (measured 0.44%
+    over [t_d, 10 t_d], the walled 0.63%: the periodic grain's buoyancy is exact, the walled
+    one's the discrete hydrostatic field's, 0.7% off at the grain's depth), and at 10 t_d the
+    two agree within 0.2% (measured +0.12%: one-way +0.040% periodic against -0.054% walled,
+    and the grain's own reaction 0.398% against 0.369%: its images in z, 6 mm apart, against
+    the floor 4.8 mm below and the free surface 1.2 mm above)."""
+    walled, periodic = periodic_water["walled"], periodic_water["two-way"]
+    assert periodic["error"] <= sps.TOLERANCE, periodic
+    assert periodic["residual_fluid_speed_over_ut"] < 0.01, periodic
+    assert 0.9999 < periodic["reduced_mass_over_grain"] < 1.0, periodic
+    assert abs(periodic["v_end"] / walled["v_end"] - 1) <= 0.002, (periodic, walled)
+
+
+def test_periodic_column_reads_back_the_derived_own_reaction(periodic_water):
+    """Two-way minus one-way at 10 t_d in the periodic water column is the grain's own reaction
+    read back: validation/self_induced.py derives it with nothing fitted for this column
+    (periodic in z with the height 6 mm, the grain's motion through the fluid included):
+    0.435%; measured 0.398% (-8.5%). Within 15% of it. One-way follows the exact fall within
+    0.15% over the window (measured 0.085%: the onset's lag)."""
+    import self_induced
+    one, two = periodic_water["one-way"], periodic_water["two-way"]
+    assert one["error"] <= 0.0015, one
+    own = (two["v_end"] - one["v_end"]) / one["v_exact_end"]
+    derived, _ = self_induced.grain_error(sps.D, 6 * sps.D, sps.RHO_F, sps.MU, [10.0], height=6e-3)
+    assert abs(own / derived[0] - 1) <= 0.15, (own, derived)
+
+
+def test_periodic_column_ranks_match_one(tmp_path):
+    """The periodic column on 2 ranks: the grain's slip equals 1 rank's to 1e-10 relative."""
+    one = sps.run("two-way", "stokes", 6.0, ranks=1, workdir=tmp_path / "np1", zperiodic=True)
+    two = sps.run("two-way", "stokes", 6.0, ranks=2, workdir=tmp_path / "np2", zperiodic=True)
+    v1, v2 = one["_series"][1], two["_series"][1]
+    assert v1.shape == v2.shape
+    assert np.max(np.abs(v1 - v2) / np.abs(v1).max()) <= 1e-10
+
+
+AIR = {"rhof": 1.18, "mu": 1.86e-5}
+
+
+@pytest.fixture(scope="module")
+def air_in_periodic_columns(tmp_path_factory):
+    """The grain in air (1.18 kg/m3, 1.86e-5 Pa s) to 10 t_d = 0.75 s, a fall of half a metre,
+    in columns periodic in z: h/d = h_c/d = 6 in the 4 x 4 x 6 mm column (one-way Stokes and
+    Di Felice, two-way Stokes), and h_c = h = 23 d in a 12.27 mm cube (one-way and two-way
+    Stokes; the kernel's support, 4.6 mm, does not fit the 4 mm column). c = 3 m/s."""
+    root = tmp_path_factory.mktemp("sps_air")
+    cube = {"width": 0.012267, "depth": 0.012267}
+    runs = {"ow-stokes": ("one-way", "stokes", 6.0, {}), "ow-difelice": ("one-way", "difelice", 6.0, {}),
+            "tw-stokes": ("two-way", "stokes", 6.0, {}),
+            "ow-23": ("one-way", "stokes", 23.0, cube), "tw-23": ("two-way", "stokes", 23.0, cube)}
+    return {name: sps.run(c, drag, hd, workdir=root / name, zperiodic=True, **AIR, **extra)
+            for name, (c, drag, hd, extra) in runs.items()}
+
+
+def _relative_at(res, times):
+    t, v, exact = res["_series"]
+    t_d = res["t_d"]
+    return np.interp(np.asarray(times) * t_d, t, v) / np.interp(np.asarray(times) * t_d, t, exact) - 1
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("name", ["ow-stokes", "ow-difelice", "ow-23"])
+def test_grain_in_air_one_way_follows_the_exact_fall(air_in_periodic_columns, name):
+    """One-way coupling in air over [t_d, 10 t_d]: the paper's 1%; measured 0.058% (Stokes),
+    0.047% (Di Felice), 0.022% (h = 23 d). (1541, 1449 and 178 s on a shared core.)"""
+    res = air_in_periodic_columns[name]
+    assert res["error"] <= sps.TOLERANCE, res
+    assert res["residual_fluid_speed_over_ut"] < 0.01, res
+
+
+@pytest.mark.validation
+@pytest.mark.parametrize("name,hc_over_d,width,height", [("tw-stokes", 6.0, 4e-3, 6e-3),
+                                                         ("tw-23", 23.0, 0.012267, 0.012267)])
+def test_grain_in_air_two_way_reads_back_its_moving_reaction(air_in_periodic_columns, name, hc_over_d, width, height):
+    """Two-way minus one-way at 1, 3 and 10 t_d is the grain's own reaction read back, which
+    validation/self_induced.py derives with nothing fitted for the periodic column and the grain
+    moving through the fluid (docs/theory.md, "The grain moves on"): at h_c = 6 d 0.80, 1.84,
+    2.34% against 0.85, 2.04, 2.66% measured (+7, +11, +14%); at h_c = 23 d in the 12.27 mm cube
+    0.061, 0.32, 0.76% against 0.063, 0.35, 0.89% (+4, +10, +17%). Within 20% of it. The fixed
+    point's derivation (the grain reading the fluid where its reaction acted: 1.74, 4.38,
+    5.44% at 6 d) is twice the measurement: it must miss by more than 40%. At h_c = 23 d the
+    two-way fall meets the paper's 1% (measured 0.92% over the window, the largest at 10 t_d).
+    (1883 and 196 s on a shared core.)"""
+    import self_induced
+    times = [1.0, 3.0, 10.0]
+    one = air_in_periodic_columns["ow-stokes" if hc_over_d == 6.0 else "ow-23"]
+    two = air_in_periodic_columns[name]
+    own = _relative_at(two, times) - _relative_at(one, times)
+    moving, _ = self_induced.grain_error(sps.D, hc_over_d * sps.D, AIR["rhof"], AIR["mu"], times, width=width,
+                                         height=height)
+    assert np.all(np.abs(own / moving - 1) <= 0.2), (own, moving)
+    if hc_over_d == 6.0:
+        fixed, _ = self_induced.grain_error(sps.D, hc_over_d * sps.D, AIR["rhof"], AIR["mu"], times, width=width,
+                                            height=height, moving=False)
+        assert own[-1] < 0.6 * fixed[-1], (own, fixed)
+    else:
+        assert two["error"] <= sps.TOLERANCE, two

@@ -17,6 +17,22 @@
 #             step stays 0.3 h/c, the timestep is that over N
 #   out       velocity file                                     (default sps_velocity.dat)
 #   hydro     dump of fluid z, pressure, density at release     (default sps_hydrostatic.dump)
+#   rhof, mu  the fluid's density (kg/m3) and viscosity (Pa s)  (default water: 1000, 8.9e-4)
+#   width     column width L (periodic in x and y), m           (default 0.004)
+#   depth     liquid depth H, m (the periodic column's height)  (default 0.006)
+#   zperiodic no: the walled column (no-slip floor, free surface); yes: a column periodic in
+#             z too, of height H (rounded to the spacing), with no floor, no free surface
+#             and no hydrostatic pressure       (default no). The weight that the floor would
+#             carry, the grain's and the fluid's, is the mean pressure gradient rho_m g,
+#             rho_m = (m_p + M_f)/(V_p + M_f/rho_f), applied as the forces it exerts (as in
+#             in.cpb): rho_m g V_p on the grain and rho_m g/rho_f per unit mass on the fluid,
+#             which sum to zero with gravity (one-way: rho_m = rho_f, the fluid gets no
+#             reaction and carries itself; the slip is then the plain exact solution's). Total momentum then stays zero, the fluid's
+#             mean moves up at m_p v/M_f, and ${out} gets the slip, the grain's velocity
+#             less the fluid's mean (4th column), whose exact solution has the reduced mass:
+#             t_d m_red/m_p, 1/m_red = 1/m_p + 1/M_f (validation/sps.py). Against the walled
+#             column: no floor below the grain and no free surface above it, but an image of
+#             the grain every H in z, and no limit on the time run (the grain wraps around)
 
 variable hd       index 2
 variable coupling index two-way
@@ -36,9 +52,12 @@ variable rhop     equal 2500.0          # grain density
 variable rhof     index 1000.0          # the fluid: water by default (-var rhof, -var mu)
 variable mu       index 8.9e-4
 variable g        equal 9.81
-variable L        equal 0.004           # column width (periodic)
-variable H        equal 0.006           # water depth
-variable top      equal 0.008           # box top
+variable width    index 0.004
+variable depth    index 0.006
+variable zperiodic index no
+variable L        equal ${width}        # column width (periodic)
+variable H        equal ${depth}        # water depth
+variable top      equal ${H}+0.002      # box top
 variable td       equal ${rhop}*${d}^2/(18*${mu})    # drag relaxation time
 
 # --- resolution: h = 1.5 dx, h/d = hd ---
@@ -57,18 +76,30 @@ variable nout     equal ${substeps}*(round(0.05*${td}/(${dt}*${substeps}))+1)
 atom_style   granular
 atom_modify  map array
 communicate  single vel yes
-boundary     p p f
 newton       off
 units        si
-
+jump         SELF box_${zperiodic}       # box_no (walled) or box_yes (periodic in z)
+label        box_no
+boundary     p p f
 region       box block 0 ${L} 0 ${L} ${zwall} ${top} units box
 create_box   3 box                       # 1 grain, 2 fluid, 3 boundary particles
-
 lattice      sc ${dx} origin 0.5 0.5 0.5
 region       water block INF INF INF INF 0 ${H} units box
 region       floor block INF INF INF INF ${zwall} 0 units box
 create_atoms 2 region water
 create_atoms 3 region floor
+jump         SELF boxmade
+label        box_yes
+# the periodic column: liquid only, a whole number of spacings high
+variable     Hp equal round(${H}/${dx})*${dx}
+variable     H delete
+variable     H equal ${Hp}
+boundary     p p p
+region       box block 0 ${L} 0 ${L} 0 ${H} units box
+create_box   3 box                       # type 3 (boundary particles) stays empty
+lattice      sc ${dx} origin 0.5 0.5 0.5
+create_atoms 2 box
+label        boxmade
 variable     zg equal 0.8*${H}
 variable     xg equal 0.5*${L}+0.25*${dx}      # off the lattice planes
 create_atoms 1 single ${xg} ${xg} ${zg} units box
@@ -96,11 +127,20 @@ pair_coeff   1 2*3 none
 neighbor     $(0.2*v_h) bin
 neigh_modify delay 0
 
-fix          floorwall grain wall/gran model hertz tangential history primitive type 1 zplane 0.0
-
 # --- fluid ---
+jump         SELF fluid_${zperiodic}
+label        fluid_no
+fix          floorwall grain wall/gran model hertz tangential history primitive type 1 zplane 0.0
 fix          fl sph sphdem/fluid rho0 ${rhof} mu ${mu} soundspeed ${csound} &
              init hydrostatic ${H} ${g} boundary floor substeps ${substeps}
+jump         SELF fluidmade
+label        fluid_yes
+# held, the fluid's weight is carried by the lift alone; from the release on, rho_m g/rho_f
+fix          fl sph sphdem/fluid rho0 ${rhof} mu ${mu} soundspeed ${csound} init uniform substeps ${substeps}
+variable     glift equal ${g}
+variable     lift atom mass*v_glift
+fix          lift fluid addforce 0 0 v_lift
+label        fluidmade
 fix          cpl grain sphdem/couple fl coupling ${coupling} drag ${drag} hc $(v_hcfactor*v_h) resolution_check ${rcheck}
 fix          grav all gravity ${g} vector 0 0 -1
 
@@ -127,7 +167,33 @@ variable     t0s equal ${t0}
 variable     tr equal time-${t0s}
 variable     vz equal vz[$(count(all))]
 variable     uf equal f_cpl[4]
+jump         SELF release_${zperiodic}
+label        release_no
 fix          fall grain nve/sphere
 fix          rec all print ${nout} "${tr} ${vz} ${uf}" file ${out} screen no title "# t_since_release vz_grain max_fluid_speed_at_grain"
+jump         SELF released
+label        release_yes
+# the mean pressure gradient rho_m g (see the header), from the masses as they are now
+# (one-way coupling hands the fluid no reaction, so there it carries its own weight only)
+variable     Vp equal PI*${d}^3/6
+variable     Mf equal mass(fluid)
+jump         SELF carry_${coupling}
+label        carry_two-way
+variable     rhom equal (${rhop}*${Vp}+${Mf})/(${Vp}+${Mf}/${rhof})
+jump         SELF carried
+label        carry_one-way
+variable     rhom equal ${rhof}
+label        carried
+print        "SPS periodic: fluid mass ${Mf} kg, grain ${rhop}*${Vp} kg, mean density rho_m = ${rhom}"
+variable     glift delete
+variable     glift equal ${rhom}/${rhof}*${g}
+fix          buoy grain addforce 0 0 $(v_rhom*v_Vp*v_g)
+variable     pz atom mass*vz
+compute      pfluid fluid reduce sum v_pz
+variable     Uf equal c_pfluid/${Mf}
+variable     slip equal v_vz-v_Uf
+fix          fall grain nve/sphere
+fix          rec all print ${nout} "${tr} ${slip} ${uf} ${Uf}" file ${out} screen no title "# t_since_release vz_grain-U_fluid max_fluid_speed_at_grain U_fluid (mean)"
+label        released
 thermo       $(round(v_nrun/10)+1)
 run          ${nrun}

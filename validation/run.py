@@ -4,6 +4,9 @@
 
     validation/run.py sps [--coupling one-way|two-way] [--drag stokes|difelice]
                           [--resolution H_OVER_D] [--ranks N] [--hc HC_OVER_D] [--demo]
+                          [--zperiodic] [--width M] [--depth M]
+    (--zperiodic: the column periodic in z too, for falls longer than the column, e.g. air
+    to 10 t_d: --rhof 1.18 --mu 1.86e-5 --zperiodic --resolution 6)
     sps, cpb, rti also take the fluid: [--rhof KG_M3] [--mu PA_S] [--csound M_S]
     (default water; e.g. water-glycerol --rhof 1150 --mu 8.9e-3 --csound 30 for sps;
     docs/validation.md, "Other fluids")
@@ -104,6 +107,11 @@ def main():
     ap.add_argument("--hc", type=float, default=None,
                     help="coupling width h_c in grain diameters (default: h_c = h)")
     ap.add_argument("--demo", action="store_true", help="print a table and write a PNG plot")
+    ap.add_argument("--zperiodic", action="store_true",
+                    help="sps: the column periodic in z too (in.sps zperiodic yes; the slip against the fluid's mean)")
+    ap.add_argument("--width", type=float, default=None, help="sps: the column's width, m (default 0.004)")
+    ap.add_argument("--depth", type=float, default=None, help="sps: the liquid's depth (periodic: the height), m "
+                    "(default 0.006)")
     ap.add_argument("--flow-rate", type=float, default=100.0, help="poppy-seed: inflow, ml/min")
     ap.add_argument("--grain-mass", type=float, default=4.0, help="poppy-seed: seeds, g")
     ap.add_argument("--tinject", type=float, default=None,
@@ -174,8 +182,9 @@ def main():
             print(json.dumps(summary(res)))
             return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution
+    column = {k: v for k, v in (("width", args.width), ("depth", args.depth)) if v is not None}
     res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor,
-                  substeps=args.substeps or 1, **fluid)
+                  substeps=args.substeps or 1, zperiodic=args.zperiodic, **fluid, **column)
     if args.demo:
         demo_report(res)
     print(json.dumps(summary(res)))

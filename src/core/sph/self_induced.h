@@ -14,7 +14,12 @@
    One curve through both, fitted to the measured isolated-grain errors at 10 t_d (water:
    h_c = 2, 3, 5, 6 d; air: 6 d; Stokes drag, 4 mm periodic column):
      e(t) = 0.23 (d/h_c) (1 - exp(-nu t/(0.39 h_c^2))).
-   With Di Felice drag the terminal velocity is lower and the same u_self a larger share. */
+   With Di Felice drag the terminal velocity is lower and the same u_self a larger share.
+   The rule reads the fluid where the reaction acted. A grain crossing its kernel faster than
+   viscosity spreads the reaction (u_t h_c/nu >> 1, a gas) reads back less: in air at
+   h_c = 6 d, 2.7% measured in a 6 mm periodic column, 0.75% derived unbounded in z
+   (validation/self_induced.py, docs/theory.md "The grain moves on"); so the warning built
+   on this rule errs on the safe side there. */
 #ifndef FLUIDS_CORE_SPH_SELF_INDUCED_H
 #define FLUIDS_CORE_SPH_SELF_INDUCED_H
 

@@ -204,12 +204,12 @@ AIR = {"rhof": 1.18, "mu": 1.86e-5}
 def air_in_periodic_columns(tmp_path_factory):
     """The grain in air (1.18 kg/m3, 1.86e-5 Pa s) to 10 t_d = 0.75 s, a fall of half a metre,
     in columns periodic in z: h/d = h_c/d = 6 in the 4 x 4 x 6 mm column (one-way Stokes and
-    Di Felice, two-way Stokes), and h_c = h = 23 d in a 12.27 mm cube (one-way and two-way
+    Di Felice, two-way Stokes; two-way also 12 mm high), and h_c = h = 23 d in a 12.27 mm cube (one-way and two-way
     Stokes; the kernel's support, 4.6 mm, does not fit the 4 mm column). c = 3 m/s."""
     root = tmp_path_factory.mktemp("sps_air")
     cube = {"width": 0.012267, "depth": 0.012267}
     runs = {"ow-stokes": ("one-way", "stokes", 6.0, {}), "ow-difelice": ("one-way", "difelice", 6.0, {}),
-            "tw-stokes": ("two-way", "stokes", 6.0, {}),
+            "tw-stokes": ("two-way", "stokes", 6.0, {}), "tw-stokes-12": ("two-way", "stokes", 6.0, {"depth": 0.012}),
             "ow-23": ("one-way", "stokes", 23.0, cube), "tw-23": ("two-way", "stokes", 23.0, cube)}
     return {name: sps.run(c, drag, hd, workdir=root / name, zperiodic=True, **AIR, **extra)
             for name, (c, drag, hd, extra) in runs.items()}
@@ -232,18 +232,20 @@ def test_grain_in_air_one_way_follows_the_exact_fall(air_in_periodic_columns, na
 
 
 @pytest.mark.validation
-@pytest.mark.parametrize("name,hc_over_d,width,height", [("tw-stokes", 6.0, 4e-3, 6e-3),
+@pytest.mark.parametrize("name,hc_over_d,width,height", [("tw-stokes", 6.0, 4e-3, 6e-3), ("tw-stokes-12", 6.0, 4e-3, 0.012),
                                                          ("tw-23", 23.0, 0.012267, 0.012267)])
 def test_grain_in_air_two_way_reads_back_its_moving_reaction(air_in_periodic_columns, name, hc_over_d, width, height):
     """Two-way minus one-way at 1, 3 and 10 t_d is the grain's own reaction read back, which
     validation/self_induced.py derives with nothing fitted for the periodic column and the grain
     moving through the fluid (docs/theory.md, "The grain moves on"): at h_c = 6 d 0.80, 1.84,
-    2.34% against 0.85, 2.04, 2.66% measured (+7, +11, +14%); at h_c = 23 d in the 12.27 mm cube
+    2.34% against 0.85, 2.04, 2.66% measured (+7, +11, +14%); in the column twice as high, where
+    the grain meets its trail half as often, 0.60, 1.09, 1.36% against 0.62, 1.15, 1.40% (+4,
+    +6, +3%); at h_c = 23 d in the 12.27 mm cube
     0.061, 0.32, 0.76% against 0.063, 0.35, 0.89% (+4, +10, +17%). Within 20% of it. The fixed
     point's derivation (the grain reading the fluid where its reaction acted: 1.74, 4.38,
     5.44% at 6 d) is twice the measurement: it must miss by more than 40%. At h_c = 23 d the
     two-way fall meets the paper's 1% (measured 0.92% over the window, the largest at 10 t_d).
-    (1883 and 196 s on a shared core.)"""
+    (1883, 1825 and 196 s on a shared core.)"""
     import self_induced
     times = [1.0, 3.0, 10.0]
     one = air_in_periodic_columns["ow-stokes" if hc_over_d == 6.0 else "ow-23"]

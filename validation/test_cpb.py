@@ -55,7 +55,7 @@ def test_dense_block_in_air():
     time, cpb.slip_relaxation_time = 49 us (6.6e-4 t_d), not on t_d = 75 ms. nrun 0.134 t_d =
     10 ms (500 steps, 200 of those times), a record every 0.001 t_d and the mean from 2 ms on:
     within cpb.BLOCK_TOLERANCE of the Di Felice solution (0.1912 m/s, Re = 1.2); measured
-    +2.1e-4, the records' spread 4.3e-4 about it (400 s on a shared core, 0.8 s per step)."""
+    +2.1e-4, the records' spread 4.3e-4 about it (29 s at load 11 on two cores; 400 s at load 20)."""
     t_d = sps.relaxation_time(1.86e-5)
     assert cpb.slip_relaxation_time(0.779106766544466, 1.18, 1.86e-5) == pytest.approx(4.90e-5, rel=0.01)
     res = cpb.run(0.8, hd=2.0, rhof=1.18, mu=1.86e-5, nrun=0.134, every=0.001, window_from=0.002 / t_d)

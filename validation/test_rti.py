@@ -193,3 +193,50 @@ def test_top_layer_contacts_are_resolved(tmp_path):
                             workdir=tmp_path / "e7")
     stiff = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
     assert _health_ratio(stiff, 3) > 1.3, stiff
+
+
+def test_column_relation_has_the_two_layer_limit():
+    """rti.column_growth_rate, the viscous layered column on a floor under a free surface, with
+    two layers 20 mm deep each (k L = 31): the semi-infinite two-layer relation's root to 1e-4
+    (measured 2e-6), in water and in the ten times more viscous liquid."""
+    k = 2 * math.pi / 4e-3
+    for rho_f, mu in ((1000.0, 8.9e-4), (1150.0, 8.9e-3)):
+        rho_m = rti.mixture_density(0.7936, rho_f)
+        deep = rti.column_growth_rate(k, [0.0, 0.02, 0.04], [rho_f, rho_m], [mu, mu])
+        assert deep == pytest.approx(rti.growth_rate(k, rho_f, rho_m, mu, mu), rel=1e-4)
+
+
+def test_in_rti_column_is_slower_than_two_layers():
+    """in.rti's finite column (floor 2 mm below the interface, the layer 2.07 mm thick, clear
+    liquid 0.6 mm above it to the free surface): the floor and the thin layer take 0.25% off
+    the two-layer rate in water (40.26 against 40.36 /s) and 1.6% in water-glycerol (24.08
+    against 24.47 /s), where the viscous modes reach farther (q = 1.5 k). So the finite depths
+    slow the wave: they do not explain a local rate above the two-layer one."""
+    k, eps = 2 * math.pi / 4e-3, 0.793587545182106
+    zi, zt, top = 0.002, 0.002 + 15 * 0.004 / 29, 35 * 0.004 / 30
+    for rho_f, mu, expected in ((1000.0, 8.9e-4, 40.26), (1150.0, 8.9e-3, 24.08)):
+        column = rti.rti_column_growth_rate(eps, k, zi, zt, top, rho_f, mu)
+        two_layer = rti.layer_growth_rate(eps, k, krieger=False, rho_f=rho_f, mu=mu)
+        assert column == pytest.approx(expected, abs=0.01)
+        assert column < two_layer
+
+
+def test_linear_column_has_the_column_relation_and_approaches_from_above():
+    """rti.linear_column, the mixture's linear initial-value problem of in.rti's column (the
+    reference for the measured local rates, docs/validation.md "Other fluids"): with sharp
+    edges its fastest mode is rti.column_growth_rate's within 0.5% (a free-slip lid for the
+    free surface 0.6 mm above the layer, 280 nodes: measured 24.12 against 24.08 /s in
+    water-glycerol). Seeded as in.rti (velocity, no displacement), the layer's amplitude's
+    local rate comes down onto that mode from above: over 60-100 ms within 3% above it
+    (measured +2.7% with the kernel-smoothed edges, whose mode is 23.58 /s)."""
+    k, eps = 2 * math.pi / 4e-3, 0.793587545182106
+    z, _, a = rti.linear_column(1150.0, 8.9e-3)
+    fastest = float(np.max(np.linalg.eigvals(a).real))
+    column = rti.rti_column_growth_rate(eps, k, 0.002, 0.002 + 15 * 0.004 / 29, 35 * 0.004 / 30, 1150.0, 8.9e-3)
+    assert fastest == pytest.approx(column, rel=0.005)
+    z, _, a = rti.linear_column(1150.0, 8.9e-3, smooth=2e-4)
+    mode = float(np.max(np.linalg.eigvals(a).real))
+    t, amp = rti.linear_amplitudes(z, a, tend=0.1)
+    window = t >= 0.06
+    local = np.polyfit(t[window], np.log(np.abs(amp["A"][window])), 1)[0]
+    assert mode < local <= 1.03 * mode, (local, mode)

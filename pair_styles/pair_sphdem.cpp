@@ -292,7 +292,7 @@ void PairSphdem::check_surface_tension() {
     char line[400];
     snprintf(line, sizeof(line),
              "Pair sphdem: surface tension %g N/m, contact angle %g degrees on boundary particles: cohesion "
-             "range %g (%g x spacing %g), pair strength %g N (wall pairs x %g)\n",
+             "range %g (%g x spacing %g), pair strength %g N (wall pairs x %g, times n_f/n_w of the wall)\n",
              sigma_, contact_angle_, rc, st.kappa, dx, st.strength_per_dx * dx, st.wall_factor);
     if (screen) fputs(line, screen);
     if (logfile) fputs(line, logfile);

@@ -123,6 +123,62 @@ TEST(SurfaceTension, PairForceAndWallFactor) {
   EXPECT_EQ(none.surface_tension().sigma, 0.0);
 }
 
+// The adhesion in the mean-field limit: a liquid half-space of number density n_f against a
+// wall half-space of n_w, each pair exchanging F_fw, has the work of adhesion (the energy per
+// area to part them, with F = -dU/dr and int r^3 U dr = (1/4) int r^4 F dr by parts)
+//     W = -pi n_f n_w int r^3 U_fw dr = -(pi/4) n_f n_w int r^4 F_fw dr,
+// and Young-Dupre asks W = sigma (1 + cos theta). The model's resolved adhesion gives it to
+// quadrature error (1e-10) for walls of the liquid's spacing and of a coarser and a finer one
+// (the density ratio n_f/n_w in the strength), and W = 0 at 180 degrees.
+TEST(SurfaceTension, AdhesionGivesYoungDupre) {
+  for (double theta : {0.0, 60.0, 90.0, 120.0, 180.0})
+    for (double wall_spacing : {1.0, 1.25, 0.8}) {
+      SphModel model = water(kSigma, theta);
+      const SurfaceTension &st = model.surface_tension();
+      const double dxw = wall_spacing * kDx, rc = st.kappa * kDx;
+      const double nf = 1.0 / (kDx * kDx * kDx), nw = 1.0 / (dxw * dxw * dxw);
+      const int steps = 20000;
+      double s = 0.0;
+      for (int i = 0; i <= steps; i++) {
+        const double r = rc * i / steps;
+        const double w = (i == 0 || i == steps) ? 1 : (i % 2 ? 4 : 2);
+        s += w * std::pow(r, 4) * st.adhesion(r, kDx, dxw);
+      }
+      s *= rc / (3.0 * steps);
+      const double work = -M_PI / 4.0 * nf * nw * s;
+      EXPECT_NEAR(work / kSigma, 1.0 + std::cos(theta * M_PI / 180.0), 1e-10)
+          << "theta " << theta << ", wall spacing " << wall_spacing << " dx";
+    }
+}
+
+// The adhesion as the model applies it, one liquid atom and one boundary particle in the
+// attractive range (q = 0.8): the force on the liquid points at the wall particle (central),
+// is (1 + cos theta)/2 n_f/n_w of the liquid pair's at that distance, the wall particle takes
+// the opposite (momentum), and it vanishes at 180 degrees (no adhesion).
+TEST(SurfaceTension, AdhesionPairForce) {
+  for (double theta : {0.0, 60.0, 90.0, 120.0, 180.0})
+    for (double wall_spacing : {1.0, 1.25}) {
+      SphModel model = water(kSigma, theta);
+      model.resize(2);
+      Particles p;
+      const double r = 2.4 * kDx, dxw = wall_spacing * kDx;
+      p.add(0.0, 0.0, 0.0);
+      p.Cloud::add(0.0, r * 0.6, -r * 0.8, kRho0 * dxw * dxw * dxw, 3);  // below and aside
+      cohesion(model, p);
+      const SurfaceTension &st = model.surface_tension();
+      const double liquid = st.force(r, kDx);  // attractive: negative along x_ab/r
+      ASSERT_LT(liquid, 0.0);
+      const double expect = 0.5 * (1.0 + std::cos(theta * M_PI / 180.0)) * std::pow(wall_spacing, 3) * liquid;
+      // the force on the liquid atom along x_fw/r = (0, -0.6, 0.8): towards the wall when negative
+      EXPECT_NEAR(p.fs[1], -0.6 * expect, 1e-12 * std::fabs(liquid)) << "theta " << theta;
+      EXPECT_NEAR(p.fs[2], 0.8 * expect, 1e-12 * std::fabs(liquid)) << "theta " << theta;
+      EXPECT_EQ(p.fs[0], 0.0);
+      if (theta < 180.0) EXPECT_LT(p.fs[2], 0.0) << "pulled down, at the wall";
+      else EXPECT_EQ(p.fs[2], 0.0);
+      for (int d = 0; d < 3; d++) EXPECT_NEAR(p.fs[3 + d], -p.fs[d], 1e-15 * std::fabs(liquid));
+    }
+}
+
 // A jittered block of liquid on a wall of boundary particles: the pair forces are equal and
 // opposite, so the forces on all atoms (the walls' included) sum to zero to round-off; the
 // boundary-boundary pairs exchange none.

@@ -254,7 +254,7 @@ template <class Kernel> void SphModel::csf_force_loop(const AtomView &atoms, con
 }
 
 // Pairwise cohesion (surface_tension.h): over the same pairs as the other sums, mobile-mobile
-// at full strength, mobile-boundary at the wall factor; boundary-boundary pairs exchange none.
+// at full strength, mobile-boundary the adhesion; boundary-boundary pairs exchange none.
 void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
   const int nall = atoms.nall, nlocal = atoms.nlocal;
   if (static_cast<int>(cpacked_.size()) < nall) cpacked_.resize(std::max(nall, nmax_));
@@ -271,14 +271,16 @@ void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
   double *const *f = atoms.f;
   const SurfaceTension st = tension_;
   const double kappa2 = st.kappa * st.kappa;
-  auto pair = [&](int i, int j, double scale, double *fi) {
+  // a liquid pair at the pair's mean spacing; a liquid-wall pair at the liquid atom's (the
+  // adhesion is the liquid's profile, scaled: surface_tension.h)
+  auto pair = [&](int i, int j, bool adhesion, double *fi) {
     const CohesionPacked &a = P[i], &b = P[j];
     const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
     const double rsq = dx * dx + dy * dy + dz * dz;
-    const double d = 0.5 * (a.dx + b.dx);
+    const double d = adhesion ? (a.wall ? b.dx : a.dx) : 0.5 * (a.dx + b.dx);
     if (rsq >= kappa2 * d * d || rsq == 0.0) return;
     const double r = std::sqrt(rsq);
-    const double c = scale * st.force(r, d) / r;
+    const double c = (adhesion ? st.adhesion(r, d, a.wall ? a.dx : b.dx) : st.force(r, d)) / r;
     fi[0] += c * dx;
     fi[1] += c * dy;
     fi[2] += c * dz;
@@ -296,7 +298,7 @@ void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
     const int jnum = pairs.numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & pairs.index_mask;
-      if (!P[j].wall) pair(i, j, 1.0, fi);
+      if (!P[j].wall) pair(i, j, false, fi);
     }
     f[i][0] += fi[0];
     f[i][1] += fi[1];
@@ -304,7 +306,7 @@ void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
   }
   for (int k = 0; k < pairs.nwall_pairs; k++) {
     const AtomPair &w = pairs.wall_pairs[k];
-    pair(w.i, w.j, st.wall_factor, f[w.i]);
+    pair(w.i, w.j, true, f[w.i]);
   }
 }
 

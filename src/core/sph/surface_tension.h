@@ -7,8 +7,13 @@
    moment gives the tension in the mean-field (Kirkwood-Buff) limit, uniform number density
    n = 1/dx^3 up to a sharp plane:
        sigma = -(pi/8) n^2 int_0^inf r^4 F(r) dr = s (pi/15680) r_c^5/dx^6,
-   so s = sigma dx/(C kappa^5), C = pi/15680. Against a wall of boundary particles the pair
-   strength is s (1 + cos theta)/2, Young-Dupre's adhesion in the same limit. */
+   so s = sigma dx/(C kappa^5), C = pi/15680. Adhesion (docs/theory.md, "Contact angle of the
+   cohesion"): a liquid atom and a boundary particle exchange the same profile, of the liquid
+   atom's range and strength, times
+       s_fw/s = (1 + cos theta)/2 x n_f/n_w,
+   Young-Dupre's work of adhesion sigma (1 + cos theta) = -pi n_f n_w int r^3 U_fw dr in the same
+   limit, n_f/n_w = (dx_w/dx_f)^3 the two number densities' ratio from the particles' masses
+   (1 where the wall has the liquid's spacing). */
 #ifndef FLUIDS_CORE_SPH_SURFACE_TENSION_H
 #define FLUIDS_CORE_SPH_SURFACE_TENSION_H
 
@@ -36,7 +41,7 @@ struct SurfaceTension {
   double cos_theta = 0.0;    // contact angle against boundary particles (90 degrees: 0)
   double kappa = 3.0;        // r_c / dx
   double strength_per_dx = 0.0;
-  double wall_factor = 0.5;  // (1 + cos theta)/2
+  double wall_factor = 0.5;  // (1 + cos theta)/2, against a wall of the liquid's number density
   void resolve(double sigma_in, double cos_theta_in, double kappa_in) {
     sigma = sigma_in;
     cos_theta = cos_theta_in;
@@ -46,6 +51,13 @@ struct SurfaceTension {
   }
   // the force on a along x_ab/r between two particles at spacing dx and distance r
   double force(double r, double dx) const { return strength_per_dx * dx * CohesionProfile::f(r / (kappa * dx)); }
+  // the adhesion's force on a liquid atom of spacing dx_f from a boundary particle of spacing
+  // dx_w at distance r (along x_fw/r): the liquid's own profile, scaled by the wall factor and
+  // by n_f/n_w, so that the wall's work of adhesion is sigma (1 + cos theta) whatever its density
+  double adhesion(double r, double dx_f, double dx_w) const {
+    const double density_ratio = (dx_w * dx_w * dx_w) / (dx_f * dx_f * dx_f);
+    return wall_factor * density_ratio * force(r, dx_f);
+  }
 };
 
 }  // namespace fluids::sph

@@ -20,8 +20,8 @@
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
-    validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle |
-                      sph-capillary-rise [--full] [--ranks N]
+    validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle [--tension-model csf|cohesion] |
+                      sph-capillary-rise [--full] [--ranks N] [--tension-model csf|cohesion]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--angle DEG]
                                 [--tension N_PER_M] [--relperm no|irmay]
@@ -138,6 +138,8 @@ def main():
                          "liquid's short t_d needs a faster one (the step resolves t_d/25)")
     ap.add_argument("--tend", type=float, default=None, help="rti: simulated span, s (default 0.06)")
     ap.add_argument("--diffusion", type=float, default=None, help="rti, rti-fluid: pair_style sphdem diffusion DELTA")
+    ap.add_argument("--tension-model", default="csf", choices=["csf", "cohesion"],
+                    help="sph-contact-angle, sph-capillary-rise: pair sphdem tension_model (default csf)")
     args = ap.parse_args()
     # the fluid and the other script options that sps, cpb and rti share
     fluid = {k: v for k, v in (("rhof", args.rhof), ("mu", args.mu), ("csound", args.csound)) if v is not None}
@@ -165,7 +167,8 @@ def main():
                             (sph_mesh, lambda c: {}),
                             (imbibition, lambda c: {}),
                             (grain_wetting, lambda c: {}),
-                            (surface_tension, lambda c: {"full": args.full}),
+                            (surface_tension, lambda c: dict({"full": args.full}, **(
+                                {"model": args.tension_model} if c in ("sph-contact-angle", "sph-capillary-rise") else {}))),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))

@@ -184,9 +184,12 @@ def cap_angle(height, atoms):
     return math.degrees(math.acos(max(-1.0, min(1.0, 1 - height / rc))))
 
 
-def sessile(theta, ranks=1, nr=CONTACT_R, tend=CONTACT_TEND):
+def sessile(theta, ranks=1, nr=CONTACT_R, tend=CONTACT_TEND, model="csf", zc=0.0, **over):
+    """A sessile drop (in.sessile) cut from a sphere of nr spacings whose centre lies zc spacings
+    above the floor's surface (0: the hemisphere; the start's cap angle is acos(-zc/nr))."""
     wd, proc, wall = run_liggghts(SCRIPTS / "surface_tension" / "in.sessile",
-                                  {"R": nr * DX, "dx": DX, "sigma": SIGMA, "theta": theta, "tend": tend}, ranks=ranks)
+                                  dict({"R": nr * DX, "zc": zc * DX, "dx": DX, "sigma": SIGMA, "theta": theta,
+                                        "tend": tend, "model": model}, **over), ranks=ranks)
     t, H, n, a = _record(wd / "sessile.dat", (0, 1, 2, 4))
     angles = np.array([cap_angle(h, k) for h, k in zip(H, n)])
     mean, spread = _late_mean(t, angles)
@@ -196,14 +199,15 @@ def sessile(theta, ranks=1, nr=CONTACT_R, tend=CONTACT_TEND):
             "t": t, "H": H, "n": n, "ke": _record(wd / "sessile.dat", (3,))[0]}
 
 
-def contact_angle_case(ranks=1, full=False):
-    runs = [sessile(theta, ranks) for theta in CONTACT_ANGLES]
+def contact_angle_case(ranks=1, full=False, model="csf"):
+    runs = [sessile(theta, ranks, model=model) for theta in CONTACT_ANGLES]
     for r in runs:
         for k in ("t", "H", "n", "ke"):
             r.pop(k)
     err = max(abs(r["error"]) for r in runs)
     return {"case": "sph-contact-angle", "passed": bool(err <= CONTACT_TOLERANCE), "error": err,
             "tolerance": CONTACT_TOLERANCE, "error_meaning": "degrees, the largest of the three", "ranks": ranks,
+            "tension_model": model,
             "resolution": CONTACT_R, "resolution_meaning": "start hemisphere's radius in spacings",
             "wall_s": round(sum(r["wall_s"] for r in runs), 2), "runs": runs}
 
@@ -261,8 +265,8 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
             "height_volume": np.array(heights_v)}
 
 
-def capillary_rise_case(ranks=1, full=False):
-    r = capillary_rise(ranks, tend=RISE_TEND_FULL if full else RISE_TEND)
+def capillary_rise_case(ranks=1, full=False, model="csf"):
+    r = capillary_rise(ranks, tend=RISE_TEND_FULL if full else RISE_TEND, model=model)
     late = r["t"] >= r["t"][-1] * 0.7
     h = float(np.mean(r["height"][late]))
     err = h / r["jurin"] - 1
@@ -270,7 +274,7 @@ def capillary_rise_case(ranks=1, full=False):
     h_v = float(np.mean(r["height_volume"][late_v]))
     return {"case": "sph-capillary-rise", "passed": bool(abs(err) <= RISE_TOLERANCE), "error": err,
             "height_by_volume": h_v, "error_by_volume": h_v / r["jurin"] - 1,
-            "tolerance": RISE_TOLERANCE, "ranks": ranks, "resolution": round(RISE["w"] / DX),
+            "tolerance": RISE_TOLERANCE, "ranks": ranks, "tension_model": model, "resolution": round(RISE["w"] / DX),
             "resolution_meaning": "gap between the plates in spacings", "height": h, "jurin_height": r["jurin"],
             "height_spread_late": float(np.ptp(r["height"][late])), "reservoir_level": float(r["level"][-1]),
             "atoms": r["atoms"], "wall_s": r["wall_s"]}

@@ -112,6 +112,36 @@ def test_small_box_with_cohesion_and_contact_angle_runs(tmp_path):
     _, proc, _ = run_liggghts(tmp_path / "in.st", workdir=tmp_path)
     line = next(l for l in proc.stdout.splitlines() if l.startswith("Pair sphdem: surface tension"))
     assert "0.072 N/m" in line and "contact angle 60" in line and "wall pairs x 0.75" in line, line
+    assert "n_f/n_w" in line, line
+
+
+def test_cohesion_adhesion_brackets_one_hundred_twenty_degrees():
+    """The cohesion's adhesion at the floor (tension_model cohesion contact_angle 120: liquid-wall
+    pairs at (1 + cos 120)/2 = 0.25 of the liquid's, Young-Dupre in the mean-field limit) moves the
+    contact line towards 120 degrees from both sides (in.sessile, 12 ms, the R = 8 dx drop's
+    volume; cap angle from height and volume, mean of the last 40%): from a 135 degree cap (a
+    sphere of 6.5 dx, centre 4.6 dx above the floor) it spreads to within the issue's 8 degrees
+    (measured 121 at 12 ms, 118.3 at 20 ms), from the hemisphere it dewets (base 8.1 -> 7.2 dx)
+    but stops short, past 100 degrees (measured 104 at 12 ms, 105.4 at 20 ms): the liquid on the
+    wall lattice has a contact-angle hysteresis of ~13 degrees (docs/validation.md)."""
+    above = surface_tension.sessile(120, tend=0.012, model="cohesion", nr=6.5, zc=4.6)
+    below = surface_tension.sessile(120, tend=0.012, model="cohesion")
+    assert abs(above["error"]) < surface_tension.CONTACT_TOLERANCE, above["measured"]
+    assert 100.0 < below["measured"] < 120.0 + surface_tension.CONTACT_TOLERANCE, below["measured"]
+    assert below["base_radius"] < below["base_radius_start"] - 0.5 * surface_tension.DX, below["base_radius"]
+
+
+def test_cohesion_sessile_drop_on_two_ranks_agrees_with_one():
+    """The adhesion across a rank boundary: the R = 6 dx drop with the cohesion at 120 degrees,
+    2 ms (the line moving), on 1 and 2 ranks. Height, atom count and kinetic energy agree to the
+    round-off of the summation order (1e-12 allowed)."""
+    one = surface_tension.sessile(120, ranks=1, nr=6, tend=0.002, model="cohesion")
+    two = surface_tension.sessile(120, ranks=2, nr=6, tend=0.002, model="cohesion")
+    for key in ("H", "n", "ke"):
+        a, b = np.asarray(one[key]), np.asarray(two[key])
+        assert a.shape == b.shape
+        scale = np.max(np.abs(a))
+        assert np.max(np.abs(a - b)) < 1e-12 * scale, (key, np.max(np.abs(a - b)) / scale)
 
 
 @pytest.mark.validation

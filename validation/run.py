@@ -4,6 +4,9 @@
 
     validation/run.py sps [--coupling one-way|two-way] [--drag stokes|difelice]
                           [--resolution H_OVER_D] [--ranks N] [--hc HC_OVER_D] [--demo]
+                          [--zperiodic] [--width M] [--depth M]
+    (--zperiodic: the column periodic in z too, for falls longer than the column, e.g. air
+    to 10 t_d: --rhof 1.18 --mu 1.86e-5 --zperiodic --resolution 6)
     sps, cpb, rti also take the fluid: [--rhof KG_M3] [--mu PA_S] [--csound M_S]
     (default water; e.g. water-glycerol --rhof 1150 --mu 8.9e-3 --csound 30 for sps;
     docs/validation.md, "Other fluids")
@@ -12,7 +15,7 @@
     validation/run.py lb-mesh-pipe [--full] | lb-mesh-couette [--full] [--ranks N]
     validation/run.py mesh-hydrostatic | mesh-couette [--ranks N]
     validation/run.py sph-imbibition [--ranks N]
-    validation/run.py sph-grain-wetting [--ranks N]
+    validation/run.py sph-grain-wetting [--free] [--ranks N]
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -20,8 +23,8 @@
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
-    validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle |
-                      sph-capillary-rise [--full] [--ranks N]
+    validation/run.py sph-laplace [--full] | sph-droplet-oscillation | sph-contact-angle [--tension-model csf|cohesion] |
+                      sph-capillary-rise [--full] [--ranks N] [--tension-model csf|cohesion]
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--angle DEG]
                                 [--tension N_PER_M] [--relperm no|irmay]
@@ -95,6 +98,8 @@ def main():
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
                     + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES) + sorted(grain_wetting.CASES)
                     + sorted(surface_tension.CASES))
+    ap.add_argument("--free", action="store_true", help="sph-grain-wetting: the liquid free under gravity with its own "
+                    "surface tension (one run per grain)")
     ap.add_argument("--full", action="store_true", help="ladd-drag-array, ladd-torque, ladd-settling, lb-sedimentation, "
                     "sph-shear-wave, sph-poiseuille: the full sets (slow)")
     ap.add_argument("--coupling", default="two-way", choices=["one-way", "two-way"])
@@ -104,6 +109,11 @@ def main():
     ap.add_argument("--hc", type=float, default=None,
                     help="coupling width h_c in grain diameters (default: h_c = h)")
     ap.add_argument("--demo", action="store_true", help="print a table and write a PNG plot")
+    ap.add_argument("--zperiodic", action="store_true",
+                    help="sps: the column periodic in z too (in.sps zperiodic yes; the slip against the fluid's mean)")
+    ap.add_argument("--width", type=float, default=None, help="sps: the column's width, m (default 0.004)")
+    ap.add_argument("--depth", type=float, default=None, help="sps: the liquid's depth (periodic: the height), m "
+                    "(default 0.006)")
     ap.add_argument("--flow-rate", type=float, default=100.0, help="poppy-seed: inflow, ml/min")
     ap.add_argument("--grain-mass", type=float, default=4.0, help="poppy-seed: seeds, g")
     ap.add_argument("--tinject", type=float, default=None,
@@ -138,6 +148,8 @@ def main():
                          "liquid's short t_d needs a faster one (the step resolves t_d/25)")
     ap.add_argument("--tend", type=float, default=None, help="rti: simulated span, s (default 0.06)")
     ap.add_argument("--diffusion", type=float, default=None, help="rti, rti-fluid: pair_style sphdem diffusion DELTA")
+    ap.add_argument("--tension-model", default="csf", choices=["csf", "cohesion"],
+                    help="sph-contact-angle, sph-capillary-rise: pair sphdem tension_model (default csf)")
     args = ap.parse_args()
     # the fluid and the other script options that sps, cpb and rti share
     fluid = {k: v for k, v in (("rhof", args.rhof), ("mu", args.mu), ("csound", args.csound)) if v is not None}
@@ -164,8 +176,9 @@ def main():
                             (lb_mesh, lambda c: {"full": args.full}),
                             (sph_mesh, lambda c: {}),
                             (imbibition, lambda c: {}),
-                            (grain_wetting, lambda c: {}),
-                            (surface_tension, lambda c: {"full": args.full}),
+                            (grain_wetting, lambda c: {"free": args.free}),
+                            (surface_tension, lambda c: dict({"full": args.full}, **(
+                                {"model": args.tension_model} if c in ("sph-contact-angle", "sph-capillary-rise") else {}))),
                             (lb, lambda c: {})):
         if args.case in module.CASES:
             res = module.CASES[args.case](ranks=args.ranks, **options(args.case))
@@ -174,8 +187,9 @@ def main():
             print(json.dumps(summary(res)))
             return 0 if res["passed"] else 1
     hcfactor = 1.0 if args.hc is None else args.hc / args.resolution
+    column = {k: v for k, v in (("width", args.width), ("depth", args.depth)) if v is not None}
     res = sps.run(args.coupling, args.drag, args.resolution, args.ranks, hcfactor=hcfactor,
-                  substeps=args.substeps or 1, **fluid)
+                  substeps=args.substeps or 1, zperiodic=args.zperiodic, **fluid, **column)
     if args.demo:
         demo_report(res)
     print(json.dumps(summary(res)))

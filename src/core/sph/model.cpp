@@ -70,6 +70,7 @@ void SphModel::resize(int nmax) {
     f.curvature.resize(nmax);
   }
   f.grad_p.resize(3 * static_cast<size_t>(nmax));
+  f.solid_flux.resize(3 * static_cast<size_t>(nmax));
   for (int i = nmax_; i < nmax; i++) reset_atom(i);
   nmax_ = nmax;
 }
@@ -86,6 +87,7 @@ void SphModel::reset_atom(int i) {
   f.csound[i] = 0.0;
   f.fsph[3 * i] = f.fsph[3 * i + 1] = f.fsph[3 * i + 2] = 0.0;
   f.grad_p[3 * i] = f.grad_p[3 * i + 1] = f.grad_p[3 * i + 2] = 0.0;
+  f.solid_flux[3 * i] = f.solid_flux[3 * i + 1] = f.solid_flux[3 * i + 2] = 0.0;
   f.diff_share[i] = 0.0;
   f.unfilled[i] = 0.0;
 }
@@ -254,7 +256,7 @@ template <class Kernel> void SphModel::csf_force_loop(const AtomView &atoms, con
 }
 
 // Pairwise cohesion (surface_tension.h): over the same pairs as the other sums, mobile-mobile
-// at full strength, mobile-boundary at the wall factor; boundary-boundary pairs exchange none.
+// at full strength, mobile-boundary the adhesion; boundary-boundary pairs exchange none.
 void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
   const int nall = atoms.nall, nlocal = atoms.nlocal;
   if (static_cast<int>(cpacked_.size()) < nall) cpacked_.resize(std::max(nall, nmax_));
@@ -271,14 +273,16 @@ void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
   double *const *f = atoms.f;
   const SurfaceTension st = tension_;
   const double kappa2 = st.kappa * st.kappa;
-  auto pair = [&](int i, int j, double scale, double *fi) {
+  // a liquid pair at the pair's mean spacing; a liquid-wall pair at the liquid atom's (the
+  // adhesion is the liquid's profile, scaled: surface_tension.h)
+  auto pair = [&](int i, int j, bool adhesion, double *fi) {
     const CohesionPacked &a = P[i], &b = P[j];
     const double dx = a.x - b.x, dy = a.y - b.y, dz = a.z - b.z;
     const double rsq = dx * dx + dy * dy + dz * dz;
-    const double d = 0.5 * (a.dx + b.dx);
+    const double d = adhesion ? (a.wall ? b.dx : a.dx) : 0.5 * (a.dx + b.dx);
     if (rsq >= kappa2 * d * d || rsq == 0.0) return;
     const double r = std::sqrt(rsq);
-    const double c = scale * st.force(r, d) / r;
+    const double c = (adhesion ? st.adhesion(r, d, a.wall ? a.dx : b.dx) : st.force(r, d)) / r;
     fi[0] += c * dx;
     fi[1] += c * dy;
     fi[2] += c * dz;
@@ -296,7 +300,7 @@ void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
     const int jnum = pairs.numneigh[i];
     for (int jj = 0; jj < jnum; jj++) {
       const int j = jlist[jj] & pairs.index_mask;
-      if (!P[j].wall) pair(i, j, 1.0, fi);
+      if (!P[j].wall) pair(i, j, false, fi);
     }
     f[i][0] += fi[0];
     f[i][1] += fi[1];
@@ -304,7 +308,7 @@ void SphModel::cohesion_forces(const AtomView &atoms, const PairLists &pairs) {
   }
   for (int k = 0; k < pairs.nwall_pairs; k++) {
     const AtomPair &w = pairs.wall_pairs[k];
-    pair(w.i, w.j, st.wall_factor, f[w.i]);
+    pair(w.i, w.j, true, f[w.i]);
   }
 }
 
@@ -361,6 +365,18 @@ template <class Kernel, bool State> void SphModel::derive_records(PackedArrays &
     kg[k] = Kernel::grad_scale(hinv[k]);
     kd[k] = Kernel::dh_scale(hinv[k]);
     if (State) pr[k] *= rho[k];
+  }
+}
+
+// Mixture continuity: the records' velocities (slots 0..n) replaced by the mixture's volume
+// flux eps u + q of their atoms (atom(slot)), for the density-rate sums.
+template <class Slot> void SphModel::mixture_fluxes(PackedArrays &p, int n, Slot atom) const {
+  const double *eps = fields_.eps.data(), *q = fields_.solid_flux.data();
+  for (int s = 0; s < n; s++) {
+    const size_t i = static_cast<size_t>(atom(s));
+    p.vx[s] = eps[i] * p.vx[s] + q[3 * i];
+    p.vy[s] = eps[i] * p.vy[s] + q[3 * i + 1];
+    p.vz[s] = eps[i] * p.vz[s] + q[3 * i + 2];
   }
 }
 
@@ -526,6 +542,14 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
   pack_frame<Kernel, false>(atoms, true);
   frame_fresh_ = true;
   if (pairs.nwall_pairs > 0) pack<Kernel, false, false>(atoms);
+  const bool mixture = options_.mixture_continuity;
+  if (mixture) {
+    // the sums below then take the mixture's volume flux j = eps u + q for the velocity, and
+    // the force pass packs the velocities again
+    mixture_fluxes(framed_, frame_.slots(), [this](int s) { return frame_.atom(s); });
+    if (pairs.nwall_pairs > 0) mixture_fluxes(packed_, atoms.nall, [](int i) { return i; });
+    frame_fresh_ = false;
+  }
   double *__restrict drho = fields_.drho.data();
   double *__restrict osum = fields_.omega_sum.data();
   double *__restrict fill = fields_.fill.data();
@@ -605,13 +629,16 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
     }
   }
   // d rho_a/dt = (1/Omega_a) sum_b m_b u_ab . grad W_ab(h_a); the neighbours' fill of the
-  // kernel as a share of the room the particle itself leaves (1 in the bulk, 0 alone)
-  const double *rho = fields_.rho.data();
+  // kernel as a share of the room the particle itself leaves (1 in the bulk, 0 alone).
+  // Mixture continuity: (1/(eps_a Omega_a)) sum_b m_b j_ab . grad W_ab(h_a), -rho_a div j,
+  // the rate of the superficial density at fixed porosity (the state update lets it follow
+  // the porosity's change on top).
+  const double *rho = fields_.rho.data(), *eps = fields_.eps.data();
   for (int i = 0; i < nlocal; i++) {
     if (!atoms.fluid(i)) continue;
     double om = 1.0 + h[i] / (3.0 * rho[i]) * osum[i];
     if (om < 0.1) om = 0.1;
-    drho[i] /= om;
+    drho[i] /= mixture ? om * eps[i] : om;
     fill[i] /= 3.0 * (1.0 - atoms.mass[i] / rho[i] * Kernel::w(0.0, hinv[i]));
   }
 }
@@ -628,6 +655,7 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
   double *rho = fl.rho.data(), *eps = fl.eps.data(), *eps_prev = fl.eps_prev.data();
   double *unfilled = fl.unfilled.data();
   const bool keep_unfilled = !Tension && options_.unfilled;
+  const bool mixture = options_.mixture_continuity;
   const double *fill = fl.fill.data(), *omega_sum = fl.omega_sum.data();
   const TaitEos &eos = options_.eos;
   StateCheck check;
@@ -643,8 +671,10 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
       // kernel that holds no liquid (1 - fill: a splash, a front in dry pores, a wall's
       // outer side) has no neighbours to spread against, so that share of the particle's
       // volume follows the pores directly; a full kernel is left to continuity alone.
+      // With mixture continuity the whole volume follows the pores: continuity's rate is
+      // then the intrinsic density's, from the mixture's flux (density_rate_loop).
       if (eps_prev[i] > 0.0 && eps[i] != eps_prev[i]) {
-        const double empty = std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
+        const double empty = mixture ? 1.0 : std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
         const double follow = std::pow(eps[i] / eps_prev[i], empty);
         rho[i] *= follow;
         if (keep_unfilled) unfilled[i] *= follow;  // the virtual density follows alike

@@ -472,7 +472,7 @@ GrainCoupling capillary_coupling(double hc, double sigma, double angle, KernelKi
 double wetting_energy(const Scene &s, double hc, double sigma_cos, KernelKind k, double d) {
   double E = 0.0;
   for (int b = 0; b < s.size(); b++) {
-    if (!(s.mask[b] & kFluidBit) || (s.mask[b] & kWallBit)) continue;
+    if (!(s.mask[b] & kFluidBit)) continue;  // the liquid and the wet walls (all of a Scene's walls)
     double solid = 0.0;
     for (int j = 0; j < s.size(); j++) {
       if (!(s.mask[j] & kGrainBit)) continue;
@@ -492,11 +492,11 @@ struct WettingScene {
   static constexpr double kD = 0.06;
   Scene s;
   std::vector<int> grains, liquid;
-  WettingScene() {
+  explicit WettingScene(bool wall = true) {
     const double dx = 0.1;
     fluid_lattice(s, 9, dx);
     for (int b = 0; b < s.size(); b++) liquid.push_back(b);
-    for (int j = 0; j < 9; j++)  // a wall plane below the liquid
+    for (int j = 0; wall && j < 9; j++)  // a wall plane below the liquid
       for (int i = 0; i < 9; i++) s.fluid(-0.4 + i * dx, -0.4 + j * dx, -0.5, dx * dx * dx, kWallBit);
     std::mt19937 rng(5);
     std::uniform_real_distribution<double> u(-0.3, 0.3);
@@ -508,7 +508,8 @@ struct WettingScene {
 }  // namespace
 
 // The wetting force on each liquid atom and on each grain is minus the gradient of the
-// wetting energy, for both kernels and a non-wetting angle too (the walls take no part): checked
+// wetting energy, for both kernels and a non-wetting angle too (the wet walls count as the
+// liquid they continue, and are held): checked
 // against central differences of E (step 1e-6 h_c: truncation ~1e-12 of the force, round-off
 // of E's sum over the step ~1e-8 of it; measured 1.8e-8, tolerance 1e-6 of the largest force).
 TEST(Capillary, WettingForcesAreTheGradientOfTheWettingEnergy) {
@@ -547,9 +548,10 @@ TEST(Capillary, WettingForcesAreTheGradientOfTheWettingEnergy) {
 
 // Pairwise and central: the wetting forces on the liquid and on the grains sum to zero (to
 // round-off: measured ~1e-16 of the largest force, tolerance 1e-13), and so do their torques
-// about the origin; the grains' totals are their capillary outputs.
+// about the origin; the grains' totals are their capillary outputs. Without the wall: the wet
+// walls' share of a grain's wetting force is held by the walls, which take no reaction.
 TEST(Capillary, WettingForcesExchangeMomentumExactly) {
-  WettingScene w;
+  WettingScene w(false);
   Scene &s = w.s;
   GrainCoupling c = capillary_coupling(0.2, 0.07, 0.0);
   s.porosity_pass(c);
@@ -568,6 +570,32 @@ TEST(Capillary, WettingForcesExchangeMomentumExactly) {
     EXPECT_LT(std::fabs(t.torque[d]) / t.scale, 1e-13);
     EXPECT_NEAR(fig.total[d], on_grains[d], 1e-14 * t.scale);
   }
+}
+
+// A wetting grain in the liquid next to a wall keeps its whole surface wetted: the wall's
+// slots count as the liquid they continue, so the grain feels no push off the wall. Before,
+// the walls held no liquid in the wetting sum and a kernel entering a wall lost wetted area:
+// a grain resting on a floor under the liquid was pushed up with 0.66 sigma cos pi d^2 / h_c
+// (11 times its weight in a script). Here the lattice's own quadrature is left: tolerance
+// 0.02 of that scale, measured below.
+TEST(Capillary, AGrainInTheLiquidBesideAWallIsNotPushedOffIt) {
+  const double dx = 0.1, hc = 0.2, d = 0.06;
+  Scene s;
+  fluid_lattice(s, 9, dx);  // [-0.4, 0.4]^3
+  for (int l = 1; l <= 4; l++)  // the lattice continued below as four layers of wall
+    for (int j = 0; j < 9; j++)
+      for (int i = 0; i < 9; i++) s.fluid(-0.4 + i * dx, -0.4 + j * dx, -0.4 - l * dx, dx * dx * dx, kWallBit);
+  const int g = s.grain(0.013, -0.021, -0.4 + 0.6 * d, d);  // resting on the wall's face, -0.45
+  s.finish();
+  const double sigma = 0.07, angle = 60.0;
+  GrainCoupling c = capillary_coupling(hc, sigma, angle);
+  s.porosity_pass(c);
+  s.forces(c);
+  const double scale = sigma * std::cos(angle * kPi / 180.0) * kPi * d * d / hc;
+  const double *f = &s.out[g][GrainCoupling::kOutCapillary];
+  const double mag = std::sqrt(f[0] * f[0] + f[1] * f[1] + f[2] * f[2]);
+  std::printf("wetting force on a grain at a wall: %.3g of sigma cos pi d^2 / h_c (z %.3g)\n", mag / scale, f[2] / scale);
+  EXPECT_LT(mag, 0.02 * scale);
 }
 
 // Capillarity off (the default) leaves the coupling as it was: no wetting coefficient, no

@@ -369,15 +369,17 @@ def test_pack_at_the_porosity_clamp_with_the_published_reaction_is_stopped(tmp_p
     in 9 ms and on (docs/validation.md). fix sphdem/couple now stops at the first step the
     grains fill more than 1 - epsmin of the liquid's kernel with that reaction, naming the
     clamp and the local reaction, with which the same slab comes to rest
-    (test_cpb.py::test_held_pack_at_the_porosity_clamp_stays_at_rest). The raw porosity it
-    names is that of the slab's interior, 1 - pi/6 (d/s)^3 to the kernel sum's ~1%."""
+    (test_cpb.py::test_held_pack_at_the_porosity_clamp_stays_at_rest). The first step is the
+    run's setup (step 0), where the coupling is evaluated for the run's first half-kick. The
+    raw porosity it names is that of the slab's interior, 1 - pi/6 (d/s)^3 to the kernel
+    sum's ~1%."""
     wd, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
                                {"eps": 0.3, "damp": 0, "tsettle": 0.002, "nramp": 0, "nmeasure": 0,
                                 "reaction": "mean"},
                                workdir=tmp_path, check=False, timeout=300)
     line = error_line(proc.stdout)
     assert line is not None and "porosity clamp" in line and "reaction local" in line, proc.stdout[-1500:]
-    assert re.search(r"at step 1,", line), line
+    assert re.search(r"at step 0,", line), line
     raw = float(re.search(r"raw porosity ([0-9.eE+-]+) <", line).group(1))
     eps = float(re.search(r"CPB: porosity ([0-9.eE+-]+)", proc.stdout).group(1))
     assert abs(raw - eps) < 0.02, (raw, eps)

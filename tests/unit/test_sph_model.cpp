@@ -450,6 +450,18 @@ TEST(SphModel, WallDensityLiquidIsTheLiquidsShepardAverage) {
   }
 }
 
+// The difference-form water model sized for the cloud, with or without mixture continuity,
+// and the cloud's pairs found within the kernel's reach (h = 1.5 dx, 20% skin).
+static SphModel difference_model_on(Cloud &c, bool mixture) {
+  SphModel model = water(Viscosity::Laminar, PressureForm::Difference);
+  SphOptions o = model.options();
+  o.mixture_continuity = mixture;
+  model.configure(o);
+  model.resize(c.size());
+  c.finish(2.0 * 1.5 * kDx * 1.2);
+  return model;
+}
+
 // Mixture continuity (SphOptions::mixture_continuity): the intrinsic density rho/eps changes
 // by the divergence of the mixture's volume flux j = eps u + q alone. On a jittered block
 // whose porosity and grain flux vary along z (eps 0.8-0.95, q_z up to 3 mm/s) and whose
@@ -467,12 +479,7 @@ TEST(SphModel, MixtureContinuityLeavesAMixtureAtRestAlone) {
   auto flux_z = [k, porosity](double z) { return 3e-3 * (1.0 - porosity(z)) * std::cos(2.0 * k * z); };
   for (bool mixture : {true, false}) {
     Cloud c = lattice(n, 0.1);
-    SphModel model = water(Viscosity::Laminar, PressureForm::Difference);
-    SphOptions o = model.options();
-    o.mixture_continuity = mixture;
-    model.configure(o);
-    model.resize(c.size());
-    c.finish(2.0 * 1.5 * kDx * 1.2);
+    SphModel model = difference_model_on(c, mixture);
     const AtomView atoms = c.atoms();
     std::vector<double> eps(c.size()), q(3 * c.size(), 0.0);
     for (int i = 0; i < c.size(); i++) {
@@ -499,12 +506,7 @@ TEST(SphModel, MixtureContinuityLeavesAMixtureAtRestAlone) {
   const double s = 10.0, e = 0.8;
   Cloud c = lattice(n);
   for (double &m : c.mass) m *= e;
-  SphModel model = water(Viscosity::Laminar, PressureForm::Difference);
-  SphOptions o = model.options();
-  o.mixture_continuity = true;
-  model.configure(o);
-  model.resize(c.size());
-  c.finish(2.0 * 1.5 * kDx * 1.2);
+  SphModel model = difference_model_on(c, true);
   const AtomView atoms = c.atoms();
   std::vector<double> eps(c.size(), e), q(3 * c.size(), 0.0);
   for (int i = 0; i < c.size(); i++) {

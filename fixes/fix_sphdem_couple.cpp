@@ -471,7 +471,8 @@ void FixSphdemCouple::couple(bool at_setup) {
   min_eps_ = -glob_max[2];
   check_clamp(-glob_max[3]);
   if (options_.two_way && wet) reaction_forces();
-  if (wet) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
+  // the run's cost split leaves setup's evaluation out (fix sphdem/fluid starts its timers there)
+  if (wet && !at_setup) fluid_->add_coupling_seconds(MPI_Wtime() - t0);
 }
 
 // Grains at the porosity clamp with the published reaction: where the grains fill more than

@@ -54,6 +54,17 @@ LONG = [
     ("LB Shan-Chen", "sc-laplace", ["--full"], "residual of the Laplace fit, R = 8-24 (worst G)"),
     ("LB Shan-Chen", "sc-contact-angle", ["--full"], "neutral contact angle off 90 degrees, large box (degrees)"),
     ("LB Shan-Chen", "sc-crosscheck", [], "bulk densities and sigma against lbmpy's Shan-Chen (max rel.)"),
+    ("SPH-DEM", "cpb-slab", [], "a slab of grains at the porosity step: terminal velocity against Di Felice"),
+    ("SPH-DEM", "rti-fluid", [], "a fluid-only RTI (body-force layer) against the viscous linear growth rate"),
+    ("SPH-DEM", "mesh-couette", [], "turning STL cylinder: profile against Couette at the no-slip circles"),
+    ("SPH-DEM", "sph-imbibition", [], "imbibition of a held bed against Washburn's h^2 = k t"),
+    ("SPH surface tension", "sph-laplace", [], "resting droplet's pressure against 2 sigma/R"),
+    ("SPH surface tension", "sph-droplet-oscillation", [], "l = 2 period against Rayleigh"),
+    ("SPH surface tension", "sph-contact-angle", [], "sessile drops at 60/90/120 (degrees off, worst)"),
+    ("SPH surface tension", "sph-capillary-rise", [], "column's height by volume against Jurin"),
+    ("SPH surface tension", "sph-grain-wetting", [], "grain's rest angle at a held surface (degrees off, worst)"),
+    ("SPH surface tension", "sph-floating-grains", ["--ranks", "2"],
+     "poured 120-degree grains: median deepest phi less its energy bound"),
 ]
 
 

@@ -16,6 +16,7 @@
     validation/run.py mesh-hydrostatic | mesh-couette [--ranks N]
     validation/run.py sph-imbibition [--ranks N]
     validation/run.py sph-grain-wetting [--free] [--ranks N]
+    validation/run.py sph-floating-grains [--ranks N]   (in.floating: grains poured onto a pool)
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
@@ -40,6 +41,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import cpb  # noqa: E402
+import floating_grains  # noqa: E402
 import grain_wetting  # noqa: E402
 import imbibition  # noqa: E402
 import poppy_seed  # noqa: E402
@@ -96,7 +98,7 @@ def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("case", choices=["sps"] + sorted(lb.CASES) + sorted(lb_mesh.CASES) + sorted(lb_sedimentation.CASES) + sorted(ladd.CASES)
                     + sorted(cpb.CASES) + sorted(poppy_seed.CASES) + sorted(rti.CASES) + sorted(viscosity.CASES)
-                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES) + sorted(grain_wetting.CASES)
+                    + sorted(shanchen.CASES) + sorted(sph_mesh.CASES) + sorted(imbibition.CASES) + sorted(grain_wetting.CASES) + sorted(floating_grains.CASES)
                     + sorted(surface_tension.CASES))
     ap.add_argument("--free", action="store_true", help="sph-grain-wetting: the liquid free under gravity with its own "
                     "surface tension (one run per grain)")
@@ -177,6 +179,7 @@ def main():
                             (sph_mesh, lambda c: {}),
                             (imbibition, lambda c: {}),
                             (grain_wetting, lambda c: {"free": args.free}),
+                            (floating_grains, lambda c: {}),
                             (surface_tension, lambda c: dict({"full": args.full}, **(
                                 {"model": args.tension_model} if c in ("sph-contact-angle", "sph-capillary-rise") else {}))),
                             (lb, lambda c: {})):

@@ -348,4 +348,79 @@ def run_fluid(ranks=1, workdir=None, extra=0.315, tend=0.08, **extra_vars):
             "growth_rate_inviscid": n_inviscid, "signed_error": err}
 
 
-CASES = {"rti": run, "rti-fluid": run_fluid}
+# The coupling's viscosity (in.shear_suspension, docs/theory.md "The coupling's viscosity").
+# A shear wave that liquid and grains carry alike, in in.rti's suspension: liquid (per volume
+# eps rho_f, velocity u) and grains ((1 - eps) rho_p, v) exchange momentum through the drag per
+# volume Gamma = beta n_g (beta per grain, n_g grains per volume), each against the other's
+# velocity averaged over the coupling kernel (the grain's Shepard average of the liquid, the
+# local reaction's sum over the grains of a liquid atom's kernel). For u, v ~ sin(k z) with
+# What the kernel's transform at k:
+#     eps rho_f du/dt = -mu_l k^2 u - Gamma (u - What v),   (1 - eps) rho_p dv/dt = Gamma (What u - v),
+# mu_l = mu times the Morris operator's lattice symbol (viscosity.morris_symbol). Its slow
+# root is the decay; for What -> 1 it is (mu_l + Gamma (1 - What^2)/k^2) k^2 / rho_m, the
+# mixture's own rate with the coupling's viscosity mu_c = Gamma (1 - What^2)/k^2 ~ Gamma
+# sigma_c^2 added (sigma_c^2 = 0.267 h_c^2, Wendland C2's variance per direction).
+# Tolerance: measured +0.44% (h_c = h) and +0.54% (h_c = 1.25 h) over 2-10 ms (the test's
+# span; +0.4%, +0.5% over 2-20 ms); the prediction takes beta at Re -> 0, where the drag's
+# 0.63 term at the wave's slip (Re ~ 4e-4) adds 0.26 sqrt(Re) = +0.5% to beta (+0.4% to the
+# decay). 2% holds that and the fit with a margin, and is 20 times smaller than the
+# coupling's share of the decay (88% at h_c = h).
+SHEAR_TOLERANCE = 0.02
+SHEAR_NZ, SHEAR_L, SHEAR_NXY, SHEAR_NGZ = 15, 2e-3, 8, 14  # in.shear_suspension's lattices
+
+
+def wendland_transform(k, h):
+    """The Wendland C2 kernel's 3D Fourier transform at k (support 2h; 1 at k = 0)."""
+    r = np.linspace(1e-12, 2.0 * h, 20001)
+    q = r / h
+    w = 21.0 / (256.0 * math.pi * h ** 3) * (2.0 - q) ** 4 * (1.0 + 2.0 * q) * 4.0 * math.pi * r * r
+    return float(np.trapezoid(w * np.sin(k * r) / (k * r), r) / np.trapezoid(w, r))
+
+
+def coupled_shear_decay(hcfactor=1.0, rho_f=RHO_F, mu=MU, rho_p=RHO_P, d=D):
+    """in.shear_suspension's decay rate from the two-phase relation above, the mixture's own
+    rate mu_l k^2/rho_m and the coupling's viscosity mu_c/mu."""
+    import viscosity
+    dx = SHEAR_L / SHEAR_NZ
+    h, k = 1.5 * dx, 2.0 * math.pi / SHEAR_L
+    s, sz = SHEAR_NXY * dx / SHEAR_NXY, SHEAR_L / SHEAR_NGZ
+    n_g = 1.0 / (s * s * sz)
+    eps = 1.0 - n_g * math.pi * d ** 3 / 6.0
+    beta = 2.88 * math.pi * mu * d * eps ** -2.7  # Di Felice at Re -> 0: C_d u_s -> 4.8^2 mu/(rho_f d), chi -> 3.7
+    gamma = beta * n_g
+    w = wendland_transform(k, hcfactor * h)
+    mu_l = mu * viscosity.morris_symbol(SHEAR_NZ, L=SHEAR_L)
+    rl, rg = eps * rho_f, (1.0 - eps) * rho_p
+    a = np.array([[-(mu_l * k * k + gamma) / rl, gamma * w / rl], [gamma * w / rg, -gamma / rg]])
+    decay = -float(np.max(np.linalg.eigvals(a).real))
+    return {"decay": decay, "mixture_rate": mu_l * k * k / (rl + rg), "mu_c_over_mu": gamma * (1 - w * w) / (k * k) / mu,
+            "eps": eps, "kernel_transform": w}
+
+
+def suspension_shear(ranks=1, workdir=None, hcfactor=1.0, tend=0.01):
+    """in.shear_suspension: the fitted decay of the liquid's and the grains' shear wave (from
+    2 ms, past the start's adjustment) against coupled_shear_decay."""
+    wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.shear_suspension", {"hcfactor": hcfactor, "tend": tend},
+                                  ranks=ranks, workdir=workdir)
+    data = np.loadtxt(wd / "shear_suspension.dat", comments="#")
+    t = data[:, 0]
+    window = t >= 2e-3
+    liquid = -float(np.polyfit(t[window], np.log(np.abs(data[window, 1])), 1)[0])
+    grains = -float(np.polyfit(t[window], np.log(np.abs(data[window, 2])), 1)[0])
+    ref = coupled_shear_decay(hcfactor)
+    err = liquid / ref["decay"] - 1
+    return {"case": "sph-suspension-shear", "passed": bool(abs(err) <= SHEAR_TOLERANCE and abs(grains / liquid - 1) < 0.01),
+            "error": abs(err), "signed_error": err, "tolerance": SHEAR_TOLERANCE, "wall_s": round(wall, 2),
+            "ranks": ranks, "hcfactor": hcfactor, "decay_liquid": liquid, "decay_grains": grains,
+            "decay_expected": ref["decay"], "decay_mixture_without_coupling_viscosity": ref["mixture_rate"],
+            "mu_c_over_mu": ref["mu_c_over_mu"], "eps": ref["eps"], "_series": data}
+
+
+def suspension_shear_case(ranks=1):
+    runs = [suspension_shear(ranks, hcfactor=f) for f in (1.0, 1.25)]
+    return {"case": "sph-suspension-shear", "passed": all(r["passed"] for r in runs),
+            "error": max(r["error"] for r in runs), "tolerance": SHEAR_TOLERANCE, "ranks": ranks,
+            "runs": [{k: v for k, v in r.items() if not k.startswith("_")} for r in runs]}
+
+
+CASES = {"rti": run, "rti-fluid": run_fluid, "sph-suspension-shear": suspension_shear_case}

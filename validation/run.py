@@ -19,7 +19,7 @@
     validation/run.py ladd-drag-array [--full] | ladd-torque [--full] | ladd-settling [--full] | ladd-settling-periodic | ladd-momentum |
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
-    validation/run.py rti [--resolution H_OVER_D] [--ranks N] [--tend S] [--diffusion DELTA] | rti-fluid [--ranks N]
+    validation/run.py rti [--resolution H_OVER_D] [--ranks N] [--tend S] [--diffusion DELTA] | rti-fluid [--ranks N] | sph-suspension-shear [--ranks N]
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
@@ -168,7 +168,8 @@ def main():
                                     "relperm": args.relperm, "unfilled": args.unfilled,
                                     "ndump": args.ndump, "workdir": args.workdir} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: dict({"hd": args.resolution}, **(fluid if c == "cpb" else {}))),
-                            (rti, lambda c: ({"diffusion": args.diffusion} if args.diffusion is not None else {})
+                            (rti, lambda c: {} if c == "sph-suspension-shear" else
+                             ({"diffusion": args.diffusion} if args.diffusion is not None else {})
                              if c == "rti-fluid" else dict({"hd": args.resolution}, **fluid, **rti_extra)),
                             (viscosity, lambda c: {"full": args.full}),
                             (lb_sedimentation, lambda c: {"full": args.full}),

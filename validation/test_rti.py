@@ -240,3 +240,23 @@ def test_linear_column_has_the_column_relation_and_approaches_from_above():
     window = t >= 0.06
     local = np.polyfit(t[window], np.log(np.abs(amp["A"][window])), 1)[0]
     assert mode < local <= 1.03 * mode, (local, mode)
+
+
+def test_coupling_viscosity_of_the_suspension(tmp_path):
+    """in.shear_suspension: a shear wave that liquid and grains carry alike in in.rti's
+    suspension (eps 0.79, h/d = 2, Di Felice drag, the local reaction) decays at the two-phase
+    relation with each phase dragged toward the other's kernel average (rti.coupled_shear_decay):
+    measured +0.44% (h_c = h, 53.1 /s) and +0.54% (h_c = 1.25 h, 78.4 /s) over 2-10 ms, within
+    rti.SHEAR_TOLERANCE (2%: the drag's 0.63 term at the wave's slip, +0.4%, and margin). The
+    mixture without the coupling's viscosity would decay at 6.5 /s: the coupling adds
+    mu_c = Gamma (1 - W(k)^2)/k^2 = 6.7 mu at h_c = h and 10.2 mu at 1.25 h (docs/theory.md,
+    "The coupling's viscosity"), which is what slows in.rti's wave (docs/validation.md, "Fourth
+    round"). The two widths' rates also scale as that viscosity (ratio 1.544 against 1.518
+    predicted, 1.5625 for sigma_c^2 alone); grains and liquid decay together (0.02%)."""
+    runs = [rti.suspension_shear(workdir=tmp_path / f"hc{f}", hcfactor=f) for f in (1.0, 1.25)]
+    for r in runs:
+        print(f"h_c = {r['hcfactor']} h: decay {r['decay_liquid']:.2f} /s (grains {r['decay_grains']:.2f}) against "
+              f"{r['decay_expected']:.2f} ({r['signed_error']:+.2%}); without the coupling's viscosity "
+              f"{r['decay_mixture_without_coupling_viscosity']:.2f}")
+        assert r["passed"], r
+        assert r["decay_liquid"] > 5 * r["decay_mixture_without_coupling_viscosity"], r

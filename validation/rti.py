@@ -225,9 +225,7 @@ def linear_column(rho_f=RHO_F, mu=MU, eps=0.793587545182106, width=4e-3, top=35 
             d4[i, j - 1] += c
     d4 /= dz ** 4
     viscous = mu * (d4 - 2.0 * k * k * d2 + k ** 4 * eye)
-    half = 0.5 * (rho0[:-1] + rho0[1:])
-    inertia = (np.diag(-(half[:-1] + half[1:])) + np.diag(half[1:-1], 1) + np.diag(half[1:-1], -1)) / dz ** 2
-    inertia -= k * k * np.diag(rho0[1:nodes])
+    inertia = _inertia(rho0, dz, k)
     weight = -k * k * G * np.diag(np.gradient(rho0, dz)[1:nodes])
     inv = np.linalg.inv(inertia)
     a = np.zeros((2 * n, 2 * n))
@@ -237,15 +235,56 @@ def linear_column(rho_f=RHO_F, mu=MU, eps=0.793587545182106, width=4e-3, top=35 
     return z, rho0, a
 
 
-def linear_amplitudes(z, a, seed_depth=0.002, vamp=3e-4, width=4e-3, tend=0.2, dt=2e-4, rows=(15, 30)):
-    """in.rti's seed (the inviscid eigenmode's velocity, -V e^(-k |z - z_i|), no displacement)
-    evolved by the linear column (Crank-Nicolson), and the layer's amplitudes as in.rti
-    records them: the mean displacement of the grain rows (all; starting within 1 mm of the
-    interface; above; the top two). Returns t and a dict of those series."""
+SEEDS = ("divergent", "solenoidal")  # in.rti's `seed`: the sign S of its horizontal velocity +1, -1
+
+
+def seed_velocity(z, rho0, seed="solenoidal", seed_depth=0.002, vamp=3e-4, width=4e-3):
+    """The vertical velocity w at linear_column's inner nodes that in.rti's seed leaves.
+    in.rti gives u_z = -V cos(kx) e^(-k |z - z_i|), u_x = S V sin(kx) e^(-k |z - z_i|)
+    sign(z - z_i). `solenoidal` (S = -1) is divergence-free: w is its u_z. `divergent`
+    (S = +1) is not (div u = 2 k V cos(kx) e^(-k|z - z_i|) sign(z - z_i)): the column's sound
+    waves carry that part off within a few acoustic times and the pressure, a gradient, leaves
+    the curl of rho0 u as it was, so what remains is the divergence-free field of the same
+    curl: for w(z) cos(kx), u_x = -Dw sin(kx)/k, the curl's amplitude is -(D(rho0 Dw) -
+    k^2 rho0 w)/k, hence D(rho0 Dw) - k^2 rho0 w = -S k D(rho0 V sign e) - k^2 rho0 u_z
+    (e = e^(-k |z - z_i|)), solved with w = 0 at the floor and the lid (in a uniform fluid
+    w = -V k |z - z_i| e^(-k |z - z_i|)). The grains follow the liquid through that
+    adjustment only where their relaxation time is short against the acoustic times (water-
+    glycerol, t_d = 0.16 ms; not water, 1.6 ms)."""
+    if seed not in SEEDS:
+        raise ValueError(f"seed must be one of {SEEDS} (got {seed!r})")
     k = 2.0 * math.pi / width
-    n = len(z) - 2
     inner = z[1:-1]
-    state = np.concatenate([np.zeros(n), -vamp * np.exp(-k * np.abs(inner - seed_depth))])
+    w_seed = -vamp * np.exp(-k * np.abs(inner - seed_depth))
+    if seed == "solenoidal":
+        return w_seed
+    dz = z[1] - z[0]
+    z_half = 0.5 * (z[:-1] + z[1:])
+    rho_half = 0.5 * (rho0[:-1] + rho0[1:])
+    flux = rho_half * vamp * np.sign(z_half - seed_depth) * np.exp(-k * np.abs(z_half - seed_depth))
+    rhs = -k * (flux[1:] - flux[:-1]) / dz - k * k * rho0[1:-1] * w_seed
+    return np.linalg.solve(_inertia(rho0, dz, k), rhs)
+
+
+def _inertia(rho0, dz, k):
+    """D(rho0 D .) - k^2 rho0 at the inner nodes (w = 0 at both ends)."""
+    half = 0.5 * (rho0[:-1] + rho0[1:])
+    inertia = (np.diag(-(half[:-1] + half[1:])) + np.diag(half[1:-1], 1) + np.diag(half[1:-1], -1)) / dz ** 2
+    return inertia - k * k * np.diag(rho0[1:-1])
+
+
+def linear_amplitudes(z, a, seed_depth=0.002, vamp=3e-4, width=4e-3, tend=0.2, dt=2e-4, rows=(15, 30),
+                      seed="solenoidal", rho0=None):
+    """in.rti's seed (no displacement; the velocity seed_velocity leaves, which needs the
+    column's rho0 for `divergent`) evolved by the linear column (Crank-Nicolson), and the
+    layer's amplitudes as in.rti records them: the mean displacement of the grain rows (all;
+    starting within 1 mm of the interface; above; the top two). Returns t and a dict of
+    those series."""
+    n = len(z) - 2
+    if seed != "solenoidal" and rho0 is None:
+        raise ValueError("the divergent seed's adjustment needs the column's density rho0")
+    w0 = seed_velocity(z, rho0, seed, seed_depth, vamp, width)
+    state = np.concatenate([np.zeros(n), w0])
     eye = np.eye(2 * n)
     step = np.linalg.solve(eye - 0.5 * dt * a, eye + 0.5 * dt * a)
     row_z = (np.arange(*rows) + 0.25) * width / 29.0
@@ -296,11 +335,14 @@ def run_health(data):
 
 
 def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F, mu=MU, fit_until=FIT_UNTIL,
-        **extra_vars):
+        seed="divergent", reaction="local", **extra_vars):
     """in.rti's growth rate in the liquid (rhof, mu) against the viscous relation, fitted up to
     fit_until; the record (t, A, W rows) as "_series". fit=False: the record only, for a span
     too short to fit."""
-    variables = {"eps": eps, "hd": hd, "tend": tend, "rhof": rhof, "mu": mu, **extra_vars}
+    if seed not in SEEDS:
+        raise ValueError(f"in.rti: seed must be one of {SEEDS} (got {seed!r})")
+    variables = {"eps": eps, "hd": hd, "tend": tend, "rhof": rhof, "mu": mu, "seed": seed, "reaction": reaction,
+                 **extra_vars}
     wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.rti", variables, ranks=ranks, workdir=workdir)
     eps_layer, k = parse_header(proc.stdout)
     data = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
@@ -312,15 +354,58 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F,
     # the seed is the inviscid eigenmode: allow one inviscid e-folding time to settle
     rho_m = mixture_density(eps_layer, rhof)
     n_inviscid = math.sqrt(G * k * (rho_m - rhof) / (rho_m + rhof))
-    n = fit_growth(t, a, 1.0 / n_inviscid, fit_until)
+    t_from = 1.0 / n_inviscid
+    n = fit_growth(t, a, t_from, fit_until)
     err = n / n_krieger - 1
     health = run_health(data)
     return {"case": "rti", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": hd, "resolution_meaning": "h/d",
             "eps": eps_layer, "k": k, "growth_rate": n, "growth_rate_expected": n_krieger,
             "growth_rate_water_viscosity": n_water, "growth_rate_liquid_viscosity": n_water, "growth_rate_inviscid": n_inviscid, "signed_error": err,
-            "rhof": rhof, "mu": mu, "t_end": float(t[-1]), "fit_until": fit_until,
+            "rhof": rhof, "mu": mu, "seed": seed, "reaction": reaction, "t_end": float(t[-1]), "fit_from": t_from,
+            "fit_until": fit_until,
             "amplitude_finite": bool(np.all(np.isfinite(data))), **health, "_series": data}
+
+
+# Tolerance for rti-linear, the reference's own uncertainty: how the layer's edges enter the
+# mixture. The model's porosity is the grains' kernel sum, smoothed over h_c; its grains carry
+# their weight where they are. The linear problem with the kernel-smoothed edges against sharp
+# ones, fitted over in.rti's window: 43.57 against 44.74 /s in water (+2.7%), 29.61 against
+# 30.05 in water-glycerol (+1.5%); the grid (280 or 560 nodes) and the step (2e-4 or 1e-4 s)
+# move it by 0.1% at most. 3%: the larger edge effect and a margin of 0.3 points.
+LINEAR_TOLERANCE = 0.03
+
+
+def linear_reference(eps_layer, rhof, mu, hc, seed, t_from, t_to):
+    """The mixture's linear initial-value problem of in.rti's column (linear_column with the
+    layer's edges smoothed over h_c, the same seed) fitted over the model's window: the growth
+    rate that in.rti's amplitude A should show there."""
+    z, rho0, a = linear_column(rhof, mu, eps=eps_layer, smooth=hc)
+    t, amp = linear_amplitudes(z, a, tend=t_to + 1e-3, seed=seed, rho0=rho0)
+    return fit_growth(t, amp["A"], t_from, t_to), float(np.max(np.linalg.eigvals(a).real))
+
+
+def run_linear(ranks=1, workdir=None, seed="solenoidal", reaction="mean", rhof=RHO_F, mu=MU, tend=0.06, hd=2.0,
+               **extra_vars):
+    """rti-linear: in.rti's growth rate in the liquid (rhof, mu) against the mixture's linear
+    initial-value problem of the same column, seed and fit window (linear_reference). The
+    default is the seed that is the inviscid eigenmode and the published reaction (eq. 14),
+    with which the model's wave follows the mixture in water and water-glycerol alike; the
+    local reaction's friction damps it (docs/validation.md, "RTI in water-glycerol: the seed
+    and the reaction")."""
+    if "width" in extra_vars:
+        raise ValueError("rti-linear: the linear problem is in.rti's 4 mm column (width is not an option here)")
+    res = run(ranks=ranks, workdir=workdir, tend=tend, rhof=rhof, mu=mu, hd=hd, seed=seed, reaction=reaction,
+              fit_until=min(FIT_UNTIL, tend), **extra_vars)
+    hc = 1.5 * (4e-3 / round(1.5 * 4e-3 / (hd * D))) * float(extra_vars.get("hcfactor", 1.0))
+    n_linear, n_mode = linear_reference(res["eps"], rhof, mu, hc, seed, res["fit_from"], res["fit_until"])
+    err = res["growth_rate"] / n_linear - 1
+    against_krieger = res["growth_rate"] / res["growth_rate_expected"] - 1
+    res.update({"case": "rti-linear", "passed": bool(res["amplitude_finite"] and abs(err) <= LINEAR_TOLERANCE),
+                "error": abs(err), "signed_error": err, "tolerance": LINEAR_TOLERANCE,
+                "growth_rate_expected": n_linear, "growth_rate_krieger": res["growth_rate_expected"],
+                "growth_rate_linear_mode": n_mode, "error_against_krieger": against_krieger})
+    return res
 
 
 # Tolerance for rti-fluid: measured 44.6-44.9 /s from 40 or 50 ms to 80 ms against 43.5 /s
@@ -348,4 +433,4 @@ def run_fluid(ranks=1, workdir=None, extra=0.315, tend=0.08, **extra_vars):
             "growth_rate_inviscid": n_inviscid, "signed_error": err}
 
 
-CASES = {"rti": run, "rti-fluid": run_fluid}
+CASES = {"rti": run, "rti-fluid": run_fluid, "rti-linear": run_linear}

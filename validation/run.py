@@ -20,6 +20,8 @@
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
     validation/run.py rti [--resolution H_OVER_D] [--ranks N] [--tend S] [--diffusion DELTA] | rti-fluid [--ranks N]
+    validation/run.py rti-linear [--seed solenoidal|divergent] [--reaction mean|local] [--rhof --mu --csound]
+                      [--tend S] [--ranks N]   (in.rti against the mixture's linear initial-value problem)
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]
@@ -148,12 +150,18 @@ def main():
                          "liquid's short t_d needs a faster one (the step resolves t_d/25)")
     ap.add_argument("--tend", type=float, default=None, help="rti: simulated span, s (default 0.06)")
     ap.add_argument("--diffusion", type=float, default=None, help="rti, rti-fluid: pair_style sphdem diffusion DELTA")
+    ap.add_argument("--seed", default=None, choices=list(rti.SEEDS),
+                    help="rti, rti-linear: in.rti's seed (rti default divergent, the recorded runs; rti-linear default "
+                         "solenoidal, the inviscid eigenmode)")
+    ap.add_argument("--reaction", default=None, choices=["local", "mean"],
+                    help="rti, rti-linear: fix sphdem/couple reaction (rti default local; rti-linear default mean)")
     ap.add_argument("--tension-model", default="csf", choices=["csf", "cohesion"],
                     help="sph-contact-angle, sph-capillary-rise: pair sphdem tension_model (default csf)")
     args = ap.parse_args()
     # the fluid and the other script options that sps, cpb and rti share
     fluid = {k: v for k, v in (("rhof", args.rhof), ("mu", args.mu), ("csound", args.csound)) if v is not None}
-    rti_extra = {k: v for k, v in (("tend", args.tend), ("diffusion", args.diffusion)) if v is not None}
+    rti_extra = {k: v for k, v in (("tend", args.tend), ("diffusion", args.diffusion), ("seed", args.seed),
+                                   ("reaction", args.reaction)) if v is not None}
     # each module's cases, with the options they take
     for module, options in ((ladd, lambda c: {"full": args.full} if c in ("ladd-drag-array", "ladd-torque", "ladd-settling") else {}),
                             (poppy_seed, lambda c: {} if c == "poppy-seed-quick" else dict(

@@ -285,3 +285,57 @@ def test_divergent_seed_spreads_the_linear_wave_over_the_layer():
     local = np.polyfit(t[window], np.log(np.abs(div["A"][window])), 1)[0]
     mode = float(np.max(np.linalg.eigvals(a).real))
     assert local < 0.8 * mode, (local, mode)
+
+
+# The mixture's linear problem against in.rti with the seed that is the inviscid eigenmode and
+# the published reaction (docs/validation.md, "RTI in water-glycerol: the seed and the
+# reaction"); water-glycerol at half the width along y, as recorded.
+EIGENMODE_MEAN = {"seed": "solenoidal", "reaction": "mean"}
+FLUIDS = {"water": {}, "water-glycerol": {"rhof": 1150.0, "mu": 8.9e-3, "csound": 3, "wy": 5e-4}}
+
+
+def _against_the_linear_problem(series, rho_f, mu, times):
+    """The model's A over the linear problem's, and the lower half's A over the upper half's
+    for both, at `times` (the model's output steps nearest them)."""
+    z, rho0, a = rti.linear_column(rho_f, mu, smooth=2e-4)
+    t, amp = rti.linear_amplitudes(z, a, tend=max(times) + 2e-3)
+    out = []
+    for time in times:
+        row = series[np.argmin(np.abs(series[:, 0] - time))]
+        lin = {g: np.interp(row[0], t, amp[g]) for g in ("A", "A_lower_half", "A_upper_half")}
+        out.append((row[1] / lin["A"], row[5] / row[6], lin["A_lower_half"] / lin["A_upper_half"]))
+    return out
+
+
+def _follows_the_mixture(tmp_path, fluid, tend, times):
+    res = rti.run(workdir=tmp_path, tend=tend, fit=False, **EIGENMODE_MEAN, **FLUIDS[fluid])
+    series = res["_series"]
+    assert np.all(np.isfinite(series)) and series[-1, 0] >= tend - 1e-3, series[-1]
+    rho_f, mu = FLUIDS[fluid].get("rhof", rti.RHO_F), FLUIDS[fluid].get("mu", rti.MU)
+    for ratio, split, split_linear in _against_the_linear_problem(series, rho_f, mu, times):
+        assert ratio == pytest.approx(1.0, abs=0.03), (ratio, split, split_linear)
+        assert split == pytest.approx(split_linear, abs=0.15), (ratio, split, split_linear)
+
+
+@pytest.mark.parametrize("fluid", sorted(FLUIDS))
+def test_eigenmode_seed_follows_the_mixture(tmp_path, fluid):
+    """in.rti with `seed solenoidal` and `reaction mean`, 10 ms, in water and water-glycerol:
+    the wave is the mixture's linear initial-value problem (the liquid's viscosity, the
+    kernel-smoothed edges, the same seed). The amplitude within 3% of the linear one at 5 and
+    10 ms (measured -0.6%, +0.1% in water; -1.5%, -1.3% in water-glycerol; the reference's own
+    spread at 10 ms, sharp against smoothed edges, 0.3%, and in the window's rate 2.7%,
+    rti.LINEAR_TOLERANCE), and the lower half's amplitude over the upper half's within 0.15 of
+    the linear one (water 4.90 and 4.83 against 4.94; water-glycerol 4.74 against 4.76, 4.56
+    against 4.57). In water-glycerol the default local reaction gives 0.89 and 0.77 of the
+    linear amplitude and 3.84 and 3.32 in the ratio (its friction's damping), the divergent
+    seed 1.32 in the ratio: both fail here."""
+    _follows_the_mixture(tmp_path, fluid, 0.01, (0.005, 0.01))
+
+
+@pytest.mark.validation
+def test_eigenmode_seed_follows_the_mixture_to_30_ms_in_water_glycerol(tmp_path):
+    """The same in water-glycerol to 30 ms, at 5, 10, 20, 30 ms: measured 0.985, 0.987, 0.991,
+    1.006 of the linear amplitude and the ratio within 0.03 of the linear one (4.74 ... 3.99
+    against 4.76 ... 4.02). From ~30 ms the model's wave grows faster than the mixture's
+    (the climb, docs/validation.md), in water from ~20 ms (its top layer)."""
+    _follows_the_mixture(tmp_path, "water-glycerol", 0.03, (0.005, 0.01, 0.02, 0.03))

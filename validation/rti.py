@@ -21,6 +21,9 @@ rti   in.rti: the measured growth rate of the wave's displacement amplitude A(t)
       straight-line fit of ln|A| after the seed's transient) against the root for the
       Krieger viscosity. The fluid's pressure gradient is the difference form
       (pair_style sphdem pressure difference); with the sum form the wave does not grow.
+rti-linear in.rti (by default `seed solenoidal`, `reaction mean`) against the mixture's linear
+      initial-value problem of the same column, seed and fit window (linear_column,
+      linear_amplitudes, seed_velocity), in any liquid (--rhof, --mu).
 rti-fluid  in.rti_fluid: the same column without grains, its upper half made heavier by a
       body force (0.315 rho g, the layer's weight contrast): the SPH water's own growth
       rate against the equal-inertia relation, fitted from two inviscid growth times on.

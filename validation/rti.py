@@ -354,7 +354,7 @@ def run(ranks=1, workdir=None, eps=0.8, hd=2.0, tend=0.06, fit=True, rhof=RHO_F,
     t, a = data[:, 0], data[:, 1]
     n_krieger = layer_growth_rate(eps_layer, k, rho_f=rhof, mu=mu)
     n_water = layer_growth_rate(eps_layer, k, krieger=False, rho_f=rhof, mu=mu)
-    # the seed is the inviscid eigenmode: allow one inviscid e-folding time to settle
+    # allow the seed one inviscid e-folding time to settle
     rho_m = mixture_density(eps_layer, rhof)
     n_inviscid = math.sqrt(G * k * (rho_m - rhof) / (rho_m + rhof))
     t_from = 1.0 / n_inviscid
@@ -393,11 +393,13 @@ def run_linear(ranks=1, workdir=None, seed="solenoidal", reaction="mean", rhof=R
     """rti-linear: in.rti's growth rate in the liquid (rhof, mu) against the mixture's linear
     initial-value problem of the same column, seed and fit window (linear_reference). The
     default is the seed that is the inviscid eigenmode and the published reaction (eq. 14),
-    with which the model's wave follows the mixture in water and water-glycerol alike; the
-    local reaction's friction damps it (docs/validation.md, "RTI in water-glycerol: the seed
-    and the reaction")."""
-    if "width" in extra_vars:
-        raise ValueError("rti-linear: the linear problem is in.rti's 4 mm column (width is not an option here)")
+    with which the model's early wave is the mixture's in water (10 ms) and water-glycerol
+    (30 ms); the local reaction's friction damps it, and later the top of the layer grows
+    faster (docs/validation.md, "RTI in water-glycerol: the seed and the reaction")."""
+    for fixed in ("width", "eps"):
+        if fixed in extra_vars:
+            raise ValueError(f"rti-linear: the linear problem is in.rti's default column and lattice "
+                             f"({fixed} is not an option here)")
     res = run(ranks=ranks, workdir=workdir, tend=tend, rhof=rhof, mu=mu, hd=hd, seed=seed, reaction=reaction,
               fit_until=min(FIT_UNTIL, tend), **extra_vars)
     hc = 1.5 * (4e-3 / round(1.5 * 4e-3 / (hd * D))) * float(extra_vars.get("hcfactor", 1.0))

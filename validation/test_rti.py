@@ -326,7 +326,7 @@ def test_eigenmode_seed_follows_the_mixture(tmp_path, fluid):
     spread at 10 ms, sharp against smoothed edges, 0.3%, and in the window's rate 2.7%,
     rti.LINEAR_TOLERANCE), and the lower half's amplitude over the upper half's within 0.15 of
     the linear one (water 4.90 and 4.83 against 4.94; water-glycerol 4.74 against 4.76, 4.56
-    against 4.57). In water-glycerol the default local reaction gives 0.89 and 0.77 of the
+    against 4.57). In water-glycerol the default local reaction gives 0.88 and 0.77 of the
     linear amplitude and 3.84 and 3.32 in the ratio (its friction's damping), the divergent
     seed 1.32 in the ratio: both fail here."""
     _follows_the_mixture(tmp_path, fluid, 0.01, (0.005, 0.01))

@@ -339,3 +339,14 @@ def test_eigenmode_seed_follows_the_mixture_to_30_ms_in_water_glycerol(tmp_path)
     against 4.76 ... 4.02). From ~30 ms the model's wave grows faster than the mixture's
     (the climb, docs/validation.md), in water from ~20 ms (its top layer)."""
     _follows_the_mixture(tmp_path, "water-glycerol", 0.03, (0.005, 0.01, 0.02, 0.03))
+
+
+def test_rti_options_are_checked_before_running():
+    """A seed other than in.rti's two stops before LIGGGHTS starts (in the script it would stop
+    at the jump with "Label wasn't found"), naming the option and the value; rti-linear refuses
+    the column options its linear problem does not follow."""
+    with pytest.raises(ValueError, match="seed must be one of .*'eigen'"):
+        rti.run(seed="eigen")
+    for option in ({"width": 2e-3}, {"eps": 0.7}):
+        with pytest.raises(ValueError, match=f"rti-linear: .*{next(iter(option))} is not an option"):
+            rti.run_linear(**option)

@@ -260,3 +260,113 @@ def test_coupling_viscosity_of_the_suspension(tmp_path):
               f"{r['decay_mixture_without_coupling_viscosity']:.2f}")
         assert r["passed"], r
         assert r["decay_liquid"] > 5 * r["decay_mixture_without_coupling_viscosity"], r
+
+
+def test_divergent_seed_leaves_the_field_of_the_same_curl():
+    """rti.seed_velocity: in.rti's default seed (u_x = +V sin(kx) e^(-k|z - z_i|) sign) is not
+    divergence-free; the sound waves leave the divergence-free field of the same curl of
+    rho u. In a uniform fluid that is w = -V k |z - z_i| e^(-k |z - z_i|) plus the
+    harmonic e^(+-kz) that makes w vanish at the floor and the lid (derived in rti.py): the
+    discrete solution on linear_column's 280 nodes is within 1e-3 of the peak V/e of it
+    (measured 4.6e-4, a quarter of that on 560 nodes: second order). The solenoidal seed is
+    left as it is."""
+    k, vamp = 2 * math.pi / 4e-3, 3e-4
+    z, rho0, _ = rti.linear_column(1000.0, 8.9e-4, eps=1.0 - 1e-12)
+    inner, top = z[1:-1], z[-1]
+
+    def infinite(x):
+        return -vamp * k * np.abs(x - 0.002) * np.exp(-k * np.abs(x - 0.002))
+    ends = np.array([[1.0, 1.0], [math.exp(k * top), math.exp(-k * top)]])
+    a, b = np.linalg.solve(ends, [-infinite(0.0), -infinite(top)])
+    exact = infinite(inner) + a * np.exp(k * inner) + b * np.exp(-k * inner)
+    w = rti.seed_velocity(z, rho0, "divergent")
+    assert np.max(np.abs(w - exact)) <= 1e-3 * vamp / math.e
+    assert np.array_equal(rti.seed_velocity(z, rho0, "solenoidal"), -vamp * np.exp(-k * np.abs(inner - 0.002)))
+    with pytest.raises(ValueError, match="seed"):
+        rti.seed_velocity(z, rho0, "eigen")
+
+
+def test_divergent_seed_spreads_the_linear_wave_over_the_layer():
+    """The linear problem from the divergent seed (water-glycerol, the grains following the
+    liquid through the adjustment: t_d = 0.16 ms): the layer's lower half over its upper half
+    is 1.41 at 5 ms and 1.43 at 20 ms (the solenoidal seed: 4.76 and 4.25), as the model's
+    record with this seed shows (1.21 and 1.40, docs/validation.md); both within 0.1 of those
+    values (the grid moves them by less). Its rate over 40-60 ms is below the column's mode
+    (measured 18.1 against 23.6 /s; asked: below 0.8 of it), where the solenoidal seed's
+    comes down onto the mode from above."""
+    z, rho0, a = rti.linear_column(1150.0, 8.9e-3, smooth=2e-4)
+    t, div = rti.linear_amplitudes(z, a, tend=0.06, seed="divergent", rho0=rho0)
+    _, sol = rti.linear_amplitudes(z, a, tend=0.06)
+    at = {ms: int(round(ms * 1e-3 / 2e-4)) for ms in (5, 20)}
+    ratio = {ms: div["A_lower_half"][i] / div["A_upper_half"][i] for ms, i in at.items()}
+    assert ratio[5] == pytest.approx(1.41, abs=0.1) and ratio[20] == pytest.approx(1.43, abs=0.1), ratio
+    assert sol["A_lower_half"][at[5]] / sol["A_upper_half"][at[5]] == pytest.approx(4.76, abs=0.1)
+    window = (t >= 0.04) & (t <= 0.06)
+    local = np.polyfit(t[window], np.log(np.abs(div["A"][window])), 1)[0]
+    mode = float(np.max(np.linalg.eigvals(a).real))
+    assert local < 0.8 * mode, (local, mode)
+
+
+# The mixture's linear problem against in.rti with the seed that is the inviscid eigenmode and
+# the published reaction (docs/validation.md, "RTI in water-glycerol: the seed and the
+# reaction"); water-glycerol at half the width along y, as recorded.
+EIGENMODE_MEAN = {"seed": "solenoidal", "reaction": "mean"}
+FLUIDS = {"water": {}, "water-glycerol": {"rhof": 1150.0, "mu": 8.9e-3, "csound": 3, "wy": 5e-4}}
+
+
+def _against_the_linear_problem(series, rho_f, mu, times):
+    """The model's A over the linear problem's, and the lower half's A over the upper half's
+    for both, at `times` (the model's output steps nearest them)."""
+    z, rho0, a = rti.linear_column(rho_f, mu, smooth=2e-4)
+    t, amp = rti.linear_amplitudes(z, a, tend=max(times) + 2e-3)
+    out = []
+    for time in times:
+        row = series[np.argmin(np.abs(series[:, 0] - time))]
+        lin = {g: np.interp(row[0], t, amp[g]) for g in ("A", "A_lower_half", "A_upper_half")}
+        out.append((row[1] / lin["A"], row[5] / row[6], lin["A_lower_half"] / lin["A_upper_half"]))
+    return out
+
+
+def _follows_the_mixture(tmp_path, fluid, tend, times):
+    res = rti.run(workdir=tmp_path, tend=tend, fit=False, **EIGENMODE_MEAN, **FLUIDS[fluid])
+    series = res["_series"]
+    assert np.all(np.isfinite(series)) and series[-1, 0] >= tend - 1e-3, series[-1]
+    rho_f, mu = FLUIDS[fluid].get("rhof", rti.RHO_F), FLUIDS[fluid].get("mu", rti.MU)
+    for ratio, split, split_linear in _against_the_linear_problem(series, rho_f, mu, times):
+        assert ratio == pytest.approx(1.0, abs=0.03), (ratio, split, split_linear)
+        assert split == pytest.approx(split_linear, abs=0.15), (ratio, split, split_linear)
+
+
+@pytest.mark.parametrize("fluid", sorted(FLUIDS))
+def test_eigenmode_seed_follows_the_mixture(tmp_path, fluid):
+    """in.rti with `seed solenoidal` and `reaction mean`, 10 ms, in water and water-glycerol:
+    the wave is the mixture's linear initial-value problem (the liquid's viscosity, the
+    kernel-smoothed edges, the same seed). The amplitude within 3% of the linear one at 5 and
+    10 ms (measured -0.6%, +0.1% in water; -1.5%, -1.3% in water-glycerol; the reference's own
+    spread at 10 ms, sharp against smoothed edges, 0.3%, and in the window's rate 2.7%,
+    rti.LINEAR_TOLERANCE), and the lower half's amplitude over the upper half's within 0.15 of
+    the linear one (water 4.90 and 4.83 against 4.94; water-glycerol 4.74 against 4.76, 4.56
+    against 4.57). In water-glycerol the default local reaction gives 0.88 and 0.77 of the
+    linear amplitude and 3.84 and 3.32 in the ratio (its friction's damping), the divergent
+    seed 1.32 in the ratio: both fail here."""
+    _follows_the_mixture(tmp_path, fluid, 0.01, (0.005, 0.01))
+
+
+@pytest.mark.validation
+def test_eigenmode_seed_follows_the_mixture_to_30_ms_in_water_glycerol(tmp_path):
+    """The same in water-glycerol to 30 ms, at 5, 10, 20, 30 ms: measured 0.985, 0.987, 0.991,
+    1.006 of the linear amplitude and the ratio within 0.03 of the linear one (4.74 ... 3.99
+    against 4.76 ... 4.02). From ~30 ms the model's wave grows faster than the mixture's
+    (the climb, docs/validation.md), in water from ~20 ms (its top layer)."""
+    _follows_the_mixture(tmp_path, "water-glycerol", 0.03, (0.005, 0.01, 0.02, 0.03))
+
+
+def test_rti_options_are_checked_before_running():
+    """A seed other than in.rti's two stops before LIGGGHTS starts (in the script it would stop
+    at the jump with "Label wasn't found"), naming the option and the value; rti-linear refuses
+    the column options its linear problem does not follow."""
+    with pytest.raises(ValueError, match="seed must be one of .*'eigen'"):
+        rti.run(seed="eigen")
+    for option in ({"width": 2e-3}, {"eps": 0.7}):
+        with pytest.raises(ValueError, match=f"rti-linear: .*{next(iter(option))} is not an option"):
+            rti.run_linear(**option)

@@ -77,7 +77,7 @@ FixSphdemFluid::~FixSphdemFluid() {
 
 // fix ID group sphdem/fluid rho0 R mu MU (soundspeed C | umax U) [gamma G] [hfactor F]
 //     [hmax H] [init hydrostatic ZSURF G] [suspended yes|no] [boundary GROUP] [guard N]
-//     [continuity liquid|mixture]
+//     [continuity liquid|mixture] [lost warn|error]
 void FixSphdemFluid::parse(int narg, char **arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
   auto number = [&](int iarg, const char *key) { return args.number(iarg, key); };
@@ -157,6 +157,15 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "liquid") && strcmp(arg[iarg + 1], "mixture")))
         fail("keyword 'continuity' takes liquid or mixture (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
       o.mixture_continuity = !strcmp(arg[iarg + 1], "mixture");
+      iarg += 2;
+    }
+    else if (!strcmp(key, "lost")) {
+      // LIGGGHTS's `thermo_modify lost error` only compares the atom count with the last
+      // thermo output's: an inlet feeding more than is lost hides the loss, and an outlet
+      // removing more than is fed reads as one. The fix's own count knows both.
+      if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "warn") && strcmp(arg[iarg + 1], "error")))
+        fail("keyword 'lost' takes warn or error (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
+      lost_is_error_ = !strcmp(arg[iarg + 1], "error");
       iarg += 2;
     }
     else if (!strcmp(key, "unfilled")) {
@@ -350,6 +359,11 @@ void FixSphdemFluid::check_lost_atoms() {
   if (now >= expected) return;  // (more: atoms added by other fixes)
   const bigint lost = expected - now;
   lost_in_run_ += lost;
+  if (lost_is_error_)  // every rank holds the same counts: all stop together
+    fail("lost " BIGINT_FORMAT " fluid atoms of group '%s' by step " BIGINT_FORMAT
+         " (they left the box through a fixed boundary; keyword 'lost error'): close the box, use periodic "
+         "sides, or remove the liquid with fix sphdem/outlet",
+         lost, group->names[igroup], update->ntimestep);
   if (first_lost_step_ >= 0) return;
   first_lost_step_ = update->ntimestep;
   first_lost_ = lost;

@@ -194,6 +194,7 @@ class FixSphdemFluid : public Fix {
   void check_lost_atoms();
   bigint guard_count_ = -1, fluid_atoms_noted_ = 0;
   bigint lost_in_run_ = 0, first_lost_step_ = -1, first_lost_ = 0;
+  bool lost_is_error_ = false;  // 'lost error': a lost fluid atom stops the run (default: a warning)
   bigint coupled_grains_ = 0;
   bigint guard_grains_ = -1;  // coupled_grains() at the last time-step check (arrivals check again)
 };

@@ -103,11 +103,26 @@ def test_lost_fluid_atoms_are_reported_despite_lost_ignore(tmp_path):
     assert "thermo_modify lost ignore" in warnings[0] and "fix sphdem/outlet" in warnings[0]
 
 
-def test_atoms_an_outlet_removes_are_not_lost(tmp_path):
+def test_lost_fluid_atom_stops_the_run_with_lost_error(tmp_path):
+    """fix sphdem/fluid `lost error`: the same lone atom leaving the box stops the run at the
+    guard step that counts it (LIGGGHTS's `thermo_modify lost error` compares the atom count
+    with the last thermo output's only, which an inlet feeding more than is lost hides)."""
+    proc, out = run(tmp_path, **dict(LOST, fluid=LOST["fluid"] + " lost error"))
+    line = error_line(out)
+    assert line is not None and proc.returncode != 0, out[-2000:]
+    m = re.search(r"lost (\d+) fluid atoms of group 'sph' by step (\d+)", line)
+    assert m and m.group(1) == "1" and int(m.group(2)) in (10, 20, 30, 40), line
+    for w in ["Fix sphdem/fluid (id fl)", "keyword 'lost error'", "fix sphdem/outlet"]:
+        assert w in line, f"'{w}' missing from {line}"
+
+
+@pytest.mark.parametrize("lost", ["warn", "error"])
+def test_atoms_an_outlet_removes_are_not_lost(tmp_path, lost):
     """fix sphdem/outlet deletes the liquid's top layer (100 atoms above z = 1.8 mm): no
-    lost-atom warning, with `thermo_modify lost ignore` or without."""
+    lost-atom warning, with `thermo_modify lost ignore` or without, and no stop with the
+    fluid fix's `lost error` (LIGGGHTS's own `lost error` reads such a removal as a loss)."""
     extra = "fix          out fluid sphdem/outlet fl plane 0 0 0.0018 0 0 1\nthermo_modify lost ignore"
-    proc, out = run(tmp_path, steps="30", fluid=DEFAULTS["fluid"] + " guard 10", extra=extra)
+    proc, out = run(tmp_path, steps="30", fluid=DEFAULTS["fluid"] + f" guard 10 lost {lost}", extra=extra)
     assert proc.returncode == 0 and error_line(out) is None, out[-2000:]
     assert "fluid atoms" not in out, out[-2000:]
     atoms = [int(l.split()[1]) for l in out.splitlines() if re.match(r"^\s+30\s", l)]

@@ -29,6 +29,8 @@ CASES = [
      ["Fix sphdem/fluid (id fl)", "'unfilled'", "some"]),
     ("unfilled with tension", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 tension yes unfilled yes"),
      ["Fix sphdem/fluid (id fl)", "'unfilled yes' needs 'tension no'", "tension yes"]),
+    ("lost neither warn nor error", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 lost stop"),
+     ["Fix sphdem/fluid (id fl)", "'lost'", "warn or error", "stop"]),
     ("continuity neither liquid nor mixture", dict(fluid="sphdem/fluid rho0 1000 mu 8.9e-4 soundspeed 3 continuity grains"),
      ["Fix sphdem/fluid (id fl)", "'continuity'", "grains"]),
     ("fluid fix on the grains", dict(fluidgroup="all"),

@@ -343,7 +343,8 @@ def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
     (unfilled yes); 0.15 s of injection, six snapshots,
     the saturation from the second on (the first, at 25 ms, is a bulb of ~4 mm, a few seeds
     across). 32 min beside other runs on this machine; with the inlet's buffer cured it reads
-    s 0.61-0.74, the front 1.20-1.32x, pace 1.00 (docs/validation.md): still failing."""
+    s 0.61-0.74, the front 1.20-1.32x, pace 1.00 (docs/validation.md): still failing.
+    in.cell stops on a liquid atom lost through the box (fix sphdem/fluid `lost error`)."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.15, ndump=6, sigma=0.072, angle=45.0, tension=0.072,
                          relperm="irmay", unfilled="yes", wetting=True, workdir=tmp_path)
     rows = [r for r in res["wetting"] if r["saturation"] is not None]

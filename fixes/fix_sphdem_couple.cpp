@@ -31,6 +31,7 @@ constexpr int kGrainCols = fluids::sph::GrainCoupling::kOutCols;
 // Per grain, for the reaction on the liquid in its kernel: f_j / S_j (3), the drag
 // coefficient chi beta / S_j, and the kernel-mean liquid velocity u_j (3).
 constexpr int kReactionCols = fluids::sph::GrainCoupling::kReactionCols;
+constexpr int kSurfaceSums = fluids::sph::GrainCoupling::kSurfaceSums;
 }  // namespace
 
 FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
@@ -142,7 +143,7 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   size_peratom_cols = kGrainCols;
   peratom_freq = 1;
   comm_forward = kReactionCols;
-  comm_reverse = 1;  // the wet-wall flags
+  comm_reverse = kSurfaceSums;  // the wet-wall flags; the interface's surface sums
   restart_peratom = 1;  // the previous step's slip, so a restarted run continues exactly
   restart_global = 1;   // the coupling width
   grow_arrays(atom->nmax);
@@ -498,7 +499,20 @@ void FixSphdemCouple::check_clamp(double raw_min) {
 void FixSphdemCouple::reaction_forces() {
   comm_mode_ = COMM_REACTION;
   comm->forward_comm_fix(this);
-  core_.reaction(atoms(), reaction_);
+  const fluids::sph::SphFields &fl = fluid_->model().fields();
+  const bool surface = options_.capillary.on && options_.capillary.interface && !fl.colour_grad.empty();
+  if (!surface) {
+    core_.reaction(atoms(), reaction_);
+    return;
+  }
+  // the interface's reaction on the liquid's surface (the CSF's colour gradient), and its
+  // residual from every rank's sums of each grain (GrainCoupling::reaction)
+  surface_sums_.resize(kSurfaceSums * static_cast<size_t>(atom->nmax));
+  core_.reaction(atoms(), reaction_, fl.colour_grad.data(), surface_sums_.data());
+  comm_mode_ = COMM_SURFACE_SUMS;
+  comm->reverse_comm_fix(this);
+  comm->forward_comm_fix(this);
+  core_.surface_residual(atoms(), surface_sums_.data());
 }
 
 // Smallest drag relaxation limit t_d/5 over the grains, t_d = rho_p d^2/(18 mu).
@@ -532,6 +546,11 @@ int FixSphdemCouple::pack_comm(int n, int *list, double *buf, int, int *) {
       for (int c = 0; c < 3; c++) buf[m++] = solid_flux_[3 * static_cast<size_t>(list[k]) + c];
     return 3;
   }
+  if (comm_mode_ == COMM_SURFACE_SUMS) {
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < kSurfaceSums; c++) buf[m++] = surface_sums_[kSurfaceSums * static_cast<size_t>(list[k]) + c];
+    return kSurfaceSums;
+  }
   for (int k = 0; k < n; k++)
     for (int c = 0; c < kReactionCols; c++) buf[m++] = reaction_[list[k]][c];
   return kReactionCols;
@@ -553,18 +572,35 @@ void FixSphdemCouple::unpack_comm(int n, int first, double *buf) {
       for (int c = 0; c < 3; c++) solid_flux_[3 * static_cast<size_t>(i) + c] = buf[m++];
     return;
   }
+  if (comm_mode_ == COMM_SURFACE_SUMS) {
+    for (int i = first; i < last; i++)
+      for (int c = 0; c < kSurfaceSums; c++) surface_sums_[kSurfaceSums * static_cast<size_t>(i) + c] = buf[m++];
+    return;
+  }
   for (int i = first; i < last; i++)
     for (int c = 0; c < kReactionCols; c++) reaction_[i][c] = buf[m++];
 }
 
-// Reverse communication carries only the wet-wall flags: a ghost wall flagged here is
-// flagged on its owner.
+// Reverse communication: the wet-wall flags (a ghost wall flagged here is flagged on its
+// owner), and the interface's surface sums of the ghost grains (added into their owners').
 int FixSphdemCouple::pack_reverse_comm(int n, int first, double *buf) {
+  if (comm_mode_ == COMM_SURFACE_SUMS) {
+    int m = 0;
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < kSurfaceSums; c++) buf[m++] = surface_sums_[kSurfaceSums * static_cast<size_t>(first + k) + c];
+    return kSurfaceSums;
+  }
   for (int k = 0; k < n; k++) buf[k] = wet_wall_[first + k];
   return 1;
 }
 
 void FixSphdemCouple::unpack_reverse_comm(int n, int *list, double *buf) {
+  if (comm_mode_ == COMM_SURFACE_SUMS) {
+    int m = 0;
+    for (int k = 0; k < n; k++)
+      for (int c = 0; c < kSurfaceSums; c++) surface_sums_[kSurfaceSums * static_cast<size_t>(list[k]) + c] += buf[m++];
+    return;
+  }
   for (int k = 0; k < n; k++)
     if (buf[k] > 0.0) wet_wall_[list[k]] = 1.0;
 }

@@ -86,6 +86,7 @@ class FixSphdemCouple : public Fix {
   // with the fluid's mixture continuity: the grains' volume flux at each fluid atom (3 per
   // atom, local + ghost)
   std::vector<double> solid_flux_;
+  std::vector<double> surface_sums_;  // interface on the surface: per grain slot, GrainCoupling::kSurfaceSums
   double **grain_out_ = nullptr;   // fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz
   double **reaction_ = nullptr;    // f_j / S_j, chi beta / S_j, u_j on grains (local + ghost)
   // per grain: the slip of the last fluid step and that step's number; with substeps the
@@ -94,7 +95,7 @@ class FixSphdemCouple : public Fix {
   static constexpr int kGrainState = fluids::sph::GrainCoupling::kStateCols;
   double **grain_state_ = nullptr;
   int nmax_ = 0;
-  enum { COMM_POROSITY, COMM_SOLID_FLUX, COMM_REACTION, COMM_WET_WALLS } comm_mode_ = COMM_POROSITY;
+  enum { COMM_POROSITY, COMM_SOLID_FLUX, COMM_REACTION, COMM_WET_WALLS, COMM_SURFACE_SUMS } comm_mode_ = COMM_POROSITY;
 
   bigint pairs_step_ = -1;  // the step, and the atom count, of the core's pairs
   int pairs_nall_ = -1;

@@ -1134,3 +1134,72 @@ TEST(GrainCoupling, HeldAtomsTakeNoPartInTheCoupling) {
               scale, err, held_porosity_min);
   EXPECT_LT(held_porosity_min, 1.0);
 }
+
+// With the liquid's colour gradient g_a (the CSF's, pair sphdem surface_tension) the grain's
+// wetting and interface energy acts on the liquid as the pressure Phi = E' W_aj on its free
+// surface, 2 Phi_a V_a g_a (the sum form's uniform-pressure identity), instead of the kernel
+// form -E' V_a grad_a W_aj that an incompressible liquid takes up as the suction P = -Phi
+// (docs/theory.md, "A grain at the liquid's free surface"). On a liquid block with a flat free
+// surface (g from the sum form at h = 1.5 dx, Omega = 1) and one grain alone at a 120 degree
+// angle, at heights from phi = 0.07 to 0.93: the grain's force is the energy's gradient as
+// before (bitwise), the liquid's total is minus the grain's to round-off (the surface sum's
+// difference from it, D_j, goes back through V_a W_aj/Q_j: measured 1e-16 of the grain's
+// force, tolerance 1e-12), and an atom below the surface layer (g = 0 there by the lattice's
+// symmetry) feels only that share of D_j.
+TEST(GrainInterface, WithTheColourGradientTheReactionIsAPressureOnTheFreeSurface) {
+  const double dx = 0.05, h = 1.5 * dx, hc = 0.1;
+  for (double z : {0.30, 0.34, 0.375, 0.41, 0.45}) {
+    Scene s;
+    fluid_lattice(s, 15, dx);  // [-0.35, 0.35]^3, free surface at z = 0.375
+    const int nliquid = s.size();
+    const int j = s.grain(0.0125, 0.0, z, 0.05);
+    s.finish();
+    std::vector<double> g(3 * static_cast<size_t>(s.size()), 0.0);
+    for (int a = 0; a < nliquid; a++)
+      for (int b = 0; b < nliquid; b++) {
+        if (a == b) continue;
+        double r[3], rr = 0.0;
+        for (int d = 0; d < 3; d++) {
+          r[d] = s.xs[3 * a + d] - s.xs[3 * b + d];
+          rr += r[d] * r[d];
+        }
+        const double F = WendlandC2::grad_factor(std::sqrt(rr), 1.0 / h);
+        for (int d = 0; d < 3; d++) g[3 * a + d] += s.mass[b] / kRho0 * F * r[d];
+      }
+    GrainCoupling kernel_form = interface_coupling(hc, 0.07, 120.0);
+    Scene reference = s;
+    reference.finish();
+    reference.porosity_pass(kernel_form);
+    reference.forces(kernel_form);
+    GrainCoupling c = interface_coupling(hc, 0.07, 120.0);
+    s.porosity_pass(c);
+    s.forces(c);
+    for (int d = 0; d < 3; d++) EXPECT_EQ(s.fs[3 * j + d], reference.fs[3 * j + d]);
+    std::vector<double> sums(GrainCoupling::kSurfaceSums * static_cast<size_t>(s.size()), 0.0);
+    c.reaction(s.atoms(), s.reaction.data(), g.data(), sums.data());
+    std::vector<double> surface_only(s.fs);
+    c.surface_residual(s.atoms(), sums.data());
+    const double *D = &sums[GrainCoupling::kSurfaceSums * static_cast<size_t>(j)];
+    double liquid[3] = {0, 0, 0}, interior = 0.0, share = 0.0;
+    const double *grain = &s.fs[3 * j];
+    for (int a = 0; a < nliquid; a++) {
+      const double gm = std::sqrt(g[3 * a] * g[3 * a] + g[3 * a + 1] * g[3 * a + 1] + g[3 * a + 2] * g[3 * a + 2]);
+      for (int d = 0; d < 3; d++) liquid[d] += s.fs[3 * a + d];
+      if (gm * h < 1e-12)
+        for (int d = 0; d < 3; d++) {
+          interior = std::fmax(interior, std::fabs(surface_only[3 * a + d]));
+          const double r[3] = {s.xs[3 * a] - s.xs[3 * j], s.xs[3 * a + 1] - s.xs[3 * j + 1], s.xs[3 * a + 2] - s.xs[3 * j + 2]};
+          const double w = WendlandC2::w(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), 1.0 / hc);
+          share = std::fmax(share, std::fabs(s.fs[3 * a + d] - s.mass[a] / kRho0 * w * D[d] / D[3]));
+        }
+    }
+    const double gmag = std::sqrt(grain[0] * grain[0] + grain[1] * grain[1] + grain[2] * grain[2]);
+    std::printf("z %.3f: phi %.4f, grain's force %.4g; the surface sum short of its opposite by %+.4f of it, liquid's total + grain's "
+                "%.2g of it\n",
+                z, s.out[j][GrainCoupling::kOutPhi], grain[2], -D[2] / grain[2],
+                std::fabs(liquid[2] + grain[2]) / gmag);
+    EXPECT_LT(interior, 1e-12 * gmag);  // the surface form alone: nothing below the surface layer
+    EXPECT_LT(share, 1e-12 * gmag);     // with the residual: its share of D_j alone
+    for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(liquid[d] + grain[d]), 1e-12 * gmag);
+  }
+}

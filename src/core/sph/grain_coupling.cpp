@@ -421,7 +421,8 @@ void GrainCoupling::saturation_pass(const AtomView &atoms, const GrainView &grai
 // published, `reaction mean`, where the coefficient is 0) they are free: liquid spreading
 // into dry pores, where no pressure holds it together, keeps the jet's speed as a random
 // motion of ~1 m/s and sprays through the bed instead of seeping (docs/theory.md).
-void GrainCoupling::reaction(const AtomView &atoms, const double *const *reaction) {
+void GrainCoupling::reaction(const AtomView &atoms, const double *const *reaction, const double *colour_grad,
+                             double *surface_sums) {
   // V_a and V_a u_a are frame_q_'s, packed by the grain-force pass at this step; local liquid
   // is the frame's first part
   const double *q = frame_q_.data();
@@ -441,7 +442,7 @@ void GrainCoupling::reaction(const AtomView &atoms, const double *const *reactio
   double *const *f = atoms.f;
   for (int s = 0; s < nliquid; s++)
     for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
-  if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction);
+  if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction, colour_grad, surface_sums);
 }
 
 // The wetting energy of the liquid in the bed (capillary.h): each liquid atom b of volume
@@ -466,11 +467,16 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
   // keeps its whole surface wetted next to a wall, but a kernel entering a wall would lose
   // the wall's share of its wetted area and push the grain off the wall (a grain resting on
   // a floor under the liquid felt 11 times its weight). They take no reaction (held).
+  // with the interface, v/eps too: the atom's share of the wetting energy (its surface form)
   wetting_weight_.assign(nslots, 0.0);
+  wetting_volume_.assign(cap.interface ? nslots : 0, 0.0);
   for (int s = 0; s < nslots; s++) {
     const int b = frame_[s];
     const double eps = arrays.porosity[b];
-    if (eps > epsmin && !atoms.held(b)) wetting_weight_[s] = atoms.mass[b] * inv_rho0 / (eps * eps);
+    if (eps > epsmin && !atoms.held(b)) {
+      wetting_weight_[s] = atoms.mass[b] * inv_rho0 / (eps * eps);
+      if (cap.interface) wetting_volume_[s] = atoms.mass[b] * inv_rho0 / eps;
+    }
   }
   const double *vw = wetting_weight_.data(), *fx = frame_x_.data();
   const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
@@ -513,27 +519,77 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
 // m_a/rho0, V_a = m_a/rho_a. Without the interface the arithmetic is the wetting pass's alone
 // (c v - 0 V is c v); with it the two terms share one sum per atom (round-off against adding
 // them in two passes).
-template <class Kernel> void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double *const *reaction) {
+template <class Kernel>
+void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double *const *reaction,
+                                            const double *colour_grad, double *surface_sums) {
   const int nslots = static_cast<int>(frame_.size());
   double *const *x = atoms.x, *const *f = atoms.f;
   const double hinv = 1.0 / options_.hc;
-  const double *vw = wetting_weight_.data(), *q = frame_q_.data(), *fx = frame_x_.data();
+  const double *vw = wetting_weight_.data(), *q = frame_q_.data(), *fx = frame_x_.data(), *w = pair_w_.data();
   const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
   const int *slot = pair_slot_.data();
+  const bool surface = colour_grad && surface_sums && options_.capillary.interface;
+  if (surface)
+    for (int i = 0; i < kSurfaceSums * atoms.nall; i++) surface_sums[i] = 0.0;
   for (size_t g = 0; g < segments_.size(); g++) {
     const int j = segments_[g].grain;
     const double c = reaction[j][kReactionWetting], e = reaction[j][kReactionInterface];
     if (c == 0.0 && e == 0.0) continue;
     const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
+    if (!surface) {
+      for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
+        const int s = slot[k];
+        const double dx = fx[s] - xj, dy = fy[s] - yj, dz = fz[s] - zj;
+        const double coef = c * vw[s] - e * q[static_cast<size_t>(kFrameQ) * s];
+        const double cwf = coef * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+        double *fa = f[frame_[s]];
+        fa[0] += cwf * dx;
+        fa[1] += cwf * dy;
+        fa[2] += cwf * dz;
+      }
+      continue;
+    }
+    const double ws = reaction[j][kReactionSurface];
+    const double c_bulk = c * (1.0 - ws), c_surface = c * ws;
+    double *sum = surface_sums + kSurfaceSums * static_cast<size_t>(j);
     for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
       const int s = slot[k];
+      const int a = frame_[s];
       const double dx = fx[s] - xj, dy = fy[s] - yj, dz = fz[s] - zj;
-      const double coef = c * vw[s] - e * q[static_cast<size_t>(kFrameQ) * s];
-      const double cwf = coef * Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      const double va = q[static_cast<size_t>(kFrameQ) * s];
+      const double gf = Kernel::grad_factor(std::sqrt(dx * dx + dy * dy + dz * dz), hinv);
+      // the kernel form of the surface part (its energy's gradient, with the wetting's 1/eps_a^2
+      // of the atom's own porosity) and the surface form 2 Phi_a V_a g_a, V_a Phi_a = (e V_a -
+      // c v_a/eps_a) W_aj the atom's share of the grain's energy slope
+      const double kernel_form = -(e * va - c_surface * vw[s]) * gf, bulk = c_bulk * vw[s] * gf;
+      const double ps = 2.0 * (e * va - c_surface * wetting_volume_[s]) * w[k];
+      const double *ga = colour_grad + 3 * static_cast<size_t>(a);
+      const double d[3] = {dx, dy, dz};
+      double *fa = f[a];
+      for (int m = 0; m < 3; m++) {
+        fa[m] += bulk * d[m] + ps * ga[m];
+        sum[m] += kernel_form * d[m] - ps * ga[m];
+      }
+      sum[3] += va * w[k];
+    }
+  }
+}
+
+// The surface form's residual (see reaction()): each local liquid atom a in the kernel of
+// grain j gets D_j V_a W_aj/Q_j, from the totals over every rank in surface_sums.
+void GrainCoupling::surface_residual(const AtomView &atoms, const double *surface_sums) {
+  double *const *f = atoms.f;
+  const double *q = frame_q_.data(), *w = pair_w_.data();
+  const int *slot = pair_slot_.data();
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const double *sum = surface_sums + kSurfaceSums * static_cast<size_t>(segments_[g].grain);
+    if (!(sum[3] > 0.0)) continue;
+    const double inv = 1.0 / sum[3];
+    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
+      const int s = slot[k];
+      const double share = q[static_cast<size_t>(kFrameQ) * s] * w[k] * inv;
       double *fa = f[frame_[s]];
-      fa[0] += cwf * dx;
-      fa[1] += cwf * dy;
-      fa[2] += cwf * dz;
+      for (int m = 0; m < 3; m++) fa[m] += share * sum[m];
     }
   }
 }
@@ -567,7 +623,6 @@ void GrainCoupling::interface_grain_pass(const AtomView &atoms, const GrainView 
     const double S = acc[0], room = 1.0 - acc[kSumWall];
     if (S < 1e-12 || room <= 1e-12) continue;
     const double phi = S / room;
-    if (phi >= 1.0) continue;  // a full kernel: no interface in reach
     const PairRange &range = pairs_[g];
     const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
     double grad_liquid[3] = {0.0, 0.0, 0.0}, grad_wall[3] = {0.0, 0.0, 0.0}, own = 0.0;
@@ -586,7 +641,8 @@ void GrainCoupling::interface_grain_pass(const AtomView &atoms, const GrainView 
     const double volume = (4.0 / 3.0) * kPi * r * r * r;
     const double eps_others = acc[1] / S + volume * own / S;
     const double wj = interface_weight(eps_others, epsmin);
-    if (wj == 0.0) continue;
+    arrays.reaction[j][kReactionSurface] = wj;
+    if (wj == 0.0 || phi >= 1.0) continue;  // a packed bed; a full kernel: no interface in reach
     const double e = wj * interface_slope(sigma, 4.0 * kPi * r * r, phi);
     double *out = arrays.out[j];
     for (int d = 0; d < 3; d++) {

@@ -117,11 +117,14 @@ inline double relative_drag(double chi_beta, double s, double chi, double eps, d
 
 class GrainCoupling {
  public:
-  static constexpr int kOutCols = 17, kReactionCols = 9;
+  static constexpr int kOutCols = 17, kReactionCols = 10;
   static constexpr int kOutCapillary = 10, kReactionWetting = 7;
   // the grains' interface force (3) and the liquid's share phi of the grain's kernel (the
   // wetted fraction chi), and the interface coefficient for the liquid's side
   static constexpr int kOutInterface = 13, kOutPhi = 16, kReactionInterface = 8;
+  // the share of the grain's wetting reaction that acts on the liquid's surface (the interface
+  // weight w_j; 0 without the interface): see capillary_reaction_pass
+  static constexpr int kReactionSurface = 9;
   // per grain state: the slip of the last fluid step and that step's number; with substeps
   // the sum of the grain's velocities since then and their count; the fluid step's before
   // that (slip and number), so that a run's setup can make the last step's force again
@@ -184,7 +187,22 @@ class GrainCoupling {
   // After the ghost grains got their reaction coefficients: the equal and opposite reaction
   // on the local liquid (eq. 14), subtracted from f; with capillarity, the liquid's side of
   // the wetting forces, and with the interface, of the interface forces.
-  void reaction(const AtomView &atoms, const double *const *reaction);
+  //
+  // With `interface yes` and the liquid's colour gradient g (the CSF's, pair sphdem
+  // surface_tension; nullptr without it), the grains' wetting (its share w_j) and interface
+  // energy act on the liquid as a pressure on its free surface, 2 Phi_a V_a g_a with
+  // Phi_a = E'_j W_aj (docs/theory.md, "A grain at the liquid's free surface"), instead of the
+  // kernel form, whose interior part an incompressible liquid takes up as the suction -Phi.
+  // The surface sum is minus the grain's force only to its discretisation, so the difference
+  // D_j = sum_a (kernel form - surface form) and the weight Q_j = sum_a V_a W_aj of each grain
+  // slot (local and ghost) are summed over this rank's liquid into surface_sums (kSurfaceSums
+  // per atom, all atoms); the host adds the ghost slots' sums into their owners', sends the
+  // totals back to the ghosts, and surface_residual() then gives each liquid atom
+  // D_j V_a W_aj/Q_j: the liquid's total is again exactly minus the grains'.
+  void reaction(const AtomView &atoms, const double *const *reaction, const double *colour_grad = nullptr,
+                double *surface_sums = nullptr);
+  static constexpr int kSurfaceSums = 4;
+  void surface_residual(const AtomView &atoms, const double *surface_sums);
 
   // The smallest raw porosity 1 - sum_j W V_j over the local liquid at the last porosity pass
   // (before the epsmin floor; 1 where no grain is near): below epsmin the liquid there sees
@@ -214,11 +232,14 @@ class GrainCoupling {
   template <class Drag> void select_force_pass();
   using CapillaryGrainPass = void (GrainCoupling::*)(const AtomView &, const GrainView &, const GrainArrays &, double,
                                                      GrainFigures &);
-  using CapillaryReactionPass = void (GrainCoupling::*)(const AtomView &, const double *const *);
+  using CapillaryReactionPass = void (GrainCoupling::*)(const AtomView &, const double *const *, const double *,
+                                                        double *);
   template <class Kernel>
   void capillary_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
                             GrainFigures &figures);
-  template <class Kernel> void capillary_reaction_pass(const AtomView &atoms, const double *const *reaction);
+  template <class Kernel>
+  void capillary_reaction_pass(const AtomView &atoms, const double *const *reaction, const double *colour_grad,
+                               double *surface_sums);
   template <class Kernel>
   void interface_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
                             GrainFigures &figures);
@@ -279,6 +300,7 @@ class GrainCoupling {
   std::vector<double> grain_sums_;  // per local grain: kSums
   double rho0_ = 1.0;
   std::vector<double> wetting_weight_;  // capillary: per liquid slot v/eps^2 (0 at the porosity floor)
+  std::vector<double> wetting_volume_;  // capillary: per liquid slot v/eps (0 at the porosity floor)
   double min_raw_porosity_ = 1.0;
 };
 

@@ -508,7 +508,9 @@ void FixSphdemCouple::reaction_forces() {
   // the interface's reaction on the liquid's surface (the CSF's colour gradient), and its
   // residual from every rank's sums of each grain (GrainCoupling::reaction)
   surface_sums_.resize(kSurfaceSums * static_cast<size_t>(atom->nmax));
-  core_.reaction(atoms(), reaction_, fl.colour_grad.data(), surface_sums_.data());
+  const fluids::sph::LiquidSurface liquid{fl.colour_grad.data(), fl.normal.data(), fl.colour.data(), fl.h.data(),
+                                          &fluid_->model().csf().profile};
+  core_.reaction(atoms(), reaction_, &liquid, surface_sums_.data());
   comm_mode_ = COMM_SURFACE_SUMS;
   comm->reverse_comm_fix(this);
   comm->forward_comm_fix(this);

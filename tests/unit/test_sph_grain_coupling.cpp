@@ -1143,9 +1143,12 @@ TEST(GrainCoupling, HeldAtomsTakeNoPartInTheCoupling) {
 // surface (g from the sum form at h = 1.5 dx, Omega = 1) and one grain alone at a 120 degree
 // angle, at heights from phi = 0.07 to 0.93: the grain's force is the energy's gradient as
 // before (bitwise), the liquid's total is minus the grain's to round-off (the surface sum's
-// difference from it, D_j, goes back through V_a W_aj/Q_j: measured 1e-16 of the grain's
+// difference from it, D_j, goes back through V_a W_aj/Q_j: measured 3e-13 of the grain's
 // force, tolerance 1e-12), and an atom below the surface layer (g = 0 there by the lattice's
-// symmetry) feels only that share of D_j.
+// symmetry) feels only that share of D_j. With Phi taken at the interface above each surface
+// atom (the CSF's colour profile) D_j is 4-5% of the grain's force at phi 0.5-0.93 and 12% at
+// phi 0.07 (at the atoms themselves: 21% and 91%); tolerance 8% at phi 0.5-0.93, where the
+// grains of the validation hold and are pushed in.
 TEST(GrainInterface, WithTheColourGradientTheReactionIsAPressureOnTheFreeSurface) {
   const double dx = 0.05, h = 1.5 * dx, hc = 0.1;
   for (double z : {0.30, 0.34, 0.375, 0.41, 0.45}) {
@@ -1166,6 +1169,21 @@ TEST(GrainInterface, WithTheColourGradientTheReactionIsAPressureOnTheFreeSurface
         const double F = WendlandC2::grad_factor(std::sqrt(rr), 1.0 / h);
         for (int d = 0; d < 3; d++) g[3 * a + d] += s.mass[b] / kRho0 * F * r[d];
       }
+    // the CSF's view of the surface: colour (self included), outward normal where |g| h > 0.01
+    std::vector<double> colour(s.size(), 0.0), normal(3 * static_cast<size_t>(s.size()), 0.0), hs(s.size(), h);
+    for (int a = 0; a < nliquid; a++) {
+      for (int b = 0; b < nliquid; b++) {
+        double rr = 0.0;
+        for (int d = 0; d < 3; d++) rr += (s.xs[3 * a + d] - s.xs[3 * b + d]) * (s.xs[3 * a + d] - s.xs[3 * b + d]);
+        colour[a] += s.mass[b] / kRho0 * WendlandC2::w(std::sqrt(rr), 1.0 / h);
+      }
+      const double gm = std::sqrt(g[3 * a] * g[3 * a] + g[3 * a + 1] * g[3 * a + 1] + g[3 * a + 2] * g[3 * a + 2]);
+      if (gm * h > Csf::normal_threshold)
+        for (int d = 0; d < 3; d++) normal[3 * a + d] = -g[3 * a + d] / gm;
+    }
+    CsfProfile profile;
+    profile.build<WendlandC2>();
+    const LiquidSurface surface{g.data(), normal.data(), colour.data(), hs.data(), &profile};
     GrainCoupling kernel_form = interface_coupling(hc, 0.07, 120.0);
     Scene reference = s;
     reference.finish();
@@ -1176,7 +1194,7 @@ TEST(GrainInterface, WithTheColourGradientTheReactionIsAPressureOnTheFreeSurface
     s.forces(c);
     for (int d = 0; d < 3; d++) EXPECT_EQ(s.fs[3 * j + d], reference.fs[3 * j + d]);
     std::vector<double> sums(GrainCoupling::kSurfaceSums * static_cast<size_t>(s.size()), 0.0);
-    c.reaction(s.atoms(), s.reaction.data(), g.data(), sums.data());
+    c.reaction(s.atoms(), s.reaction.data(), &surface, sums.data());
     std::vector<double> surface_only(s.fs);
     c.surface_residual(s.atoms(), sums.data());
     const double *D = &sums[GrainCoupling::kSurfaceSums * static_cast<size_t>(j)];
@@ -1198,6 +1216,8 @@ TEST(GrainInterface, WithTheColourGradientTheReactionIsAPressureOnTheFreeSurface
                 "%.2g of it\n",
                 z, s.out[j][GrainCoupling::kOutPhi], grain[2], -D[2] / grain[2],
                 std::fabs(liquid[2] + grain[2]) / gmag);
+    if (s.out[j][GrainCoupling::kOutPhi] > 0.45 && s.out[j][GrainCoupling::kOutPhi] < 0.95)
+      EXPECT_LT(std::fabs(D[2]), 0.08 * gmag);
     EXPECT_LT(interior, 1e-12 * gmag);  // the surface form alone: nothing below the surface layer
     EXPECT_LT(share, 1e-12 * gmag);     // with the residual: its share of D_j alone
     for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(liquid[d] + grain[d]), 1e-12 * gmag);

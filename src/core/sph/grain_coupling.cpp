@@ -421,7 +421,7 @@ void GrainCoupling::saturation_pass(const AtomView &atoms, const GrainView &grai
 // published, `reaction mean`, where the coefficient is 0) they are free: liquid spreading
 // into dry pores, where no pressure holds it together, keeps the jet's speed as a random
 // motion of ~1 m/s and sprays through the bed instead of seeping (docs/theory.md).
-void GrainCoupling::reaction(const AtomView &atoms, const double *const *reaction, const double *colour_grad,
+void GrainCoupling::reaction(const AtomView &atoms, const double *const *reaction, const LiquidSurface *surface,
                              double *surface_sums) {
   // V_a and V_a u_a are frame_q_'s, packed by the grain-force pass at this step; local liquid
   // is the frame's first part
@@ -442,7 +442,7 @@ void GrainCoupling::reaction(const AtomView &atoms, const double *const *reactio
   double *const *f = atoms.f;
   for (int s = 0; s < nliquid; s++)
     for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
-  if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction, colour_grad, surface_sums);
+  if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction, surface, surface_sums);
 }
 
 // The wetting energy of the liquid in the bed (capillary.h): each liquid atom b of volume
@@ -521,14 +521,14 @@ void GrainCoupling::capillary_grain_pass(const AtomView &atoms, const GrainView 
 // them in two passes).
 template <class Kernel>
 void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double *const *reaction,
-                                            const double *colour_grad, double *surface_sums) {
+                                            const LiquidSurface *liquid_surface, double *surface_sums) {
   const int nslots = static_cast<int>(frame_.size());
   double *const *x = atoms.x, *const *f = atoms.f;
   const double hinv = 1.0 / options_.hc;
   const double *vw = wetting_weight_.data(), *q = frame_q_.data(), *fx = frame_x_.data(), *w = pair_w_.data();
   const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
   const int *slot = pair_slot_.data();
-  const bool surface = colour_grad && surface_sums && options_.capillary.interface;
+  const bool surface = liquid_surface && surface_sums && options_.capillary.interface;
   if (surface)
     for (int i = 0; i < kSurfaceSums * atoms.nall; i++) surface_sums[i] = 0.0;
   for (size_t g = 0; g < segments_.size(); g++) {
@@ -562,8 +562,17 @@ void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double 
       // of the atom's own porosity) and the surface form 2 Phi_a V_a g_a, V_a Phi_a = (e V_a -
       // c v_a/eps_a) W_aj the atom's share of the grain's energy slope
       const double kernel_form = -(e * va - c_surface * vw[s]) * gf, bulk = c_bulk * vw[s] * gf;
-      const double ps = 2.0 * (e * va - c_surface * wetting_volume_[s]) * w[k];
-      const double *ga = colour_grad + 3 * static_cast<size_t>(a);
+      // W at the interface above the atom (the atom's own W where it has no normal: the bulk,
+      // g ~ 0 there)
+      const double *na = liquid_surface->normal + 3 * static_cast<size_t>(a);
+      double ws_a = w[k];
+      if (na[0] != 0.0 || na[1] != 0.0 || na[2] != 0.0) {
+        const double depth = liquid_surface->h[a] * liquid_surface->profile->depth(liquid_surface->colour[a]);
+        const double sx = dx + depth * na[0], sy = dy + depth * na[1], sz = dz + depth * na[2];
+        ws_a = Kernel::w(std::sqrt(sx * sx + sy * sy + sz * sz), hinv);
+      }
+      const double ps = 2.0 * (e * va - c_surface * wetting_volume_[s]) * ws_a;
+      const double *ga = liquid_surface->colour_grad + 3 * static_cast<size_t>(a);
       const double d[3] = {dx, dy, dz};
       double *fa = f[a];
       for (int m = 0; m < 3; m++) {

@@ -21,6 +21,7 @@
 
 #include "core/sph/capillary.h"
 #include "core/sph/cell_list.h"
+#include "core/sph/csf.h"
 #include "core/sph/drag.h"
 #include "core/sph/kernels.h"
 #include "core/sph/model.h"
@@ -69,6 +70,15 @@ struct GrainStep {
 };
 
 // This rank's figures of the grain-force pass; the host reduces them over its ranks.
+// The liquid's free surface as the CSF sees it (local atoms, from the SPH sums of this step):
+// the colour gradient g, the outward normal (0 0 0 where none), the Shepard colour and h,
+// and the kernel's colour profile, which places the interface depth(c) h outside an atom
+// along its normal.
+struct LiquidSurface {
+  const double *colour_grad = nullptr, *normal = nullptr, *colour = nullptr, *h = nullptr;
+  const CsfProfile *profile = nullptr;
+};
+
 struct GrainFigures {
   double total[3] = {0.0, 0.0, 0.0};  // fluid force on the local grains
   double umax = 0.0;                  // largest interpolated fluid speed at a grain
@@ -193,13 +203,15 @@ class GrainCoupling {
   // energy act on the liquid as a pressure on its free surface, 2 Phi_a V_a g_a with
   // Phi_a = E'_j W_aj (docs/theory.md, "A grain at the liquid's free surface"), instead of the
   // kernel form, whose interior part an incompressible liquid takes up as the suction -Phi.
+  // Phi_a is taken at the interface above atom a (depth(c_a) h_a along its normal), where the
+  // surface pressure acts, not at the atom up to two spacings inside it.
   // The surface sum is minus the grain's force only to its discretisation, so the difference
   // D_j = sum_a (kernel form - surface form) and the weight Q_j = sum_a V_a W_aj of each grain
   // slot (local and ghost) are summed over this rank's liquid into surface_sums (kSurfaceSums
   // per atom, all atoms); the host adds the ghost slots' sums into their owners', sends the
   // totals back to the ghosts, and surface_residual() then gives each liquid atom
   // D_j V_a W_aj/Q_j: the liquid's total is again exactly minus the grains'.
-  void reaction(const AtomView &atoms, const double *const *reaction, const double *colour_grad = nullptr,
+  void reaction(const AtomView &atoms, const double *const *reaction, const LiquidSurface *surface = nullptr,
                 double *surface_sums = nullptr);
   static constexpr int kSurfaceSums = 4;
   void surface_residual(const AtomView &atoms, const double *surface_sums);
@@ -232,14 +244,14 @@ class GrainCoupling {
   template <class Drag> void select_force_pass();
   using CapillaryGrainPass = void (GrainCoupling::*)(const AtomView &, const GrainView &, const GrainArrays &, double,
                                                      GrainFigures &);
-  using CapillaryReactionPass = void (GrainCoupling::*)(const AtomView &, const double *const *, const double *,
-                                                        double *);
+  using CapillaryReactionPass = void (GrainCoupling::*)(const AtomView &, const double *const *,
+                                                        const LiquidSurface *, double *);
   template <class Kernel>
   void capillary_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
                             GrainFigures &figures);
   template <class Kernel>
-  void capillary_reaction_pass(const AtomView &atoms, const double *const *reaction, const double *colour_grad,
-                               double *surface_sums);
+  void capillary_reaction_pass(const AtomView &atoms, const double *const *reaction,
+                               const LiquidSurface *liquid_surface, double *surface_sums);
   template <class Kernel>
   void interface_grain_pass(const AtomView &atoms, const GrainView &grains, const GrainArrays &arrays, double weight,
                             GrainFigures &figures);

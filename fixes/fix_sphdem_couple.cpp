@@ -500,7 +500,7 @@ void FixSphdemCouple::reaction_forces() {
   comm_mode_ = COMM_REACTION;
   comm->forward_comm_fix(this);
   const fluids::sph::SphFields &fl = fluid_->model().fields();
-  const bool surface = options_.capillary.on && options_.capillary.interface && !fl.colour_grad.empty();
+  const bool surface = options_.capillary.on && options_.capillary.interface && fluid_->model().needs_surface_normals();
   if (!surface) {
     core_.reaction(atoms(), reaction_);
     return;

@@ -23,7 +23,8 @@ sph-grain-wetting --free  the same with the liquid free under gravity and its ow
                    tension (pair sphdem surface_tension at the same sigma, the CSF), one grain per
                    periodic box (case_free): the rest against the model's with the grain's weight
                    less buoyancy, the work over the whole pull (a quasi-static pull from the rest
-                   to an end does the held surface's work: docs/theory.md; detachment(bulk=True)), the hold as above.
+                   to an end does the held surface's work: docs/theory.md; detachment(bulk=True)), the hold as above,
+                   with the model's rest in the free surface (free_surface_hold) reported beside it.
 """
 import math
 import time
@@ -124,6 +125,46 @@ def predictions(g=0.0):
         nearer = E[0] if c >= 0 else E[-1]  # 60, 90: into the liquid (phi = 1); 120: into the gas
         out[angle] = {"z_rest": zr, "phi_rest": float(np.interp(zr, zs, phi)), "energy": nearer - Er,
                       "hold": float(F[zs < zr].max())}
+    return out
+
+
+def free_surface_hold(fraction, angle=HEAVY_ANGLE, box=COL, sigma=SIGMA, n=128):
+    """The model's equilibrium of a grain under the weight `fraction` x the held surface's largest
+    hold in a free liquid surface (docs/theory.md, "A grain at the liquid's free surface"): the
+    energy minimised over the surface's height eta, linearised, rho g eta - sigma lap(eta) =
+    -E'(phi) W(x, y, z_s) in the periodic box (mean height fixed: the liquid's volume), so that
+    phi = phi_flat(z) - E'(phi) K(z), K = sum_k |W_k|^2/(rho g + sigma k^2)/box^2 (E' =
+    sigma A (2 phi - 1 - cos theta), linear in phi), and the grain's force is
+    -E'(phi) (phi_flat'(z) - E' K'(z)/2). Returns the largest hold (N) and, for the weight, the
+    height z - zs (m) and phi of the equilibrium above it, and eta at the grain's axis (m)."""
+    x = (np.arange(n) - n // 2) * (box / n)
+    X, Y = np.meshgrid(x, x, indexing="ij")
+    r2 = X ** 2 + Y ** 2
+    k = 2 * np.pi * np.fft.fftfreq(n, d=box / n)
+    k2 = k[:, None] ** 2 + k[None, :] ** 2
+    green = np.where(k2 > 0, 1.0 / (RHO * G + sigma * k2 + 1e-300), 0.0)
+    da = (box / n) ** 2
+
+    def surface_kernel(z):
+        return np.fft.fft2(np.fft.ifftshift(wendland(np.sqrt(r2 + (ZS - z) ** 2), HC))) * da
+
+    zs = np.linspace(ZS - 2 * HC, ZS + 2 * HC, 1001)
+    phi_flat, _ = lattice_sums(zs, xg=0.5 * box, yg=0.5 * box)
+    K = np.array([float((np.abs(surface_kernel(z)) ** 2 * green).sum()) / box ** 2 for z in zs])
+    a, c = sigma * math.pi * D * D, math.cos(math.radians(angle))
+    phi = np.clip((phi_flat + a * (1 + c) * K) / (1 + 2 * a * K), 0.0, 1.0)
+    slope = a * (2 * phi - 1 - c)
+    force = -slope * (np.gradient(phi_flat, zs) - slope * np.gradient(K, zs) / 2)
+    held = predictions()[angle]
+    inside = (zs < held["z_rest"]) & (phi > 1e-3) & (phi < 0.999)
+    top = int(np.argmax(np.where(inside, force, -1.0)))
+    weight = fraction * held["hold"]
+    above = np.where(inside & (force >= weight) & (np.arange(len(zs)) > top))[0]
+    out = {"hold": float(force[top]), "held_hold": held["hold"]}
+    if len(above):
+        i = above[-1]
+        eta = np.real(np.fft.ifft2(-slope[i] * surface_kernel(zs[i]) * green))[0, 0] / da
+        out.update(z=float(zs[i] - ZS), phi=float(phi[i]), eta_axis=float(eta))
     return out
 
 
@@ -313,6 +354,9 @@ def case_free(ranks=1, trest=TREST, tpull=TPULL_FREE, workdir=None):
         held = bool(r[:, 7].max() < 0.9 and r[-1, 1] > zbulk)
         hold[frac] = {"density": dens[t], "held": held, "phi_max": float(r[:, 7].max()),
                       "phi_end": float(r[-1, 7]), "z_end": float(r[-1, 1]), "vz_end": float(r[-1, 2])}
+        model = free_surface_hold(frac)
+        if "z" in model:
+            hold[frac].update(model_z=model["z"] + ZS, model_phi=model["phi"])
         passed &= held == (frac < 1.0)
     return {"case": "sph-grain-wetting", "free": True, "passed": bool(passed), "error": round(max(errors), 4),
             "tolerance": 1.0, "wall_s": round(time.perf_counter() - t0, 1), "ranks": ranks,

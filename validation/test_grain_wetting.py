@@ -93,3 +93,35 @@ def test_free_liquid_with_its_surface_tension_holds_a_grain_pulled_out_on_one_an
     assert a.shape == b.shape
     scale = np.abs(a).max(axis=0) + 1e-300
     assert np.all(np.abs(a - b).max(axis=0) <= 1e-5 * scale)
+
+
+def test_free_liquid_holds_a_dense_hydrophobic_grain_at_0_8_of_the_largest_hold_and_not_at_1_2(tmp_path):
+    """The liquid free under gravity with its own surface tension (the CSF), a 120 degree grain
+    alone in its column under its weight m g ramped in over 0.12 s. The grain's energy acts on
+    the liquid as a pressure on its free surface (docs/theory.md): the model's equilibrium in
+    the free surface, the energy minimised over the surface's height (linearised,
+    grain_wetting.free_surface_hold), holds up to 0.99 of the held surface's largest load; at
+    0.8 of it the grain rests 0.124 mm below zs at phi 0.575. Measured: it stays (phi below 0.9,
+    above the bulk) through 0.25 s, its mean height over the last 0.05 s (one period of its
+    oscillation in the interface, +-0.03 mm) within h_c/20 = 0.05 mm of the model's and its mean
+    phi within 0.02 (measured: see the print); with the reaction in the kernel's interior (the
+    suction) it went down to 0.30-0.47 mm below zs by 0.2-0.25 s and sank at 0.31 s. At 1.2 of
+    the load it sinks (phi above 0.9, into the bulk) within 0.15 s."""
+    dt = 0.3 * 1.5 * gw.DX / 3.0
+    vg = math.pi / 6.0 * gw.D ** 3
+    rho_star = gw.predictions()[gw.HEAVY_ANGLE]["hold"] / (vg * gw.G)
+    model = gw.free_surface_hold(0.8)
+    t_light, t_heavy, window = 0.25, 0.15, 0.05
+    light, _ = gw.run_free(tmp_path / "light", 1, only=5, trest=t_light, tpull=0, rho5=0.8 * rho_star)
+    heavy, _ = gw.run_free(tmp_path / "heavy", 1, only=6, trest=t_heavy, tpull=0, rho6=1.2 * rho_star)
+    r, s = light[5], heavy[6]
+    late = r[:, 0] * dt > t_light - window
+    z_mean, phi_mean = float(r[late, 1].mean()) - gw.ZS, float(r[late, 7].mean())
+    print(f"0.8: phi max {r[:, 7].max():.4f}, last {window} s: z - zs {z_mean * 1e3:+.4f} mm "
+          f"(model {model['z'] * 1e3:+.4f}, spread {np.ptp(r[late, 1]) * 1e3:.3f} mm), phi {phi_mean:.4f} "
+          f"(model {model['phi']:.4f}); free hold {model['hold'] / model['held_hold']:.3f} of the held; "
+          f"1.2: phi max {s[:, 7].max():.4f}, z end - zs {(s[-1, 1] - gw.ZS) * 1e3:+.3f} mm")
+    assert r[:, 7].max() < 0.9 and r[-1, 1] > gw.ZS - 2 * gw.HC
+    assert abs(z_mean - model["z"]) < 0.05 * gw.HC
+    assert abs(phi_mean - model["phi"]) < 0.02
+    assert s[:, 7].max() > 0.9 and s[-1, 1] < gw.ZS - 2 * gw.HC

@@ -562,12 +562,14 @@ void GrainCoupling::capillary_reaction_pass(const AtomView &atoms, const double 
       // of the atom's own porosity) and the surface form 2 Phi_a V_a g_a, V_a Phi_a = (e V_a -
       // c v_a/eps_a) W_aj the atom's share of the grain's energy slope
       const double kernel_form = -(e * va - c_surface * vw[s]) * gf, bulk = c_bulk * vw[s] * gf;
-      // W at the interface above the atom (the atom's own W where it has no normal: the bulk,
-      // g ~ 0 there)
+      // W at the interface above the atom; the atom's own W where it has no normal or its
+      // colour puts the interface beyond its kernel (the bulk, g ~ 0 there: a normal of the
+      // bulk's disorder would carry the point a whole support off, towards any grain)
       const double *na = liquid_surface->normal + 3 * static_cast<size_t>(a);
+      const double ca = liquid_surface->colour[a];
       double ws_a = w[k];
-      if (na[0] != 0.0 || na[1] != 0.0 || na[2] != 0.0) {
-        const double depth = liquid_surface->h[a] * liquid_surface->profile->depth(liquid_surface->colour[a]);
+      if ((na[0] != 0.0 || na[1] != 0.0 || na[2] != 0.0) && ca < liquid_surface->profile->c[CsfProfile::n]) {
+        const double depth = liquid_surface->h[a] * liquid_surface->profile->depth(ca);
         const double sx = dx + depth * na[0], sy = dy + depth * na[1], sz = dz + depth * na[2];
         ws_a = Kernel::w(std::sqrt(sx * sx + sy * sy + sz * sz), hinv);
       }

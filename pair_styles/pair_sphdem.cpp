@@ -47,7 +47,8 @@ void PairSphdem::allocate() {
 // pair_style sphdem [kernel wendland|cubicspline] [viscosity laminar | stress | artificial ALPHA]
 //                   [pressure sum|difference] [diffusion DELTA] [surface_tension SIGMA]
 //                   [tension_model csf|cohesion] [contact_angle THETA]
-//                   [wall_density liquid|continuity]
+//                   [wall_density liquid|continuity] [wall_force particles|face]
+//                   [surface_pressure continuity|laplace]
 void PairSphdem::settings(int narg, char **arg) {
   // a repeated pair_style sphdem starts again from no surface tension and no diffusion
   sigma_ = 0.0;
@@ -55,6 +56,8 @@ void PairSphdem::settings(int narg, char **arg) {
   contact_angle_ = 90.0;
   contact_angle_given_ = false;
   wall_density_given_ = false;
+  wall_force_ = fluids::sph::WallForce::Particles;
+  laplace_bound_ = false;
   tension_model_ = fluids::sph::TensionModel::Csf;
   bool model_given = false;
   const FluidsBundle::StyleArgs args(lmp, "Pair sphdem", narg, arg);
@@ -110,6 +113,18 @@ void PairSphdem::settings(int narg, char **arg) {
       else fail("keyword 'wall_density': unknown value '%s' (use liquid or continuity)", arg[iarg + 1]);
       wall_density_given_ = true;
       iarg += 2;
+    } else if (!strcmp(arg[iarg], "wall_force")) {
+      if (iarg + 1 >= narg) fail("keyword 'wall_force' needs particles or face");
+      if (!strcmp(arg[iarg + 1], "particles")) wall_force_ = fluids::sph::WallForce::Particles;
+      else if (!strcmp(arg[iarg + 1], "face")) wall_force_ = fluids::sph::WallForce::Face;
+      else fail("keyword 'wall_force': unknown value '%s' (use particles or face)", arg[iarg + 1]);
+      iarg += 2;
+    } else if (!strcmp(arg[iarg], "surface_pressure")) {
+      if (iarg + 1 >= narg) fail("keyword 'surface_pressure' needs continuity or laplace");
+      if (!strcmp(arg[iarg + 1], "laplace")) laplace_bound_ = true;
+      else if (!strcmp(arg[iarg + 1], "continuity")) laplace_bound_ = false;
+      else fail("keyword 'surface_pressure': unknown value '%s' (use continuity or laplace)", arg[iarg + 1]);
+      iarg += 2;
     } else if (!strcmp(arg[iarg], "diffusion")) {
       if (iarg + 1 >= narg) fail("keyword 'diffusion' needs the coefficient DELTA");
       diffusion_ = args.number(iarg + 1, "diffusion");
@@ -124,6 +139,18 @@ void PairSphdem::settings(int narg, char **arg) {
     wall_density_ = contact_angle_given_ ? fluids::sph::WallDensity::Liquid : fluids::sph::WallDensity::Continuity;
   if (contact_angle_given_ && sigma_ == 0.0)
     fail("keyword 'contact_angle %g' needs 'surface_tension SIGMA' (the liquid's tension, N/m)", contact_angle_);
+  // face walls: the wetting scenes' walls (at the liquid's density, which their Shepard
+  // share reads), in the sum form whose pairs the face replaces
+  if (wall_force_ == fluids::sph::WallForce::Face) {
+    if (!contact_angle_given_) fail("keyword 'wall_force face' needs 'contact_angle THETA' (the walls it acts on are wetted)");
+    if (wall_density_ != fluids::sph::WallDensity::Liquid)
+      fail("keyword 'wall_force face' needs 'wall_density liquid' (got continuity)");
+    if (pressure_ != PressureForm::Sum) fail("keyword 'wall_force face' needs 'pressure sum' (got difference)");
+  }
+  // the bound is the CSF's curvature's Laplace pressure
+  if (laplace_bound_ && (sigma_ == 0.0 || tension_model_ != fluids::sph::TensionModel::Csf))
+    fail("keyword 'surface_pressure laplace' needs 'surface_tension SIGMA' with 'tension_model csf' (got %s)",
+         sigma_ == 0.0 ? "no surface tension" : "cohesion");
   if (model_given && sigma_ == 0.0)
     fail("keyword 'tension_model %s' needs 'surface_tension SIGMA' (the liquid's tension, N/m)",
          tension_model_ == fluids::sph::TensionModel::Csf ? "csf" : "cohesion");
@@ -167,6 +194,8 @@ void PairSphdem::init_style() {
   options.tension_model = tension_model_;
   options.wetting = contact_angle_given_;
   options.wall_density = wall_density_;
+  options.wall_force = wall_force_;
+  options.laplace_bound = laplace_bound_;
   options.diffusion = diffusion_;
   fluid_->model().configure(options);
   if (sigma_ > 0.0) check_surface_tension();
@@ -350,6 +379,10 @@ void PairSphdem::compute(int eflag, int vflag) {
   if (model.needs_surface_normals()) {  // CSF: the normals, then the ghosts' normals
     model.surface_normals(atoms, pairs);
     fluid_->communicate(FixSphdemFluid::COMM_NORMALS);
+    if (model.bounds_surface_pressure()) {  // surface_pressure laplace: then the ghosts' bounded state
+      model.bound_surface_pressure(atoms, pairs);
+      fluid_->communicate(FixSphdemFluid::COMM_STATE);
+    }
   }
   model.forces(atoms, pairs);
   fluid_->add_sph_seconds(MPI_Wtime() - t0);

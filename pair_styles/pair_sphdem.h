@@ -51,6 +51,9 @@ class PairSphdem : public Pair {
   // the boundary particles' density: 'liquid' (default with a contact angle) or 'continuity'
   fluids::sph::WallDensity wall_density_ = fluids::sph::WallDensity::Continuity;
   bool wall_density_given_ = false;
+  // how the boundary particles push the liquid: their pairs' pressure, or a face (wall_force face)
+  fluids::sph::WallForce wall_force_ = fluids::sph::WallForce::Particles;
+  bool laplace_bound_ = false;  // surface_pressure laplace
   fluids::sph::TensionModel tension_model_ = fluids::sph::TensionModel::Csf;
   void check_surface_tension();
   FixSphdemFluid *fluid_ = nullptr;

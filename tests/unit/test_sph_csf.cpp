@@ -185,3 +185,60 @@ TEST(SphCsf, LatticeDropletCurvatureAndNetForce) {
   for (double s : fsum) EXPECT_LT(std::fabs(s), 1e-12 * fabs_sum);
   EXPECT_LT(virial, 0.0);
 }
+
+// `surface_pressure laplace` (SphOptions::laplace_bound): a lattice drop of R = 6 dx in tension
+// (every atom at 0.998 rho0, P = -199 Pa at c = 10 m/s; the drop's own Laplace pressure is
+// +240 Pa) after one density step that expanded every atom: the atoms with a normal enter the
+// momentum equation at their Laplace bound min(0, sigma kappa) where their pressure is below
+// it (0 on most of the convex drop; the lattice's staircase corners have negative curvature,
+// down to -490 Pa, and keep their pressure where it lies above) or at the step's start where
+// that lies above the bound (to 1e-9 Pa), with the step's expansion taken back (their density
+// the step's start to round-off, 1e-12); all others keep their tension and their step.
+TEST(SphCsf, LaplaceBoundHoldsSurfaceAtomsAtTheirLaplacePressure) {
+  SphOptions o;
+  o.eos.rho0 = kRho0;
+  o.eos.gamma = 7.0;
+  o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+  o.sigma = kSigma;
+  o.tension_model = TensionModel::Csf;
+  o.laplace_bound = true;
+  SphModel model;
+  model.configure(o);
+  ASSERT_TRUE(model.bounds_surface_pressure());
+  Cloud c = lattice_drop(6);
+  model.resize(c.size());
+  c.finish(2.0 * 1.5 * kDx * 1.05);
+  const double rho = 0.998 * kRho0, dt = 1e-6, rate = -0.001 * kRho0 / dt;  // a step of -0.1%
+  SphFields &F = model.fields();
+  for (int i = 0; i < c.size(); i++) F.rho[i] = rho;
+  const AtomView atoms = c.atoms();
+  const PairLists pairs = c.pairs();
+  model.smoothing_lengths(atoms);
+  model.density_rate(atoms, pairs);
+  for (int i = 0; i < c.size(); i++) F.drho[i] = rate;
+  StepClock::Advance advance;
+  advance.due = true;
+  advance.dt = dt;
+  model.update_state(atoms, advance);
+  model.surface_normals(atoms, pairs);
+  model.bound_surface_pressure(atoms, pairs);
+  int bounded = 0, bulk = 0;
+  const double p_step = model.eos().pressure(rho + dt * rate, 1.0), p_start = model.eos().pressure(rho, 1.0);
+  for (int i = 0; i < c.size(); i++) {
+    const double *n = &F.normal[3 * i];
+    const double p_force = F.pterm[i] * F.omega[i] * F.rho[i] * F.rho[i];
+    const double laplace = std::fmin(0.0, kSigma * F.curvature[i]);
+    if ((n[0] != 0.0 || n[1] != 0.0 || n[2] != 0.0) && p_step < laplace) {
+      EXPECT_NEAR(p_force, std::fmax(p_start, laplace), 1e-9) << i;
+      EXPECT_NEAR(F.rho[i], rho, 1e-12 * rho) << i;
+      bounded++;
+    } else {
+      EXPECT_NEAR(F.rho[i], rho + dt * rate, 1e-12 * rho) << i;
+      EXPECT_NEAR(p_force, p_step, 1e-9) << i;
+      bulk++;
+    }
+  }
+  std::printf("laplace bound: %d surface atoms bounded, %d bulk atoms in tension\n", bounded, bulk);
+  EXPECT_GT(bounded, 0);
+  EXPECT_GT(bulk, 0);
+}

@@ -9,10 +9,11 @@ namespace fluids::sph {
 
 template <class Kernel> void SphModel::select_loops() {
   density_rate_ = &SphModel::density_rate_loop<Kernel>;
-  surface_normals_ = csf_forces_ = nullptr;
+  surface_normals_ = csf_forces_ = bound_surface_pressure_ = nullptr;
   if (options_.sigma > 0.0 && options_.tension_model == TensionModel::Csf) {
     surface_normals_ = &SphModel::surface_normals_loop<Kernel>;
     csf_forces_ = &SphModel::csf_force_loop<Kernel>;
+    if (options_.laplace_bound) bound_surface_pressure_ = &SphModel::bound_surface_pressure_loop<Kernel>;
     csf_.profile.build<Kernel>();
   }
   diffusion_ = options_.diffusion > 0.0 ? &SphModel::pressure_diffusion_loop<Kernel> : nullptr;
@@ -195,9 +196,8 @@ template <class Kernel> void SphModel::surface_normals_loop(const AtomView &atom
 }
 
 // CSF, second pass (csf.h): after the ghosts got the normals, the curvature of every local
-// atom with a normal from its neighbours with normals, corrected to the interface, and the
-// force 2 sigma kappa V g added to f.
-template <class Kernel> void SphModel::csf_force_loop(const AtomView &atoms, const PairLists &pairs) {
+// atom with a normal from its neighbours with normals, corrected to the interface.
+template <class Kernel> void SphModel::curvature_loop(const AtomView &atoms, const PairLists &pairs) {
   SphFields &fl = fields_;
   const int nlocal = atoms.nlocal;
   const double *n = fl.normal.data(), *rho = fl.rho.data(), *h = fl.h.data(), *hinv = fl.hinv.data();
@@ -239,19 +239,62 @@ template <class Kernel> void SphModel::csf_force_loop(const AtomView &atoms, con
     }
   }
   // boundary particles have no normal: the wall pairs add nothing here
-  const double *g = fl.colour_grad.data(), *c = fl.colour.data();
+  const double *c = fl.colour.data();
   double *curv = fl.curvature.data();
-  const double two_sigma = 2.0 * csf_.sigma;
   for (int i = 0; i < nlocal; i++) {
     curv[i] = 0.0;
     if (!atoms.mobile(i) || !has_normal(i)) continue;
     const double kappa = Csf::tangential_divergence(n + 3 * i, csums_[i].M, csums_[i].L);
-    const double k = Csf::interface_curvature(kappa, h[i] * csf_.profile.depth(c[i]));
-    curv[i] = k;
-    const double s = two_sigma * k * atoms.mass[i] / rho[i];
+    curv[i] = Csf::interface_curvature(kappa, h[i] * csf_.profile.depth(c[i]));
+  }
+  curvature_fresh_ = true;
+}
+
+// CSF, third pass: the force 2 sigma kappa V g added to f (the curvature first, unless the
+// surface pressure's bound computed it for this evaluation).
+template <class Kernel> void SphModel::csf_force_loop(const AtomView &atoms, const PairLists &pairs) {
+  if (!curvature_fresh_) curvature_loop<Kernel>(atoms, pairs);
+  curvature_fresh_ = false;
+  const SphFields &fl = fields_;
+  const double *g = fl.colour_grad.data(), *rho = fl.rho.data(), *curv = fl.curvature.data();
+  const double two_sigma = 2.0 * csf_.sigma;
+  for (int i = 0; i < atoms.nlocal; i++) {
+    if (!atoms.mobile(i) || curv[i] == 0.0) continue;
+    const double s = two_sigma * curv[i] * atoms.mass[i] / rho[i];
     atoms.f[i][0] += s * g[3 * i];
     atoms.f[i][1] += s * g[3 * i + 1];
     atoms.f[i][2] += s * g[3 * i + 2];
+  }
+}
+
+// `surface_pressure laplace`, after the ghosts got the normals: the curvature, and each local
+// surface atom's pressure in the momentum equation bounded below by its Laplace pressure
+// min(0, sigma kappa): at a free surface the liquid's pressure is sigma kappa, and the tension
+// continuity gives an atom whose neighbours recede (its kernel part empty) is none that a
+// curvature carries (docs/theory.md, "Face walls"). Nor does continuity stretch it further:
+// the last step's expansion is taken back (its mass stays; h, Omega, P and c follow the
+// density as in the state update). The host sends the state to the ghosts after it.
+template <class Kernel> void SphModel::bound_surface_pressure_loop(const AtomView &atoms, const PairLists &pairs) {
+  curvature_loop<Kernel>(atoms, pairs);
+  SphFields &fl = fields_;
+  const double *n = fl.normal.data(), *curv = fl.curvature.data();
+  const TaitEos &eos = options_.eos;
+  for (int i = 0; i < atoms.nlocal; i++) {
+    if (!atoms.mobile(i) || (n[3 * i] == 0.0 && n[3 * i + 1] == 0.0 && n[3 * i + 2] == 0.0)) continue;
+    const double laplace = std::fmin(0.0, csf_.sigma * curv[i]);
+    if (!(fl.press[i] < laplace)) continue;
+    if (fl.drho[i] < 0.0 && advanced_dt_ > 0.0) {
+      double &rho = fl.rho[i];
+      rho -= advanced_dt_ * fl.drho[i];
+      const double h = smoothing_length(atoms.mass[i], rho);
+      double om = 1.0 + h / (3.0 * rho) * fl.omega_sum[i];
+      if (om < 0.1) om = 0.1;
+      fl.h[i] = h;
+      fl.hinv[i] = 1.0 / h;
+      fl.omega[i] = om;
+      eos.pressure_and_sound_speed(rho, fl.eps[i], fl.press[i], fl.csound[i]);
+    }
+    fl.pterm[i] = std::fmax(fl.press[i], laplace) / (fl.omega[i] * fl.rho[i] * fl.rho[i]);
   }
 }
 
@@ -530,6 +573,51 @@ template <class Kernel, class P> inline DensityTerms density_terms(const P &a, c
 }
 }  // namespace
 
+// Face walls: each local liquid atom's face from the boundary particles in its kernel
+// (docs/theory.md, "Face walls"): their share of its colour gradient g_w = sum_w V_w
+// grad_a W_aw(h_a) (pointing into the wall), whose direction is the face's normal
+// n = -g_w/|g_w| and whose magnitude is how much of the atom's kernel the wall fills (the
+// half space's W_1D at the atom's distance), and the walls' velocity there (their Shepard
+// mean). Reads the records of this density-rate pass.
+template <class Kernel> void SphModel::face_sums(const AtomView &atoms, const PairLists &pairs) {
+  const int nlocal = atoms.nlocal;
+  faces_.assign(nlocal, WallFace());
+  std::vector<double> &share = wall_face_share_;
+  share.assign(nlocal, 0.0);
+  const PackedArrays P = packed_;
+  for (int k = 0; k < pairs.nwall_pairs; k++) {
+    const AtomPair &w = pairs.wall_pairs[k];
+    const int wall = atoms.wall(w.i) ? w.i : w.j, liquid = wall == w.i ? w.j : w.i;
+    if (liquid >= nlocal) continue;
+    const double dx = P.x[liquid] - P.x[wall], dy = P.y[liquid] - P.y[wall], dz = P.z[liquid] - P.z[wall];
+    const double r = std::sqrt(dx * dx + dy * dy + dz * dz);
+    const double hinv = P.hinv[liquid];
+    const double wk = P.vol[wall] * Kernel::w(r, hinv);
+    const double fk = P.vol[wall] * Kernel::grad_factor(r, hinv);
+    WallFace &fc = faces_[liquid];
+    share[liquid] += wk;
+    fc.n[0] += fk * dx;  // g_w, turned into the normal below
+    fc.n[1] += fk * dy;
+    fc.n[2] += fk * dz;
+    fc.u[0] += wk * P.vx[wall];
+    fc.u[1] += wk * P.vy[wall];
+    fc.u[2] += wk * P.vz[wall];
+  }
+  for (int i = 0; i < nlocal; i++) {
+    WallFace &fc = faces_[i];
+    const double gm = std::sqrt(fc.n[0] * fc.n[0] + fc.n[1] * fc.n[1] + fc.n[2] * fc.n[2]);
+    if (!atoms.mobile(i) || !(share[i] > 0.0) || !(gm > 0.0)) {
+      fc = WallFace();
+      continue;
+    }
+    for (int k = 0; k < 3; k++) {
+      fc.n[k] = -fc.n[k] / gm;
+      fc.u[k] /= share[i];
+    }
+    fc.gradient = gm;
+  }
+}
+
 // The loops visit the pairs of the half list between two mobile atoms or two boundary
 // particles (walls only meet each other there, in the Omega and fill sums, unless the host
 // leaves them out), then each mobile-boundary pair. Per-atom work runs over the fluid's
@@ -616,16 +704,31 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
       wall_liquid_weight_[wall] += wk;
     }
   }
+  // with face walls the liquid's compression against the wall is the face's (below), not
+  // the particles' pairs: a liquid atom's share of those pairs' d rho/dt is left out
+  const bool face = options_.wall_force == WallForce::Face;
   for (int k = 0; k < pairs.nwall_pairs; k++) {
     const AtomPair &w = pairs.wall_pairs[k];
     const DensityTerms t = density_terms<Kernel>(P[w.i], P[w.j], 1.0);
-    drho[w.i] += t.drho_a;
+    if (!face || atoms.wall(w.i)) drho[w.i] += t.drho_a;
     osum[w.i] += t.omega_a;
     fill[w.i] += t.fill_a;
     if (w.j < nlocal) {
-      drho[w.j] += t.drho_b;
+      if (!face || atoms.wall(w.j)) drho[w.j] += t.drho_b;
       osum[w.j] += t.omega_b;
       fill[w.j] += t.fill_b;
+    }
+  }
+  if (face) {
+    face_sums<Kernel>(atoms, pairs);
+    // d rho_a/dt = rho_a |g_w| (u_w - u_a) . n_a: the particles' pairs with a mirror of the
+    // atom's density, their normal share only (sum_w m_w u_aw . grad W = rho_a u_aw . g_w)
+    for (int i = 0; i < nlocal; i++) {
+      const WallFace &fc = faces_[i];
+      if (!atoms.mobile(i) || fc.gradient == 0.0) continue;
+      const double *u = atoms.v[i];
+      const double un = (fc.u[0] - u[0]) * fc.n[0] + (fc.u[1] - u[1]) * fc.n[1] + (fc.u[2] - u[2]) * fc.n[2];
+      drho[i] += fields_.rho[i] * fc.gradient * un;
     }
   }
   // d rho_a/dt = (1/Omega_a) sum_b m_b u_ab . grad W_ab(h_a); the neighbours' fill of the
@@ -659,6 +762,7 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
   const double *fill = fl.fill.data(), *omega_sum = fl.omega_sum.data();
   const TaitEos &eos = options_.eos;
   StateCheck check;
+  advanced_dt_ = advance.due ? advance.dt : 0.0;
   // the sums of the last density-rate pass, for its local atoms
   const bool liquid_walls = options_.wall_density == WallDensity::Liquid &&
                             static_cast<int>(wall_liquid_weight_.size()) >= atoms.nlocal;
@@ -923,10 +1027,35 @@ void SphModel::force_loop(const AtomView &atoms, const PairLists &pairs) {
       fsi[2] += sz[s];
     }
   }
-  for (int k = 0; k < pairs.nwall_pairs; k++) {
-    const AtomPair &w = pairs.wall_pairs[k];
-    pair(w.i, w.j, fs(w.i));
-  }
+  if (options_.wall_force == WallForce::Face) {
+    // face walls: the particles' pairs keep their viscous (no-slip) share only; the
+    // pressure is the face's, 2 V_a (P_a/Omega_a) |g_w| n_a (the sum form's pairs with a
+    // mirror of the atom, P_w = P_a, their normal share only)
+    for (int k = 0; k < pairs.nwall_pairs; k++) {
+      const AtomPair &w = pairs.wall_pairs[k];
+      Packed a = P[w.i], b = P[w.j];
+      a.pr = b.pr = 0.0;
+      const ForceTerms t = force_terms<Kernel, V, PF>(a, b, s2, 1.0, mu2, alpha);
+      double *fi = fs(w.i);
+      for (int c = 0; c < 3; c++) fi[c] += t.f[c];
+      if (w.j < nlocal) {
+        double *fj = fs(w.j);
+        for (int c = 0; c < 3; c++) fj[c] -= t.f[c];
+      }
+    }
+    const double *rho = fields_.rho.data(), *pterm = fields_.pterm.data();
+    for (int i = 0; i < nlocal && i < static_cast<int>(faces_.size()); i++) {
+      const WallFace &fc = faces_[i];
+      if (!atoms.mobile(i) || fc.gradient == 0.0) continue;
+      const double c = 2.0 * atoms.mass[i] * pterm[i] * rho[i] * fc.gradient;
+      double *fsi = fs(i);
+      for (int k = 0; k < 3; k++) fsi[k] += c * fc.n[k];
+    }
+  } else
+    for (int k = 0; k < pairs.nwall_pairs; k++) {
+      const AtomPair &w = pairs.wall_pairs[k];
+      pair(w.i, w.j, fs(w.i));
+    }
   if (diff)
     for (int i = 0; i < nlocal; i++) {
       DifferenceSums &di = diff_[i];

@@ -35,6 +35,21 @@ enum class TensionModel { Csf, Cohesion };
 // boundary particles), or the Shepard average of the liquid around them (eps rho0 where
 // none is), which a moving contact line needs (docs/theory.md, "Contact angle")
 enum class WallDensity { Continuity, Liquid };
+// how boundary particles push the liquid: their pairs' pressure (the sum form over the
+// particles), or a face: a force normal to the wall, set by how much of the liquid atom's
+// kernel the wall fills, at the atom's own pressure (a mirror wall; docs/theory.md, "Face
+// walls")
+enum class WallForce { Particles, Face };
+
+// A local liquid atom's wall face (WallForce::Face): the face's unit normal into the liquid,
+// the magnitude |g_w| of the boundary particles' share of the atom's colour gradient (how much
+// of its kernel the wall fills: a half space's W_1D at the atom's distance), and the walls'
+// mean velocity there; gradient 0 where no boundary particle is in the atom's kernel.
+struct WallFace {
+  double n[3] = {0.0, 0.0, 0.0};
+  double gradient = 0.0;
+  double u[3] = {0.0, 0.0, 0.0};
+};
 
 struct SphOptions {
   TaitEos eos;
@@ -55,6 +70,10 @@ struct SphOptions {
   bool wetting = false;         // CSF: impose the contact angle at the triple line (csf.h)
   TensionModel tension_model = TensionModel::Csf;
   WallDensity wall_density = WallDensity::Continuity;
+  WallForce wall_force = WallForce::Particles;
+  // CSF: a surface atom's pressure in the momentum equation bounded below by its Laplace
+  // pressure, its continuity expansion taken back there (pair sphdem `surface_pressure laplace`)
+  bool laplace_bound = false;
   // Pressure diffusion in the continuity equation (difference form only; 0: off): its
   // coefficient delta in units of h c0 (pressure_diffusion.cpp, docs/theory.md).
   double diffusion = 0.0;
@@ -262,7 +281,16 @@ class SphModel {
   // before forces(), which adds the CSF force to f.
   bool needs_surface_normals() const { return csf_forces_ != nullptr; }
   const Csf &csf() const { return csf_; }
+  // WallForce::Face: each local atom's face of the last density-rate pass (sized nlocal)
+  const std::vector<WallFace> &wall_faces() const { return faces_; }
   void surface_normals(const AtomView &atoms, const PairLists &pairs) { (this->*surface_normals_)(atoms, pairs); }
+  // `surface_pressure laplace` (SphOptions::laplace_bound): after the normals' exchange, the
+  // curvature and the surface atoms' pressure terms bounded at their Laplace pressure; the
+  // host sends the state to the ghosts before forces().
+  bool bounds_surface_pressure() const { return bound_surface_pressure_ != nullptr; }
+  void bound_surface_pressure(const AtomView &atoms, const PairLists &pairs) {
+    (this->*bound_surface_pressure_)(atoms, pairs);
+  }
 
   // The local figures of the stable step; weight: the steps the liquid's forces stand for.
   StepFigures step_figures(const AtomView &atoms, double weight) const;
@@ -287,6 +315,8 @@ class SphModel {
   template <class Kernel> void select_loops();
   template <class Kernel> void surface_normals_loop(const AtomView &atoms, const PairLists &pairs);
   template <class Kernel> void csf_force_loop(const AtomView &atoms, const PairLists &pairs);
+  template <class Kernel> void curvature_loop(const AtomView &atoms, const PairLists &pairs);
+  template <class Kernel> void bound_surface_pressure_loop(const AtomView &atoms, const PairLists &pairs);
   // What the density-rate sums read (State false), or the state the force sums read on top
   // (State true; Pressure: the pressure itself, for the difference form).
   template <class Kernel, bool State, bool Pressure> void pack(const AtomView &atoms);
@@ -326,7 +356,14 @@ class SphModel {
   // wall_density liquid: per local boundary particle, sum_f V_f W rho_f/eps_f and sum_f V_f W
   // over its liquid neighbours f (the density-rate pass), for the state update
   std::vector<double> wall_liquid_rho_, wall_liquid_weight_;
-  Loop surface_normals_ = nullptr, csf_forces_ = nullptr;
+  // WallForce::Face: the faces of the local liquid (the density-rate pass), and the walls'
+  // Shepard weight per local atom while they are summed
+  std::vector<WallFace> faces_;
+  std::vector<double> wall_face_share_;
+  template <class Kernel> void face_sums(const AtomView &atoms, const PairLists &pairs);
+  Loop surface_normals_ = nullptr, csf_forces_ = nullptr, bound_surface_pressure_ = nullptr;
+  bool curvature_fresh_ = false;  // this evaluation's curvature is computed (forces() uses it)
+  double advanced_dt_ = 0.0;      // the time the last state update advanced the density by
   // the curvature's sums per local atom: M (3x3, row-major) and the symmetric L (csf.h)
   struct CurvatureSums {
     double M[9];

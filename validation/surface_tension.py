@@ -217,8 +217,11 @@ def contact_angle_case(ranks=1, full=False, model="csf"):
 # reservoir reaches 3 mm beyond each plate: a narrower one sucks the liquid out of the gap, its own
 # compartments being the narrower channels). mu 0.02: the column's viscous time 12 mu H/(rho g w^2)
 # is 4 ms.
+# the walls: face walls at each liquid atom's own pressure and the surface atoms bounded at their
+# Laplace pressure (pair sphdem wall_force face surface_pressure laplace; docs/validation.md,
+# capillary rise, fourth round); walls="particles", spress="continuity" is the earlier scene
 RISE = {"w": 8e-4, "g": 90.0, "theta": 60.0, "xres": 3.7e-3, "zlevel": 8e-4, "zplate": 3e-4, "ztop": 2.8e-3,
-        "mu": 0.02}
+        "mu": 0.02, "walls": "face", "spress": "laplace"}
 RISE_TEND, RISE_TEND_FULL, RISE_TOLERANCE = 0.02, 0.04, 0.10  # s, s; the issue's 10%
 
 
@@ -260,7 +263,8 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
     level = np.interp(t, ts, levels)
     # the column's mean height above the reservoir's level (the plates' lower end to the level is full)
     height = vgap / par["w"] - (level - par["zplate"])
-    return {"t": t, "height": height, "level": level, "ke": ke, "atoms": int(n[-1]), "wall_s": round(wall, 2),
+    return {"t": t, "height": height, "level": level, "ke": ke, "atoms": int(n[-1]), "atoms_start": int(n[0]),
+            "wall_s": round(wall, 2),
             "jurin": jurin_height(par["w"], par["g"], par["theta"]), "t_snap": np.array(ts),
             "height_volume": np.array(heights_v)}
 
@@ -277,7 +281,8 @@ def capillary_rise_case(ranks=1, full=False, model="csf"):
             "tolerance": RISE_TOLERANCE, "ranks": ranks, "tension_model": model, "resolution": round(RISE["w"] / DX),
             "resolution_meaning": "gap between the plates in spacings", "height": h, "jurin_height": r["jurin"],
             "height_spread_late": float(np.ptp(r["height"][late])), "reservoir_level": float(r["level"][-1]),
-            "atoms": r["atoms"], "wall_s": r["wall_s"]}
+            "atoms": r["atoms"], "atoms_lost": r["atoms_start"] - r["atoms"], "walls": RISE["walls"],
+            "surface_pressure": RISE["spress"], "wall_s": r["wall_s"]}
 
 
 CASES = {"sph-laplace": laplace_case, "sph-droplet-oscillation": oscillation_case,

@@ -182,10 +182,44 @@ def test_capillary_rise_set_up_holds_its_level_at_ninety_degrees():
     (unexplained; the late mean of the height is ~0.2 dx). The case's second measure, by volume
     (the gap's and the outer compartments' liquid areas, no menisci at 90 degrees), holds the same
     1 dx: measured 0.0 dx to 6.5 ms, then -0.25 / -0.5 / -0.75 dx in the last three snapshots
-    (late mean -0.25 dx). The 60 degree rise itself does not pass yet (docs/validation.md)."""
+    (late mean -0.25 dx). Those figures are the boundary particles' walls'; the case's face walls
+    with the Laplace bound (RISE) hold it flat: by volume 0.0 dx to 8 ms (+0.32 dx at most over
+    20 ms), the level 7.6-8.7 dx. The 60 degree rise itself does not pass yet (docs/validation.md)."""
     r = surface_tension.capillary_rise(theta=90, tend=0.008)
     late = r["t"] >= r["t"][-1] * 0.7
     assert abs(np.mean(r["height"][late])) < surface_tension.DX, r["height"][late]
     assert abs(np.mean(r["level"][late]) - surface_tension.RISE["zlevel"]) < surface_tension.DX, r["level"][late]
     late_v = r["t_snap"] >= r["t_snap"][-1] * 0.7
     assert abs(np.mean(r["height_volume"][late_v])) < surface_tension.DX, r["height_volume"][late_v]
+
+
+def test_capillary_rise_climbs_with_face_walls():
+    """The capillary-rise scene at 60 degrees (Jurin's height 10 dx) with the case's walls
+    (`wall_force face surface_pressure laplace`: the walls at each liquid atom's own pressure,
+    normal to their face, and the surface atoms bounded at their Laplace pressure), 8 ms at CI
+    size: the column climbs, by volume, from the start's 2.67 dx (the flat start, menisci not
+    yet formed) by more than 1 dx (measured 4.37-4.62 dx over 7-8 ms, +1.7..+2.0 dx), where the
+    boundary particles' own pressure holds it at the start (+0.13 dx late in 20 ms,
+    docs/validation.md), and no atom is lost by then. The full rise (20-40 ms) is the case's."""
+    r = surface_tension.capillary_rise(theta=60, tend=0.008, walls="face", spress="laplace")
+    start, late = r["height_volume"][0], r["height_volume"][r["t_snap"] >= 0.006]
+    assert abs(start / surface_tension.DX - 2.67) < 0.05, start / surface_tension.DX
+    assert np.min(late) - start > surface_tension.DX, late / surface_tension.DX
+    assert r["atoms"] == r["atoms_start"]
+
+
+def test_face_walls_on_two_ranks_agree_with_one():
+    """`wall_force face surface_pressure laplace` (one more state exchange after the bound)
+    across a rank boundary: the capillary-rise scene at 60 degrees, 1 ms, on 1 and 2 ranks.
+    The kinetic energy, the column's height from the record and the heights by volume from the
+    snapshots agree to the round-off of the summation order (1e-12 relative allowed)."""
+    over = dict(theta=60, tend=0.001, walls="face", spress="laplace")
+    one = surface_tension.capillary_rise(ranks=1, **over)
+    two = surface_tension.capillary_rise(ranks=2, **over)
+    assert one["atoms"] == two["atoms"]
+    for key in ("ke", "height", "height_volume"):
+        a, b = np.asarray(one[key]), np.asarray(two[key])
+        assert a.shape == b.shape
+        scale = np.max(np.abs(a))
+        assert scale > 0.0, key
+        assert np.max(np.abs(a - b)) < 1e-12 * scale, (key, np.max(np.abs(a - b)) / scale)

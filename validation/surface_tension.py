@@ -276,12 +276,16 @@ def capillary_rise_case(ranks=1, full=False, model="csf"):
     err = h / r["jurin"] - 1
     late_v = r["t_snap"] >= r["t_snap"][-1] * 0.7
     h_v = float(np.mean(r["height_volume"][late_v]))
-    return {"case": "sph-capillary-rise", "passed": bool(abs(err) <= RISE_TOLERANCE), "error": err,
-            "height_by_volume": h_v, "error_by_volume": h_v / r["jurin"] - 1,
+    # passed on the height by volume, with no atom lost: the level from the reservoir's pressure
+    # drifts and rings at 60 degrees (docs/validation.md), so that height is reported only
+    err_v = h_v / r["jurin"] - 1
+    lost = r["atoms_start"] - r["atoms"]
+    return {"case": "sph-capillary-rise", "passed": bool(abs(err_v) <= RISE_TOLERANCE and lost == 0), "error": err_v,
+            "error_meaning": "height by volume against Jurin's", "height_by_volume": h_v, "error_by_pressure": err,
             "tolerance": RISE_TOLERANCE, "ranks": ranks, "tension_model": model, "resolution": round(RISE["w"] / DX),
             "resolution_meaning": "gap between the plates in spacings", "height": h, "jurin_height": r["jurin"],
             "height_spread_late": float(np.ptp(r["height"][late])), "reservoir_level": float(r["level"][-1]),
-            "atoms": r["atoms"], "atoms_lost": r["atoms_start"] - r["atoms"], "walls": RISE["walls"],
+            "atoms": r["atoms"], "atoms_lost": lost, "walls": RISE["walls"],
             "surface_pressure": RISE["spress"], "wall_s": r["wall_s"]}
 
 

@@ -270,7 +270,11 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
 
 
 def capillary_rise_case(ranks=1, full=False, model="csf"):
-    r = capillary_rise(ranks, tend=RISE_TEND_FULL if full else RISE_TEND, model=model)
+    # the face walls and the Laplace bound are the CSF's (the bound is its curvature's); the
+    # cohesion meets the boundary particles' walls (docs/validation.md, fourth round (b))
+    walls = RISE if model == "csf" else {"walls": "particles", "spress": "continuity"}
+    r = capillary_rise(ranks, tend=RISE_TEND_FULL if full else RISE_TEND, model=model,
+                       walls=walls["walls"], spress=walls["spress"])
     late = r["t"] >= r["t"][-1] * 0.7
     h = float(np.mean(r["height"][late]))
     err = h / r["jurin"] - 1
@@ -285,8 +289,8 @@ def capillary_rise_case(ranks=1, full=False, model="csf"):
             "tolerance": RISE_TOLERANCE, "ranks": ranks, "tension_model": model, "resolution": round(RISE["w"] / DX),
             "resolution_meaning": "gap between the plates in spacings", "height": h, "jurin_height": r["jurin"],
             "height_spread_late": float(np.ptp(r["height"][late])), "reservoir_level": float(r["level"][-1]),
-            "atoms": r["atoms"], "atoms_lost": lost, "walls": RISE["walls"],
-            "surface_pressure": RISE["spress"], "wall_s": r["wall_s"]}
+            "atoms": r["atoms"], "atoms_lost": lost, "walls": walls["walls"],
+            "surface_pressure": walls["spress"], "wall_s": r["wall_s"]}
 
 
 CASES = {"sph-laplace": laplace_case, "sph-droplet-oscillation": oscillation_case,

@@ -248,11 +248,21 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
     # area in the same snapshot. Blind to the liquid's pressure, so to its ringing and drift.
     meniscus = SIGMA * math.cos(math.radians(par["theta"])) / (RHO0 * par["g"])
     area = DX ** 3 / (ny * DX)
-    ts, levels, heights_v = [], [], []
+    # the column's vertical forces per unit depth, above a cut one kernel support (2 h = 3 dx)
+    # over the plates' lower end, whose corners' faces it does not reach: the surface tension's
+    # share (an atom's fz less the SPH sums' and gravity's), the weight, and the pressure at the
+    # cut (the mean over |z - zcut| < dx away from the plates)
+    zcut, m_atom = par["zplate"] + 3 * DX, RHO0 * DX ** 3
+    ts, levels, heights_v, lifts, weights, base_p = [], [], [], [], [], []
     for f in sorted(wd.glob("rise.dat.*.dump"), key=lambda f: int(f.name.split(".")[-2])):
         step = int(f.name.split(".")[-2])
         d = np.loadtxt(f, skiprows=9, ndmin=2)
-        x, z, p = d[:, 1], d[:, 2], d[:, 3]
+        x, z, p, fz, fz_sph = d[:, 1], d[:, 2], d[:, 3], d[:, 5], d[:, 6]
+        column = (np.abs(x) < par["w"] / 2) & (z > zcut)
+        lifts.append(float(np.sum(fz[column] - fz_sph[column] + m_atom * par["g"])) / (ny * DX))
+        weights.append(np.count_nonzero(column) * m_atom * par["g"] / (ny * DX))
+        cut = (np.abs(x) < par["w"] / 2 - DX) & (np.abs(z - zcut) < DX)
+        base_p.append(float(np.mean(p[cut])) if cut.any() else float("nan"))
         deep = (np.abs(x) > xdeep) & (np.abs(x) < par["xres"] - 3 * DX) & (z < 0.5 * par["zlevel"])
         ts.append(step * 0.25 * 1.5 * DX / 5.0)
         levels.append(float(np.mean(z[deep] + p[deep] / (RHO0 * par["g"]))))
@@ -266,7 +276,8 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
     return {"t": t, "height": height, "level": level, "ke": ke, "atoms": int(n[-1]), "atoms_start": int(n[0]),
             "wall_s": round(wall, 2),
             "jurin": jurin_height(par["w"], par["g"], par["theta"]), "t_snap": np.array(ts),
-            "height_volume": np.array(heights_v)}
+            "height_volume": np.array(heights_v), "lift": np.array(lifts), "weight": np.array(weights),
+            "base_pressure": np.array(base_p), "jurin_lift": 2 * SIGMA * math.cos(math.radians(par["theta"]))}
 
 
 def capillary_rise_case(ranks=1, full=False, model="csf"):

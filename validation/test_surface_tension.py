@@ -224,3 +224,26 @@ def test_face_walls_on_two_ranks_agree_with_one():
         scale = np.max(np.abs(a))
         assert scale > 0.0, key
         assert np.max(np.abs(a - b)) < 1e-12 * scale, (key, np.max(np.abs(a - b)) / scale)
+
+
+def test_capillary_rise_meniscus_at_jurins_height_carries_its_weight():
+    """Where the capillary rise's lift is (docs/validation.md, capillary rise, fifth round): the
+    case's scene (face walls, Laplace bound, 60 degrees) started with the gap filled to Jurin's
+    height (10 dx above the level the outer compartments' menisci leave, in.capillary_rise
+    `zgap`), 4 ms at CI size. The menisci form without the column moving (by volume 9.67 ->
+    9.67-9.73 dx, within 10% of Jurin's throughout), the gap's pressure is hydrostatic, and the
+    surface tension's vertical force on the column above the plates' lower end is Jurin's
+    2 sigma cos(theta) per unit depth: measured 1.05-1.13 x over 1-4 ms (1.05 x over 1-11 ms
+    of a longer run), held within the issue's 10% for the height (the lift sets the height in
+    proportion), no atom lost. The rising column from the flat start has 0.26 x of it once
+    it tears (from 3 ms); that is the case's failure, not tested here."""
+    par = surface_tension.RISE
+    dx, jurin = surface_tension.DX, surface_tension.jurin_height(par["w"], par["g"], par["theta"])
+    meniscus = surface_tension.SIGMA * math.cos(math.radians(par["theta"])) / (surface_tension.RHO0 * par["g"])
+    level = par["zlevel"] - 2 * meniscus / (par["xres"] - par["w"] / 2 - 3 * dx)
+    r = surface_tension.capillary_rise(theta=60, tend=0.004, ndump=8, zgap=level + jurin)
+    assert r["atoms"] == r["atoms_start"]
+    assert np.all(np.abs(r["height_volume"] / jurin - 1) < 0.10), r["height_volume"] / dx
+    formed = r["t_snap"] >= 0.001
+    lift = np.mean(r["lift"][formed]) / r["jurin_lift"]
+    assert abs(lift - 1) < 0.10, r["lift"] / r["jurin_lift"]

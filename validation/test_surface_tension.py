@@ -233,9 +233,9 @@ def test_capillary_rise_meniscus_at_jurins_height_carries_its_weight():
     `zgap`), 4 ms at CI size. The menisci form without the column moving (by volume 9.67 ->
     9.67-9.73 dx, within 10% of Jurin's throughout), the gap's pressure is hydrostatic, and the
     surface tension's vertical force on the column above the plates' lower end is Jurin's
-    2 sigma cos(theta) per unit depth: measured 1.05-1.13 x over 1-4 ms (1.05 x over 1-11 ms
-    of a longer run), held within the issue's 10% for the height (the lift sets the height in
-    proportion), no atom lost. The rising column from the flat start has 0.26 x of it once
+    2 sigma cos(theta) per unit depth: measured 1.05-1.09 x in the snapshots of 1-4 ms, mean
+    1.07 (1.05 x over 1-11 ms of a longer run), held within the issue's 10% for the height (the
+    lift sets the height in proportion), no atom lost (141 s on the loaded machine). The rising column from the flat start has 0.26 x of it once
     it tears (from 3 ms); that is the case's failure, not tested here."""
     par = surface_tension.RISE
     dx, jurin = surface_tension.DX, surface_tension.jurin_height(par["w"], par["g"], par["theta"])

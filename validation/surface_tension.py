@@ -217,8 +217,11 @@ def contact_angle_case(ranks=1, full=False, model="csf"):
 # reservoir reaches 3 mm beyond each plate: a narrower one sucks the liquid out of the gap, its own
 # compartments being the narrower channels). mu 0.02: the column's viscous time 12 mu H/(rho g w^2)
 # is 4 ms.
+# the walls: face walls at each liquid atom's own pressure and the surface atoms bounded at their
+# Laplace pressure (pair sphdem wall_force face surface_pressure laplace; docs/validation.md,
+# capillary rise, fourth round); walls="particles", spress="continuity" is the earlier scene
 RISE = {"w": 8e-4, "g": 90.0, "theta": 60.0, "xres": 3.7e-3, "zlevel": 8e-4, "zplate": 3e-4, "ztop": 2.8e-3,
-        "mu": 0.02}
+        "mu": 0.02, "walls": "face", "spress": "laplace"}
 RISE_TEND, RISE_TEND_FULL, RISE_TOLERANCE = 0.02, 0.04, 0.10  # s, s; the issue's 10%
 
 
@@ -245,11 +248,21 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
     # area in the same snapshot. Blind to the liquid's pressure, so to its ringing and drift.
     meniscus = SIGMA * math.cos(math.radians(par["theta"])) / (RHO0 * par["g"])
     area = DX ** 3 / (ny * DX)
-    ts, levels, heights_v = [], [], []
+    # the column's vertical forces per unit depth, above a cut one kernel support (2 h = 3 dx)
+    # over the plates' lower end, whose corners' faces it does not reach: the surface tension's
+    # share (an atom's fz less the SPH sums' and gravity's), the weight, and the pressure at the
+    # cut (the mean over |z - zcut| < dx away from the plates)
+    zcut, m_atom = par["zplate"] + 3 * DX, RHO0 * DX ** 3
+    ts, levels, heights_v, lifts, weights, base_p = [], [], [], [], [], []
     for f in sorted(wd.glob("rise.dat.*.dump"), key=lambda f: int(f.name.split(".")[-2])):
         step = int(f.name.split(".")[-2])
         d = np.loadtxt(f, skiprows=9, ndmin=2)
-        x, z, p = d[:, 1], d[:, 2], d[:, 3]
+        x, z, p, fz, fz_sph = d[:, 1], d[:, 2], d[:, 3], d[:, 5], d[:, 6]
+        column = (np.abs(x) < par["w"] / 2) & (z > zcut)
+        lifts.append(float(np.sum(fz[column] - fz_sph[column] + m_atom * par["g"])) / (ny * DX))
+        weights.append(np.count_nonzero(column) * m_atom * par["g"] / (ny * DX))
+        cut = (np.abs(x) < par["w"] / 2 - DX) & (np.abs(z - zcut) < DX)
+        base_p.append(float(np.mean(p[cut])) if cut.any() else float("nan"))
         deep = (np.abs(x) > xdeep) & (np.abs(x) < par["xres"] - 3 * DX) & (z < 0.5 * par["zlevel"])
         ts.append(step * 0.25 * 1.5 * DX / 5.0)
         levels.append(float(np.mean(z[deep] + p[deep] / (RHO0 * par["g"]))))
@@ -260,24 +273,35 @@ def capillary_rise(ranks=1, tend=RISE_TEND, ny=3, **over):
     level = np.interp(t, ts, levels)
     # the column's mean height above the reservoir's level (the plates' lower end to the level is full)
     height = vgap / par["w"] - (level - par["zplate"])
-    return {"t": t, "height": height, "level": level, "ke": ke, "atoms": int(n[-1]), "wall_s": round(wall, 2),
+    return {"t": t, "height": height, "level": level, "ke": ke, "atoms": int(n[-1]), "atoms_start": int(n[0]),
+            "wall_s": round(wall, 2),
             "jurin": jurin_height(par["w"], par["g"], par["theta"]), "t_snap": np.array(ts),
-            "height_volume": np.array(heights_v)}
+            "height_volume": np.array(heights_v), "lift": np.array(lifts), "weight": np.array(weights),
+            "base_pressure": np.array(base_p), "jurin_lift": 2 * SIGMA * math.cos(math.radians(par["theta"]))}
 
 
 def capillary_rise_case(ranks=1, full=False, model="csf"):
-    r = capillary_rise(ranks, tend=RISE_TEND_FULL if full else RISE_TEND, model=model)
+    # the face walls and the Laplace bound are the CSF's (the bound is its curvature's); the
+    # cohesion meets the boundary particles' walls (docs/validation.md, fourth round (b))
+    walls = RISE if model == "csf" else {"walls": "particles", "spress": "continuity"}
+    r = capillary_rise(ranks, tend=RISE_TEND_FULL if full else RISE_TEND, model=model,
+                       walls=walls["walls"], spress=walls["spress"])
     late = r["t"] >= r["t"][-1] * 0.7
     h = float(np.mean(r["height"][late]))
     err = h / r["jurin"] - 1
     late_v = r["t_snap"] >= r["t_snap"][-1] * 0.7
     h_v = float(np.mean(r["height_volume"][late_v]))
-    return {"case": "sph-capillary-rise", "passed": bool(abs(err) <= RISE_TOLERANCE), "error": err,
-            "height_by_volume": h_v, "error_by_volume": h_v / r["jurin"] - 1,
+    # passed on the height by volume, with no atom lost: the level from the reservoir's pressure
+    # drifts and rings at 60 degrees (docs/validation.md), so that height is reported only
+    err_v = h_v / r["jurin"] - 1
+    lost = r["atoms_start"] - r["atoms"]
+    return {"case": "sph-capillary-rise", "passed": bool(abs(err_v) <= RISE_TOLERANCE and lost == 0), "error": err_v,
+            "error_meaning": "height by volume against Jurin's", "height_by_volume": h_v, "error_by_pressure": err,
             "tolerance": RISE_TOLERANCE, "ranks": ranks, "tension_model": model, "resolution": round(RISE["w"] / DX),
             "resolution_meaning": "gap between the plates in spacings", "height": h, "jurin_height": r["jurin"],
             "height_spread_late": float(np.ptp(r["height"][late])), "reservoir_level": float(r["level"][-1]),
-            "atoms": r["atoms"], "wall_s": r["wall_s"]}
+            "atoms": r["atoms"], "atoms_lost": lost, "walls": walls["walls"],
+            "surface_pressure": walls["spress"], "wall_s": r["wall_s"]}
 
 
 CASES = {"sph-laplace": laplace_case, "sph-droplet-oscillation": oscillation_case,

@@ -103,6 +103,25 @@ struct Cloud {
   }
 };
 
+// One evaluation of the model's sums as pair sphdem runs them, every atom at density rho:
+// the lists found within `reach` in `layout`, the smoothing lengths, the density rate, the
+// state update, the surface normals if asked (the CSF's colour gradient), then the forces
+// into c.fs (cleared first).
+inline void evaluate_sums(SphModel &model, Cloud &c, double rho, double reach, const ListLayout &layout,
+                          bool normals) {
+  model.resize(c.size());
+  c.finish(reach, layout);
+  for (int i = 0; i < c.size(); i++) model.fields().rho[i] = rho;
+  const AtomView atoms = c.atoms();
+  const PairLists pairs = c.pairs();
+  model.smoothing_lengths(atoms);
+  model.density_rate(atoms, pairs);
+  model.update_state(atoms, StepClock::Advance());
+  for (double &v : c.fs) v = 0.0;
+  if (normals) model.surface_normals(atoms, pairs);
+  model.forces(atoms, pairs);
+}
+
 }  // namespace fluids::sph::test
 
 #endif

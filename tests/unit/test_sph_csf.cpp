@@ -36,17 +36,7 @@ SphModel water(double sigma) {
 
 // one evaluation as pair sphdem runs it, every atom at density rho (P(rho) uniform)
 void evaluate(SphModel &model, Cloud &c, double rho) {
-  model.resize(c.size());
-  c.finish(2.0 * 1.5 * kDx * 1.05);
-  for (int i = 0; i < c.size(); i++) model.fields().rho[i] = rho;
-  const AtomView atoms = c.atoms();
-  const PairLists pairs = c.pairs();
-  model.smoothing_lengths(atoms);
-  model.density_rate(atoms, pairs);
-  model.update_state(atoms, StepClock::Advance());
-  for (double &v : c.fs) v = 0.0;
-  model.surface_normals(atoms, pairs);
-  model.forces(atoms, pairs);
+  test::evaluate_sums(model, c, rho, 2.0 * 1.5 * kDx * 1.05, {}, true);
 }
 
 // a sphere of radius nr dx cut from the simple cubic lattice, centred between sites

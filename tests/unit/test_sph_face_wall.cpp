@@ -59,18 +59,9 @@ Scene floor_scene(int n, int layers, double lift = 0.0, double shift = 0.0) {
 // one evaluation as pair sphdem runs it, every atom at density rho (P(rho) uniform), the
 // walls at the liquid's Shepard density
 void evaluate(SphModel &model, test::Cloud &c, double rho) {
-  model.resize(c.size());
   test::ListLayout layout;
   layout.split_walls = true;
-  c.finish(2.0 * 1.5 * kDx * 1.05, layout);
-  for (int i = 0; i < c.size(); i++) model.fields().rho[i] = rho;
-  const AtomView atoms = c.atoms();
-  const PairLists pairs = c.pairs();
-  model.smoothing_lengths(atoms);
-  model.density_rate(atoms, pairs);
-  model.update_state(atoms, StepClock::Advance());
-  for (double &v : c.fs) v = 0.0;
-  model.forces(atoms, pairs);
+  test::evaluate_sums(model, c, rho, 2.0 * 1.5 * kDx * 1.05, layout, false);
 }
 
 }  // namespace

@@ -22,15 +22,20 @@ struct Cloud : fluids::sph::test::Cloud {
   void add(double px, double py, double pz) { test::Cloud::add(px, py, pz, kRho0 * kDx * kDx * kDx); }
 };
 
-SphModel water(double sigma) {
+// water at c = 10 m/s with the CSF at sigma
+SphOptions water_options(double sigma) {
   SphOptions o;
   o.eos.rho0 = kRho0;
   o.eos.gamma = 7.0;
   o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
   o.sigma = sigma;
   o.tension_model = TensionModel::Csf;
+  return o;
+}
+
+SphModel water(double sigma) {
   SphModel m;
-  m.configure(o);
+  m.configure(water_options(sigma));
   return m;
 }
 
@@ -185,12 +190,7 @@ TEST(SphCsf, LatticeDropletCurvatureAndNetForce) {
 // that lies above the bound (to 1e-9 Pa), with the step's expansion taken back (their density
 // the step's start to round-off, 1e-12); all others keep their tension and their step.
 TEST(SphCsf, LaplaceBoundHoldsSurfaceAtomsAtTheirLaplacePressure) {
-  SphOptions o;
-  o.eos.rho0 = kRho0;
-  o.eos.gamma = 7.0;
-  o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
-  o.sigma = kSigma;
-  o.tension_model = TensionModel::Csf;
+  SphOptions o = water_options(kSigma);
   o.laplace_bound = true;
   SphModel model;
   model.configure(o);

@@ -28,9 +28,6 @@ using namespace FixConst;
 
 namespace {
 constexpr int kGrainCols = fluids::sph::GrainCoupling::kOutCols;
-// Per grain, for the reaction on the liquid in its kernel: f_j / S_j (3), the drag
-// coefficient chi beta / S_j, and the kernel-mean liquid velocity u_j (3).
-constexpr int kReactionCols = fluids::sph::GrainCoupling::kReactionCols;
 constexpr int kSurfaceSums = fluids::sph::GrainCoupling::kSurfaceSums;
 }  // namespace
 
@@ -49,10 +46,11 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       else fail("keyword 'coupling' must be one-way or two-way (got '%s')", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(key, "reaction")) {
-      if (iarg + 1 >= narg) fail("keyword 'reaction' needs local or mean");
-      if (!strcmp(arg[iarg + 1], "local")) options_.local_reaction = true;
-      else if (!strcmp(arg[iarg + 1], "mean")) options_.local_reaction = false;
-      else fail("keyword 'reaction' must be local or mean (got '%s')", arg[iarg + 1]);
+      if (iarg + 1 >= narg) fail("keyword 'reaction' needs local, mean or residual");
+      if (!strcmp(arg[iarg + 1], "local")) options_.reaction = fluids::sph::ReactionKind::Local;
+      else if (!strcmp(arg[iarg + 1], "mean")) options_.reaction = fluids::sph::ReactionKind::Mean;
+      else if (!strcmp(arg[iarg + 1], "residual")) options_.reaction = fluids::sph::ReactionKind::Residual;
+      else fail("keyword 'reaction' must be local, mean or residual (got '%s')", arg[iarg + 1]);
       iarg += 2;
     } else if (!strcmp(key, "drag")) {
       if (iarg + 1 >= narg) fail("keyword 'drag' needs stokes or difelice");
@@ -119,6 +117,11 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
       iarg += 2;
     } else fail("unknown keyword '%s'", key);
   }
+  // The residual reaction's fit costs a pass and 12 columns per grain for the liquid's side
+  // alone: one-way, the liquid feels no reaction and it would change nothing.
+  if (options_.reaction == fluids::sph::ReactionKind::Residual && !options_.two_way)
+    fail("keyword 'reaction residual' needs 'coupling two-way' (got one-way): it is the form of the grains' "
+         "reaction on the liquid, which one-way coupling does not apply");
   // The interface energy is sigma times the liquid-gas area a grain removes, and its minimum
   // is set by the wetting energy of the grain's cap, which is capillary's: it needs both.
   if (options_.capillary.interface && !options_.capillary.on)
@@ -142,7 +145,8 @@ FixSphdemCouple::FixSphdemCouple(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, n
   peratom_flag = 1;
   size_peratom_cols = kGrainCols;
   peratom_freq = 1;
-  comm_forward = kReactionCols;
+  reaction_cols_ = fluids::sph::GrainCoupling::reaction_cols(options_);
+  comm_forward = reaction_cols_;
   comm_reverse = kSurfaceSums;  // the wet-wall flags; the interface's surface sums
   restart_peratom = 1;  // the previous step's slip, so a restarted run continues exactly
   restart_global = 1;   // the coupling width
@@ -485,7 +489,7 @@ void FixSphdemCouple::couple(bool at_setup) {
 // that motion and the same pack comes to rest; so the published form stops here, naming what
 // to change, rather than blowing up silently.
 void FixSphdemCouple::check_clamp(double raw_min) {
-  if (!options_.two_way || options_.local_reaction || !(raw_min < options_.epsmin)) return;
+  if (!options_.two_way || options_.reaction != fluids::sph::ReactionKind::Mean || !(raw_min < options_.epsmin)) return;
   fail("the grains fill %.3g of the liquid's coupling kernel at step " BIGINT_FORMAT ", past the porosity clamp "
        "(raw porosity %.3g < epsmin %g), with 'reaction mean': the liquid sees epsmin while the grains' pressure "
        "force takes their own volume, and with the published reaction the liquid's motion within a kernel is free "
@@ -554,8 +558,8 @@ int FixSphdemCouple::pack_comm(int n, int *list, double *buf, int, int *) {
     return kSurfaceSums;
   }
   for (int k = 0; k < n; k++)
-    for (int c = 0; c < kReactionCols; c++) buf[m++] = reaction_[list[k]][c];
-  return kReactionCols;
+    for (int c = 0; c < reaction_cols_; c++) buf[m++] = reaction_[list[k]][c];
+  return reaction_cols_;
 }
 
 void FixSphdemCouple::unpack_comm(int n, int first, double *buf) {
@@ -580,7 +584,7 @@ void FixSphdemCouple::unpack_comm(int n, int first, double *buf) {
     return;
   }
   for (int i = first; i < last; i++)
-    for (int c = 0; c < kReactionCols; c++) reaction_[i][c] = buf[m++];
+    for (int c = 0; c < reaction_cols_; c++) reaction_[i][c] = buf[m++];
 }
 
 // Reverse communication: the wet-wall flags (a ghost wall flagged here is flagged on its
@@ -610,11 +614,11 @@ void FixSphdemCouple::unpack_reverse_comm(int n, int *list, double *buf) {
 void FixSphdemCouple::grow_arrays(int nmax) {
   memory->grow(porosity_, nmax, "sphdem/couple:porosity");
   memory->grow(grain_out_, nmax, kGrainCols, "sphdem/couple:grain_out");
-  memory->grow(reaction_, nmax, kReactionCols, "sphdem/couple:reaction");
+  memory->grow(reaction_, nmax, reaction_cols_, "sphdem/couple:reaction");
   memory->grow(grain_state_, nmax, kGrainState, "sphdem/couple:grain_state");
   for (int i = nmax_; i < nmax; i++) {
     porosity_[i] = 1.0;
-    fluids::sph::GrainCoupling::reset_grain(grain_out_[i], reaction_[i], grain_state_[i]);
+    fluids::sph::GrainCoupling::reset_grain(grain_out_[i], reaction_[i], grain_state_[i], reaction_cols_);
   }
   nmax_ = nmax;
   array_atom = grain_out_;
@@ -672,6 +676,6 @@ int FixSphdemCouple::unpack_exchange(int nlocal, double *buf) {
 }
 
 double FixSphdemCouple::memory_usage() {
-  return static_cast<double>(nmax_) * (1 + kGrainCols + kReactionCols + kGrainState) * sizeof(double) +
+  return static_cast<double>(nmax_) * (1 + kGrainCols + reaction_cols_ + kGrainState) * sizeof(double) +
          core_.memory_usage();
 }

@@ -88,7 +88,12 @@ class FixSphdemCouple : public Fix {
   std::vector<double> solid_flux_;
   std::vector<double> surface_sums_;  // interface on the surface: per grain slot, GrainCoupling::kSurfaceSums
   double **grain_out_ = nullptr;   // fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz
-  double **reaction_ = nullptr;    // f_j / S_j, chi beta / S_j, u_j on grains (local + ghost)
+  // per grain (local + ghost), for the reaction on the liquid in its kernel: f_j / S_j (3), the
+  // drag coefficient chi beta / S_j, the kernel-mean liquid velocity u_j (3), the capillary
+  // columns; with `reaction residual` the liquid's fitted gradient and centroid too
+  // (GrainCoupling::reaction_cols)
+  double **reaction_ = nullptr;
+  int reaction_cols_ = fluids::sph::GrainCoupling::kReactionCols;
   // per grain: the slip of the last fluid step and that step's number; with substeps the
   // sum of the grain's velocities since then and their count
   // (migrates with the atom, and goes into the restart file); columns: GrainCoupling::kSlip...

@@ -526,9 +526,17 @@ def wendland_transform(k, h):
     return float(np.trapezoid(w * np.sin(k * r) / (k * r), r) / np.trapezoid(w, r))
 
 
-def coupled_shear_decay(hcfactor=1.0, rho_f=RHO_F, mu=MU, rho_p=RHO_P, d=D):
+def coupled_shear_decay(hcfactor=1.0, rho_f=RHO_F, mu=MU, rho_p=RHO_P, d=D, reaction="local"):
     """in.shear_suspension's decay rate from the two-phase relation above, the mixture's own
-    rate mu_l k^2/rho_m and the coupling's viscosity mu_c/mu."""
+    rate mu_l k^2/rho_m and the coupling's viscosity mu_c/mu. With reaction="residual" (fix
+    sphdem/couple `reaction residual`) the liquid's friction acts on its residual about the
+    linear fit in each grain's kernel; in the continuum, for a full kernel K of variance
+    sigma_c^2 per direction, the fit of exp(i k z) about y is What e^(iky) + (-i What'/sigma_c^2)
+    e^(iky) (z - y), and the kernel sum over the grains of the fit at the liquid is
+    (What^2 + What'^2/sigma_c^2) u, so the liquid's row reads -Gamma ((1 - What'^2/sigma_c^2) u -
+    What v) and mu_c = Gamma (1 - What^2 - What'^2/sigma_c^2)/k^2 ~ Gamma k^2 (<z^4> -
+    sigma_c^4)/4, a factor of order (k h_c)^2 below the local form's. reaction="mean": the
+    liquid's row -Gamma What (What u - v), no coupling viscosity."""
     import viscosity
     dx = SHEAR_L / SHEAR_NZ
     h, k = 1.5 * dx, 2.0 * math.pi / SHEAR_L
@@ -537,30 +545,46 @@ def coupled_shear_decay(hcfactor=1.0, rho_f=RHO_F, mu=MU, rho_p=RHO_P, d=D):
     eps = 1.0 - n_g * math.pi * d ** 3 / 6.0
     beta = 2.88 * math.pi * mu * d * eps ** -2.7  # Di Felice at Re -> 0: C_d u_s -> 4.8^2 mu/(rho_f d), chi -> 3.7
     gamma = beta * n_g
-    w = wendland_transform(k, hcfactor * h)
+    hc = hcfactor * h
+    w = wendland_transform(k, hc)
     mu_l = mu * viscosity.morris_symbol(SHEAR_NZ, L=SHEAR_L)
     rl, rg = eps * rho_f, (1.0 - eps) * rho_p
-    a = np.array([[-(mu_l * k * k + gamma) / rl, gamma * w / rl], [gamma * w / rg, -gamma / rg]])
+    # the liquid's own coefficient in the friction: 1 (local), What^2 (mean), and with the
+    # residual 1 - What'^2/sigma_c^2 (What' by central differences, sigma_c^2 = 0.267 h_c^2)
+    if reaction == "local":
+        own = 1.0
+    elif reaction == "mean":
+        own = w * w
+    elif reaction == "residual":
+        dk = 1e-3 * k
+        slope = (wendland_transform(k + dk, hc) - wendland_transform(k - dk, hc)) / (2.0 * dk)
+        own = 1.0 - slope * slope / (WENDLAND_VARIANCE * hc * hc)
+    else:
+        raise ValueError(f"reaction must be local, mean or residual (got {reaction!r})")
+    a = np.array([[-(mu_l * k * k + gamma * own) / rl, gamma * w / rl], [gamma * w / rg, -gamma / rg]])
     decay = -float(np.max(np.linalg.eigvals(a).real))
-    return {"decay": decay, "mixture_rate": mu_l * k * k / (rl + rg), "mu_c_over_mu": gamma * (1 - w * w) / (k * k) / mu,
+    return {"decay": decay, "mixture_rate": mu_l * k * k / (rl + rg), "mu_c_over_mu": gamma * (own - w * w) / (k * k) / mu,
             "eps": eps, "kernel_transform": w}
 
 
-def suspension_shear(ranks=1, workdir=None, hcfactor=1.0, tend=0.01):
+WENDLAND_VARIANCE = 4.0 / 15.0  # Wendland C2's <z^2>/h^2 in 3D (sigma_c^2 = 0.267 h_c^2)
+
+
+def suspension_shear(ranks=1, workdir=None, hcfactor=1.0, tend=0.01, reaction="local"):
     """in.shear_suspension: the fitted decay of the liquid's and the grains' shear wave (from
     2 ms, past the start's adjustment) against coupled_shear_decay."""
-    wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.shear_suspension", {"hcfactor": hcfactor, "tend": tend},
-                                  ranks=ranks, workdir=workdir)
+    wd, proc, wall = run_liggghts(SCRIPTS / "rti" / "in.shear_suspension",
+                                  {"hcfactor": hcfactor, "tend": tend, "reaction": reaction}, ranks=ranks, workdir=workdir)
     data = np.loadtxt(wd / "shear_suspension.dat", comments="#")
     t = data[:, 0]
     window = t >= 2e-3
     liquid = -float(np.polyfit(t[window], np.log(np.abs(data[window, 1])), 1)[0])
     grains = -float(np.polyfit(t[window], np.log(np.abs(data[window, 2])), 1)[0])
-    ref = coupled_shear_decay(hcfactor)
+    ref = coupled_shear_decay(hcfactor, reaction=reaction)
     err = liquid / ref["decay"] - 1
     return {"case": "sph-suspension-shear", "passed": bool(abs(err) <= SHEAR_TOLERANCE and abs(grains / liquid - 1) < 0.01),
             "error": abs(err), "signed_error": err, "tolerance": SHEAR_TOLERANCE, "wall_s": round(wall, 2),
-            "ranks": ranks, "hcfactor": hcfactor, "decay_liquid": liquid, "decay_grains": grains,
+            "ranks": ranks, "hcfactor": hcfactor, "reaction": reaction, "decay_liquid": liquid, "decay_grains": grains,
             "decay_expected": ref["decay"], "decay_mixture_without_coupling_viscosity": ref["mixture_rate"],
             "mu_c_over_mu": ref["mu_c_over_mu"], "eps": ref["eps"], "_series": data}
 

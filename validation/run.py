@@ -21,7 +21,7 @@
                       ladd-lubrication [--ranks N]
     validation/run.py cpb | cpb-slab | cpb-pack-wave [--resolution H_OVER_D] [--ranks N]
     validation/run.py rti [--resolution H_OVER_D] [--ranks N] [--tend S] [--width M] [--diffusion DELTA] | rti-fluid [--ranks N] | sph-suspension-shear [--ranks N]
-    validation/run.py rti-linear [--seed solenoidal|divergent] [--reaction mean|local] [--continuity liquid|mixture]
+    validation/run.py rti-linear [--seed solenoidal|divergent] [--reaction mean|local|residual] [--continuity liquid|mixture]
                       [--rhof --mu --csound] [--tend S] [--wy M] [--width M] [--ranks N]
                       (both: in.rti against the mixture's linear initial-value problem; rti in the record's
                       configuration, seed solenoidal, reaction mean, continuity mixture)
@@ -160,9 +160,9 @@ def main():
                     help="rti, rti-linear: in.rti's seed (default solenoidal, the inviscid eigenmode; divergent, "
                          "in.rti's own default, has no mixture reference in water)")
     ap.add_argument("--wy", type=float, default=None, help="rti, rti-linear: the column's width along y, m (default 1e-3)")
-    ap.add_argument("--reaction", default=None, choices=["local", "mean"],
-                    help="rti, rti-linear: fix sphdem/couple reaction (default mean, the published reaction; local "
-                         "adds the coupling's viscosity)")
+    ap.add_argument("--reaction", default=None, choices=["local", "mean", "residual"],
+                    help="rti, rti-linear: fix sphdem/couple reaction (default: rti's record's, rti.RECORD; local "
+                         "adds the coupling's viscosity, residual brakes the particle-scale motion without it)")
     ap.add_argument("--continuity", default=None, choices=["liquid", "mixture"],
                     help="rti, rti-linear: fix sphdem/fluid continuity (default mixture)")
     ap.add_argument("--tension-model", default="csf", choices=["csf", "cohesion"],

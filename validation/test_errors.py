@@ -79,7 +79,12 @@ CASES = [
     ("suspended in a box not periodic across", dict(fluid=DEFAULTS_FLUID + " suspended yes", boundary="f p f"),
      ["Fix sphdem/fluid (id fl)", "'suspended yes'", "periodic in x and y"]),
     ("unknown reaction form", dict(couple="fl reaction smooth"),
-     ["Fix sphdem/couple (id cpl)", "'reaction'", "local or mean", "smooth"]),
+     ["Fix sphdem/couple (id cpl)", "'reaction'", "local, mean or residual", "smooth"]),
+    # the residual reaction is a form of the liquid's side of the coupling, which one-way has not
+    ("residual reaction with one-way coupling", dict(couple="fl coupling one-way reaction residual"),
+     ["Fix sphdem/couple (id cpl)", "'reaction residual' needs 'coupling two-way'", "one-way"]),
+    ("residual reaction before one-way coupling", dict(couple="fl reaction residual coupling one-way"),
+     ["Fix sphdem/couple (id cpl)", "'reaction residual' needs 'coupling two-way'", "one-way"]),
     # the capillary suction of the pores (fix sphdem/couple capillary SIGMA ANGLE)
     ("negative surface tension", dict(couple="fl coupling two-way capillary -0.07 0"),
      ["Fix sphdem/couple (id cpl)", "'capillary'", "surface tension must be positive", "-0.07"]),

@@ -186,6 +186,29 @@ def test_mixture_continuity_is_the_same_on_two_ranks(tmp_path):
         assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)
 
 
+def test_residual_reaction_is_the_same_on_two_ranks(tmp_path):
+    """fix sphdem/couple `reaction residual`: each grain's fit sums (the liquid's moments about
+    the grain) are complete on its owner, which holds the ghost liquid of its kernel, and its
+    gradient and centroid (an offset from the grain, right for a periodic image) go to the
+    ghost grains with the other reaction columns, so a decomposition changes only the order of
+    the sums. The 2 mm column in the record's configuration with the residual reaction for
+    10 ms on 1 and 2 ranks: the wave's amplitudes and the liquid's largest speed agree to 1e-9
+    of their largest value at every output step (measured: see the print; round-off)."""
+    from common import SCRIPTS, run_liggghts
+    series = []
+    for ranks in (1, 2):
+        wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti",
+                                {"width": 2e-3, "tend": 0.01, **rti.RECORD, "reaction": "residual"},
+                                ranks=ranks, workdir=tmp_path / f"np{ranks}")
+        series.append(np.loadtxt(wd / "rti_amplitude.dat", comments="#"))
+    one, two = series
+    assert one.shape == two.shape and len(one) >= 15 and np.all(np.isfinite(two)), (one.shape, two.shape)
+    for col in (1, 2, 4):
+        scale = np.abs(one[:, col]).max()
+        print(f"column {col}: largest 1-2 rank difference {np.abs(two[:, col] - one[:, col]).max() / scale:.1e} of the largest")
+        assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)
+
+
 def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
     """The late runaway of in.rti (docs/validation.md, "The late failure"): in the 2 mm column
     the liquid's largest speed passes 5 mm/s at ~74 ms and 20 mm/s at ~77 ms with the
@@ -303,6 +326,24 @@ def test_coupling_viscosity_of_the_suspension(tmp_path):
               f"{r['decay_mixture_without_coupling_viscosity']:.2f}")
         assert r["passed"], r
         assert r["decay_liquid"] > 5 * r["decay_mixture_without_coupling_viscosity"], r
+
+
+def test_residual_reaction_removes_the_coupling_viscosity(tmp_path):
+    """fix sphdem/couple `reaction residual` on in.shear_suspension's wave (liquid and grains
+    carried alike, the local reaction's 52.9 and 78.0 /s at h_c = h, 1.25 h): the friction
+    acts on the liquid's residual about its linear fit in each grain's kernel, and what is
+    left of the coupling's viscosity is Gamma (1 - W^2 - W'^2/sigma_c^2)/k^2 (rti.
+    coupled_shear_decay: 0.30 mu and 0.72 mu against the local form's 6.7 and 10.2 mu), a
+    decay of 8.83 and 11.94 /s where the mixture alone decays at 6.47. Measured 8.82 and 11.94
+    (-0.08%, -0.07%). Tolerance 1%: the prediction takes beta at Re -> 0 (the drag's 0.5% at the
+    wave's slip moves this decay by ~0.15%, Gamma's share of it being a quarter) and the fit's
+    spread; it is a tenth of the 24% by which the published reaction (6.72 /s) differs."""
+    for hcfactor in (1.0, 1.25):
+        res = rti.suspension_shear(workdir=tmp_path / f"hc{hcfactor}", hcfactor=hcfactor, reaction="residual")
+        print(f"h_c = {hcfactor} h: {res['decay_liquid']:.3f} /s against {res['decay_expected']:.3f} "
+              f"({res['signed_error']:+.2%}), grains {res['decay_grains']:.3f}")
+        assert res["error"] <= 0.01, res
+        assert abs(res["decay_grains"] / res["decay_liquid"] - 1) < 0.01, res
 
 
 def test_divergent_seed_leaves_the_field_of_the_same_curl():

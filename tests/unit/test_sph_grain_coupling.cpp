@@ -56,7 +56,8 @@ struct Scene {
     v.resize(n);
     f.resize(n);
     out_s.assign(static_cast<size_t>(n) * GrainCoupling::kOutCols, 0.0);
-    reaction_s.assign(static_cast<size_t>(n) * GrainCoupling::kReactionCols, 0.0);
+    // room for every reaction's columns (the residual reaction's are the most)
+    reaction_s.assign(static_cast<size_t>(n) * GrainCoupling::kResidualReactionCols, 0.0);
     state_s.assign(static_cast<size_t>(n) * GrainCoupling::kStateCols, 0.0);
     out.resize(n);
     reaction.resize(n);
@@ -67,9 +68,9 @@ struct Scene {
       v[i] = &vs[3 * i];
       f[i] = &fs[3 * i];
       out[i] = &out_s[static_cast<size_t>(i) * GrainCoupling::kOutCols];
-      reaction[i] = &reaction_s[static_cast<size_t>(i) * GrainCoupling::kReactionCols];
+      reaction[i] = &reaction_s[static_cast<size_t>(i) * GrainCoupling::kResidualReactionCols];
       state[i] = &state_s[static_cast<size_t>(i) * GrainCoupling::kStateCols];
-      GrainCoupling::reset_grain(out[i], reaction[i], state[i]);
+      GrainCoupling::reset_grain(out[i], reaction[i], state[i], GrainCoupling::kResidualReactionCols);
     }
     SphOptions o;
     o.eos.rho0 = kRho0;
@@ -105,12 +106,12 @@ struct Scene {
   }
 };
 
-GrainCoupling coupling(double hc, DragKind drag = DragKind::Stokes, bool local = true,
+GrainCoupling coupling(double hc, DragKind drag = DragKind::Stokes, ReactionKind reaction = ReactionKind::Local,
                        KernelKind kernel = KernelKind::Wendland) {
   CouplingOptions o;
   o.hc = hc;
   o.drag = drag;
-  o.local_reaction = local;
+  o.reaction = reaction;
   o.kernel = kernel;
   o.epsmin = 0.01;
   GrainCoupling c;
@@ -237,7 +238,7 @@ TEST(GrainCoupling, PorosityOfASimpleCubicLatticeOfGrains) {
       std::uniform_real_distribution<double> u(-1.5, 1.5);
       for (int k = 0; k < 20; k++) probes.push_back(s.fluid(u(rng), u(rng), u(rng), 1e-3));
       s.finish();
-      GrainCoupling c = coupling(hc, DragKind::Stokes, true, kernel);
+      GrainCoupling c = coupling(hc, DragKind::Stokes, ReactionKind::Local, kernel);
       s.porosity_pass(c);
       const double vp = kPi * d * d * d / 6.0, phi = vp / (a * a * a);
       double worst_sum = 0.0, worst_phi = 0.0;
@@ -350,7 +351,7 @@ TEST(GrainCoupling, DragOnOneGrainFollowsTheDragLaw) {
 }
 
 // The reaction on the liquid returns the fluid force of every grain: sum_a f_a = -sum_j f_j
-// to round-off, with the local and the mean reaction, random liquid velocities and SPH
+// to round-off, with the local, the mean and the residual reaction, random liquid velocities and SPH
 // forces, grains near a wet wall (chi < 1 there) and several grains sharing liquid.
 // A run's setup (fix sphdem/couple runs the pass there too). A first run's, at step 0: a new
 // grain has no slip history, so the drag is the law's on the slip itself (no extrapolation
@@ -399,7 +400,7 @@ TEST(GrainCoupling, ASetupRepeatsTheStepsForceAndLeavesTheStateAlone) {
 }
 
 TEST(GrainCoupling, ReactionBalancesTheGrainForces) {
-  for (bool local : {true, false}) {
+  for (ReactionKind kind : {ReactionKind::Local, ReactionKind::Mean, ReactionKind::Residual}) {
     const double dx = 0.1, hc = 0.2;
     Scene s;
     fluid_lattice(s, 13, dx);
@@ -421,7 +422,7 @@ TEST(GrainCoupling, ReactionBalancesTheGrainForces) {
         s.model.fields().fsph[3 * b + c] = 1e-3 * w(rng);
       }
     }
-    GrainCoupling c = coupling(hc, DragKind::DiFelice, local);
+    GrainCoupling c = coupling(hc, DragKind::DiFelice, kind);
     s.porosity_pass(c);
     const GrainFigures fig = s.forces(c);
     std::vector<double> before(s.fs);
@@ -445,7 +446,8 @@ TEST(GrainCoupling, ReactionBalancesTheGrainForces) {
       EXPECT_DOUBLE_EQ(fig.total[k], on_grains[k]);
     }
     std::printf("%s reaction: sum |f_j| %.4g, smallest chi %.3f, |sum f_a + sum f_j| / sum |f_j| = %.3g\n",
-                local ? "local" : "mean", scale, chimin, err);
+                kind == ReactionKind::Local ? "local" : kind == ReactionKind::Mean ? "mean" : "residual", scale, chimin,
+                err);
     EXPECT_LT(chimin, 0.99);  // the wall's grains are partly wetted
     EXPECT_LT(err, 1e-13);
   }
@@ -1221,5 +1223,258 @@ TEST(GrainInterface, WithTheColourGradientTheReactionIsAPressureOnTheFreeSurface
     EXPECT_LT(interior, 1e-12 * gmag);  // the surface form alone: nothing below the surface layer
     EXPECT_LT(share, 1e-12 * gmag);     // with the residual: its share of D_j alone
     for (int d = 0; d < 3; d++) EXPECT_LT(std::fabs(liquid[d] + grain[d]), 1e-12 * gmag);
+  }
+}
+
+// --- `reaction residual`: the friction on the liquid's residual about its linear fit ----------
+
+namespace {
+
+// A jittered lattice of liquid (n per side, spacing dx, each atom moved by up to `jitter` dx)
+// with grains in it, some near its edge (half kernels), each grain moving on its own.
+struct ResidualScene {
+  static constexpr double kDx = 0.1, kHc = 0.15, kD = 0.06;
+  Scene s;
+  std::vector<int> grains;
+  explicit ResidualScene(unsigned seed, double jitter = 0.2, int n = 11) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    const double lo = -0.5 * (n - 1) * kDx;
+    for (int k = 0; k < n; k++)
+      for (int j = 0; j < n; j++)
+        for (int i = 0; i < n; i++)
+          s.fluid(lo + (i + jitter * u(rng)) * kDx, lo + (j + jitter * u(rng)) * kDx, lo + (k + jitter * u(rng)) * kDx,
+                  kDx * kDx * kDx);
+    for (int k = 0; k < 8; k++) grains.push_back(s.grain(0.3 * u(rng), 0.3 * u(rng), k < 2 ? -0.5 : 0.3 * u(rng), kD));
+    s.finish();
+    for (int j : grains)
+      for (int c = 0; c < 3; c++) s.v[j][c] = 0.01 * u(rng);
+  }
+  // the liquid's velocity: u0 + A x (+ noise of that amplitude), and its SPH force
+  void liquid_velocity(const double u0[3], const double A[3][3], double noise = 0.0, unsigned seed = 3) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    for (int b = 0; b < s.size(); b++) {
+      if (s.mask[b] & kGrainBit) continue;
+      for (int c = 0; c < 3; c++) {
+        s.v[b][c] = u0[c] + A[c][0] * s.x[b][0] + A[c][1] * s.x[b][1] + A[c][2] * s.x[b][2] + noise * u(rng);
+        s.model.fields().fsph[3 * b + c] = 1e-4 * (c + 1);
+      }
+    }
+  }
+  // the reaction's force on each liquid atom (3 per atom, the grains' rows 0) and the grains'
+  // outputs, for the reaction `kind`
+  std::vector<double> reaction(ReactionKind kind, std::vector<double> *grain_out = nullptr, int *fallbacks = nullptr) {
+    GrainCoupling c = coupling(kHc, DragKind::DiFelice, kind);
+    for (int b = 0; b < s.size(); b++)
+      for (int k = 0; k < 3; k++) s.f[b][k] = 0.0;
+    s.porosity_pass(c);
+    for (int j : grains)  // a fresh slip history: every kind sees the same first step
+      GrainCoupling::reset_grain(s.out[j], s.reaction[j], s.state[j], GrainCoupling::kResidualReactionCols);
+    s.forces(c);
+    if (grain_out) grain_out->assign(s.out_s.begin(), s.out_s.end());
+    if (fallbacks) *fallbacks = c.residual_fallbacks();
+    for (int j : grains)
+      for (int k = 0; k < 3; k++) s.f[j][k] = 0.0;
+    c.reaction(s.atoms(), s.reaction.data());
+    return s.fs;
+  }
+};
+
+double largest(const std::vector<double> &v) {
+  double m = 0.0;
+  for (double x : v) m = std::fmax(m, std::fabs(x));
+  return m;
+}
+
+double largest_difference(const std::vector<double> &a, const std::vector<double> &b) {
+  double m = 0.0;
+  for (size_t i = 0; i < a.size(); i++) m = std::fmax(m, std::fabs(a[i] - b[i]));
+  return m;
+}
+
+}  // namespace
+
+// A flow linear in space (a uniform stream, a shear, a rotation and a strain at once) has no
+// residual about its fit in any kernel, so the residual reaction is the published one to
+// round-off at every liquid atom, however the atoms are placed (a jittered lattice, kernels cut
+// by the liquid's edge), while the local reaction's friction on u_a - u_j is not zero there:
+// the coupling's viscosity that the residual form removes. Tolerance 1e-12 of the largest
+// reaction force: the fit's round-off over sums of ~100 atoms (measured 6e-16); the local
+// form differs by 15% of it.
+TEST(ResidualReaction, LeavesALinearFlowAlone) {
+  ResidualScene scene(17);
+  const double u0[3] = {0.01, -0.02, 0.005};
+  const double A[3][3] = {{0.1, 0.3, -0.2}, {-0.15, 0.05, 0.25}, {0.2, -0.1, -0.15}};
+  scene.liquid_velocity(u0, A);
+  int fallbacks = -1;
+  const std::vector<double> mean = scene.reaction(ReactionKind::Mean);
+  const std::vector<double> local = scene.reaction(ReactionKind::Local);
+  const std::vector<double> residual = scene.reaction(ReactionKind::Residual, nullptr, &fallbacks);
+  const double scale = largest(mean);
+  const double off_residual = largest_difference(residual, mean) / scale,
+               off_local = largest_difference(local, mean) / scale;
+  std::printf("linear flow: |residual - mean| %.3g, |local - mean| %.3g of the largest reaction force\n", off_residual,
+              off_local);
+  EXPECT_EQ(fallbacks, 0);
+  EXPECT_LT(off_residual, 1e-12);
+  EXPECT_GT(off_local, 1e-2);  // the check can tell the residual from the local form
+}
+
+// On a flow with particle-scale motion (a linear flow plus random velocities), each liquid
+// atom's force is -V_a sum_j W_aj [f_j/S_j + (chi beta_j/S_j)((u_a - u_j) - G_j (x_a - x-bar_j))]
+// with G_j the weighted least-squares gradient: checked against a direct evaluation of that
+// formula (the fit by the normal equations, solved here by Cramer's rule), to 1e-12 of the
+// largest force (round-off of the two orders of summation; measured 7e-16). The grain's
+// force is the local reaction's, bit for bit (its drag is on the Shepard mean either way).
+TEST(ResidualReaction, IsTheFrictionOnTheResidualAboutTheFit) {
+  ResidualScene scene(23);
+  const double u0[3] = {0.0, 0.01, -0.01};
+  const double A[3][3] = {{0.05, 0.2, 0.0}, {0.0, -0.1, 0.1}, {0.3, 0.0, 0.05}};
+  scene.liquid_velocity(u0, A, 0.02);
+  std::vector<double> out_local, out_residual;
+  scene.reaction(ReactionKind::Local, &out_local);
+  const std::vector<double> residual = scene.reaction(ReactionKind::Residual, &out_residual);
+  for (size_t i = 0; i < out_local.size(); i++) EXPECT_EQ(out_local[i], out_residual[i]) << "grain output " << i;
+  // the direct evaluation, over every atom and grain
+  Scene &s = scene.s;
+  const double hinv = 1.0 / ResidualScene::kHc;
+  std::vector<double> expected(s.fs.size(), 0.0);
+  for (int j : scene.grains) {
+    const double *xj = s.x[j];
+    auto weight = [&](int b) {
+      const double r[3] = {s.x[b][0] - xj[0], s.x[b][1] - xj[1], s.x[b][2] - xj[2]};
+      return s.mass[b] / kRho0 * WendlandC2::w(std::sqrt(r[0] * r[0] + r[1] * r[1] + r[2] * r[2]), hinv);
+    };
+    double S = 0.0, xbar[3] = {0, 0, 0}, ubar[3] = {0, 0, 0};
+    for (int b = 0; b < s.size(); b++) {
+      if (s.mask[b] & kGrainBit) continue;
+      const double vw = weight(b);
+      S += vw;
+      for (int c = 0; c < 3; c++) {
+        xbar[c] += vw * s.x[b][c];
+        ubar[c] += vw * s.v[b][c];
+      }
+    }
+    ASSERT_GT(S, 0.1);
+    for (int c = 0; c < 3; c++) {
+      xbar[c] /= S;
+      ubar[c] /= S;
+    }
+    double M[3][3] = {}, C[3][3] = {};
+    for (int b = 0; b < s.size(); b++) {
+      if (s.mask[b] & kGrainBit) continue;
+      const double vw = weight(b);
+      for (int p = 0; p < 3; p++)
+        for (int q = 0; q < 3; q++) {
+          M[p][q] += vw * (s.x[b][p] - xbar[p]) * (s.x[b][q] - xbar[q]);
+          C[p][q] += vw * (s.v[b][p] - ubar[p]) * (s.x[b][q] - xbar[q]);
+        }
+    }
+    auto det3 = [](const double m[3][3]) {
+      return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+             m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+    };
+    double G[3][3];  // G M = C, row by row: M g_c = c_c (M symmetric), by Cramer's rule
+    for (int c = 0; c < 3; c++)
+      for (int e = 0; e < 3; e++) {
+        double Me[3][3];
+        for (int p = 0; p < 3; p++)
+          for (int q = 0; q < 3; q++) Me[p][q] = q == e ? C[c][p] : M[p][q];
+        G[c][e] = det3(Me) / det3(M);
+      }
+    const double *out = &out_local[static_cast<size_t>(j) * GrainCoupling::kOutCols];
+    const double *sums_slip = s.reaction[j];  // chi beta/S_j, the grain's own coefficient
+    const double coef = sums_slip[3];
+    for (int b = 0; b < s.size(); b++) {
+      if (s.mask[b] & kGrainBit) continue;
+      const double vw = weight(b);
+      if (vw == 0.0) continue;
+      for (int c = 0; c < 3; c++) {
+        double resid = s.v[b][c] - ubar[c];
+        for (int e = 0; e < 3; e++) resid -= G[c][e] * (s.x[b][e] - xbar[e]);
+        expected[3 * b + c] -= vw * (out[c] / S + coef * resid);
+      }
+    }
+  }
+  const double err = largest_difference(residual, expected) / largest(expected);
+  std::printf("residual reaction against its formula: %.3g of the largest force\n", err);
+  EXPECT_LT(err, 1e-12);
+}
+
+// A held bed in a liquid at rest: no slip anywhere, so every form of the reaction is the
+// published one (the residual of a liquid at rest is zero in every kernel), the grains feel
+// the same force, and the liquid the same reaction, to round-off: the equilibrium of the
+// published form (pressure gradient, gravity and reaction cancelling at every liquid atom,
+// docs/theory.md) is kept. The liquid's SPH force is a uniform pressure gradient (the
+// hydrostatic column's), which the grains feel as buoyancy. Tolerance 1e-12 of the largest
+// force (round-off; measured 0: the residual's terms vanish exactly).
+TEST(ResidualReaction, KeepsAHeldBedInALiquidAtRestInEquilibrium) {
+  ResidualScene scene(31);
+  for (int j : scene.grains)
+    for (int c = 0; c < 3; c++) scene.s.v[j][c] = 0.0;
+  const double zero[3] = {0, 0, 0}, none[3][3] = {};
+  scene.liquid_velocity(zero, none);
+  for (int b = 0; b < scene.s.size(); b++)
+    if (!(scene.s.mask[b] & kGrainBit))
+      for (int c = 0; c < 3; c++) scene.s.model.fields().fsph[3 * b + c] = c == 2 ? 9.81 * scene.s.mass[b] : 0.0;
+  std::vector<double> out_mean, out_residual;
+  const std::vector<double> mean = scene.reaction(ReactionKind::Mean, &out_mean);
+  const std::vector<double> residual = scene.reaction(ReactionKind::Residual, &out_residual);
+  const double scale = largest(mean);
+  ASSERT_GT(scale, 0.0);
+  EXPECT_LT(largest_difference(residual, mean) / scale, 1e-12);
+  EXPECT_LT(largest_difference(out_residual, out_mean) / largest(out_mean), 1e-12);
+}
+
+// The degenerate kernels fall back to the local reaction (G_j = 0): a grain whose kernel
+// holds a few liquid atoms (five, n_eff below kResidualMinAtoms: a fit with four unknowns per
+// component would take their motion as a gradient) and a grain in a flat sheet of liquid (one
+// plane of atoms: its spread across the sheet is zero, the gradient across it undetermined).
+// Each is then the local reaction exactly, and counted as a fallback; a grain in the bulk
+// (n_eff 22 at h_c = 1.5 dx) is not, and differs from the local reaction.
+TEST(ResidualReaction, DegenerateKernelsFallBackToTheLocalReaction) {
+  for (int geometry = 0; geometry < 3; geometry++) {
+    Scene s;
+    const double dx = 0.1, hc = 0.15;
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> u(-1.0, 1.0);
+    if (geometry == 0) {  // five atoms near the grain
+      for (int k = 0; k < 5; k++) s.fluid(0.08 * u(rng), 0.08 * u(rng), 0.08 * u(rng), dx * dx * dx);
+    } else if (geometry == 1) {  // a sheet: one plane of atoms through the grain, n_eff 32 (not too few)
+      for (int j = -8; j <= 8; j++)
+        for (int i = -8; i <= 8; i++)
+          s.fluid(0.5 * (i + 0.2 * u(rng)) * dx, 0.5 * (j + 0.2 * u(rng)) * dx, 0.01, dx * dx * dx);
+    } else {  // the bulk: a full lattice
+      fluid_lattice(s, 9, dx, 0.01);
+    }
+    const int g = s.grain(0.0, 0.0, 0.0, 0.06);
+    s.finish();
+    s.v[g][0] = 0.01;
+    for (int b = 0; b < s.size(); b++)
+      if (b != g)
+        for (int c = 0; c < 3; c++) s.v[b][c] = 0.02 * u(rng) + 0.1 * s.x[b][(c + 1) % 3];
+    std::vector<double> forces[2];
+    int fallbacks = -1;
+    for (ReactionKind kind : {ReactionKind::Local, ReactionKind::Residual}) {
+      GrainCoupling c = coupling(hc, DragKind::Stokes, kind);
+      for (double &f : s.fs) f = 0.0;
+      GrainCoupling::reset_grain(s.out[g], s.reaction[g], s.state[g], GrainCoupling::kResidualReactionCols);
+      s.porosity_pass(c);
+      s.forces(c);
+      s.f[g][0] = s.f[g][1] = s.f[g][2] = 0.0;
+      c.reaction(s.atoms(), s.reaction.data());
+      if (kind == ReactionKind::Residual) fallbacks = c.residual_fallbacks();
+      forces[kind == ReactionKind::Residual] = s.fs;
+    }
+    const double diff = largest_difference(forces[0], forces[1]) / largest(forces[0]);
+    std::printf("geometry %d: fallbacks %d, |residual - local| %.3g of the largest force\n", geometry, fallbacks, diff);
+    if (geometry < 2) {
+      EXPECT_EQ(fallbacks, 1) << "geometry " << geometry;
+      EXPECT_LT(diff, 1e-12) << "geometry " << geometry;
+    } else {
+      EXPECT_EQ(fallbacks, 0);
+      EXPECT_GT(diff, 1e-2);
+    }
   }
 }

@@ -31,13 +31,16 @@ void GrainCoupling::configure(const CouplingOptions &options, double rho0) {
 }
 
 template <class Drag> void GrainCoupling::select_force_pass() {
-  grain_forces_ = options_.local_reaction ? &GrainCoupling::grain_force_pass<Drag, true>
-                                          : &GrainCoupling::grain_force_pass<Drag, false>;
+  switch (options_.reaction) {
+    case ReactionKind::Mean: grain_forces_ = &GrainCoupling::grain_force_pass<Drag, ReactionKind::Mean>; break;
+    case ReactionKind::Residual: grain_forces_ = &GrainCoupling::grain_force_pass<Drag, ReactionKind::Residual>; break;
+    default: grain_forces_ = &GrainCoupling::grain_force_pass<Drag, ReactionKind::Local>;
+  }
 }
 
-void GrainCoupling::reset_grain(double *out, double *reaction, double *state) {
+void GrainCoupling::reset_grain(double *out, double *reaction, double *state, int reaction_cols) {
   for (int c = 0; c < kOutCols; c++) out[c] = 0.0;
-  for (int c = 0; c < kReactionCols; c++) reaction[c] = 0.0;
+  for (int c = 0; c < reaction_cols; c++) reaction[c] = 0.0;
   for (int c = 0; c < kStateCols; c++) state[c] = 0.0;
   state[kSlipStep] = state[kSlipBeforeStep] = kNoStep;
 }
@@ -225,7 +228,7 @@ void GrainCoupling::add_grain_velocities(const AtomView &atoms, const GrainView 
 //   f_j = chi(S_j) [ V_j <-grad P + div tau>_j + f_d(eps_j, u_f - u_j) ],
 // with Shepard averages <q>_j = sum_b V_b q_b W_jb(h_c) / S_j, S_j = sum_b V_b W_jb(h_c),
 // and (-grad P + div tau)_b = fsph_b / V_b from the SPH sums of pair sphdem.
-template <class Drag, bool LocalReaction>
+template <class Drag, ReactionKind Reaction>
 GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainView &grains, const SphModel &model,
                                              const GrainArrays &arrays, const GrainStep &step) {
   const int nlocal = atoms.nlocal;
@@ -246,6 +249,9 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
   // S_wall, the boundary particles' share of the kernel
   constexpr int kWall = kSumWall;
   grain_sums_.assign(static_cast<size_t>(kSums) * nlocal, 0.0);
+  if constexpr (Reaction == ReactionKind::Residual) residual_sums_.assign(static_cast<size_t>(kResidualSums) * nlocal, 0.0);
+  int fallbacks = 0;
+  const int reaction_cols = Reaction == ReactionKind::Residual ? kResidualReactionCols : kReactionCols;
   // the liquid's side packed in frame order (the reaction reuses V and V v)
   const int nslots = static_cast<int>(frame_.size());
   frame_q_.resize(static_cast<size_t>(kFrameQ) * nslots);
@@ -276,6 +282,31 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     }
     for (int k = range.walls; k < range.end; k++) acc[kWall] += w[k] * q[static_cast<size_t>(kFrameQ) * slot[k]];
     for (int c = 0; c < kSums; c++) grain_sums_[static_cast<size_t>(kSums) * j + c] = acc[c];
+    if constexpr (Reaction == ReactionKind::Residual) {
+      // the liquid's moments about the grain for its linear fit (residual_fit): positions
+      // relative to the grain (a ghost's image is where this rank sees it), each atom
+      // weighed by V_b W_jb like the Shepard sums
+      const double *fx = frame_x_.data(), *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
+      const double xj = atoms.x[j][0], yj = atoms.x[j][1], zj = atoms.x[j][2];
+      double m[kResidualSums] = {};
+      for (int k = range.begin; k < range.walls; k++) {
+        const int s = slot[k];
+        const double *qb = q + static_cast<size_t>(kFrameQ) * s;
+        const double vw = w[k] * qb[0];
+        const double r[3] = {fx[s] - xj, fy[s] - yj, fz[s] - zj};
+        for (int a = 0; a < 3; a++) m[a] += vw * r[a];
+        m[3] += vw * r[0] * r[0];
+        m[4] += vw * r[0] * r[1];
+        m[5] += vw * r[0] * r[2];
+        m[6] += vw * r[1] * r[1];
+        m[7] += vw * r[1] * r[2];
+        m[8] += vw * r[2] * r[2];
+        for (int c = 0; c < 3; c++)
+          for (int d = 0; d < 3; d++) m[9 + 3 * c + d] += w[k] * qb[2 + c] * r[d];
+        m[18] += vw * vw;
+      }
+      for (int c = 0; c < kResidualSums; c++) residual_sums_[static_cast<size_t>(kResidualSums) * j + c] = m[c];
+    }
   }
 
   for (int j = 0; j < nlocal; j++) {
@@ -284,7 +315,7 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     const double S = acc[0];
     double *out = arrays.out[j];
     double *reaction = arrays.reaction[j];
-    for (int c = 0; c < kReactionCols; c++) reaction[c] = 0.0;
+    for (int c = 0; c < reaction_cols; c++) reaction[c] = 0.0;
     for (int c = 0; c < kOutCols; c++) out[c] = 0.0;
     // substeps: the grain's mean velocity over this interval (add_grain_velocities); taken
     // and cleared for a dry grain too, so that the first interval in which liquid reaches
@@ -352,7 +383,9 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
       total[c] += fc;
     }
     // with the mean reaction (eq. 14 as published) the liquid's own slip has no coefficient
-    reaction[3] = LocalReaction ? gamma * inv : 0.0;
+    reaction[3] = Reaction != ReactionKind::Mean ? gamma * inv : 0.0;
+    if constexpr (Reaction == ReactionKind::Residual)
+      fallbacks += !residual_fit(&residual_sums_[static_cast<size_t>(kResidualSums) * j], acc, reaction);
     out[6] = eps;
     out[kOutPhi] = chi;
     // Relative velocity of the grain and the liquid in its pores relaxes at
@@ -365,6 +398,7 @@ GrainFigures GrainCoupling::grain_force_pass(const AtomView &atoms, const GrainV
     umax = std::fmax(umax, std::sqrt(u[0] * u[0] + u[1] * u[1] + u[2] * u[2]));
     emin = std::fmin(emin, eps);
   }
+  residual_fallbacks_ = fallbacks;
   GrainFigures figures;
   for (int c = 0; c < 3; c++) figures.total[c] = total[c];
   figures.umax = umax;
@@ -423,6 +457,11 @@ void GrainCoupling::saturation_pass(const AtomView &atoms, const GrainView &grai
 // motion of ~1 m/s and sprays through the bed instead of seeping (docs/theory.md).
 void GrainCoupling::reaction(const AtomView &atoms, const double *const *reaction, const LiquidSurface *surface,
                              double *surface_sums) {
+  if (options_.reaction == ReactionKind::Residual) {
+    residual_reaction(atoms, reaction);
+    if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction, surface, surface_sums);
+    return;
+  }
   // V_a and V_a u_a are frame_q_'s, packed by the grain-force pass at this step; local liquid
   // is the frame's first part
   const double *q = frame_q_.data();
@@ -443,6 +482,104 @@ void GrainCoupling::reaction(const AtomView &atoms, const double *const *reactio
   for (int s = 0; s < nliquid; s++)
     for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
   if (options_.capillary.on) (this->*capillary_reaction_)(atoms, reaction, surface, surface_sums);
+}
+
+namespace {
+
+// The smallest eigenvalue of the symmetric 3x3 matrix (a00 a01 a02; a11 a12; a22), from the
+// trigonometric solution of its characteristic cubic (the three roots are real).
+double smallest_eigenvalue(double a00, double a01, double a02, double a11, double a12, double a22) {
+  const double off = a01 * a01 + a02 * a02 + a12 * a12;
+  const double mean = (a00 + a11 + a22) / 3.0;
+  const double d0 = a00 - mean, d1 = a11 - mean, d2 = a22 - mean;
+  const double p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) / 6.0;
+  if (p2 <= 0.0) return mean;  // a multiple of the identity
+  const double p = std::sqrt(p2);
+  // B = (A - mean I)/p; det(B)/2 = cos(3 phi)
+  const double b00 = d0 / p, b11 = d1 / p, b22 = d2 / p, b01 = a01 / p, b02 = a02 / p, b12 = a12 / p;
+  const double det = b00 * (b11 * b22 - b12 * b12) - b01 * (b01 * b22 - b12 * b02) + b02 * (b01 * b12 - b11 * b02);
+  const double half = std::fmax(-1.0, std::fmin(1.0, 0.5 * det));
+  const double phi = std::acos(half) / 3.0;
+  return mean + 2.0 * p * std::cos(phi + 2.0 * kPi / 3.0);
+}
+
+}  // namespace
+
+// `reaction residual`: grain j's linear fit of the liquid's velocity over its kernel, from the
+// weighted sums of the grain-force pass (weights V_b W_jb, positions r_b = x_b - x_j):
+//   x-bar_j = sum V W r/S,   M = sum V W (r - x-bar)(r - x-bar)^T = sum V W r r^T - S x-bar x-bar^T,
+//   C = sum V W (u - u_j)(r - x-bar)^T = sum V W u r^T - S u_j x-bar^T,   G_j = C M^-1,
+// the gradient that minimises sum V W |u_b - u_j - G (r_b - x-bar)|^2. The residual
+// (u_a - u_j) - G_j (r_a - x-bar_j) then has zero weighted sum over the kernel for any G_j (the
+// mean and the centroid are the same weights'), which keeps the grain's force, the exchange's
+// exactness and a held bed's equilibrium those of the local and the published reaction.
+// Degenerate kernels (too few effective atoms, or the liquid in a sheet: see
+// kResidualMinAtoms, kResidualMinSpread) keep G_j = 0, the local reaction's friction, which a
+// sparse or flat kernel needs most (liquid spreading into dry pores). Writes G_j and
+// x-bar_j into the grain's reaction columns; returns false where it fell back.
+bool GrainCoupling::residual_fit(const double *m, const double *acc, double *reaction) const {
+  const double S = acc[0], inv = 1.0 / S;
+  const double xbar[3] = {m[0] * inv, m[1] * inv, m[2] * inv};
+  const double u[3] = {acc[2] * inv, acc[3] * inv, acc[4] * inv};
+  for (int d = 0; d < 3; d++) reaction[kReactionCentroid + d] = xbar[d];
+  double *grad = reaction + kReactionGradient;
+  for (int c = 0; c < 9; c++) grad[c] = 0.0;
+  if (!(m[18] > 0.0) || S * S / m[18] < kResidualMinAtoms) return false;
+  const double a00 = m[3] - S * xbar[0] * xbar[0], a01 = m[4] - S * xbar[0] * xbar[1],
+               a02 = m[5] - S * xbar[0] * xbar[2], a11 = m[6] - S * xbar[1] * xbar[1],
+               a12 = m[7] - S * xbar[1] * xbar[2], a22 = m[8] - S * xbar[2] * xbar[2];
+  if (smallest_eigenvalue(a00, a01, a02, a11, a12, a22) < kResidualMinSpread * options_.hc * options_.hc * S)
+    return false;
+  // M^-1 from the adjugate (M is symmetric and, past the spread's test, well conditioned)
+  const double c00 = a11 * a22 - a12 * a12, c01 = a02 * a12 - a01 * a22, c02 = a01 * a12 - a02 * a11;
+  const double c11 = a00 * a22 - a02 * a02, c12 = a01 * a02 - a00 * a12, c22 = a00 * a11 - a01 * a01;
+  const double det_inv = 1.0 / (a00 * c00 + a01 * c01 + a02 * c02);
+  const double minv[3][3] = {{c00 * det_inv, c01 * det_inv, c02 * det_inv},
+                             {c01 * det_inv, c11 * det_inv, c12 * det_inv},
+                             {c02 * det_inv, c12 * det_inv, c22 * det_inv}};
+  for (int c = 0; c < 3; c++) {
+    double cov[3];
+    for (int d = 0; d < 3; d++) cov[d] = m[9 + 3 * c + d] - S * u[c] * xbar[d];
+    for (int e = 0; e < 3; e++) grad[3 * c + e] = cov[0] * minv[0][e] + cov[1] * minv[1][e] + cov[2] * minv[2][e];
+  }
+  return true;
+}
+
+// The reaction with the friction on the residual (`reaction residual`):
+//   f_a = -(m_a/rho_a) sum_j W_aj [ f_j/S_j + (chi beta_j/S_j) ((u_a - u_j) - G_j (r_a - x-bar_j)) ],
+// r_a = x_a - x_j; the local reaction's pass with the fit's linear part taken out of the slip.
+// Grouped per grain as V_a [f_j/S_j - (chi beta_j/S_j)(u_j - G_j x-bar_j)] + (chi beta_j/S_j)
+// (V_a u_a - V_a G_j r_a).
+void GrainCoupling::residual_reaction(const AtomView &atoms, const double *const *reaction) {
+  const double *q = frame_q_.data();
+  const int nliquid = part_begin_[kLocalLiquid + 1], nslots = static_cast<int>(frame_.size());
+  frame_sum_.assign(3 * static_cast<size_t>(nliquid), 0.0);
+  double *fs = frame_sum_.data();
+  const double *w = pair_w_.data(), *fx = frame_x_.data();
+  const double *fy = fx + nslots, *fz = fx + 2 * static_cast<size_t>(nslots);
+  const int *slot = pair_slot_.data();
+  double *const *x = atoms.x;
+  for (size_t g = 0; g < segments_.size(); g++) {
+    const int j = segments_[g].grain;
+    const double *rj = reaction[j], *grad = rj + kReactionGradient, *xbar = rj + kReactionCentroid;
+    const double coef = rj[3];
+    double base[3];
+    for (int c = 0; c < 3; c++)
+      base[c] = rj[c] - coef * (rj[4 + c] - (grad[3 * c] * xbar[0] + grad[3 * c + 1] * xbar[1] + grad[3 * c + 2] * xbar[2]));
+    const double xj = x[j][0], yj = x[j][1], zj = x[j][2];
+    for (int k = pairs_[g].begin; k < pairs_[g].ghost; k++) {  // local liquid only
+      const int s = slot[k];
+      const double *qa = q + static_cast<size_t>(kFrameQ) * s;
+      const double r[3] = {fx[s] - xj, fy[s] - yj, fz[s] - zj};
+      for (int c = 0; c < 3; c++) {
+        const double linear = grad[3 * c] * r[0] + grad[3 * c + 1] * r[1] + grad[3 * c + 2] * r[2];
+        fs[3 * s + c] += w[k] * (qa[0] * (base[c] - coef * linear) + coef * qa[2 + c]);
+      }
+    }
+  }
+  double *const *f = atoms.f;
+  for (int s = 0; s < nliquid; s++)
+    for (int c = 0; c < 3; c++) f[frame_[s]][c] -= fs[3 * s + c];
 }
 
 // The wetting energy of the liquid in the bed (capillary.h): each liquid atom b of volume
@@ -683,7 +820,7 @@ double GrainCoupling::memory_usage() const {
          static_cast<double>(pair_slot_.capacity()) * (sizeof(int) + sizeof(double)) +
          static_cast<double>(frame_.capacity()) * (sizeof(int) + (4 + kFrameQ) * sizeof(double)) +
          static_cast<double>(segments_.capacity()) * sizeof(GrainSegment) +
-         static_cast<double>(grain_sums_.capacity()) * sizeof(double);
+         static_cast<double>(grain_sums_.capacity() + residual_sums_.capacity()) * sizeof(double);
 }
 
 }  // namespace fluids::sph

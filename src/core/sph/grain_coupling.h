@@ -1,7 +1,8 @@
 /* The grain side of the SPH-DEM method (Robinson, Ramaioli & Luding 2014, eqs. 6, 13, 14),
    host-free: what fix sphdem/couple holds. It owns
-   - the coupling's options (drag law, local or mean reaction, kernel and its width h_c, the
-     porosity floor), with the drag x reaction and the kernel resolved once in configure(),
+   - the coupling's options (drag law, local, mean or residual reaction, kernel and its width
+     h_c, the porosity floor), with the drag x reaction and the kernel resolved once in
+     configure(),
    - the frame: the fluid atoms that can meet a grain, in four parts (local liquid, ghost
      liquid, local wet walls, ghost wet walls), each binned in a cell list (cell_list.h) and
      kept in its cell order, and each grain's candidates as runs of consecutive slots,
@@ -28,10 +29,18 @@
 
 namespace fluids::sph {
 
+// How the grains' force returns to the liquid (docs/theory.md, "Reaction (two-way)"):
+// - Local: each liquid atom is braked by its own slip against the grain (the default),
+// - Mean: the grain's force spread by W_aj/S_j alone (the published eq. 14),
+// - Residual: as Local, but the friction acts on the liquid velocity's residual about its
+//   weighted linear fit over the grain's kernel, so that a flow linear across a kernel is
+//   not damped (no coupling viscosity) while the particle-scale motion still is.
+enum class ReactionKind { Local, Mean, Residual };
+
 struct CouplingOptions {
   DragKind drag = DragKind::Stokes;
   bool two_way = true;
-  bool local_reaction = true;  // the reaction brakes each liquid atom by its own slip
+  ReactionKind reaction = ReactionKind::Local;
   KernelKind kernel = KernelKind::Wendland;
   double hc = -1.0;     // coupling kernel smoothing length (the host may set it later: set_width)
   double epsmin = 0.37; // porosity floor (the authors' clamp)
@@ -55,8 +64,9 @@ struct GrainArrays {
   double *porosity = nullptr;           // per fluid atom: from the grains' volumes
   double *const *out = nullptr;         // per grain, kOutCols: fx fy fz (total), dfx dfy dfz (drag), eps, ux uy uz,
                                         // cfx cfy cfz (capillary), ifx ify ifz (interface), phi (chi)
-  double *const *reaction = nullptr;    // per grain, kReactionCols: f_j/S_j (3), chi beta/S_j, u_j (3), c_j (capillary),
-                                        // e_j/(1 - S_wall,j) (interface)
+  double *const *reaction = nullptr;    // per grain, reaction_cols(): f_j/S_j (3), chi beta/S_j, u_j (3), c_j (capillary),
+                                        // e_j/(1 - S_wall,j) (interface), w_j (surface); with the residual
+                                        // reaction also G_j (9, row-major) and x-bar_j - x_j (3)
   double *const *state = nullptr;       // per grain, kStateCols (see below)
 };
 
@@ -135,6 +145,28 @@ class GrainCoupling {
   // the share of the grain's wetting reaction that acts on the liquid's surface (the interface
   // weight w_j; 0 without the interface): see capillary_reaction_pass
   static constexpr int kReactionSurface = 9;
+  // `reaction residual`: the liquid's weighted least-squares velocity gradient over the
+  // grain's kernel, G_j[c][d] = du_c/dx_d (row-major, 0 where the fit falls back to the local
+  // reaction), and the kernel's Shepard centroid relative to the grain, x-bar_j - x_j (an
+  // offset, so that a ghost grain's periodic image places it right); only the residual
+  // reaction allocates and communicates them (reaction_cols())
+  static constexpr int kReactionGradient = 10, kReactionCentroid = 19, kResidualReactionCols = 22;
+  // The residual fit's degenerate kernels, where it falls back to the local reaction (G = 0):
+  // fewer than kResidualMinAtoms effective liquid atoms n_eff = S^2/sum (V W)^2 (the fit has
+  // four unknowns per component, the mean and the gradient; at n_eff = 4 it passes through
+  // every atom and leaves no residual to brake, and with few more it takes most of the random
+  // motion as a gradient), or liquid spread along some direction by a variance below
+  // kResidualMinSpread h_c^2 (a sheet: the gradient across it is not determined; the full
+  // Wendland kernel's is 0.267 h_c^2 per direction, a half kernel's at a wall or surface
+  // ~0.1 h_c^2, two planes of atoms a spacing h_c/1.5 apart 0.11 h_c^2, a single plane 0 to
+  // its disorder).
+  static constexpr double kResidualMinAtoms = 8.0, kResidualMinSpread = 2.5e-3;
+  // The reaction columns the options need: the residual reaction's gradient and centroid
+  // only where it is chosen (a scene pays only for what it asks for).
+  static int reaction_cols(const CouplingOptions &options) {
+    return options.reaction == ReactionKind::Residual ? kResidualReactionCols : kReactionCols;
+  }
+  int reaction_cols() const { return reaction_cols(options_); }
   // per grain state: the slip of the last fluid step and that step's number; with substeps
   // the sum of the grain's velocities since then and their count; the fluid step's before
   // that (slip and number), so that a run's setup can make the last step's force again
@@ -156,8 +188,8 @@ class GrainCoupling {
   // (atoms move up to skin/2 between two frame builds)
   double reach(double skin) const { return support_ * options_.hc + skin; }
 
-  // A new grain slot: no output, no reaction, no slip yet.
-  static void reset_grain(double *out, double *reaction, double *state);
+  // A new grain slot: no output, no reaction (its reaction_cols columns), no slip yet.
+  static void reset_grain(double *out, double *reaction, double *state, int reaction_cols = kReactionCols);
 
   // --- the frame, built when the host re-neighbours ---------------------------------------
   // wet_wall[i] > 0: boundary particle i is next to mobile fluid (in its sums).
@@ -230,6 +262,9 @@ class GrainCoupling {
   double saturation(int j) const { return saturation_s_[j]; }
   // The Shepard sums of local grain j from the last grain-force pass (kSums values).
   const double *sums(int j) const { return &grain_sums_[static_cast<size_t>(kSums) * j]; }
+  // `reaction residual`: the local grains whose fit fell back to the local reaction at the
+  // last grain-force pass (too few atoms, or a sheet of liquid)
+  int residual_fallbacks() const { return residual_fallbacks_; }
   double memory_usage() const;
 
  private:
@@ -238,7 +273,7 @@ class GrainCoupling {
   using ForcePass = GrainFigures (GrainCoupling::*)(const AtomView &, const GrainView &, const SphModel &,
                                                     const GrainArrays &, const GrainStep &);
   template <class Kernel> void porosity_pass(const AtomView &atoms, const GrainView &grains, double *porosity);
-  template <class Drag, bool LocalReaction>
+  template <class Drag, ReactionKind Reaction>
   GrainFigures grain_force_pass(const AtomView &atoms, const GrainView &grains, const SphModel &fluid,
                                 const GrainArrays &arrays, const GrainStep &step);
   template <class Drag> void select_force_pass();
@@ -282,6 +317,11 @@ class GrainCoupling {
   std::vector<double> frame_q_;    // for the grain sums, kFrameQ per slot: V, V eps, V v (3), fsph (3)
   std::vector<double> frame_sum_;  // per slot: the solid volume of the porosity pass, the reaction's force (3)
   static constexpr int kFrameQ = 8;
+  // `reaction residual`: the fit's sums per local grain (kResidualSums, residual_fit)
+  std::vector<double> residual_sums_;
+  static constexpr int kResidualSums = 19;
+  bool residual_fit(const double *sums, const double *grain_sums, double *reaction) const;
+  void residual_reaction(const AtomView &atoms, const double *const *reaction);
   // Candidates of each grain within the support + skin, found when the host re-neighbours
   // (atom indices change only then, and no atom moves more than skin/2 in between): the
   // per-step passes evaluate the kernel on these runs only, like a Verlet list. Grain-major,
@@ -314,6 +354,7 @@ class GrainCoupling {
   std::vector<double> wetting_weight_;  // capillary: per liquid slot v/eps^2 (0 at the porosity floor)
   std::vector<double> wetting_volume_;  // capillary: per liquid slot v/eps (0 at the porosity floor)
   double min_raw_porosity_ = 1.0;
+  int residual_fallbacks_ = 0;
 };
 
 }  // namespace fluids::sph

@@ -182,8 +182,9 @@ def kernel_transform(kh):
 
 
 def pack_wave(hd=2.0, ranks=1, workdir=None, reaction="local", hcfactor=2.0, ndecay=2):
-    """Decay rate of the shear wave of in.pack_wave against lambda + nu k^2 (reaction local)
-    or lambda W(k h_c)^2 + nu k^2 (reaction mean)."""
+    """Decay rate of the shear wave of in.pack_wave against lambda + nu k^2 (reaction local),
+    lambda W(k h_c)^2 + nu k^2 (reaction mean) or lambda (1 - W'^2/sigma_c^2) + nu k^2
+    (reaction residual)."""
     wd, proc, wall = run_liggghts(SCRIPTS / "cpb" / "in.pack_wave",
                                   {"hd": hd, "reaction": reaction, "hcfactor": hcfactor, "ndecay": ndecay},
                                   ranks=ranks, workdir=workdir)
@@ -194,8 +195,20 @@ def pack_wave(hd=2.0, ranks=1, workdir=None, reaction="local", hcfactor=2.0, nde
     t, a = data[:, 0], data[:, 1]
     rate = -fit_growth(t, a, 0.2 / lam)  # past the first step's start-up
     viscous = NU * k * k
-    smoothing = kernel_transform(k * hcfactor * h) ** 2
-    expected = lam + viscous if reaction == "local" else lam * smoothing + viscous
+    kh = k * hcfactor * h
+    if reaction == "local":
+        smoothing = 1.0
+    elif reaction == "mean":
+        smoothing = kernel_transform(kh) ** 2
+    else:
+        # `reaction residual`: the liquid's friction on its residual about the linear fit in
+        # each grain's kernel, and the mean slip spread back: for the held pack the brake is
+        # lambda (1 - W'^2/sigma_c^2) (docs/theory.md, "The residual reaction"), W' = dW/dk
+        # and sigma_c^2 = (4/15) h_c^2, Wendland C2's variance per direction
+        dx = 1e-4
+        slope = (kernel_transform(kh + dx) - kernel_transform(kh - dx)) / (2.0 * dx)
+        smoothing = 1.0 - slope * slope / (4.0 / 15.0)
+    expected = lam * smoothing + viscous
     err = rate / expected - 1
     return {"case": "cpb-pack-wave", "passed": bool(abs(err) <= PACK_WAVE_TOLERANCE), "error": abs(err),
             "tolerance": PACK_WAVE_TOLERANCE, "resolution": hd, "resolution_meaning": "h/d", "ranks": ranks,

@@ -17,8 +17,8 @@ the growth rate n > 0 is the root of
 without viscosity (A the Atwood number), n = g (rho_2 - rho_1) / (2 k (mu_1 + mu_2)) when
 viscosity dominates (validation/test_rti.py checks both).
 
-rti   in.rti in the record's configuration (RECORD: `seed solenoidal`, `reaction mean`,
-      `continuity mixture`, rti-linear's defaults): the measured growth rate of the wave's
+rti   in.rti in the record's configuration (RECORD: `seed solenoidal`, `reaction residual`,
+      `continuity mixture`): the measured growth rate of the wave's
       displacement amplitude A(t) (a straight-line fit of ln|A| after the seed's transient)
       against the mixture's linear initial-value problem of the same column, seed and window
       (as rti-linear); Krieger's two-layer relation, the authors' comparison, is reported
@@ -456,13 +456,16 @@ def run_linear(ranks=1, workdir=None, seed="solenoidal", reaction="mean", contin
 
 # The record's configuration (docs/theory.md, "Rayleigh-Taylor reference", what `rti` is
 # tested against): the seed that is the inviscid eigenmode (the divergent seed's acoustic
-# adjustment leaves water's grains behind, so it has no mixture reference), the published
+# adjustment leaves water's grains behind, so it has no mixture reference), the residual
 # reaction (the local one adds the coupling's viscosity, 6.7 mu, a property of the kernel
-# width that the continuum lacks) and the mixture's continuity (the liquid form's porosity
-# rate drives the odd-even row mode at the layer's top face: the late runaway). Its reference
-# is the mixture's linear problem of the same column, seed and window, with the liquid's
-# viscosity (the model carries no particle stress).
-RECORD = {"seed": "solenoidal", "reaction": "mean", "continuity": "mixture"}
+# width that the continuum lacks; the published one, `mean`, has none but leaves the
+# particle-scale motion within a kernel free, and the liquid of the layer's compacted top
+# rows runs away from ~80 ms; the residual form brakes that motion and keeps 0.30 mu of the
+# coupling's viscosity on this wave: docs/validation.md, "Sixth round") and the mixture's
+# continuity (the liquid form's porosity rate drives the odd-even row mode at the layer's top
+# face). Its reference is the mixture's linear problem of the same column, seed and window,
+# with the liquid's viscosity (the model carries no particle stress).
+RECORD = {"seed": "solenoidal", "reaction": "residual", "continuity": "mixture"}
 
 
 def run_record(ranks=1, workdir=None, tend=0.06, **extra_vars):

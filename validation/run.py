@@ -24,7 +24,7 @@
     validation/run.py rti-linear [--seed solenoidal|divergent] [--reaction mean|local|residual] [--continuity liquid|mixture]
                       [--rhof --mu --csound] [--tend S] [--wy M] [--width M] [--ranks N]
                       (both: in.rti against the mixture's linear initial-value problem; rti in the record's
-                      configuration, seed solenoidal, reaction mean, continuity mixture)
+                      configuration, seed solenoidal, reaction residual, continuity mixture)
     validation/run.py poppy-seed-quick [--ranks N]
     validation/run.py sph-shear-wave | sph-poiseuille [--full] [--ranks N]
     validation/run.py sc-laplace [--full] | sc-contact-angle [--full] | sc-mass | sc-adsorption [--ranks N]

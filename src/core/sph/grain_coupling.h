@@ -227,8 +227,10 @@ class GrainCoupling {
     return figures;
   }
   // After the ghost grains got their reaction coefficients: the equal and opposite reaction
-  // on the local liquid (eq. 14), subtracted from f; with capillarity, the liquid's side of
-  // the wetting forces, and with the interface, of the interface forces.
+  // on the local liquid (eq. 14, in the chosen ReactionKind's form; the residual form reads
+  // each grain's G_j and x-bar_j from its reaction columns), subtracted from f; with
+  // capillarity, the liquid's side of the wetting forces, and with the interface, of the
+  // interface forces.
   //
   // With `interface yes` and the liquid's colour gradient g (the CSF's, pair sphdem
   // surface_tension; nullptr without it), the grains' wetting (its share w_j) and interface

@@ -486,8 +486,9 @@ void FixSphdemCouple::couple(bool at_setup) {
 // With `reaction mean` the liquid's motion within a coupling kernel is free of drag there, and
 // a held pack at the clamp is unstable: in.cpb_slab at raw porosity 0.30 grows from 3e-5 to
 // 1.6e-2 m/s in 9 ms, and on without bound (docs/validation.md). The local reaction brakes
-// that motion and the same pack comes to rest; so the published form stops here, naming what
-// to change, rather than blowing up silently.
+// that motion and the same pack comes to rest, and so does the residual one (its friction on
+// the motion about the liquid's linear fit: 3.1e-5 m/s at 440 steps, as the local form); so
+// the published form stops here, naming what to change, rather than blowing up silently.
 void FixSphdemCouple::check_clamp(double raw_min) {
   if (!options_.two_way || options_.reaction != fluids::sph::ReactionKind::Mean || !(raw_min < options_.epsmin)) return;
   fail("the grains fill %.3g of the liquid's coupling kernel at step " BIGINT_FORMAT ", past the porosity clamp "

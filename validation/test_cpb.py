@@ -77,11 +77,12 @@ def test_block_sweep(hd):
     assert res["passed"], res
 
 
-def held_slab_speeds(eps, workdir):
+def held_slab_speeds(eps, workdir, reaction="local"):
     """in.cpb_slab's block of porosity eps held, the fluid undamped from the start (tsettle
     8 ms, no release): the thermo steps and the largest fluid speed at each."""
     _, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
-                              {"eps": eps, "damp": 0, "tsettle": 0.008, "nramp": 0, "nmeasure": 0},
+                              {"eps": eps, "damp": 0, "tsettle": 0.008, "nramp": 0, "nmeasure": 0,
+                               "reaction": reaction},
                               workdir=workdir)
     rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s+\d+\s+[-+0-9.eE]+\s+\d+\s", l)]
     return np.array([int(r[0]) for r in rows]), np.array([float(r[4]) for r in rows])
@@ -110,15 +111,18 @@ def test_shear_wave_in_a_held_pack_decays_at_the_drag_rate():
     assert mean["decay_rate"] < 0.75 * local["decay_rate"], (mean, local)
 
 
-def test_held_pack_at_the_porosity_clamp_stays_at_rest(tmp_path):
+@pytest.mark.parametrize("reaction", ["local", "residual"])
+def test_held_pack_at_the_porosity_clamp_stays_at_rest(tmp_path, reaction):
     """Hard case: grains at the porosity clamp. A held slab at raw porosity 0.30 (the fluid
     sees the clamp, 0.37), undamped for 440 steps: the start transient (the clamped porosity
     and the grains' volume disagree) must decay, and the fluid stay slower than the slowest
     physical flow there, the block's terminal velocity at the clamp (8.7e-5 m/s). Measured:
-    1.2e-4 m/s at step 81, 3.1e-5 at step 440 (and 2.2e-5 after 30 ms). With the published
-    reaction (`reaction mean`: the drag on the grains' mean slip only) it grew with an
-    e-folding time of ~1 ms, to 0.016 m/s at step 440."""
-    steps, speeds = held_slab_speeds(0.3, tmp_path)
+    1.2e-4 m/s at step 81, 3.1e-5 at step 440 (and 2.2e-5 after 30 ms); with the residual
+    reaction (its friction on the liquid's motion about its linear fit in each kernel)
+    1.09e-4 at step 81, 3.08e-5 at step 440, so fix sphdem/couple stops only the published
+    form at the clamp. With the published reaction (`reaction mean`: the drag on the grains'
+    mean slip only) it grew with an e-folding time of ~1 ms, to 0.016 m/s at step 440."""
+    steps, speeds = held_slab_speeds(0.3, tmp_path, reaction)
     assert np.all(np.isfinite(speeds))
     early = speeds[(steps > 0) & (steps <= 100)].max()
     assert speeds[-1] < early, speeds

@@ -339,6 +339,12 @@ def clock_time(step, steps, times):
     return float(np.interp(step, steps, times))
 
 
+def resume_time(workdir, step):
+    """The injection's time at `step` of in.cell's run in `workdir`: in.cell's tresume for
+    continuing that run from its restart file cell.dat.STEP.restart (restartevery)."""
+    return clock_time(step, *injection_clock(workdir))
+
+
 def clumped(points, within):
     """Whether each point has another within `within` (cell binning at that size: the
     neighbours of a point lie in its own or the 26 adjacent cells)."""

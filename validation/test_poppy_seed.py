@@ -371,3 +371,63 @@ def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
         assert r["saturation"] > poppy_seed.SATURATED, rows
         assert abs(r["front_ratio"] - 1.0) <= poppy_seed.FRONT_PACE_WITHIN, rows
     assert abs(res["front_pace"] - 1.0) <= poppy_seed.FRONT_PACE_WITHIN, (res["front_pace"], rows)
+
+
+def _injection_rows(workdir):
+    """The injection's thermo rows of in.cell's log (step, t, atoms, fed volume, largest liquid
+    speed, highest seed, seeds' kinetic energy, largest liquid pressure) as float arrays."""
+    lines = (workdir / "log.liggghts").read_text().splitlines()
+    start = next(i for i, l in enumerate(lines) if l.startswith("CELL: dry bed top"))
+    rows, on = [], False
+    for l in lines[start:]:
+        f = l.split()
+        if f[:2] == ["Step", "t"]:
+            on = True
+        elif on:
+            if l.startswith("Loop time"):
+                break
+            try:
+                rows.append([float(x) for x in f])
+            except ValueError:
+                pass
+    return np.array([r for r in rows if len(r) == 8])
+
+
+def test_a_stopped_injection_resumes_from_its_restart_file(tmp_path):
+    """in.cell's restart files (restartevery) continue a stopped injection (resume 1): the CI
+    span's bed (0.5 g, dx 0.5 mm) with the four wetting sub-models and shifting 0.5, 4 ms
+    unbroken against the same run resumed from its restart file in the middle. The seeds, the
+    liquid and the fixes' state (inlet, outlet, fluid, coupling, the seeds' contacts) come
+    back: at the file's step the resumed run's first row is the unbroken run's (the time,
+    from tresume = poppy_seed.resume_time, to 1e-12 s; atoms, fed volume, highest seed, the
+    seeds' kinetic energy, the largest liquid pressure to the log's 8 digits). It is not bit
+    for bit after that (neighbour lists rebuilt at the resume sum in another order; the DEM
+    contacts amplify the round-off: measured at the end, 142 steps on, the highest seed 0.39
+    um and the seeds' kinetic energy 0.3% apart), so at the end: the same step and time, the
+    same atoms and fed volume (the inlet's schedule: the record's time, the same variable as
+    the rows' t, goes on), and the highest seed within 1e-3 of a seed diameter."""
+    kw = {"Q": 100.0, "mgrain": 0.5, "tsettle": 0.1, "tension": 0.072, "sigma": 0.072, "angle": 45.0,
+          "relperm": "irmay", "unfilled": "yes", "shifting": 0.5}
+    script = poppy_seed.SCRIPTS / "poppy_seed" / "in.cell"
+    first = tmp_path / "unbroken"
+    poppy_seed.run_liggghts(script, {**kw, "tinject": 0.004, "restartevery": 100}, workdir=first, timeout=1800)
+    a = _injection_rows(first)
+    files = sorted(first.glob("cell.dat.*.restart"), key=lambda p: int(p.name.split(".")[2]))
+    steps = [int(p.name.split(".")[2]) for p in files]
+    assert len(steps) >= 3 and steps[0] > a[0, 0], (steps, a[0, 0])
+    step = steps[len(steps) // 2]
+    dt = (a[-1, 1] - a[0, 1]) / (a[-1, 0] - a[0, 0])  # the script's step (adapt did not trim it here)
+    bed_top = float(poppy_seed.cell_line(first).split()[4])
+    second = tmp_path / "resumed"
+    second.mkdir()
+    poppy_seed.run_liggghts(script, {**kw, "tinject": (a[-1, 0] - step) * dt, "resume": 1,
+                                     "restartfile": files[len(steps) // 2], "bedtop": bed_top,
+                                     "tresume": poppy_seed.resume_time(first, step)}, workdir=second, timeout=1800)
+    b = _injection_rows(second)
+    at = a[a[:, 0] == step][0]
+    assert b[0, 0] == step and abs(b[0, 1] - at[1]) < 1e-12, (b[0], at)
+    for k in (2, 3, 5, 6, 7):  # atoms, fed volume, highest seed, kinetic energy, largest pressure
+        assert abs(b[0, k] - at[k]) <= 1e-7 * abs(at[k]), (k, b[0], at)
+    assert b[-1, 0] == a[-1, 0] and abs(b[-1, 1] - a[-1, 1]) < 1e-9, (b[-1], a[-1])
+    assert b[-1, 2] == a[-1, 2] and b[-1, 3] == a[-1, 3], (b[-1], a[-1])
+    assert abs(b[-1, 5] - a[-1, 5]) <= 1e-3 * 1.1e-3, (b[-1], a[-1])

@@ -425,17 +425,21 @@ def wetting_history(workdir, bed_top, grain=1.1e-3):
 
 
 def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0,
-        sigma=0.0, angle=0.0, tension=0.0, relperm="no", unfilled="no", wetting=False, shifting="no"):
+        sigma=0.0, angle=0.0, tension=0.0, relperm="no", unfilled="no", wetting=False, shifting="no",
+        restartevery=0):
     """One rate; `substeps`: DEM steps per fluid step (0: in.cell's choice, floor(dtf/dtg));
     `sigma` > 0: the pores' capillary suction with that surface tension and contact `angle`
     (degrees); `tension` > 0: the resolved free surface's tension (pair sphdem
     surface_tension, N/m); `relperm`: the drag of partly wetted seeds (no or irmay);
     `unfilled`: the liquid keeps its pores' unfilled share (fix sphdem/fluid, yes or no); `wetting`: the saturation behind the front and the front's pace
-    from the snapshots (wetting_history)."""
+    from the snapshots (wetting_history); `shifting`: fix sphdem/fluid's (no or the parting
+    distance); `restartevery`: in.cell's restart files every N steps (0: none; resume one
+    with in.cell's `resume`)."""
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": mgrain, "dx": dx, "tinject": tinject, "tsettle": tsettle,
                                    "ndump": ndump, "substeps": substeps, "sigma": sigma, "angle": angle,
-                                   "tension": tension, "relperm": relperm, "unfilled": unfilled, "shifting": shifting},
+                                   "tension": tension, "relperm": relperm, "unfilled": unfilled, "shifting": shifting,
+                                   "restartevery": restartevery},
                                   ranks=ranks, workdir=workdir, timeout=7200)
     rec, bed_top = read_record(wd)
     t = rec["t"][-1]

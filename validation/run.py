@@ -33,7 +33,8 @@
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--angle DEG]
                                 [--tension N_PER_M] [--relperm no|irmay]
-                                [--unfilled no|yes] [--wetting] [--ndump N] [--workdir DIR] [--ranks N]
+                                [--unfilled no|yes] [--shifting no|DISTANCE] [--restart-every N] [--wetting]
+                                [--ndump N] [--workdir DIR] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
 """
@@ -148,6 +149,10 @@ def main():
                     help="poppy-seed: the drag of partly wetted seeds (fix sphdem/couple relative_permeability)")
     ap.add_argument("--unfilled", default="no", choices=["no", "yes"],
                     help="poppy-seed: the liquid keeps its pores' unfilled share (fix sphdem/fluid unfilled)")
+    ap.add_argument("--shifting", default="no",
+                    help="poppy-seed: fix sphdem/fluid shifting, no or the parting distance (default no)")
+    ap.add_argument("--restart-every", type=int, default=0,
+                    help="poppy-seed: in.cell's restart files every N steps of the injection (default 0: none)")
     ap.add_argument("--ndump", type=int, default=10, help="poppy-seed: snapshots during the injection (default 10)")
     ap.add_argument("--rhof", type=float, default=None, help="sps, cpb, rti: the fluid's density, kg/m3 (default water)")
     ap.add_argument("--mu", type=float, default=None, help="sps, cpb, rti: the fluid's viscosity, Pa s (default water)")
@@ -184,7 +189,8 @@ def main():
                                 **({"substeps": args.substeps} if c == "poppy-seed" and args.substeps else {}),
                                 **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}),
                                 **({"angle": args.angle, "tension": args.tension, "wetting": args.wetting,
-                                    "relperm": args.relperm, "unfilled": args.unfilled,
+                                    "relperm": args.relperm, "unfilled": args.unfilled, "shifting": args.shifting,
+                                    "restartevery": args.restart_every,
                                     "ndump": args.ndump, "workdir": args.workdir} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: dict({"hd": args.resolution}, **(fluid if c == "cpb" else {}))),
                             (rti, lambda c: {} if c == "sph-suspension-shear" else

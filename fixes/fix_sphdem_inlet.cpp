@@ -21,7 +21,7 @@ using namespace LAMMPS_NS;
 using namespace FixConst;
 
 // fix ID group sphdem/inlet FLUIDFIX center X Y Z axis NX NY NZ radius R
-//     rate Q m3/s|ml/min spacing DX type T [buffer B]
+//     rate Q m3/s|ml/min spacing DX type T [buffer B] [sweep yes|no]
 FixSphdemInlet::FixSphdemInlet(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, narg, arg) {
   if (narg < 4) fail("needs the ID of a fix sphdem/fluid: fix ID group sphdem/inlet FLUIDFIX ...");
   fluid_id_ = new char[strlen(arg[3]) + 1];
@@ -58,6 +58,11 @@ FixSphdemInlet::FixSphdemInlet(LAMMPS *lmp, int narg, char **arg) : Fix(lmp, nar
       iarg += 2;
     } else if (!strcmp(key, "buffer")) {
       buffer_spacings = args.positive(iarg + 1, key);
+      iarg += 2;
+    } else if (!strcmp(key, "sweep")) {
+      const char *v = args.word(iarg + 1, key, "yes or no");
+      if (strcmp(v, "yes") && strcmp(v, "no")) fail("keyword 'sweep' takes yes or no (got '%s')", v);
+      sweep_ = !strcmp(v, "yes");
       iarg += 2;
     } else {
       fail("unknown keyword '%s'", key);
@@ -208,12 +213,30 @@ void FixSphdemInlet::hold_buffer() {
   }
 }
 
-// Release particles that have left the buffer; plan the next feed.
+// Release particles that have left the buffer; plan the next feed. With `sweep` (the
+// default) the liquid that has come back into the buffer's cylinder (within the radius, from
+// a buffer's length below the orifice to the buffer's end) joins it: the inflow fills the
+// orifice, so liquid there moves with it. Left free, such an atom sits in the stream of held
+// atoms, whose creation continuity never sees but whose departure it does: its density
+// falls at every layer fed (the unfilled share of `unfilled yes` grew to 11 eps rho0 in the
+// poppy-seed cell) while its kernel fills with the new layers, up to 3 times its own share
+// at zero pressure (docs/validation.md, "The criterion run at dx 0.3 mm").
 void FixSphdemInlet::end_of_step() {
   const double *n = columns_.axis();
   double **x = atom->x;
+  int *mask = atom->mask;
   double sum[2] = {0.0, 0.0};
   for (int i = 0; i < atom->nlocal; i++) {
+    if (sweep_ && !(mask[i] & buffer_bit_) && fluid_->mobile_liquid(mask[i])) {
+      double r[3] = {x[i][0] - center_[0], x[i][1] - center_[1], x[i][2] - center_[2]};
+      domain->minimum_image(r);
+      const double along = r[0] * n[0] + r[1] * n[1] + r[2] * n[2];
+      const double across2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] - along * along;
+      if (along >= -buffer_ && along < buffer_ && across2 < radius_ * radius_) {
+        mask[i] |= buffer_bit_;
+        swept_ += 1.0;
+      }
+    }
     if (!(atom->mask[i] & buffer_bit_)) continue;
     sum[0] += fluid_->model().fields().eps[i];
     sum[1] += 1.0;

@@ -50,6 +50,8 @@ class FixSphdemInlet : public Fix {
   double fed_volume_ = 0.0;  // their volume at the reference density, m3
   bool due_ = false;
   double eps_in_ = 1.0;      // porosity at the orifice (the buffer's mean)
+  bool sweep_ = true;        // liquid back in the buffer's cylinder joins the buffer
+  double swept_ = 0.0;       // atoms swept into the buffer so far (this rank)
 };
 
 }  // namespace LAMMPS_NS

@@ -95,6 +95,7 @@ GOOD = "center 2e-3 2e-3 0 axis 0 0 1 radius 5e-4 rate 100 ml/min spacing 2e-4 t
     (GOOD.replace("spacing 2e-4", "spacing nan"), 1e-6, ["'spacing'", "finite number", "'nan'"]),
     # the box is 4 mm across: a 2.5 mm orifice overlaps itself across the periodic sides
     (GOOD.replace("radius 5e-4", "radius 2.5e-3"), 1e-6, ["radius 0.0025", "beyond the box", "in x"]),
+    (GOOD + " sweep maybe", 1e-6, ["sphdem/inlet (id in)", "'sweep'", "yes or no", "'maybe'"]),
 ])
 def test_inlet_bad_input(tmp_path, args, dt, words):
     line = error_of(tmp_path, BAD.format(args=args, dt=dt))

@@ -11,10 +11,10 @@ JET = (SCRIPTS / "inlet" / "in.jet").read_text()
 DX = 2.0e-4
 
 
-def jet_run(tmp_path, text, variables=None, name="in.j"):
+def jet_run(tmp_path, text, variables=None, name="in.j", ranks=1):
     tmp_path.mkdir(parents=True, exist_ok=True)
     (tmp_path / name).write_text(text)
-    wd, proc, _ = run_liggghts(tmp_path / name, variables or {}, workdir=tmp_path, timeout=600)
+    wd, proc, _ = run_liggghts(tmp_path / name, variables or {}, ranks=ranks, workdir=tmp_path, timeout=600)
     vol = np.loadtxt(wd / "jet_volume.dat", comments="#")
     lines = (wd / "jet_final.dump").read_text().splitlines()
     n = int(lines[3])
@@ -46,6 +46,46 @@ def test_buffer_holds_the_inflow_over_its_length(tmp_path):
         assert held.sum() > 10 and free.sum() > 10
         assert np.all(vz[held] == u_in) and np.all(vxy[held] == 0.0)
         assert np.abs(vz[free] - u_in).min() > 0.0
+
+
+def test_liquid_back_in_the_buffer_is_swept_out_with_the_inflow(tmp_path):
+    """A free liquid atom inside the buffer's cylinder (at rest, 1.2 spacings above the
+    orifice, off its axis) joins the buffer (`sweep`, the default): 0.1 ms on (24 steps, the
+    inflow's 0.21 mm, still inside the buffer's 0.6 mm) it moves exactly as the fed atoms do,
+    at the inflow velocity and nowhere else, where it was put across the axis; after 1.5 ms it
+    has been released past the buffer's end and moves up with the jet. The feed is the same
+    particles as without it (the fed volume equal). Left free (`sweep no`) the held stream
+    and gravity move it otherwise (it has a velocity of its own). On 2 ranks every atom
+    ends where it does on 1, to 1e-12 of the box."""
+    stray = ("create_atoms 1 single $(v_c+0.3*v_dx) $(v_c+0.2*v_dx) $(1.2*v_dx) units box\n"
+             "group        stray type 1\n"
+             "set          group stray diameter ${dx}\n"
+             "set          group stray mass $(v_rhof*v_dx^3)\n"
+             "group        water type 1\n"
+             "timestep     ${dt}")
+    text = JET.replace("timestep     ${dt}", stray, 1)
+    assert text != JET
+    c = 10 * DX  # in.jet's orifice centre, L/2
+    for tend, name in ((0.0001, "early"), (0.0015, "late")):
+        plain_vol, plain, _ = jet_run(tmp_path / f"plain_{name}", JET, {"tend": tend})
+        vol, atoms, _ = jet_run(tmp_path / f"swept_{name}", text, {"tend": tend})
+        assert abs(vol[-1, 2] / plain_vol[-1, 2] - 1) < 1e-12  # the fed volume
+        assert len(atoms) == len(plain) + 1
+        one = atoms[atoms[:, 0] == atoms[:, 0].min()][0]  # the stray: created before any fed atom
+        if name == "early":
+            u_in = atoms[np.argmin(atoms[:, 3]), 6]  # the newest fed atom: in the buffer
+            assert one[4] == 0.0 and one[5] == 0.0 and one[6] == u_in, one
+            assert abs(one[1] - (c + 0.3 * DX)) < 1e-15 and abs(one[2] - (c + 0.2 * DX)) < 1e-15, one
+            assert 1.2 * DX < one[3] < 3 * DX, one
+            _, kept, _ = jet_run(tmp_path / "kept", text.replace("spacing ${dx} type 1", "spacing ${dx} type 1 sweep no"),
+                                 {"tend": tend})
+            free = kept[kept[:, 0] == kept[:, 0].min()][0]
+            assert free[4] != 0.0 or free[5] != 0.0 or free[6] != u_in, free
+        else:
+            _, two, _ = jet_run(tmp_path / "np2", text, {"tend": tend}, ranks=2)
+            assert np.array_equal(two[:, 0], atoms[:, 0])
+            assert np.abs(two[:, 1:4] - atoms[:, 1:4]).max() < 1e-12 * 0.012, np.abs(two[:, 1:4] - atoms[:, 1:4]).max()
+            assert one[3] > 3 * DX and one[6] > 0.0, one
 
 
 AXIS_BOX = """

@@ -362,7 +362,11 @@ def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
     the saturation from the second on (the first, at 25 ms, is a bulb of ~4 mm, a few seeds
     across). 32 min beside other runs on this machine; with the inlet's buffer cured it reads
     s 0.61-0.74, the front 1.20-1.32x, pace 1.00 (docs/validation.md): still failing.
-    in.cell stops on a liquid atom lost through the box (fix sphdem/fluid `lost error`)."""
+    in.cell stops on a liquid atom lost through the box (fix sphdem/fluid `lost error`).
+    Not moved to dx 0.3 mm with shifting 0.5: there s > 0.8 over 12-27 ms counted liquid
+    packed in the inlet's buffer (s 1.2-1.5 from 31 ms); with the buffer swept (fix
+    sphdem/inlet `sweep`) s reads 0.74-0.80 over 27-46 ms, the front 1.16-1.21x (docs/validation.md,
+    "The criterion run at dx 0.3 mm"). Not rerun since the sweep."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.15, ndump=6, sigma=0.072, angle=45.0, tension=0.072,
                          relperm="irmay", unfilled="yes", wetting=True, workdir=tmp_path)
     rows = [r for r in res["wetting"] if r["saturation"] is not None]

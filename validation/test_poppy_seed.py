@@ -365,7 +365,7 @@ def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
     in.cell stops on a liquid atom lost through the box (fix sphdem/fluid `lost error`).
     Not moved to dx 0.3 mm with shifting 0.5: there s > 0.8 over 12-27 ms counted liquid
     packed in the inlet's buffer (s 1.2-1.5 from 31 ms); with the buffer swept (fix
-    sphdem/inlet `sweep`) s reads 0.80 -> 0.67 and the front 1.16 -> 1.30x over 27-72 ms
+    sphdem/inlet `sweep`) s reads 0.80 -> 0.63 and the front 1.16 -> 1.33x over 27-87 ms
     (docs/validation.md, "The criterion run at dx 0.3 mm")."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.15, ndump=6, sigma=0.072, angle=45.0, tension=0.072,
                          relperm="irmay", unfilled="yes", wetting=True, workdir=tmp_path)

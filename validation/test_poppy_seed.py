@@ -363,6 +363,8 @@ def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
     across). 32 min beside other runs on this machine; with the inlet's buffer cured it reads
     s 0.61-0.74, the front 1.20-1.32x, pace 1.00 (docs/validation.md): still failing.
     in.cell stops on a liquid atom lost through the box (fix sphdem/fluid `lost error`).
+    Since the buffer's sweep (fix sphdem/inlet, default): s 0.54 -> 0.34 over 50-150 ms, the
+    front 1.40 -> 1.62x (42 min beside one other run; not attributed to the sweep alone).
     Not moved to dx 0.3 mm with shifting 0.5: there s > 0.8 over 12-27 ms counted liquid
     packed in the inlet's buffer (s 1.2-1.5 from 31 ms); with the buffer swept (fix
     sphdem/inlet `sweep`) s reads 0.80 -> 0.63 and the front 1.16 -> 1.33x over 27-87 ms

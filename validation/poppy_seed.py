@@ -311,12 +311,12 @@ def front_pace(times, fronts, saturated_fronts):
     return float(a / b) if b > 0 else None
 
 
-def injection_clock(workdir):
-    """The injection's thermo rows (step, time since the inlet opened) from the log: the
-    rows after in.cell's "CELL: dry bed top" line under the header "Step t ..."."""
+def injection_rows(workdir):
+    """The injection's thermo rows from the log, each a list of floats: the rows after
+    in.cell's "CELL: dry bed top" line under the header "Step t ...", up to its loop time."""
     lines = (Path(workdir) / "log.liggghts").read_text().splitlines()
     start = next(i for i, l in enumerate(lines) if l.startswith("CELL: dry bed top"))
-    steps, times, on = [], [], False
+    rows, on = [], False
     for l in lines[start:]:
         f = l.split()
         if f[:2] == ["Step", "t"]:
@@ -325,10 +325,16 @@ def injection_clock(workdir):
             if l.startswith("Loop time"):
                 break
             try:  # thermo rows; other lines (warnings, the fixes' notes) pass
-                steps.append(int(f[0])), times.append(float(f[1]))
-            except (ValueError, IndexError):
+                rows.append([float(x) for x in f])
+            except ValueError:
                 pass
-    return np.array(steps), np.array(times)
+    return [r for r in rows if len(r) >= 2]
+
+
+def injection_clock(workdir):
+    """The injection's thermo rows (step, time since the inlet opened) from the log."""
+    rows = injection_rows(workdir)
+    return np.array([int(r[0]) for r in rows]), np.array([r[1] for r in rows])
 
 
 def clock_time(step, steps, times):

@@ -382,21 +382,7 @@ def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
 def _injection_rows(workdir):
     """The injection's thermo rows of in.cell's log (step, t, atoms, fed volume, largest liquid
     speed, highest seed, seeds' kinetic energy, largest liquid pressure) as float arrays."""
-    lines = (workdir / "log.liggghts").read_text().splitlines()
-    start = next(i for i, l in enumerate(lines) if l.startswith("CELL: dry bed top"))
-    rows, on = [], False
-    for l in lines[start:]:
-        f = l.split()
-        if f[:2] == ["Step", "t"]:
-            on = True
-        elif on:
-            if l.startswith("Loop time"):
-                break
-            try:
-                rows.append([float(x) for x in f])
-            except ValueError:
-                pass
-    return np.array([r for r in rows if len(r) == 8])
+    return np.array([r for r in poppy_seed.injection_rows(workdir) if len(r) == 8])
 
 
 def test_a_stopped_injection_resumes_from_its_restart_file(tmp_path):

@@ -234,10 +234,9 @@ void FixSphdemInlet::end_of_step() {
       const double across2 = r[0] * r[0] + r[1] * r[1] + r[2] * r[2] - along * along;
       if (along >= -buffer_ && along < buffer_ && across2 < radius_ * radius_) {
         mask[i] |= buffer_bit_;
-        swept_ += 1.0;
       }
     }
-    if (!(atom->mask[i] & buffer_bit_)) continue;
+    if (!(mask[i] & buffer_bit_)) continue;
     sum[0] += fluid_->model().fields().eps[i];
     sum[1] += 1.0;
     const double along = (x[i][0] - center_[0]) * n[0] + (x[i][1] - center_[1]) * n[1] + (x[i][2] - center_[2]) * n[2];

@@ -51,7 +51,6 @@ class FixSphdemInlet : public Fix {
   bool due_ = false;
   double eps_in_ = 1.0;      // porosity at the orifice (the buffer's mean)
   bool sweep_ = true;        // liquid back in the buffer's cylinder joins the buffer
-  double swept_ = 0.0;       // atoms swept into the buffer so far (this rank)
 };
 
 }  // namespace LAMMPS_NS

@@ -24,6 +24,7 @@ import re
 import numpy as np
 
 import sps
+import wendland
 from common import SCRIPTS, fit_growth, run_liggghts
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
@@ -171,16 +172,6 @@ def slab_sweep(hd=2.0, ranks=1, eps_set=(0.7, 0.9)):
 PACK_WAVE_TOLERANCE = 0.02
 
 
-def kernel_transform(kh):
-    """Fourier transform of the 3D Wendland C2 kernel (support 2h) at wavenumber k, k h = kh."""
-    q = np.linspace(0.0, 2.0, 4001)
-    w = (1 - q / 2) ** 4 * (1 + 2 * q) * q * q
-    x = kh * q
-    sinc = np.ones_like(x)
-    sinc[1:] = np.sin(x[1:]) / x[1:]
-    return np.trapezoid(w * sinc, q) / np.trapezoid(w, q)
-
-
 def pack_wave(hd=2.0, ranks=1, workdir=None, reaction="local", hcfactor=2.0, ndecay=2):
     """Decay rate of the shear wave of in.pack_wave against lambda + nu k^2 (reaction local),
     lambda W(k h_c)^2 + nu k^2 (reaction mean) or lambda (1 - W'^2/sigma_c^2) + nu k^2
@@ -195,19 +186,11 @@ def pack_wave(hd=2.0, ranks=1, workdir=None, reaction="local", hcfactor=2.0, nde
     t, a = data[:, 0], data[:, 1]
     rate = -fit_growth(t, a, 0.2 / lam)  # past the first step's start-up
     viscous = NU * k * k
-    kh = k * hcfactor * h
-    if reaction == "local":
-        smoothing = 1.0
-    elif reaction == "mean":
-        smoothing = kernel_transform(kh) ** 2
-    else:
-        # `reaction residual`: the liquid's friction on its residual about the linear fit in
-        # each grain's kernel, and the mean slip spread back: for the held pack the brake is
-        # lambda (1 - W'^2/sigma_c^2) (docs/theory.md, "The residual reaction"), W' = dW/dk
-        # and sigma_c^2 = (4/15) h_c^2, Wendland C2's variance per direction
-        dx = 1e-4
-        slope = (kernel_transform(kh + dx) - kernel_transform(kh - dx)) / (2.0 * dx)
-        smoothing = 1.0 - slope * slope / (4.0 / 15.0)
+    # the liquid's own share of the friction: 1 (local), W^2 (mean), and for `reaction
+    # residual` (the friction on the residual about the linear fit in each grain's kernel, the
+    # mean slip spread back) 1 - W'^2/sigma_c^2, W' = dW/dk (docs/theory.md, "The residual
+    # reaction"); the pack is held, so that share of lambda is the whole brake
+    smoothing = wendland.liquid_friction_share(reaction, k * hcfactor * h)
     expected = lam * smoothing + viscous
     err = rate / expected - 1
     return {"case": "cpb-pack-wave", "passed": bool(abs(err) <= PACK_WAVE_TOLERANCE), "error": abs(err),

@@ -38,6 +38,7 @@ import math
 import numpy as np
 
 import sps
+import wendland
 from common import SCRIPTS, fit_growth, run_liggghts, thermo_rows
 
 D, RHO_P, RHO_F, MU, G = sps.D, sps.RHO_P, sps.RHO_F, sps.MU, sps.G
@@ -521,14 +522,6 @@ SHEAR_TOLERANCE = 0.02
 SHEAR_NZ, SHEAR_L, SHEAR_NXY, SHEAR_NGZ = 15, 2e-3, 8, 14  # in.shear_suspension's lattices
 
 
-def wendland_transform(k, h):
-    """The Wendland C2 kernel's 3D Fourier transform at k (support 2h; 1 at k = 0)."""
-    r = np.linspace(1e-12, 2.0 * h, 20001)
-    q = r / h
-    w = 21.0 / (256.0 * math.pi * h ** 3) * (2.0 - q) ** 4 * (1.0 + 2.0 * q) * 4.0 * math.pi * r * r
-    return float(np.trapezoid(w * np.sin(k * r) / (k * r), r) / np.trapezoid(w, r))
-
-
 def coupled_shear_decay(hcfactor=1.0, rho_f=RHO_F, mu=MU, rho_p=RHO_P, d=D, reaction="local"):
     """in.shear_suspension's decay rate from the two-phase relation above, the mixture's own
     rate mu_l k^2/rho_m and the coupling's viscosity mu_c/mu. With reaction="residual" (fix
@@ -549,28 +542,14 @@ def coupled_shear_decay(hcfactor=1.0, rho_f=RHO_F, mu=MU, rho_p=RHO_P, d=D, reac
     beta = 2.88 * math.pi * mu * d * eps ** -2.7  # Di Felice at Re -> 0: C_d u_s -> 4.8^2 mu/(rho_f d), chi -> 3.7
     gamma = beta * n_g
     hc = hcfactor * h
-    w = wendland_transform(k, hc)
+    w = float(wendland.transform(k * hc))
     mu_l = mu * viscosity.morris_symbol(SHEAR_NZ, L=SHEAR_L)
     rl, rg = eps * rho_f, (1.0 - eps) * rho_p
-    # the liquid's own coefficient in the friction: 1 (local), What^2 (mean), and with the
-    # residual 1 - What'^2/sigma_c^2 (What' by central differences, sigma_c^2 = 0.267 h_c^2)
-    if reaction == "local":
-        own = 1.0
-    elif reaction == "mean":
-        own = w * w
-    elif reaction == "residual":
-        dk = 1e-3 * k
-        slope = (wendland_transform(k + dk, hc) - wendland_transform(k - dk, hc)) / (2.0 * dk)
-        own = 1.0 - slope * slope / (WENDLAND_VARIANCE * hc * hc)
-    else:
-        raise ValueError(f"reaction must be local, mean or residual (got {reaction!r})")
+    own = wendland.liquid_friction_share(reaction, k * hc)  # the liquid's: 1, What^2 or 1 - What'^2/sigma_c^2
     a = np.array([[-(mu_l * k * k + gamma * own) / rl, gamma * w / rl], [gamma * w / rg, -gamma / rg]])
     decay = -float(np.max(np.linalg.eigvals(a).real))
     return {"decay": decay, "mixture_rate": mu_l * k * k / (rl + rg), "mu_c_over_mu": gamma * (own - w * w) / (k * k) / mu,
             "eps": eps, "kernel_transform": w}
-
-
-WENDLAND_VARIANCE = 4.0 / 15.0  # Wendland C2's <z^2>/h^2 in 3D (sigma_c^2 = 0.267 h_c^2)
 
 
 def suspension_shear(ranks=1, workdir=None, hcfactor=1.0, tend=0.01, reaction="local"):

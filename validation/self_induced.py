@@ -25,17 +25,9 @@ import math
 
 import numpy as np
 
+import wendland
+
 G = 9.81
-
-
-def wendland_transform(k, h):
-    """Fourier transform of the Wendland C2 kernel (support 2h) at wavenumbers k."""
-    r = np.linspace(0.0, 2.0 * h, 801)
-    q = r / h
-    w = 21.0 / (256.0 * math.pi * h ** 3) * (2.0 - q) ** 4 * (1.0 + 2.0 * q)
-    kr = np.outer(k, r)
-    sinc = np.sinc(kr / math.pi)  # sin(kr)/(kr)
-    return np.trapezoid(4.0 * math.pi * w * r * r * sinc, r, axis=1)
 
 
 def response_table(hc, width, nu, taus, offsets, height=None, kmax_h=8.0, nkz=600):
@@ -57,7 +49,7 @@ def response_table(hc, width, nu, taus, offsets, height=None, kmax_h=8.0, nkz=60
         kz = 2.0 * math.pi * m / height
         quad = np.where(m == 0, 1.0, 2.0) / height  # +-m, 1/height per unit length
     table_k = np.linspace(0.0, 1.5 * kmax, 2000)
-    table_w = wendland_transform(table_k, hc)
+    table_w = wendland.transform(table_k * hc)
     taus = np.asarray(taus, dtype=float)
     by_kz = np.zeros((len(taus), len(kz)))
     for i in range(n + 1):

@@ -475,11 +475,21 @@ void FixSphdemFluid::setup_pre_force(int) {
     for (int i = 0; i < nlocal; i++) F.eps[i] = 1.0;
   for (int i = 0; i < nlocal; i++)
     if (F.eps_prev[i] == 0.0) F.eps_prev[i] = F.eps[i];  // read from a restart: rho already holds eps
-  if (hydro_pending_) {
+  // `init` sets up the liquid the fix holds: a run whose group has none yet (grains settled
+  // dry before the liquid is created) leaves it for the first run that has some
+  if (hydro_pending_ && holds_mobile_liquid()) {
     apply_hydrostatic();
     hydro_pending_ = false;
   }
   model_.clock().density_step_due = false;
+}
+
+bool FixSphdemFluid::holds_mobile_liquid() const {
+  int here = 0, anywhere = 0;
+  for (int i = 0; i < atom->nlocal && !here; i++)
+    if (mobile_liquid(atom->mask[i])) here = 1;
+  MPI_Allreduce(&here, &anywhere, 1, MPI_INT, MPI_MAX, world);
+  return anywhere != 0;
 }
 
 // The free surface above each place, for a liquid of any shape: the box's cross-section in
@@ -946,6 +956,18 @@ void FixSphdemFluid::report_derived() const {
     else snprintf(v[k], sizeof(v[k]), "none");
   }
   char msg[900];
+  if (!(last_hmin_ < 1e299)) {
+    // no liquid yet (grains inserted dry before it, a box an inlet fills): no h, no step limit
+    snprintf(msg, sizeof(msg),
+             "Fix sphdem/fluid (id %s): group '%s' holds no mobile liquid yet: sound speed c0 %g (B %g, gamma %g), "
+             "hmax %g; the stable fluid step is checked%s at the first run that has liquid (LIGGGHTS's groups are "
+             "static: re-issue the group after create_atoms)\n",
+             id, group->names[igroup], model_.eos().sound_speed_ref(), model_.eos().B, model_.eos().gamma, hmax_,
+             hydro_pending_ ? " and 'init' applied" : "");
+    if (screen) fputs(msg, screen);
+    if (logfile) fputs(msg, logfile);
+    return;
+  }
   snprintf(msg, sizeof(msg),
            "Fix sphdem/fluid (id %s): h_min %g, sound speed c0 %g (B %g, gamma %g), stable fluid step %g bound by "
            "%s; limits: Courant %s, viscous %s, acceleration %s, drag relaxation %s, coupled drag %s, capillary %s; "

@@ -90,6 +90,7 @@ class FixSphdemFluid : public Fix {
   void add_held_groupbits(int bits) { held_groupbits_ |= bits; }
   // a liquid atom the integrators move (in the group, not a boundary particle)
   bool mobile_liquid(int mask) const { return (mask & groupbit) && !(mask & boundary_groupbit_); }
+  bool holds_mobile_liquid() const;  // any rank has a mobile liquid atom (collective)
   // 'substeps N': the fluid's forces (SPH sums, grain coupling) are evaluated every N
   // steps and stand for all N (impulses); the DEM contacts and the grains' other forces
   // run every step. fluid_step(): this step evaluates them (always at setup).

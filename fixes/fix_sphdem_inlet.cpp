@@ -3,6 +3,7 @@
 #include "fix_sphdem_inlet.h"
 
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <vector>
 
@@ -121,6 +122,24 @@ void FixSphdemInlet::init() {
   if (umax * update->dt >= pitch)
     fail("the inflow at %g m/s moves %g feed spacings per time step (the pitch %g): lower the time step below "
          "%g (pitch/u)", umax, umax * update->dt / pitch, pitch, pitch / umax);
+  // The liquid is weakly compressible: its density departs by ~(u/c0)^2 at the speed u, and a
+  // jet's start into standing liquid is a water hammer of ~u/c0 (docs/choosing_parameters.md:
+  // c0 >= 10 u). Fed near the sound speed it expands at the orifice's rim until h passes hmax,
+  // whose error then names hmax, not the cause; say it first. The threshold leaves room for the
+  // lattice's staircase (the speed up to ~1.3 Q/(pi R^2)) over a c0 of 10 Q/(pi R^2).
+  const double c0 = fluid_->model().eos().sound_speed_ref();
+  if (!warned_mach_ && umax > kInflowMachWarn * c0) {
+    warned_mach_ = true;  // once per fix
+    if (comm->me == 0) {
+      char msg[700];
+      snprintf(msg, sizeof(msg),
+               "Fix sphdem/inlet (id %s): the inflow at %g m/s is %.2f of fix sphdem/fluid %s's sound speed c0 = %g "
+               "m/s: the weakly compressible liquid's density departs by ~(u/c0)^2 = %.0f%% (1%% at c0 = 10 u); "
+               "give fix sphdem/fluid 'soundspeed %g' or 'umax %g'",
+               id, umax, umax / c0, fluid_->id, c0, 100.0 * (umax / c0) * (umax / c0), 10.0 * umax, umax);
+      error->warning(FLERR, msg);
+    }
+  }
   // the orifice's centre must lie in the box
   for (int d = 0; d < 3; d++)
     if (center_[d] < domain->boxlo[d] || center_[d] > domain->boxhi[d])

@@ -51,6 +51,9 @@ class FixSphdemInlet : public Fix {
   bool due_ = false;
   double eps_in_ = 1.0;      // porosity at the orifice (the buffer's mean)
   bool sweep_ = true;        // liquid back in the buffer's cylinder joins the buffer
+  // the inflow speed over the sound speed above which init() warns (once per fix)
+  static constexpr double kInflowMachWarn = 0.2;
+  bool warned_mach_ = false;
 };
 
 }  // namespace LAMMPS_NS

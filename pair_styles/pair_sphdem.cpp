@@ -177,7 +177,10 @@ void PairSphdem::init_style() {
       if (fluid_) fail("found more than one fix sphdem/fluid; one fix holds the whole fluid");
       fluid_ = static_cast<FixSphdemFluid *>(modify->fix[i]);
     }
-  if (!fluid_) fail("requires fix sphdem/fluid on the fluid atoms");
+  if (!fluid_)
+    fail("requires fix sphdem/fluid on the fluid atoms, defined before the first run: to insert "
+         "or settle grains before the liquid exists, define it on the liquid's (still empty) group "
+         "with its 'hmax' and re-issue the group after creating the liquid");
   check_hybrid_coeffs();
   // The fluid fix decides hmax (and with it the cutoff) in its init(); make sure it
   // has done so before init_one() reads it.

@@ -4,7 +4,7 @@ import re
 
 import pytest
 
-from common import SCRIPTS, error_line, run_liggghts
+from common import SCRIPTS, error_line, error_of, run_liggghts
 from small_box import DEFAULTS, script
 
 DEFAULTS_FLUID = DEFAULTS["fluid"]
@@ -349,6 +349,15 @@ def test_coupling_before_fluid_is_refused(tmp_path):
     _, proc, _ = run_liggghts(tmp_path / "in.order", workdir=tmp_path, check=False)
     line = error_line(proc.stdout)
     assert line is not None and "Fix sphdem/couple (id cpl)" in line and "after fix sphdem/fluid" in line, proc.stdout[-1500:]
+
+
+def test_a_run_before_the_fluid_fix_says_how_to_settle_grains_dry(tmp_path):
+    """A user's first try at inserting grains before the liquid (`run` before fix
+    sphdem/fluid exists): the pair style's error names the way that works, the fluid fix on
+    the still empty group with its hmax (docs/styles/pair_sphdem.md, Restrictions)."""
+    line = error_of(tmp_path, script().replace("fix          fl sph", "run          1\nfix          fl sph"))
+    assert "Pair sphdem" in line and "fix sphdem/fluid" in line and "before the first run" in line, line
+    assert "'hmax'" in line and "re-issue the group" in line, line
 
 
 def test_adapt_shrinks_the_step_instead_of_stopping(tmp_path):

@@ -103,6 +103,24 @@ def test_inlet_bad_input(tmp_path, args, dt, words):
         assert w in line, f"'{w}' missing from {line}"
 
 
+def test_inflow_near_the_sound_speed_is_warned(tmp_path):
+    """A user's jet at 100 ml/min (2.60 m/s on the orifice's lattice) into a liquid of c0 = 3
+    m/s, the sedimentation scene's: the inlet warns once at setup with the Mach number and the
+    sound speed for the 1% rule (c0 = 10 u), where before the first word of it was fix
+    sphdem/fluid's hmax error from the rim's expansion (in a pool, 9 steps on). At c0 = 20 m/s
+    (u/c0 = 0.13, the shipped jet's 0.12) it is silent."""
+    for c0, warned in ((3, True), (20, False)):
+        wd = tmp_path / f"c{c0}"
+        wd.mkdir()
+        (wd / "in.jet").write_text(BAD.format(args=GOOD, dt=1e-6).replace("soundspeed 20", f"soundspeed {c0}"))
+        _, proc, _ = run_liggghts(wd / "in.jet", workdir=wd, timeout=120)
+        lines = [l for l in proc.stdout.splitlines() if l.startswith("WARNING") and "sound speed" in l]
+        assert len(lines) == (1 if warned else 0), proc.stdout[-2000:]
+        if warned:
+            assert "Fix sphdem/inlet (id in)" in lines[0] and "2.60417 m/s is 0.87" in lines[0], lines[0]
+            assert "'soundspeed 26.0417' or 'umax 2.60417'" in lines[0], lines[0]
+
+
 def test_outlet_needs_one_geometry(tmp_path):
     text = BAD.format(args=GOOD, dt=1e-6).replace("fix in all sphdem/inlet fl " + GOOD,
                                                    "fix out all sphdem/outlet fl every 2")

@@ -102,6 +102,37 @@ def test_umax_sets_the_sound_speed_to_ten_times_it(tmp_path):
     assert np.abs(a["rho"] / b["rho"] - 1).max() < 1e-12 and np.abs(a["z"] - b["z"]).max() < 1e-15
 
 
+@pytest.mark.parametrize("ranks", [1, 2])
+def test_init_waits_for_the_first_run_that_has_liquid(tmp_path, ranks):
+    """`init hydrostatic` on a fluid fix declared before its liquid exists (grains settled dry,
+    then the liquid created; the fix needs its `hmax` then): a `run 0` with the group empty,
+    the pool created and the groups re-issued, and the next run's setup gives it the same
+    hydrostatic start as the pool whose fix came after it (the same densities and masses, to
+    round-off). Before, the first (empty) run spent the init and the pool started at rho0
+    without pressure (every atom at rho0, the deepest layer 1.0% below rho_h): its top fell
+    freely at g t until the floor's compression reached it. The empty run's setup says that
+    the group holds no liquid yet and that `init` waits. On 2 ranks the same (each atom's start
+    is its own depth's)."""
+    plain = pool(tmp_path, "plain")
+    create = "create_atoms 1 region water\ncreate_atoms 2 region floor\n"
+    regroup = ("group        water type 1\ngroup        floor type 2\n"
+               "set          group all diameter {dx}\nset          group all mass $(1000*{dx}^3)\n")
+    groups = "group        water type 1\ngroup        floor type 2\n"
+    late = POOL.replace(create + regroup, groups).replace("fix          move water nve\n",
+                                                          "fix          move water nve\nrun          0\n" + create + regroup)
+    late = late.replace("init hydrostatic", "hmax $(1.65*{dx}) init hydrostatic")
+    wd = tmp_path / "late"
+    wd.mkdir()
+    (wd / "in.pool").write_text(late.format(dx=DX, fluid="soundspeed 3", pair="", steps=0, dt=2e-5))
+    _, proc, _ = run_liggghts(wd / "in.pool", ranks=ranks, workdir=wd, timeout=300)
+    assert "Fix sphdem/fluid (id fl): group 'all' holds no mobile liquid yet" in proc.stdout, proc.stdout[-2000:]
+    assert "'init' applied at the first run" in proc.stdout
+    atoms = np.loadtxt(wd / "pool.dump", skiprows=9)
+    assert len(atoms) == len(plain["z"])
+    assert np.abs(atoms[:, 1] - plain["z"]).max() < 1e-15
+    assert np.abs(atoms[:, 2] / plain["rho"] - 1).max() < 1e-12 and np.abs(atoms[:, 5] / plain["m"] - 1).max() < 1e-12
+
+
 def test_cubic_spline_pool_stays_at_rest(tmp_path):
     """`kernel cubicspline`: the hydrostatic pool (10 layers on 3 of boundary particles) stays
     at rest for 1000 steps (20 ms, 1.5 sound crossings): the particles on their lattice sites

@@ -455,14 +455,17 @@ TEST(GrainCoupling, ReactionBalancesTheGrainForces) {
 
 namespace {
 
-GrainCoupling capillary_coupling(double hc, double sigma, double angle, KernelKind kernel = KernelKind::Wendland) {
+// A coupling with the capillary sub-model on; `interface` adds its bed-interface part
+GrainCoupling capillary_coupling(double hc, double sigma, double angle, KernelKind kernel = KernelKind::Wendland,
+                                 double epsmin = 0.01, bool interface = false) {
   CouplingOptions o;
   o.hc = hc;
-  o.epsmin = 0.01;
+  o.epsmin = epsmin;
   o.kernel = kernel;
   o.capillary.on = true;
   o.capillary.sigma = sigma;
   o.capillary.angle = angle;
+  o.capillary.interface = interface;
   GrainCoupling c;
   c.configure(o, kRho0);
   return c;
@@ -819,17 +822,7 @@ namespace {
 
 GrainCoupling interface_coupling(double hc, double sigma, double angle, KernelKind kernel = KernelKind::Wendland,
                                  bool on = true) {
-  CouplingOptions o;
-  o.hc = hc;
-  o.epsmin = 0.37;
-  o.kernel = kernel;
-  o.capillary.on = true;
-  o.capillary.sigma = sigma;
-  o.capillary.angle = angle;
-  o.capillary.interface = on;
-  GrainCoupling c;
-  c.configure(o, kRho0);
-  return c;
+  return capillary_coupling(hc, sigma, angle, kernel, 0.37, on);
 }
 
 // The interface energy sum_j -sigma A_j chi_j (1 - chi_j) of the scene's grains (each alone in

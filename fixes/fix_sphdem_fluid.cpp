@@ -79,6 +79,7 @@ FixSphdemFluid::~FixSphdemFluid() {
 // fix ID group sphdem/fluid rho0 R mu MU (soundspeed C | umax U) [gamma G] [hfactor F]
 //     [hmax H] [init hydrostatic ZSURF G] [suspended yes|no] [boundary GROUP] [guard N]
 //     [continuity liquid|mixture] [lost warn|error] [unfilled yes|no] [shifting no|DISTANCE]
+//     [retention no|SIGMA ANGLE DIAMETER]
 void FixSphdemFluid::parse(int narg, char **arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
   auto number = [&](int iarg, const char *key) { return args.number(iarg, key); };
@@ -187,9 +188,30 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       }
       iarg += 2;
     }
+    else if (!strcmp(key, "retention")) {
+      // the pores' capillary retention under tension no (core/sph/model.cpp, retention_floor):
+      // the liquid's surface tension, its contact angle on the grains (degrees) and their
+      // diameter; no: off
+      if (iarg + 1 < narg && !strcmp(arg[iarg + 1], "no")) {
+        o.retention_sigma_cos = o.retention_diameter = 0.0;
+        iarg += 2;
+      } else {
+        if (iarg + 3 >= narg)
+          fail("keyword 'retention' takes no or SIGMA ANGLE DIAMETER (got %d values)", narg - iarg - 1);
+        const double sigma = positive(iarg + 1, key), angle = number(iarg + 2, key);
+        if (!(angle >= 0.0 && angle < 90.0))
+          fail("keyword 'retention' takes a wetting contact angle in [0, 90) degrees (got %s): a non-wetting "
+               "bed has no suction to retain liquid", arg[iarg + 2]);
+        o.retention_sigma_cos = sigma * std::cos(angle * fluids::sph::kPi / 180.0);
+        o.retention_diameter = positive(iarg + 3, key);
+        iarg += 4;
+      }
+    }
     else fail("unknown keyword '%s'", key);
   }
   if (!have_rho0) fail("keyword 'rho0' is required");
+  // the retention lowers the floor of tension no; with tension the liquid has no floor
+  if (o.retention_diameter > 0.0 && o.tension) fail("keyword 'retention' needs 'tension no' (got tension yes)");
   // the unfilled share is what the floor of tension no takes; with tension the density
   // itself goes below eps rho0
   if (o.unfilled && o.tension) fail("keyword 'unfilled yes' needs 'tension no' (got tension yes)");

@@ -432,7 +432,7 @@ def wetting_history(workdir, bed_top, grain=1.1e-3):
 
 def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettle=0.25, ndump=10, substeps=0,
         sigma=0.0, angle=0.0, tension=0.0, relperm="no", unfilled="no", wetting=False, shifting="no",
-        restartevery=0):
+        restartevery=0, retention=0, sweep="yes"):
     """One rate; `substeps`: DEM steps per fluid step (0: in.cell's choice, floor(dtf/dtg));
     `sigma` > 0: the pores' capillary suction with that surface tension and contact `angle`
     (degrees); `tension` > 0: the resolved free surface's tension (pair sphdem
@@ -440,12 +440,13 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
     `unfilled`: the liquid keeps its pores' unfilled share (fix sphdem/fluid, yes or no); `wetting`: the saturation behind the front and the front's pace
     from the snapshots (wetting_history); `shifting`: fix sphdem/fluid's (no or the parting
     distance); `restartevery`: in.cell's restart files every N steps (0: none; resume one
-    with in.cell's `resume`)."""
+    with in.cell's `resume`); `retention` 1: the pores hold their liquid down to their entry
+    pressure (fix sphdem/fluid `retention`, with sigma and angle); `sweep`: fix sphdem/inlet's."""
     wd, proc, wall = run_liggghts(SCRIPTS / "poppy_seed" / "in.cell",
                                   {"Q": Q, "mgrain": mgrain, "dx": dx, "tinject": tinject, "tsettle": tsettle,
                                    "ndump": ndump, "substeps": substeps, "sigma": sigma, "angle": angle,
                                    "tension": tension, "relperm": relperm, "unfilled": unfilled, "shifting": shifting,
-                                   "restartevery": restartevery},
+                                   "restartevery": restartevery, "retention": retention, "sweep": sweep},
                                   ranks=ranks, workdir=workdir, timeout=7200)
     rec, bed_top = read_record(wd)
     t = rec["t"][-1]
@@ -457,7 +458,8 @@ def run(ranks=1, workdir=None, Q=100.0, mgrain=4.0, dx=5e-4, tinject=0.5, tsettl
     return {"case": "poppy-seed", "passed": bool(abs(err) <= TOLERANCE), "error": abs(err), "tolerance": TOLERANCE,
             "wall_s": round(wall, 2), "ranks": ranks, "resolution": dx, "resolution_meaning": "dx (m)",
             "flow_rate_ml_min": Q, "grain_mass_g": mgrain, "substeps": substeps_of(wd), "sigma": sigma,
-            "angle": angle, "tension": tension, "relperm": relperm, "unfilled": unfilled, "wetting": wet["rows"], "front_pace": wet["pace"],
+            "angle": angle, "tension": tension, "relperm": relperm, "unfilled": unfilled, "retention": retention,
+            "sweep": sweep, "wetting": wet["rows"], "front_pace": wet["pace"],
             "saturation_behind_front": wet["rows"][-1]["saturation"] if wet["rows"] else None,
             "cost": cost_split(wd),
             "t": float(t), "bed_top": bed_top,

@@ -33,7 +33,8 @@
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--angle DEG]
                                 [--tension N_PER_M] [--relperm no|irmay]
-                                [--unfilled no|yes] [--shifting no|DISTANCE] [--restart-every N] [--wetting]
+                                [--unfilled no|yes] [--shifting no|DISTANCE] [--retention] [--sweep yes|no]
+                                [--restart-every N] [--wetting]
                                 [--ndump N] [--workdir DIR] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
                       [--jobs J] [--workdir DIR] [--plot PNG]
@@ -151,6 +152,11 @@ def main():
                     help="poppy-seed: the liquid keeps its pores' unfilled share (fix sphdem/fluid unfilled)")
     ap.add_argument("--shifting", default="no",
                     help="poppy-seed: fix sphdem/fluid shifting, no or the parting distance (default no)")
+    ap.add_argument("--retention", action="store_true",
+                    help="poppy-seed: the pores hold their liquid down to their entry pressure (fix sphdem/fluid "
+                         "retention, with --sigma and --angle)")
+    ap.add_argument("--sweep", default="yes", choices=["yes", "no"],
+                    help="poppy-seed: fix sphdem/inlet sweep (default yes)")
     ap.add_argument("--restart-every", type=int, default=0,
                     help="poppy-seed: in.cell's restart files every N steps of the injection (default 0: none)")
     ap.add_argument("--ndump", type=int, default=10, help="poppy-seed: snapshots during the injection (default 10)")
@@ -190,7 +196,8 @@ def main():
                                 **({"sigma": args.sigma} if c == "poppy-seed" and args.sigma else {}),
                                 **({"angle": args.angle, "tension": args.tension, "wetting": args.wetting,
                                     "relperm": args.relperm, "unfilled": args.unfilled, "shifting": args.shifting,
-                                    "restartevery": args.restart_every,
+                                    "restartevery": args.restart_every, "retention": int(args.retention),
+                                    "sweep": args.sweep,
                                     "ndump": args.ndump, "workdir": args.workdir} if c == "poppy-seed" else {}))),
                             (cpb, lambda c: dict({"hd": args.resolution}, **(fluid if c == "cpb" else {}))),
                             (rti, lambda c: {} if c == "sph-suspension-shear" else

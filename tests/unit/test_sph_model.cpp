@@ -346,6 +346,110 @@ TEST(SphModel, UnfilledPoresFillBeforeThePressureRises) {
   }
 }
 
+// tension no with the pores' retention (`retention SIGMA ANGLE DIAMETER`): a lone atom in a
+// bed of porosity 0.44 (water 0.072 N/m at 45 degrees, seeds of 1.1 mm) that continuity
+// expands by 30% stands at the pores' entry pressure, P = -sigma cos(theta) 6 (1 - eps)/(d eps)
+// = -353.4 Pa (to 1e-9 of it: the Tait form inverted), not at 0; its unfilled share is what
+// continuity took below that floor, and liquid coming back fills it first (P stays -p_c),
+// then raises the pressure above 0. In clear liquid (eps = 1) there are no pores to retain:
+// the floor is rho0 and P = 0 as without the keyword.
+TEST(SphModel, RetentionHoldsBedLiquidAtThePoresEntryPressure) {
+  const double sigma = 0.072, angle = 45.0, d = 1.1e-3;
+  const double sigma_cos = sigma * std::cos(angle * kPi / 180.0);
+  for (double eps : {0.44, 1.0}) {
+    Cloud c;
+    c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx);
+    SphOptions o;
+    o.eos.rho0 = kRho0;
+    o.eos.gamma = 7.0;
+    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+    o.tension = false;
+    o.unfilled = true;
+    o.retention_sigma_cos = sigma_cos;
+    o.retention_diameter = d;
+    SphModel m;
+    m.configure(o);
+    m.resize(c.size());
+    c.finish(3.0 * kDx);
+    const AtomView atoms = c.atoms();
+    m.smoothing_lengths(atoms);
+    m.update_state(atoms, StepClock::Advance());
+    SphFields &f = m.fields();
+    f.eps[0] = f.eps_prev[0] = eps;
+    f.rho[0] = eps * kRho0;
+    const double pc = eps < 1.0 ? sigma_cos * 6.0 * (1.0 - eps) / (d * eps) : 0.0;
+    if (eps < 1.0) EXPECT_NEAR(pc, 353.4, 0.1);
+    const double floor = o.eos.density_at_pressure(-pc, eps);
+    const double dt = 1e-4;
+    StepClock::Advance step;
+    step.due = true;
+    step.dt = dt;
+    // expand by 30% of eps rho0, fill back 20%, then another 20%
+    const double rates[3] = {-0.3, 0.2, 0.2};
+    for (int k = 0; k < 3; k++) {
+      const double virtual_before = f.rho[0] - f.unfilled[0];
+      f.drho[0] = rates[k] * eps * kRho0 / dt;
+      m.update_state(atoms, step);
+      const double virtual_rho = virtual_before + rates[k] * eps * kRho0;
+      EXPECT_NEAR(f.rho[0], std::fmax(virtual_rho, floor), 1e-9 * kRho0) << eps << " " << k;
+      EXPECT_NEAR(f.unfilled[0], std::fmax(0.0, floor - virtual_rho), 1e-9 * kRho0) << eps << " " << k;
+      if (k < 2) EXPECT_NEAR(f.press[0], -pc, 1e-9 * o.eos.B) << eps << " " << k;  // at the floor
+      else EXPECT_GT(f.press[0], 0.0) << eps;  // filled, then compressed by 0.1 eps rho0
+    }
+    if (eps == 1.0) EXPECT_EQ(floor, kRho0);
+  }
+}
+
+// With the retention two liquid atoms in a bed, spread beyond their spacing at the floor, pull
+// each other together (the pores' suction acts as the liquid's tension); at the plain floor
+// (P = 0) nothing acts between them. The pair force is antisymmetric (momentum exact).
+TEST(SphModel, RetentionPullsSpreadBedLiquidTogether) {
+  for (bool retain : {false, true}) {
+    Cloud c;
+    const double m0 = 0.44 * kRho0 * kDx * kDx * kDx;
+    c.add(0.0, 0.0, 0.0, m0);
+    c.add(1.6 * kDx, 0.0, 0.0, m0);
+    SphOptions o;
+    o.eos.rho0 = kRho0;
+    o.eos.gamma = 7.0;
+    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+    o.tension = false;
+    o.unfilled = true;
+    if (retain) {
+      o.retention_sigma_cos = 0.072 * std::cos(45.0 * kPi / 180.0);
+      o.retention_diameter = 1.1e-3;
+    }
+    SphModel m;
+    m.configure(o);
+    m.resize(c.size());
+    c.finish(2.0 * 1.5 * kDx * 1.2 * 2.0);
+    const AtomView atoms = c.atoms();
+    SphFields &f = m.fields();
+    for (int i = 0; i < 2; i++) {
+      f.eps[i] = f.eps_prev[i] = 0.44;
+      f.rho[i] = 0.44 * kRho0;
+    }
+    const PairLists pairs = c.pairs();
+    m.smoothing_lengths(atoms);
+    StepClock::Advance step;
+    step.due = true;
+    step.dt = 1e-4;
+    for (int i = 0; i < 2; i++) f.drho[i] = -0.1 * 0.44 * kRho0 / step.dt;  // spreading: below the floor
+    m.update_state(atoms, step);
+    m.density_rate(atoms, pairs);
+    m.forces(atoms, pairs);
+    const double fx0 = c.fs[0], fx1 = c.fs[3];
+    if (retain) {
+      EXPECT_GT(fx0, 0.0);  // atom 0 pulled toward atom 1 (+x)
+      EXPECT_LT(fx1, 0.0);
+      EXPECT_NEAR(fx0 + fx1, 0.0, 1e-12 * std::fabs(fx0));
+    } else {
+      EXPECT_EQ(fx0, 0.0);
+      EXPECT_EQ(fx1, 0.0);
+    }
+  }
+}
+
 // A held atom (an inlet's buffer, AtomView::held_bit) stands at the reference density eps rho0
 // through the state update, whatever continuity's rate: P = 0 in the forces, nothing
 // unfilled; a free atom beside it with the same rate is compressed (+0.1 rho0, P > 0). Before,

@@ -40,6 +40,13 @@ struct TaitEos {
   inline double density_at_pressure(double p, double eps) const {
     return eps * rho0 * std::pow(1.0 + p / B, 1.0 / gamma);
   }
+  // The liquid's floor under `tension no` (superficial density): eps rho0, or with the pores'
+  // capillary retention the density at which the liquid stands at -p_retain (the pores' entry
+  // pressure, >= 0; capped at B/2, far above any pore's: the Tait form has no density at -B).
+  inline double floor_density(double eps, double p_retain) const {
+    if (!(p_retain > 0.0)) return eps * rho0;
+    return density_at_pressure(-std::fmin(p_retain, 0.5 * B), eps);
+  }
   // Hydrostatic equilibrium under gravity g at a depth below the free surface (P = 0):
   // dP/dz = -rho g with rho(P) from this EOS integrates in closed form to
   //   (rho/rho0)^(gamma-1) = 1 + (gamma-1) rho0 g depth / (gamma B)   (eps = 1),

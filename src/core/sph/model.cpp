@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "core/sph/capillary.h"
+
 namespace fluids::sph {
 
 template <class Kernel> void SphModel::select_loops() {
@@ -746,13 +748,24 @@ template <class Kernel> void SphModel::density_rate_loop(const AtomView &atoms, 
   }
 }
 
+// The liquid's floor under tension no at porosity eps: eps rho0, or with the pores' retention
+// the density of P = -p_c(eps). Liquid in a bed's pores holds a tension up to the pores' entry
+// (capillary) pressure before gas enters them: spreading a wetted region's liquid over more
+// pores means new menisci, which the suction p_c resists. Clear liquid (eps = 1) has no pores
+// and keeps the floor eps rho0.
+double SphModel::retention_floor(double eps) const {
+  const double d = options_.retention_diameter;
+  if (!(d > 0.0) || !(eps < 1.0)) return eps * options_.eos.rho0;
+  return options_.eos.floor_density(eps, capillary_pressure(options_.retention_sigma_cos, eps, d));
+}
+
 // Tension false ('tension no'): the liquid too is floored at eps rho0. With `unfilled` the
 // density continuity takes below the floor is kept (u = unfilled): with the virtual density
 // rv = rho - u after the step (what continuity alone would give), rho = max(rv, floor) and
 // u = max(0, floor - rv). An atom spread into dry pores (a spray) stays at the floor (P = 0)
 // as before, but when liquid comes back into its kernel continuity first fills the pores it
 // left empty (u back to 0) and only then raises the pressure (docs/theory.md, "Unfilled
-// pores").
+// pores"). With the pores' retention the floor is the density of P = -p_c(eps) (retention_floor).
 template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, StepClock::Advance advance) {
   SphFields &fl = fields_;
   double *rho = fl.rho.data(), *eps = fl.eps.data(), *eps_prev = fl.eps_prev.data();
@@ -800,11 +813,14 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
       rho[i] = eps[i] * eos.rho0;
       unfilled[i] = 0.0;
     } else if (keep_unfilled && !atoms.wall(i)) {
-      const double floor = eps[i] * eos.rho0, virtual_rho = rho[i] - unfilled[i];
+      const double floor = retention_floor(eps[i]), virtual_rho = rho[i] - unfilled[i];
       rho[i] = virtual_rho > floor ? virtual_rho : floor;
       unfilled[i] = virtual_rho > floor ? 0.0 : floor - virtual_rho;
-    } else if ((!Tension || atoms.wall(i)) && rho[i] < eps[i] * eos.rho0) {
-      rho[i] = eps[i] * eos.rho0;
+    } else if (atoms.wall(i)) {
+      if (rho[i] < eps[i] * eos.rho0) rho[i] = eps[i] * eos.rho0;
+    } else if (!Tension) {
+      const double floor = retention_floor(eps[i]);
+      if (rho[i] < floor) rho[i] = floor;
     }
     if (!(rho[i] > 0.0) || !std::isfinite(rho[i])) {
       check.bad = i;

@@ -60,6 +60,12 @@ struct SphOptions {
   // of the atom's pores (SphFields::unfilled), which must be filled again before it builds
   // pressure (fix sphdem/fluid `unfilled yes`, docs/theory.md)
   bool unfilled = false;
+  // with tension false: the pores' capillary retention (fix sphdem/fluid `retention SIGMA
+  // ANGLE DIAMETER`): the liquid in a bed holds tension down to the pores' entry pressure
+  // p_c(eps) = sigma cos(theta) 6 (1 - eps)/(d eps) before it lets gas in, so its floor is
+  // the density of P = -p_c(eps), not eps rho0 (retention_floor, docs/theory.md). 0: off
+  double retention_sigma_cos = 0.0;  // sigma cos(theta), N/m
+  double retention_diameter = 0.0;   // the grains' diameter d, m
   KernelKind kernel = KernelKind::Wendland;
   Viscosity viscosity = Viscosity::Laminar;
   double alpha = 0.0;     // artificial viscosity coefficient
@@ -312,6 +318,8 @@ class SphModel {
   template <class Kernel> void density_rate_loop(const AtomView &atoms, const PairLists &pairs);
   template <class Kernel, Viscosity V, PressureForm P> void force_loop(const AtomView &atoms, const PairLists &pairs);
   template <bool Tension> StateCheck state_loop(const AtomView &atoms, StepClock::Advance advance);
+  // the liquid's floor under tension no at porosity eps (eps rho0; lower with `retention`)
+  double retention_floor(double eps) const;
   template <class Kernel> void select_loops();
   template <class Kernel> void surface_normals_loop(const AtomView &atoms, const PairLists &pairs);
   template <class Kernel> void csf_force_loop(const AtomView &atoms, const PairLists &pairs);

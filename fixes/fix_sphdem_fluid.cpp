@@ -78,7 +78,7 @@ FixSphdemFluid::~FixSphdemFluid() {
 
 // fix ID group sphdem/fluid rho0 R mu MU (soundspeed C | umax U) [gamma G] [hfactor F]
 //     [hmax H] [init hydrostatic ZSURF G] [suspended yes|no] [boundary GROUP] [guard N]
-//     [continuity liquid|mixture] [lost warn|error] [unfilled yes|no] [shifting no|DISTANCE]
+//     [continuity liquid|mixture] [lost warn|error] [unfilled yes|no|kernel] [shifting no|DISTANCE]
 //     [retention no|SIGMA ANGLE DIAMETER]
 void FixSphdemFluid::parse(int narg, char **arg) {
   const FluidsBundle::StyleArgs args(lmp, FluidsBundle::fix_prefix(style, id), narg, arg);
@@ -171,9 +171,12 @@ void FixSphdemFluid::parse(int narg, char **arg) {
       iarg += 2;
     }
     else if (!strcmp(key, "unfilled")) {
-      if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no")))
-        fail("keyword 'unfilled' takes yes or no (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
-      o.unfilled = !strcmp(arg[iarg + 1], "yes");
+      if (iarg + 1 >= narg || (strcmp(arg[iarg + 1], "yes") && strcmp(arg[iarg + 1], "no") &&
+                               strcmp(arg[iarg + 1], "kernel")))
+        fail("keyword 'unfilled' takes yes, no or kernel (got '%s')", iarg + 1 < narg ? arg[iarg + 1] : "");
+      o.unfilled = strcmp(arg[iarg + 1], "no") != 0;
+      // kernel: the share bounded by the kernel's empty share (core/sph/model.cpp)
+      o.unfilled_kernel = !strcmp(arg[iarg + 1], "kernel");
       iarg += 2;
     }
     else if (!strcmp(key, "shifting")) {

@@ -33,7 +33,7 @@
     validation/run.py sc-crosscheck   (needs lbmpy: requirements-bench.txt)
     validation/run.py poppy-seed --flow-rate Q [--grain-mass G] [--tinject S] [--dx M] [--sigma N_PER_M] [--angle DEG]
                                 [--tension N_PER_M] [--relperm no|irmay]
-                                [--unfilled no|yes] [--shifting no|DISTANCE] [--retention] [--sweep yes|no]
+                                [--unfilled no|yes|kernel] [--shifting no|DISTANCE] [--retention] [--sweep yes|no]
                                 [--restart-every N] [--wetting]
                                 [--ndump N] [--workdir DIR] [--ranks N]
     validation/run.py poppy-seed-sweep [--grain-mass G] [--tinject S] [--dx M] [--ranks N]
@@ -148,7 +148,7 @@ def main():
                     help="poppy-seed: the saturation behind the front and the front's pace from the snapshots")
     ap.add_argument("--relperm", default="no", choices=["no", "irmay"],
                     help="poppy-seed: the drag of partly wetted seeds (fix sphdem/couple relative_permeability)")
-    ap.add_argument("--unfilled", default="no", choices=["no", "yes"],
+    ap.add_argument("--unfilled", default="no", choices=["no", "yes", "kernel"],
                     help="poppy-seed: the liquid keeps its pores' unfilled share (fix sphdem/fluid unfilled)")
     ap.add_argument("--shifting", default="no",
                     help="poppy-seed: fix sphdem/fluid shifting, no or the parting distance (default no)")

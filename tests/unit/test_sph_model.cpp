@@ -346,6 +346,49 @@ TEST(SphModel, UnfilledPoresFillBeforeThePressureRises) {
   }
 }
 
+// `unfilled kernel`: the unfilled share bounded by the kernel's empty share. A lone atom (eps 1)
+// whose kernel is 80% full of liquid (fill 0.8) and that continuity expands by 30% keeps only
+// 0.2 rho0 unfilled (yes: 0.3); liquid coming back 0.2 rho0 fills it (at the floor, P = 0),
+// and the next 0.2 raises the density to 1.2 rho0 (yes: 1.1). With an empty kernel (fill 0)
+// the bound is the whole floor and nothing changes against `unfilled yes`.
+TEST(SphModel, UnfilledKernelBoundsTheShareByTheKernelsEmptyShare) {
+  for (double fill : {0.8, 0.0}) {
+    Cloud c;
+    c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx);
+    SphOptions o;
+    o.eos.rho0 = kRho0;
+    o.eos.gamma = 7.0;
+    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+    o.tension = false;
+    o.unfilled = true;
+    o.unfilled_kernel = true;
+    SphModel m;
+    m.configure(o);
+    m.resize(c.size());
+    c.finish(3.0 * kDx);
+    const AtomView atoms = c.atoms();
+    m.smoothing_lengths(atoms);
+    m.update_state(atoms, StepClock::Advance());
+    SphFields &f = m.fields();
+    const double dt = 1e-4;
+    StepClock::Advance step;
+    step.due = true;
+    step.dt = dt;
+    const double rates[3] = {-0.3, 0.2, 0.2};
+    const double rho_bounded[3] = {1.0, 1.0, 1.2}, unfilled_bounded[3] = {0.2, 0.0, 0.0};
+    const double rho_free[3] = {1.0, 1.0, 1.1}, unfilled_free[3] = {0.3, 0.1, 0.0};
+    for (int k = 0; k < 3; k++) {
+      f.fill[0] = fill;  // the density-rate pass's, which this test does not run
+      f.drho[0] = rates[k] * kRho0 / dt;
+      m.update_state(atoms, step);
+      const bool bound = fill > 0.0;
+      EXPECT_NEAR(f.rho[0], (bound ? rho_bounded[k] : rho_free[k]) * kRho0, 1e-9 * kRho0) << fill << " " << k;
+      EXPECT_NEAR(f.unfilled[0], (bound ? unfilled_bounded[k] : unfilled_free[k]) * kRho0, 1e-9 * kRho0)
+          << fill << " " << k;
+    }
+  }
+}
+
 // tension no with the pores' retention (`retention SIGMA ANGLE DIAMETER`): a lone atom in a
 // bed of porosity 0.44 (water 0.072 N/m at 45 degrees, seeds of 1.1 mm) that continuity
 // expands by 30% stands at the pores' entry pressure, P = -sigma cos(theta) 6 (1 - eps)/(d eps)

@@ -816,6 +816,14 @@ template <bool Tension> StateCheck SphModel::state_loop(const AtomView &atoms, S
       const double floor = retention_floor(eps[i]), virtual_rho = rho[i] - unfilled[i];
       rho[i] = virtual_rho > floor ? virtual_rho : floor;
       unfilled[i] = virtual_rho > floor ? 0.0 : floor - virtual_rho;
+      // `unfilled kernel`: continuity's record of spreading can outlast it (liquid packed
+      // again by the drag or fed in beside it is not seen by continuity as coming back), and
+      // an atom whose kernel is full of liquid has no empty pores: the share is bounded by
+      // the kernel's empty share
+      if (options_.unfilled_kernel) {
+        const double empty = std::fmin(1.0, std::fmax(0.0, 1.0 - fill[i]));
+        unfilled[i] = std::fmin(unfilled[i], empty * floor);
+      }
     } else if (atoms.wall(i)) {
       if (rho[i] < eps[i] * eos.rho0) rho[i] = eps[i] * eos.rho0;
     } else if (!Tension) {

@@ -60,6 +60,9 @@ struct SphOptions {
   // of the atom's pores (SphFields::unfilled), which must be filled again before it builds
   // pressure (fix sphdem/fluid `unfilled yes`, docs/theory.md)
   bool unfilled = false;
+  // `unfilled kernel`: the unfilled share bounded by the kernel's empty share, (1 - fill) times
+  // the floor: an atom whose kernel is full of liquid has no empty pores to claim
+  bool unfilled_kernel = false;
   // with tension false: the pores' capillary retention (fix sphdem/fluid `retention SIGMA
   // ANGLE DIAMETER`): the liquid in a bed holds tension down to the pores' entry pressure
   // p_c(eps) = sigma cos(theta) 6 (1 - eps)/(d eps) before it lets gas in, so its floor is

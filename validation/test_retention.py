@@ -55,7 +55,7 @@ pair_coeff   2 2 sphdem
 pair_coeff   1 2 none
 neighbor     {skin} bin
 neigh_modify delay 0
-fix          fl fluid sphdem/fluid rho0 1000 mu 1e-3 soundspeed 3 init uniform tension no unfilled yes {retention}
+fix          fl fluid sphdem/fluid rho0 1000 mu 1e-3 soundspeed 3 init uniform tension no unfilled {unfilled} {retention}
 fix          cpl grain sphdem/couple fl coupling two-way drag difelice hc {hc}
 variable     vx atom {K}*(x-{c})
 variable     vy atom {K}*(y-{c})
@@ -63,8 +63,8 @@ variable     vz atom {K}*(z-{c})
 velocity     fluid set v_vx v_vy v_vz
 fix          move fluid nve
 timestep     1e-5
-dump         d fluid custom {steps} atoms.dump id x y z vx vy vz f_fl[2] f_fl[7]
-dump_modify  d sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
+dump         d fluid custom {steps} atoms.dump id x y z vx vy vz f_fl[2] f_fl[7] f_fl[1] f_fl[4] f_fl[6]
+dump_modify  d sort id format "%d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g"
 thermo       50
 run          {steps}
 """
@@ -77,13 +77,13 @@ def last_frame(path):
     return data[np.argsort(data[:, 0])]
 
 
-def run(tmp_path, name, retention, ranks=1, steps=STEPS):
+def run(tmp_path, name, retention, ranks=1, steps=STEPS, unfilled="yes"):
     wd = tmp_path / name
     wd.mkdir()
     c = 0.5 * L
     text = SCRIPT.format(processors="processors 2 1 1" if ranks == 2 else "", L=L, grid=GRID, dx=DX, dg=DG,
                          lo=c - 4 * DX, hi=c + 4 * DX - 1e-9, m=1000 * DX ** 3, skin=0.3 * DX, hc=2 * DG,
-                         retention=retention, K=K, c=c, steps=steps)
+                         retention=retention, unfilled=unfilled, K=K, c=c, steps=steps)
     (wd / "in.test").write_text(text)
     _, proc, _ = run_liggghts(wd / "in.test", ranks=ranks, workdir=wd)
     return last_frame(wd / "atoms.dump"), proc.stdout
@@ -116,4 +116,26 @@ def test_retention_holds_stretched_bed_liquid_together_and_two_ranks_agree(tmp_p
     assert ron - r0 < 0.25 * (roff - r0), (r0, roff, ron)
     # create_atoms numbers the lattice by rank, so the 2 ranks' atoms are matched by place
     gap = np.sqrt(((on2[:, None, 1:4] - on[None, :, 1:4]) ** 2).sum(-1)).min(axis=1)
+    assert gap.max() < 1e-10 * DX, gap.max() / DX
+
+
+def test_unfilled_kernel_bounds_the_share_and_two_ranks_agree(tmp_path):
+    """`unfilled kernel` on the same stretched block: every atom's unfilled share is within its
+    kernel's empty share, u <= (1 - F) eps rho0. Here continuity's record of the spreading is
+    close to the kernel's own (the block spreads as a whole: at the end, with `unfilled yes`,
+    the shares stand 0.06 eps rho0 or more below 1 - F), so the bound binds at most briefly
+    (the positions are `unfilled yes`'s exactly: the atoms stand at P = 0 either way); where the record outlasts the spreading it binds (the unit test
+    UnfilledKernelBoundsTheShareByTheKernelsEmptyShare). 2 ranks put every atom where 1 rank
+    does."""
+    free, _ = run(tmp_path, "yes", "")
+    bounded, _ = run(tmp_path, "kernel", "", unfilled="kernel")
+    bounded2, _ = run(tmp_path, "kernel2", "", ranks=2, unfilled="kernel")
+    def excess(frame):  # unfilled share above the kernel's empty share, in eps rho0
+        u, eps, fill = frame[:, 8], frame[:, 10], frame[:, 11]
+        return u / (eps * 1000.0) - np.clip(1.0 - fill, 0.0, 1.0)
+    print(f"largest share above the kernel's empty share: yes {excess(free).max():.3f}, kernel {excess(bounded).max():.3f}")
+    assert excess(bounded).max() <= 1e-9
+    assert excess(free).max() < 0.0
+    print(f"largest position difference against unfilled yes: {np.abs(bounded[:, 1:4] - free[:, 1:4]).max() / DX:.2e} dx")
+    gap = np.sqrt(((bounded2[:, None, 1:4] - bounded[None, :, 1:4]) ** 2).sum(-1)).min(axis=1)
     assert gap.max() < 1e-10 * DX, gap.max() / DX

@@ -368,7 +368,11 @@ def test_wetted_region_is_saturated_and_rises_at_q_over_a_eps(tmp_path):
     Not moved to dx 0.3 mm with shifting 0.5: there s > 0.8 over 12-27 ms counted liquid
     packed in the inlet's buffer (s 1.2-1.5 from 31 ms); with the buffer swept (fix
     sphdem/inlet `sweep`) s reads 0.80 -> 0.63 and the front 1.16 -> 1.33x over 27-87 ms
-    (docs/validation.md, "The criterion run at dx 0.3 mm")."""
+    (docs/validation.md, "The criterion run at dx 0.3 mm"). At dx 0.5 mm the sweep's twin
+    (`sweep no`) is the same run to 20 ms, reads s 0.61 against 0.54 at 25 ms (liquid packed
+    over the orifice) and loses a liquid atom at 25.7 ms; neither fix sphdem/fluid `retention`
+    nor `unfilled kernel` lifts s by more than 0.03 (the deficit is the cavity's room;
+    docs/validation.md, "The sweep's twin at dx 0.5 mm")."""
     res = poppy_seed.run(Q=100.0, mgrain=4.0, tinject=0.15, ndump=6, sigma=0.072, angle=45.0, tension=0.072,
                          relperm="irmay", unfilled="yes", wetting=True, workdir=tmp_path)
     rows = [r for r in res["wetting"] if r["saturation"] is not None]

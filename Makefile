@@ -36,6 +36,9 @@ demo: build
 # The script tests run on every core (pytest-xdist); tests that share one run are kept on
 # one worker (--dist loadgroup, their xdist_group mark).
 PYTEST_JOBS ?= -n $(JOBS) --dist loadgroup
+# Every log of `make test-scripts` ends with the slowest tests, so that a test that grows
+# shows in CI.
+PYTEST_DURATIONS ?= --durations=30
 
 # `make test` is both parts: the unit tests (ctest), then the script tests (pytest).
 test: test-unit test-scripts
@@ -46,7 +49,7 @@ test-unit: build
 # When the unit tests are asked for too (`make test`), the script tests wait for them,
 # under `make -j` as well; on their own they need only the build.
 test-scripts: build $(if $(filter test test-unit,$(MAKECMDGOALS)),test-unit)
-	$(PYTHON) -m pytest -q $(PYTEST_JOBS) validation
+	$(PYTHON) -m pytest -q $(PYTEST_JOBS) $(PYTEST_DURATIONS) validation
 
 # Long validation runs (resolution sweep, all couplings): see docs/validation.md, which says
 # what each piece checks and how long it takes. Every command exits non-zero when its claims

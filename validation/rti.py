@@ -344,10 +344,11 @@ def column_geometry(stdout):
     return {"width": width, "spacing": spacing, "rows": (first, first + nz), "top": top, "seed_depth": zi, "eps": eps}
 
 
-def start(suspended, workdir=None, tend=0.01):
+def start(suspended, workdir=None, tend=0.01, **extra_vars):
     """The first `tend` of in.rti: the liquid's pressure at the floor at the start, the grains'
     buoyant weight per area, and the liquid's largest speed over the span (thermo rows)."""
-    _, proc, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"tend": tend, "suspended": suspended}, workdir=workdir)
+    _, proc, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"tend": tend, "suspended": suspended, **extra_vars},
+                              workdir=workdir)
     names, rows = thermo_rows(proc.stdout)
     line = next(l for l in proc.stdout.splitlines() if l.startswith("RTI: buoyant weight of the grains"))
     return {"floor_pressure": rows[0][names.index("pbot")], "grain_weight": float(line.split()[-2]),

@@ -6,6 +6,14 @@ import pytest
 
 import rti
 
+# The CI runs of in.rti and in.rti_fluid take half the columns' width along y (wy 5e-4: 4
+# liquid spacings dx instead of 8). The wave is uniform along y and both lattices have period
+# dx there (the grains' sy = dx), so the full width is two copies of the half, and the half
+# width, wider than the coupling's support 2 h_c = 3 dx, gives no atom its own image: the same
+# run to round-off at half the cost (docs/validation.md, "CI runs at half the width"). The
+# validation runs and the recorded runs keep the full width.
+HALF_WIDTH = {"wy": 5e-4}
+
 
 @pytest.mark.parametrize("mu1,mu2", [(1e-6, 1e-6), (1e-6, 5e-6)])
 def test_inviscid_limit(mu1, mu2):
@@ -50,10 +58,11 @@ def test_body_force_relation_limits():
     assert rti.body_force_growth_rate(k, 0.315) == pytest.approx(43.5, rel=0.005)
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_heavy_water_grows_at_the_viscous_rate(tmp_path):
     """The SPH water alone (in.rti_fluid, difference form): growth rate within
     rti.FLUID_TOLERANCE of Chandrasekhar's relation (the tolerance's reasons are beside it)."""
-    res = rti.run_fluid(workdir=tmp_path)
+    res = rti.run_fluid(workdir=tmp_path, **HALF_WIDTH)
     assert res["passed"], res
 
 
@@ -61,9 +70,10 @@ def test_heavy_water_grows_at_the_viscous_rate(tmp_path):
 # xdist_group), maybe with other modules' tests between them, which would end a module scope
 @pytest.fixture(scope="session")
 def suspension_one_rank(tmp_path_factory):
-    return rti.run_record(workdir=tmp_path_factory.mktemp("rti1"))
+    return rti.run_record(workdir=tmp_path_factory.mktemp("rti1"), **HALF_WIDTH)
 
 
+@pytest.mark.long  # started first (conftest.py)
 @pytest.mark.xdist_group("rti_suspension")  # one worker runs the shared 1-rank run
 def test_suspension_layer_grows_at_the_mixtures_rate(suspension_one_rank):
     """The particle-laden layer above clear water (in.rti, the issue's case) in the record's
@@ -83,13 +93,14 @@ def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path
     """The decomposition changes only the order of the sums: the first 20 ms on 2 ranks give
     the 1-rank wave of the record's configuration (the grains' displacement and velocity
     amplitudes, every output step) to 1e-9 of its largest value (measured 1.7e-14 and 1.3e-13 with
-    the residual reaction, 1.2e-14 and 1.7e-13 with the published one: round-off,
+    the residual reaction, 1.2e-14 and 1.7e-13 with the published one, at the full width;
+    5.5e-14 and 2.0e-13 at the CI's half width, with the residual reaction: round-off,
     which the flow amplifies only slowly). With the residual reaction each grain's fit sums run
     on its owner over the local and ghost liquid of its kernel, and its gradient and centroid
     (an offset from the grain, right for a periodic image) reach the ghost grains with the other
     reaction columns (the 2 mm column for 10 ms: 2.6e-14, 2.0e-13 and, for the liquid's largest
     speed, 3.2e-13)."""
-    res = rti.run(ranks=2, workdir=tmp_path, tend=0.02, fit=False, **rti.RECORD)
+    res = rti.run(ranks=2, workdir=tmp_path, tend=0.02, fit=False, **rti.RECORD, **HALF_WIDTH)
     one = suspension_one_rank["_series"]
     two = res["_series"]
     assert len(two) >= 35 and np.all(np.isfinite(two)), two
@@ -100,6 +111,7 @@ def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path
         assert np.abs(two[:, col] - one[:len(two), col]).max() <= 1e-9 * scale, (col, two, one)
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_record_runs_past_the_late_runaway(tmp_path):
     """The late runaway (docs/validation.md, "The late failure"), in the 2 mm column
     (in.rti -var width 2e-3, k h = 0.63) in the fifth round's record configuration (the
@@ -119,7 +131,7 @@ def test_record_runs_past_the_late_runaway(tmp_path):
     and the lower half's amplitude over the upper half's within 15% of the linear one's (4.24,
     4.13 against 4.38, 4.58: -3%, -10%). From ~90 ms (k A of the lower half 0.25) the liquid departs
     from the wave here too (docs/validation.md, "Fifth round")."""
-    res = rti.run_record(workdir=tmp_path, width=2e-3, tend=0.085, reaction="mean")
+    res = rti.run_record(workdir=tmp_path, width=2e-3, tend=0.085, reaction="mean", **HALF_WIDTH)
     series, (t_lin, lin) = res["_series"], res["_linear"]
     assert series[-1, 0] >= 0.0845 and np.all(np.isfinite(series)), series[-3:]
     t = series[:, 0]
@@ -172,8 +184,8 @@ def test_suspension_starts_in_equilibrium(tmp_path):
     dP/(rho c) = 4.2 mm/s (measured: 5.0 mm/s within 10 ms). With it what moves is the seed
     (0.3 mm/s) and the liquid around the settling grains (measured: 1.5 mm/s): below half the
     ringing's estimate."""
-    plain = rti.start("no", workdir=tmp_path / "no")
-    held = rti.start("yes", workdir=tmp_path / "yes")
+    plain = rti.start("no", workdir=tmp_path / "no", **HALF_WIDTH)
+    held = rti.start("yes", workdir=tmp_path / "yes", **HALF_WIDTH)
     w = held["grain_weight"]
     assert held["floor_pressure"] - plain["floor_pressure"] == pytest.approx(w, rel=1e-6), (held, plain)
     ringing = w / (rti.RHO_F * 1.5)  # in.rti's sound speed 1.5 m/s
@@ -186,11 +198,12 @@ def test_pressure_diffusion_is_the_same_on_two_ranks(tmp_path):
     evaluation (it travels with exchanged atoms) and its neighbours' pressures (ghosts carry
     rho and eps), so a decomposition changes only the order of the sums. in.rti_fluid with
     diffusion 0.001 for 10 ms on 1 and 2 ranks: the wave's amplitudes agree to 1e-9 of their
-    largest value at every output step (measured 8e-14 and 3e-13: round-off)."""
+    largest value at every output step (measured 8e-14 and 3e-13 at the full width, 2.7e-13 and
+    2.8e-13 at the CI's half width: round-off)."""
     from common import SCRIPTS, run_liggghts
     series = []
     for ranks in (1, 2):
-        wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti_fluid", {"tend": 0.01, "diffusion": 0.001}, ranks=ranks,
+        wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti_fluid", {"tend": 0.01, "diffusion": 0.001, **HALF_WIDTH}, ranks=ranks,
                                 workdir=tmp_path / f"np{ranks}")
         series.append(np.loadtxt(wd / "rti_fluid.dat", comments="#"))
     one, two = series
@@ -206,11 +219,12 @@ def test_mixture_continuity_is_the_same_on_two_ranks(tmp_path):
     summed by its owner and sent to the ghosts with the porosity, so a decomposition changes
     only the order of the sums. The 2 mm column (in.rti -var width 2e-3) for 10 ms on 1 and 2
     ranks: the wave's amplitudes agree to 1e-9 of their largest value at every output step
-    (measured 6e-14 and 4e-13: round-off)."""
+    (measured 6e-14 and 4e-13 at the full width, 5.0e-14 and 5.3e-13 at the CI's half width:
+    round-off)."""
     from common import SCRIPTS, run_liggghts
     series = []
     for ranks in (1, 2):
-        wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"width": 2e-3, "tend": 0.01, "continuity": "mixture"},
+        wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"width": 2e-3, "tend": 0.01, "continuity": "mixture", **HALF_WIDTH},
                                 ranks=ranks, workdir=tmp_path / f"np{ranks}")
         series.append(np.loadtxt(wd / "rti_amplitude.dat", comments="#"))
     one, two = series
@@ -221,6 +235,7 @@ def test_mixture_continuity_is_the_same_on_two_ranks(tmp_path):
         assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
     """The late runaway of in.rti (docs/validation.md, "The late failure"): in the 2 mm column
     the liquid's largest speed passes 5 mm/s at ~74 ms and 20 mm/s at ~77 ms with the
@@ -233,7 +248,7 @@ def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
     (docs/validation.md, "Third round"); with the eigenmode seed and the published reaction it
     follows the mixture's linear problem (rti-linear, "The climb"). This is the option's record,
     not in.rti's default."""
-    mixed = rti.run(workdir=tmp_path, width=2e-3, tend=0.09, fit=False, continuity="mixture")["_series"]
+    mixed = rti.run(workdir=tmp_path, width=2e-3, tend=0.09, fit=False, continuity="mixture", **HALF_WIDTH)["_series"]
     assert mixed[-1, 0] >= 0.0895 and np.all(np.isfinite(mixed)), mixed[-3:]
     ratio = _health_ratio(mixed, 4, after=(0.06, None))
     print(f"liquid's largest speed over 60-90 ms / over 10-40 ms: {ratio:.2f}")
@@ -252,6 +267,7 @@ def _health_ratio(series, column, before=(0.01, 0.04), after=(0.04, None)):
     return float(series[late, column].max() / series[early, column].max())
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_top_layer_contacts_are_resolved(tmp_path):
     """in.rti's grain contacts: the top grain layer, in a half-empty coupling kernel
     (porosity 0.84 against 0.79), settles faster than the next and touches it at ~43 ms.
@@ -263,11 +279,11 @@ def test_top_layer_contacts_are_resolved(tmp_path):
     liquid 6.8x by 59 ms, 11x by 62 ms; that run fails at 68 ms), so the grain bound tells the
     two apart. Half the wavelength (2 mm wide, the same layers and spacings), 60 and 50 ms."""
     from common import SCRIPTS, run_liggghts
-    soft = rti.run(workdir=tmp_path / "e4", width=2e-3, tend=0.06, fit=False)["_series"]
+    soft = rti.run(workdir=tmp_path / "e4", width=2e-3, tend=0.06, fit=False, **HALF_WIDTH)["_series"]
     assert soft[-1, 0] >= 0.0595 and np.all(np.isfinite(soft)), soft[-3:]
     assert _health_ratio(soft, 3) <= 1.3, soft
     assert _health_ratio(soft, 4) <= 1.5, soft
-    wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"width": 2e-3, "tend": 0.05, "E": 1e7},
+    wd, _, _ = run_liggghts(SCRIPTS / "rti" / "in.rti", {"width": 2e-3, "tend": 0.05, "E": 1e7, **HALF_WIDTH},
                             workdir=tmp_path / "e7")
     stiff = np.loadtxt(wd / "rti_amplitude.dat", comments="#")
     assert _health_ratio(stiff, 3) > 1.3, stiff
@@ -423,8 +439,8 @@ def _against_the_linear_problem(series, rho_f, mu, times):
     return out
 
 
-def _follows_the_mixture(tmp_path, fluid, tend, times):
-    res = rti.run(workdir=tmp_path, tend=tend, fit=False, **EIGENMODE_MEAN, **FLUIDS[fluid])
+def _follows_the_mixture(tmp_path, fluid, tend, times, **extra):
+    res = rti.run(workdir=tmp_path, tend=tend, fit=False, **{**EIGENMODE_MEAN, **FLUIDS[fluid], **extra})
     series = res["_series"]
     assert np.all(np.isfinite(series)) and series[-1, 0] >= tend - 1e-3, series[-1]
     rho_f, mu = FLUIDS[fluid].get("rhof", rti.RHO_F), FLUIDS[fluid].get("mu", rti.MU)
@@ -445,7 +461,7 @@ def test_eigenmode_seed_follows_the_mixture(tmp_path, fluid):
     against 4.57). In water-glycerol the default local reaction gives 0.88 and 0.77 of the
     linear amplitude and 3.84 and 3.32 in the ratio (its friction's damping), the divergent
     seed 1.32 in the ratio: both fail here."""
-    _follows_the_mixture(tmp_path, fluid, 0.01, (0.005, 0.01))
+    _follows_the_mixture(tmp_path, fluid, 0.01, (0.005, 0.01), **HALF_WIDTH)
 
 
 @pytest.mark.validation

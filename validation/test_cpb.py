@@ -77,11 +77,11 @@ def test_block_sweep(hd):
     assert res["passed"], res
 
 
-def held_slab_speeds(eps, workdir, reaction="local"):
-    """in.cpb_slab's block of porosity eps held, the fluid undamped from the start (tsettle
-    8 ms, no release): the thermo steps and the largest fluid speed at each."""
+def held_slab_speeds(eps, workdir, reaction="local", tsettle=0.008):
+    """in.cpb_slab's block of porosity eps held, the fluid undamped from the start (tsettle,
+    no release): the thermo steps and the largest fluid speed at each."""
     _, proc, _ = run_liggghts(SCRIPTS / "cpb" / "in.cpb_slab",
-                              {"eps": eps, "damp": 0, "tsettle": 0.008, "nramp": 0, "nmeasure": 0,
+                              {"eps": eps, "damp": 0, "tsettle": tsettle, "nramp": 0, "nmeasure": 0,
                                "reaction": reaction},
                               workdir=workdir)
     rows = [l.split() for l in proc.stdout.splitlines() if re.match(r"^\s+\d+\s+[-+0-9.eE]+\s+\d+\s", l)]
@@ -98,31 +98,42 @@ def test_held_dense_slab_stays_at_rest(tmp_path):
     assert speeds.max() < 0.1 * cpb.terminal_velocity(0.678), speeds
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_shear_wave_in_a_held_pack_decays_at_the_drag_rate():
     """Water's shear wave through a held pack at eps 0.78 decays at lambda + nu k^2 (Stokes
     drag; cpb.PACK_WAVE_TOLERANCE, 2%, with its reasons): the reaction brakes each liquid atom
     by its own slip. Measured +0.27%. The published reaction (the grain's mean slip spread
     back) brakes it at lambda W(k h_c)^2 + nu k^2 = 0.66 of that, measured within 0.4%: the
-    second call checks that this test tells the two apart."""
-    local = cpb.pack_wave()
+    second call checks that this test tells the two apart. One drag time (ndecay 1, the fit
+    over 0.2-1 of it): the wave is a single mode decaying at a constant rate from the first
+    steps, so the shorter fit measures the same rate (363.6 /s, +0.27%, and 240.6 /s, +0.22%,
+    as over two drag times) at half the cost."""
+    local = cpb.pack_wave(ndecay=1)
     assert local["passed"], local
-    mean = cpb.pack_wave(reaction="mean")
+    mean = cpb.pack_wave(reaction="mean", ndecay=1)
     assert mean["passed"], mean
     assert mean["decay_rate"] < 0.75 * local["decay_rate"], (mean, local)
 
 
+@pytest.mark.long  # started first (conftest.py)
 @pytest.mark.parametrize("reaction", ["local", "residual"])
 def test_held_pack_at_the_porosity_clamp_stays_at_rest(tmp_path, reaction):
     """Hard case: grains at the porosity clamp. A held slab at raw porosity 0.30 (the fluid
-    sees the clamp, 0.37), undamped for 440 steps: the start transient (the clamped porosity
-    and the grains' volume disagree) must decay, and the fluid stay slower than the slowest
-    physical flow there, the block's terminal velocity at the clamp (8.7e-5 m/s). Measured:
-    1.2e-4 m/s at step 81, 3.1e-5 at step 440 (and 2.2e-5 after 30 ms); with the residual
-    reaction (its friction on the liquid's motion about its linear fit in each kernel)
-    1.09e-4 at step 81, 3.08e-5 at step 440, so fix sphdem/couple stops only the published
-    form at the clamp. With the published reaction (`reaction mean`: the drag on the grains'
-    mean slip only) it grew with an e-folding time of ~1 ms, to 0.016 m/s at step 440."""
-    steps, speeds = held_slab_speeds(0.3, tmp_path, reaction)
+    sees the clamp, 0.37), undamped for 220 steps (tsettle 4 ms, 4.4 ms in all): the start
+    transient (the clamped porosity and the grains' volume disagree) must decay, and the fluid
+    stay slower than the slowest physical flow there, the block's terminal velocity at the
+    clamp (8.7e-5 m/s). Measured: 1.17e-4 m/s at step 82, 4.8e-5 at step 220; with the
+    residual reaction (its friction on the liquid's motion about its linear fit in each
+    kernel) 1.32e-4 at step 82, 4.6e-5 at step 220, so fix sphdem/couple stops only the
+    published form at the clamp. Over 440 steps (the span before) the speeds fall on to
+    3.1e-5 (2.2e-5 after 30 ms): the transient has decayed to below half its peak and the
+    bound by step 220, and the unstable mode shows by then. With the published reaction
+    (`reaction mean`: the drag on the grains' mean slip only) it grew with an e-folding time
+    of ~1 ms, 2.2e-4 m/s at 4 ms and 0.016 at step 440; fix sphdem/couple now stops it at the
+    clamp (test_errors.py), and with the clamp lowered below the pack (epsmin 0.2, c = 9 m/s:
+    the guard lets it run) it is at 1.6e-4 m/s by 4.4 ms, twice the bound, and growing (5.3e-4
+    at 4.84 ms), so this span still fails it."""
+    steps, speeds = held_slab_speeds(0.3, tmp_path, reaction, tsettle=0.004)
     assert np.all(np.isfinite(speeds))
     early = speeds[(steps > 0) & (steps <= 100)].max()
     assert speeds[-1] < early, speeds

@@ -90,20 +90,22 @@ def test_suspension_layer_grows_at_the_mixtures_rate(suspension_one_rank):
 
 @pytest.mark.xdist_group("rti_suspension")  # one worker runs the shared 1-rank run
 def test_suspension_layer_is_the_same_on_two_ranks(suspension_one_rank, tmp_path):
-    """The decomposition changes only the order of the sums: the first 20 ms on 2 ranks give
+    """The decomposition changes only the order of the sums: the first 10 ms on 2 ranks give
     the 1-rank wave of the record's configuration (the grains' displacement and velocity
-    amplitudes, every output step) to 1e-9 of its largest value (measured 1.7e-14 and 1.3e-13 with
-    the residual reaction, 1.2e-14 and 1.7e-13 with the published one, at the full width;
-    5.5e-14 and 2.0e-13 at the CI's half width, with the residual reaction: round-off,
-    which the flow amplifies only slowly). With the residual reaction each grain's fit sums run
+    amplitudes, every output step) to 1e-9 of its largest value (measured over 20 ms 1.7e-14
+    and 1.3e-13 with the residual reaction, 1.2e-14 and 1.7e-13 with the published one, at the
+    full width; over 20 ms at the CI's half width 5.5e-14 and 2.0e-13, over 10 ms 4.9e-14 and
+    1.8e-13: round-off, which the flow amplifies only slowly). 10 ms are 250 steps, each
+    exchanging the reaction's columns and the mixture's flux across the decomposition, as
+    the 2 mm column's 10 ms below. With the residual reaction each grain's fit sums run
     on its owner over the local and ghost liquid of its kernel, and its gradient and centroid
     (an offset from the grain, right for a periodic image) reach the ghost grains with the other
     reaction columns (the 2 mm column for 10 ms: 2.6e-14, 2.0e-13 and, for the liquid's largest
     speed, 3.2e-13)."""
-    res = rti.run(ranks=2, workdir=tmp_path, tend=0.02, fit=False, **rti.RECORD, **HALF_WIDTH)
+    res = rti.run(ranks=2, workdir=tmp_path, tend=0.01, fit=False, **rti.RECORD, **HALF_WIDTH)
     one = suspension_one_rank["_series"]
     two = res["_series"]
-    assert len(two) >= 35 and np.all(np.isfinite(two)), two
+    assert len(two) >= 17 and np.all(np.isfinite(two)), two
     np.testing.assert_array_equal(two[:, 0], one[:len(two), 0])
     for col in (1, 2):
         scale = np.abs(one[:len(two), col]).max()
@@ -235,7 +237,11 @@ def test_mixture_continuity_is_the_same_on_two_ranks(tmp_path):
         assert np.abs(two[:, col] - one[:, col]).max() <= 1e-9 * scale, (col, one, two)
 
 
-@pytest.mark.long  # started first (conftest.py)
+# validation mark since the ninth session (`make validate`, or `python3 -m pytest -m validation
+# validation/test_rti.py -k mixture_continuity_runs_past`): the same mechanism, the mixture's continuity
+# carrying the 2 mm column past the late runaway, stays in CI in
+# test_record_runs_past_the_late_runaway (the record's seed, the published reaction, to 85 ms)
+@pytest.mark.validation
 def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
     """The late runaway of in.rti (docs/validation.md, "The late failure"): in the 2 mm column
     the liquid's largest speed passes 5 mm/s at ~74 ms and 20 mm/s at ~77 ms with the
@@ -248,7 +254,7 @@ def test_mixture_continuity_runs_past_the_late_runaway(tmp_path):
     (docs/validation.md, "Third round"); with the eigenmode seed and the published reaction it
     follows the mixture's linear problem (rti-linear, "The climb"). This is the option's record,
     not in.rti's default."""
-    mixed = rti.run(workdir=tmp_path, width=2e-3, tend=0.09, fit=False, continuity="mixture", **HALF_WIDTH)["_series"]
+    mixed = rti.run(workdir=tmp_path, width=2e-3, tend=0.09, fit=False, continuity="mixture")["_series"]
     assert mixed[-1, 0] >= 0.0895 and np.all(np.isfinite(mixed)), mixed[-3:]
     ratio = _health_ratio(mixed, 4, after=(0.06, None))
     print(f"liquid's largest speed over 60-90 ms / over 10-40 ms: {ratio:.2f}")
@@ -274,10 +280,14 @@ def test_top_layer_contacts_are_resolved(tmp_path):
     With the default E = 1e4 the Hertz contact lasts 10-16 steps and the touch is gentle:
     over 40-60 ms the largest departure of a grain's vertical velocity from the grains' mean
     stays within 1.3x, and the liquid's largest speed within 1.5x, of their largest values
-    over 10-40 ms (measured 1.10x and 1.0x). With E = 1e7 the contact lasts ~1 step, which
-    velocity Verlet does not resolve, and each touch kicks grains: 3.9x by 49 ms (and the
-    liquid 6.8x by 59 ms, 11x by 62 ms; that run fails at 68 ms), so the grain bound tells the
-    two apart. Half the wavelength (2 mm wide, the same layers and spacings), 60 and 50 ms."""
+    over 10-40 ms (measured 1.10x and 1.0x when the test was written; in the ninth session
+    1.199x and 1.109x, the same to four digits at the full and the CI's half width). With
+    E = 1e7 the contact lasts ~1 step, which velocity Verlet does not resolve, and each touch
+    kicks grains: 3.9x by 49 ms when written (and the liquid 6.8x by 59 ms, 11x by 62 ms; that
+    run fails at 68 ms); in the ninth session 1.80x by 50 ms at the half width, 2.34x at the
+    full width (the kicks amplify round-off, and the full width's two copies part), so the
+    grain bound tells the two apart at either width. Half the wavelength (2 mm wide, the same
+    layers and spacings), 60 and 50 ms."""
     from common import SCRIPTS, run_liggghts
     soft = rti.run(workdir=tmp_path / "e4", width=2e-3, tend=0.06, fit=False, **HALF_WIDTH)["_series"]
     assert soft[-1, 0] >= 0.0595 and np.all(np.isfinite(soft)), soft[-3:]

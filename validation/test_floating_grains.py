@@ -10,6 +10,7 @@ surface"). A 120-degree grain (rest at phi = 0.25) meets a barrier of 0.5625 sig
 weight's work): it turns back. A 60-degree grain's barrier between its rest (phi = 0.75) and
 the bulk is 0.0625 sigma pi d^2 = 3.5e-9 J, a third of what it brings: it goes under."""
 import numpy as np
+import pytest
 
 from common import run_liggghts
 from floating_grains import GAP_TOL, HC, SCRIPT, TEND, NDUMP, ZS, grain_paths, thermo
@@ -17,6 +18,7 @@ from floating_grains import GAP_TOL, HC, SCRIPT, TEND, NDUMP, ZS, grain_paths, t
 TSPLIT = 0.006                       # restart written at TSPLIT after the insertion
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_poured_grains_bounce_or_go_under_by_their_angle_and_a_restart_continues_on_one_rank(tmp_path):
     unbroken = tmp_path / "unbroken"
     split = tmp_path / "split"

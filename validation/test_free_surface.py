@@ -22,6 +22,7 @@ def test_resting_pool_stays_at_rest(tmp_path):
     assert speed.max() < 1e-2  # far below sqrt(g H) = 0.31 m/s, the speed of any real motion
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_water_in_a_cylindrical_cup_stays_inside_and_at_rest(tmp_path):
     """Walls of boundary particles cut from the lattice with regions (a floor and a
     cylinder, the cell's geometry): after the 0.1 s in which the surface next to the

@@ -3,6 +3,7 @@ peratomtype` with `interface yes`): in.grain_wetting at its own (CI) size, valid
 import math
 
 import numpy as np
+import pytest
 
 import grain_wetting as gw
 
@@ -35,6 +36,7 @@ def test_grains_rest_where_phi_is_one_plus_cos_over_two_on_one_and_two_ranks(tmp
         assert np.all(np.abs(a - b).max(axis=0) <= 1e-5 * scale), t
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_detachment_energy_and_the_hold_of_a_dense_hydrophobic_grain(tmp_path):
     """The liquid held in place (the flat interface of the sharp picture). The work to pull each
     grain from its rest to the interface's nearer end against the wetting and interface forces
@@ -95,6 +97,7 @@ def test_free_liquid_with_its_surface_tension_holds_a_grain_pulled_out_on_one_an
     assert np.all(np.abs(a - b).max(axis=0) <= 1e-5 * scale)
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_free_liquid_holds_a_dense_hydrophobic_grain_at_0_8_of_the_largest_hold_and_not_at_1_2(tmp_path):
     """The liquid free under gravity with its own surface tension (the CSF), a 120 degree grain
     alone in its column under its weight m g ramped in over 0.12 s. The grain's energy acts on

@@ -8,6 +8,7 @@ import pytest
 import poppy_seed
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_quick_cell_on_one_and_two_ranks(tmp_path):
     """0.5 g of seeds settled dry, 20 ms at 100 ml/min: the injected liquid (in the cell plus
     what left through the top) is Q t within 1% (issue), no seed leaves, nothing is NaN; on
@@ -27,6 +28,7 @@ def test_quick_cell_on_one_and_two_ranks(tmp_path):
     assert a["seeds"] == b["seeds"]
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_quick_cell_with_the_wetting_submodels_on_one_and_two_ranks(tmp_path):
     """The CI span with the wetting sub-models on: the resolved surface tension (pair sphdem
     surface_tension 0.072, water), the pores' suction (capillary 0.072 at 45 degrees), the
@@ -98,6 +100,7 @@ def test_thin_bed_is_pierced_and_pictured(tmp_path):
     assert float(reports[-1][0]) > 0, reports
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_dry_bed_holds_a_slow_jet(tmp_path):
     """Hard case: a dry bed being wetted. 4 g of seeds (bed top ~14.8 mm), 100 ml/min for 20 ms:
     Q t = 3.3e-8 m3, which in the pores (eps ~ 0.4) of the orifice's 1 mm column alone would
@@ -194,6 +197,7 @@ def test_levels_plot_joins_continued_records(tmp_path):
     assert np.allclose(t, [0.0, 0.01, 0.015, 0.025, 0.035])
 
 
+@pytest.mark.long  # started first (conftest.py)
 def test_quick_cell_from_an_stl_is_the_region_cell(tmp_path):
     """in.cell's mesh variant (cellmesh 1: the liquid's walls behind the cell's STL from
     make_cell_stl.py, fix mesh/surface + fix sphdem/wall, instead of cut by regions): the quick

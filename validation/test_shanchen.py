@@ -9,6 +9,7 @@ import shanchen
 from common import SCRIPTS, error_line, run_liggghts
 
 
+@pytest.mark.long  # started first (conftest.py)
 @pytest.mark.xdist_group("sc-laplace")
 def test_laplace_law():
     # dp = 2 sigma / R over R = 8..14 at G = 6: linear-fit residual under 2% (the issue's
@@ -152,6 +153,7 @@ def test_restart_with_components_continues_bitwise(tmp_path, ranks_first, ranks_
         assert np.array_equal(full[name], cont[name]), name
 
 
+@pytest.mark.long  # started first (conftest.py)
 @pytest.mark.xdist_group("sc-contact-angle")
 def test_contact_angle_from_the_wetting_shift():
     # a grain started 1.5 dx above the interface (24 x 24 x 40 nodes, 4000 steps): 90 degrees

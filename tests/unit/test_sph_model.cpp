@@ -46,6 +46,18 @@ SphModel water(Viscosity viscosity = Viscosity::Laminar, PressureForm pressure =
   return m;
 }
 
+// The water of the floor tests: the EOS alone (no viscosity), `tension no` with the unfilled
+// pores kept; each test adds its own keywords
+SphOptions floor_water() {
+  SphOptions o;
+  o.eos.rho0 = kRho0;
+  o.eos.gamma = 7.0;
+  o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+  o.tension = false;
+  o.unfilled = true;
+  return o;
+}
+
 // One evaluation as pair sphdem runs it (no density step: the setup's evaluation).
 void evaluate(SphModel &model, Cloud &c) {
   model.resize(c.size());
@@ -314,11 +326,7 @@ TEST(SphModel, UnfilledPoresFillBeforeThePressureRises) {
   for (bool keep : {true, false}) {
     Cloud c;
     c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx);
-    SphOptions o;
-    o.eos.rho0 = kRho0;
-    o.eos.gamma = 7.0;
-    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
-    o.tension = false;
+    SphOptions o = floor_water();
     o.unfilled = keep;
     SphModel m;
     m.configure(o);
@@ -329,9 +337,7 @@ TEST(SphModel, UnfilledPoresFillBeforeThePressureRises) {
     m.update_state(atoms, StepClock::Advance());
     SphFields &f = m.fields();
     const double dt = 1e-4;
-    StepClock::Advance step;
-    step.due = true;
-    step.dt = dt;
+    const StepClock::Advance step{true, dt};
     const double rates[3] = {-0.3, 0.2, 0.2};
     const double rho_keep[3] = {1.0, 1.0, 1.1}, unfilled_keep[3] = {0.3, 0.1, 0.0};
     const double rho_forget[3] = {1.0, 1.2, 1.4};
@@ -355,12 +361,7 @@ TEST(SphModel, UnfilledKernelBoundsTheShareByTheKernelsEmptyShare) {
   for (double fill : {0.8, 0.0}) {
     Cloud c;
     c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx);
-    SphOptions o;
-    o.eos.rho0 = kRho0;
-    o.eos.gamma = 7.0;
-    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
-    o.tension = false;
-    o.unfilled = true;
+    SphOptions o = floor_water();
     o.unfilled_kernel = true;
     SphModel m;
     m.configure(o);
@@ -371,9 +372,7 @@ TEST(SphModel, UnfilledKernelBoundsTheShareByTheKernelsEmptyShare) {
     m.update_state(atoms, StepClock::Advance());
     SphFields &f = m.fields();
     const double dt = 1e-4;
-    StepClock::Advance step;
-    step.due = true;
-    step.dt = dt;
+    const StepClock::Advance step{true, dt};
     const double rates[3] = {-0.3, 0.2, 0.2};
     const double rho_bounded[3] = {1.0, 1.0, 1.2}, unfilled_bounded[3] = {0.2, 0.0, 0.0};
     const double rho_free[3] = {1.0, 1.0, 1.1}, unfilled_free[3] = {0.3, 0.1, 0.0};
@@ -402,12 +401,7 @@ TEST(SphModel, RetentionHoldsBedLiquidAtThePoresEntryPressure) {
   for (double eps : {0.44, 1.0}) {
     Cloud c;
     c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx);
-    SphOptions o;
-    o.eos.rho0 = kRho0;
-    o.eos.gamma = 7.0;
-    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
-    o.tension = false;
-    o.unfilled = true;
+    SphOptions o = floor_water();
     o.retention_sigma_cos = sigma_cos;
     o.retention_diameter = d;
     SphModel m;
@@ -424,9 +418,7 @@ TEST(SphModel, RetentionHoldsBedLiquidAtThePoresEntryPressure) {
     if (eps < 1.0) EXPECT_NEAR(pc, 353.4, 0.1);
     const double floor = o.eos.density_at_pressure(-pc, eps);
     const double dt = 1e-4;
-    StepClock::Advance step;
-    step.due = true;
-    step.dt = dt;
+    const StepClock::Advance step{true, dt};
     // expand by 30% of eps rho0, fill back 20%, then another 20%
     const double rates[3] = {-0.3, 0.2, 0.2};
     for (int k = 0; k < 3; k++) {
@@ -452,12 +444,7 @@ TEST(SphModel, RetentionPullsSpreadBedLiquidTogether) {
     const double m0 = 0.44 * kRho0 * kDx * kDx * kDx;
     c.add(0.0, 0.0, 0.0, m0);
     c.add(1.6 * kDx, 0.0, 0.0, m0);
-    SphOptions o;
-    o.eos.rho0 = kRho0;
-    o.eos.gamma = 7.0;
-    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
-    o.tension = false;
-    o.unfilled = true;
+    SphOptions o = floor_water();
     if (retain) {
       o.retention_sigma_cos = 0.072 * std::cos(45.0 * kPi / 180.0);
       o.retention_diameter = 1.1e-3;
@@ -474,9 +461,7 @@ TEST(SphModel, RetentionPullsSpreadBedLiquidTogether) {
     }
     const PairLists pairs = c.pairs();
     m.smoothing_lengths(atoms);
-    StepClock::Advance step;
-    step.due = true;
-    step.dt = 1e-4;
+    const StepClock::Advance step{true, 1e-4};
     for (int i = 0; i < 2; i++) f.drho[i] = -0.1 * 0.44 * kRho0 / step.dt;  // spreading: below the floor
     m.update_state(atoms, step);
     m.density_rate(atoms, pairs);
@@ -502,10 +487,7 @@ TEST(SphModel, HeldAtomsStandAtTheReferenceDensity) {
     Cloud c;
     c.add(0.0, 0.0, 0.0, kRho0 * kDx * kDx * kDx, 1 | 4);  // held
     c.add(10.0 * kDx, 0.0, 0.0, kRho0 * kDx * kDx * kDx);  // free, out of its reach
-    SphOptions o;
-    o.eos.rho0 = kRho0;
-    o.eos.gamma = 7.0;
-    o.eos.B = TaitEos::B_from_sound_speed(kRho0, 10.0, 7.0);
+    SphOptions o = floor_water();
     o.tension = tension;
     o.unfilled = !tension;
     SphModel m;
@@ -522,9 +504,7 @@ TEST(SphModel, HeldAtomsStandAtTheReferenceDensity) {
       f.rho[i] = 0.6 * kRho0;
     }
     const double dt = 1e-4;
-    StepClock::Advance step;
-    step.due = true;
-    step.dt = dt;
+    const StepClock::Advance step{true, dt};
     for (double rate : {0.1, -0.3}) {
       f.drho[0] = f.drho[1] = rate * kRho0 / dt;
       const double free_before = f.rho[1];
@@ -677,9 +657,7 @@ TEST(SphModel, MixtureContinuityLeavesAMixtureAtRestAlone) {
   std::vector<double> eps2(c.size(), 0.9);
   model.set_porosity(atoms, eps2.data());
   for (int i = 0; i < c.size(); i++) model.fields().drho[i] = 0.0;
-  StepClock::Advance step;
-  step.due = true;
-  step.dt = 1e-5;
+  const StepClock::Advance step{true, 1e-5};
   model.update_state(atoms, step);
   EXPECT_NEAR(model.fields().rho[a], 1.001 * 0.9 * kRho0, 1e-12 * kRho0);
   EXPECT_GT(p0, 0.0);

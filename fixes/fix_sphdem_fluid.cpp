@@ -217,7 +217,8 @@ void FixSphdemFluid::parse(int narg, char **arg) {
   if (o.retention_diameter > 0.0 && o.tension) fail("keyword 'retention' needs 'tension no' (got tension yes)");
   // the unfilled share is what the floor of tension no takes; with tension the density
   // itself goes below eps rho0
-  if (o.unfilled && o.tension) fail("keyword 'unfilled yes' needs 'tension no' (got tension yes)");
+  if (o.unfilled && o.tension)
+    fail("keyword 'unfilled %s' needs 'tension no' (got tension yes)", o.unfilled_kernel ? "kernel" : "yes");
   if (hydro_suspended_ && !(hydro_pending_ && hydro_g_ > 0.0))
     fail("keyword 'suspended yes' adds the grains' weight to the hydrostatic start: it needs 'init hydrostatic ZSURF G'");
   if (mu < 0.0) fail("keyword 'mu' is required (dynamic viscosity)");
